@@ -1,0 +1,28 @@
+# Two entry points, each installing what it needs into ./.venv on first use:
+#   make case-study   reproduce the paper's experiment (section 4) in simulation
+#   make test         run the test suite
+PYTHON ?= python3
+VENV   ?= .venv
+BIN     = $(VENV)/bin
+
+.PHONY: case-study test lint bench install
+
+$(BIN)/.installed: pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[all]'
+	touch $@
+
+install: $(BIN)/.installed
+
+case-study: $(BIN)/.installed
+	$(BIN)/regressor-ctrl case-study --out results
+
+test: $(BIN)/.installed
+	$(BIN)/python -m pytest
+
+lint: $(BIN)/.installed
+	$(BIN)/ruff check . && $(BIN)/ruff format --check .
+
+bench: $(BIN)/.installed
+	for f in benchmarks/*.py; do $(BIN)/python $$f || exit 1; done

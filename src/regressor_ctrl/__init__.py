@@ -1,0 +1,20 @@
+"""regressor_ctrl: Slotine-Li adaptive control of robot manipulators from any URDF.
+
+The public API is re-exported here; see ``__all__``.
+"""
+
+from __future__ import annotations
+
+from . import exceptions
+from .exceptions import RegressorCtrlError
+from .protocol import DynamicsModel, KinematicModel
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "DynamicsModel",
+    "KinematicModel",
+    "RegressorCtrlError",
+    "__version__",
+    "exceptions",
+]

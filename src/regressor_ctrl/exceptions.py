@@ -1,0 +1,214 @@
+"""Exception hierarchy of regressor_ctrl.
+
+Every error the library raises on purpose derives from :class:`RegressorCtrlError`, so a
+caller can catch the whole family with one ``except``. Each subclass carries the offending
+values as attributes, and its message says what to change.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+__all__ = [
+    "ClosureError",
+    "ClosureNotSatisfiableError",
+    "ConfigurationOutOfRangeError",
+    "GainError",
+    "InvalidInputError",
+    "ModelError",
+    "NonFiniteError",
+    "RegressorCtrlError",
+    "ShapeError",
+    "SimulationDivergedError",
+    "UnderdeterminedClosureError",
+    "UnknownNameError",
+    "UnknownRobotError",
+    "UnsupportedJointError",
+    "UrdfError",
+]
+
+
+class RegressorCtrlError(Exception):
+    """Base class of every error raised on purpose by regressor_ctrl."""
+
+
+# --- input validation -----------------------------------------------------------------
+class InvalidInputError(RegressorCtrlError, ValueError):
+    """An argument has a wrong value (base of the input errors)."""
+
+
+class ShapeError(InvalidInputError):
+    """An array has the wrong shape or dtype.
+
+    Attributes
+    ----------
+    name : str
+        Name of the argument.
+    expected : tuple
+        Expected shape.
+    got : tuple
+        Shape received.
+    """
+
+    def __init__(self, name: str, expected: Sequence[Any], got: Sequence[Any], hint: str = ""):
+        self.name, self.expected, self.got = name, tuple(expected), tuple(got)
+        msg = f"{name} must have shape {self.expected}, got {self.got}"
+        super().__init__(msg + (f"; {hint}" if hint else ""))
+
+
+class NonFiniteError(InvalidInputError):
+    """An array holds NaN or infinity (e.g. a corrupted measurement).
+
+    Attributes
+    ----------
+    name : str
+        Name of the argument.
+    indices : list[int]
+        Flat indices of the non-finite entries.
+    """
+
+    def __init__(self, name: str, indices: Sequence[int]):
+        self.name, self.indices = name, list(indices)
+        super().__init__(
+            f"{name} contains NaN or inf at index {self.indices}; "
+            "check the sensor or the upstream computation"
+        )
+
+
+class GainError(InvalidInputError):
+    """A gain is not symmetric positive definite (or not positive where it must be).
+
+    Attributes
+    ----------
+    name : str
+        Name of the gain.
+    value : numpy.ndarray
+        The offending gain.
+    """
+
+    def __init__(self, name: str, value: Any, reason: str):
+        self.name, self.value = name, value
+        super().__init__(f"gain {name} {reason}; got {value!r}")
+
+
+class UnknownNameError(InvalidInputError, KeyError):
+    """A link, joint or frame name is not in the model.
+
+    Attributes
+    ----------
+    kind : str
+        "link", "joint", "frame", ...
+    name : str
+        The unknown name.
+    available : list[str]
+        The names that exist.
+    """
+
+    def __init__(self, kind: str, name: str, available: Sequence[str]):
+        self.kind, self.name, self.available = kind, name, list(available)
+        shown = ", ".join(self.available[:30]) + (" ..." if len(self.available) > 30 else "")
+        super().__init__(f"unknown {kind} {name!r}; available {kind}s: {shown}")
+
+    def __str__(self) -> str:  # KeyError would quote the message
+        return str(self.args[0])
+
+
+class UnknownRobotError(UnknownNameError):
+    """A robot name is not known to example-robot-data."""
+
+    def __init__(self, name: str, available: Sequence[str]):
+        super().__init__("robot", name, available)
+
+
+# --- models ---------------------------------------------------------------------------
+class ModelError(RegressorCtrlError):
+    """A robot model cannot be built or used as asked."""
+
+
+class UrdfError(ModelError):
+    """A URDF file is missing or malformed.
+
+    Attributes
+    ----------
+    source : str
+        Path or a short excerpt of the XML string.
+    """
+
+    def __init__(self, source: str, reason: str):
+        self.source = source
+        super().__init__(f"cannot load URDF {source!r}: {reason}")
+
+
+class UnsupportedJointError(ModelError):
+    """A joint type is not supported by the requested operation.
+
+    Attributes
+    ----------
+    joint : str
+        Joint name.
+    joint_type : str
+        Pinocchio short name of its type.
+    """
+
+    def __init__(self, joint: str, joint_type: str, hint: str):
+        self.joint, self.joint_type = joint, joint_type
+        super().__init__(f"joint {joint!r} of type {joint_type} is not supported: {hint}")
+
+
+# --- closed kinematic chains ------------------------------------------------------------
+class ClosureError(ModelError):
+    """A loop closure is declared wrongly or cannot be used."""
+
+
+class ClosureNotSatisfiableError(ClosureError):
+    """Newton iteration on the closure equations did not converge.
+
+    Attributes
+    ----------
+    residual : float
+        Norm of the closure residual at the last iterate (m).
+    """
+
+    def __init__(self, residual: float, reason: str):
+        self.residual = residual
+        super().__init__(
+            f"loop closure cannot be satisfied ({reason}); residual {residual:.3e} m"
+        )
+
+
+class ConfigurationOutOfRangeError(ClosureError, InvalidInputError):
+    """A configuration is outside the range the linkage can reach.
+
+    Attributes
+    ----------
+    q : numpy.ndarray
+        The offending configuration.
+    """
+
+    def __init__(self, q: Any, reason: str):
+        self.q = q
+        super().__init__(f"configuration {q!r} is outside the linkage's range: {reason}")
+
+
+class UnderdeterminedClosureError(ClosureError):
+    """The declared independent joints do not determine the loop."""
+
+
+# --- simulation -----------------------------------------------------------------------
+class SimulationDivergedError(RegressorCtrlError):
+    """The simulated state became non-finite or exceeded the divergence bound.
+
+    Attributes
+    ----------
+    time : float
+        Simulated time (s) at which divergence was detected.
+    joints : list[int]
+        Indices of the joints that diverged.
+    """
+
+    def __init__(self, time: float, joints: Sequence[int], reason: str):
+        self.time, self.joints = time, list(joints)
+        super().__init__(
+            f"simulation diverged at t = {time:.4f} s on joint(s) {self.joints}: {reason}"
+        )
