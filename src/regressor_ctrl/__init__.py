@@ -7,11 +7,16 @@ from __future__ import annotations
 
 from . import exceptions
 from .exceptions import RegressorCtrlError
+from .models.mit_arm import DRAWING_PARAMETERS, MIT_ARM_URDF, PaperArmModel, paper_parameters
 from .protocol import DynamicsModel, KinematicModel
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "DRAWING_PARAMETERS",
+    "MIT_ARM_URDF",
+    "PaperArmModel",
+    "paper_parameters",
     "DynamicsModel",
     "KinematicModel",
     "RegressorCtrlError",
