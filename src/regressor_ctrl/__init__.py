@@ -15,11 +15,11 @@ __version__ = "0.1.0"
 __all__ = [
     "DRAWING_PARAMETERS",
     "MIT_ARM_URDF",
-    "PaperArmModel",
-    "paper_parameters",
     "DynamicsModel",
     "KinematicModel",
+    "PaperArmModel",
     "RegressorCtrlError",
     "__version__",
     "exceptions",
+    "paper_parameters",
 ]
