@@ -15,6 +15,7 @@ __all__ = [
     "ClosureNotSatisfiableError",
     "ConfigurationOutOfRangeError",
     "GainError",
+    "InertiaError",
     "InvalidInputError",
     "ModelError",
     "NonFiniteError",
@@ -90,6 +91,20 @@ class GainError(InvalidInputError):
     def __init__(self, name: str, value: Any, reason: str):
         self.name, self.value = name, value
         super().__init__(f"gain {name} {reason}; got {value!r}")
+
+
+class InertiaError(InvalidInputError):
+    """Inertial parameters that no rigid body can have (mass <= 0, inertia not PSD, ...).
+
+    Attributes
+    ----------
+    name : str
+        Name of the argument.
+    """
+
+    def __init__(self, name: str, reason: str):
+        self.name = name
+        super().__init__(f"{name} {reason}")
 
 
 class UnknownNameError(InvalidInputError, KeyError):

@@ -1,0 +1,215 @@
+"""Base (identifiable) parameters of any model, computed numerically.
+
+Many combinations of a robot's parameters never affect its joint torques (the mass of the
+first link of a fixed-base arm, the inertia about axes that never move, ...), and others
+only appear together (a link's mass regroups into the previous link's first and second
+moments). The base parameters are a minimal set of linear combinations ``beta = P pi``
+with
+
+    Y(q, v, vr, ar) @ pi == Y_B(q, v, vr, ar) @ beta     for every state,
+
+where ``Y_B = Y[:, B]`` is the regressor restricted to a set ``B`` of independent columns.
+Adapting ``beta`` instead of ``pi`` removes the directions in which the estimate would
+drift without affecting the torque.
+
+Method
+------
+1. Stack the regressor at ``n_samples`` random states (``q`` from the model's
+   ``random_configuration``, ``v, vr, ar`` standard normal; seeded, deterministic) into
+   ``W`` (``n_samples nv x p``) and scale every column to unit norm (the choice does not
+   then depend on units: kg against kg.m^2).
+2. Columns whose norm is below ``rtol`` times the largest one never act: they are
+   dropped. The others are scanned in the model's parameter order; a column is kept in
+   ``B`` when the component orthogonal to the columns already kept (modified
+   Gram-Schmidt, re-orthogonalised) has norm above ``rtol``. This is QR with column
+   pivoting where the pivot is the first column that is independent to ``rtol``: it keeps
+   the earliest parameters and regroups the later ones into them, the classic regrouping
+   (``link1.Izz + l1^2 * link2.m``).
+3. The numerical rank (singular values of the scaled ``W`` above ``rtol`` times the
+   largest) must equal ``|B|``; otherwise the sampled states do not separate the
+   columns clearly and :class:`~regressor_ctrl.exceptions.ModelError` is raised (raise
+   ``n_samples`` or change ``rtol``).
+4. The dependent columns ``D`` satisfy ``W_D = W_B K`` (least squares, exact up to
+   round-off), hence ``beta = pi_B + K pi_D``: ``P[:, B] = 1``, ``P[:, D] = K``; entries of
+   ``K`` whose contribution is below ``1e-11`` of the dependent column are set to zero.
+
+The structural dependencies are exact for every state, so the sampled singular values
+show a wide gap (typically ``1e-3`` against ``1e-15`` for the arms tested); the default
+``rtol = 1e-8`` sits in it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import InvalidInputError, ModelError
+from .parameterization import Parameterization
+
+__all__ = ["BaseParameterization", "base_parameters"]
+
+_DROP_COEFFICIENT = 1e-11
+
+
+@dataclass(frozen=True, eq=False)
+class BaseParameterization(Parameterization):
+    """A :class:`Parameterization` onto base parameters, with the diagnostics of its choice.
+
+    Extra attributes
+    ----------------
+    independent : tuple[int, ...]
+        Indices ``B`` of the full parameters kept (``S`` selects them, in this order).
+    singular_values : numpy.ndarray
+        Singular values of the column-scaled sampled regressor, descending, divided by
+        the largest: the gap after entry ``len(B) - 1`` shows how clear the rank is.
+    rtol : float
+        Tolerance used.
+    """
+
+    independent: tuple[int, ...] = ()
+    singular_values: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    rtol: float = 0.0
+
+    @property
+    def regrouping(self) -> np.ndarray:
+        """``P``: ``beta = P @ pi``, shape (m, p) (alias of ``coordinate_map``)."""
+        assert self.coordinate_map is not None
+        return self.coordinate_map
+
+
+def _random_state(model: Any, rng: np.random.Generator) -> tuple[np.ndarray, ...]:
+    nv = int(model.nv)
+    sampler = getattr(model, "random_configuration", None)
+    if callable(sampler):
+        q = np.asarray(sampler(rng), dtype=float)
+    else:  # a hand-written model in a vector space
+        q = rng.uniform(-np.pi, np.pi, int(model.nq))
+    return q, rng.standard_normal(nv), rng.standard_normal(nv), rng.standard_normal(nv)
+
+
+def _format_name(lead: str, terms: list[tuple[float, str]]) -> str:
+    out = lead
+    for coef, name in terms:
+        sign = "-" if coef < 0 else "+"
+        size = f"{abs(coef):.4g}"
+        out += f" {sign} {name}" if size == "1" else f" {sign} {size}*{name}"
+    return out
+
+
+def base_parameters(
+    model: Any,
+    *,
+    n_samples: int | None = None,
+    seed: int = 0,
+    rtol: float = 1e-8,
+) -> BaseParameterization:
+    """Parameterisation onto the base (identifiable) parameters ``beta = P pi``.
+
+    Parameters
+    ----------
+    model : DynamicsModel
+        Any model (``regressor``, ``n_params``, ``parameter_names``, ``nv``, ``nq``, and
+        ``random_configuration(rng)`` if its configurations are not a box of angles).
+    n_samples : int, optional
+        Number of random states; default ``max(40, ceil(4 p / nv))``.
+    seed : int
+        Seed of the state sampler (the result is deterministic for a given seed, and the
+        count does not depend on it when the states excite the robot).
+    rtol : float
+        Relative rank tolerance, in (0, 1) (see the module docstring).
+
+    Returns
+    -------
+    BaseParameterization
+        ``kind == "base"``, ``pi_known = 0``, ``S`` selects the columns ``B``, ``P`` maps
+        full to base parameters, ``names`` like ``"link1.Izz + 0.1369*link2.m"`` (the kept
+        parameter plus the regrouped ones, coefficients to 4 digits; exact values in
+        ``P``).
+
+    Raises
+    ------
+    InvalidInputError
+        ``n_samples < 1`` or ``rtol`` outside (0, 1).
+    ModelError
+        The rank is ambiguous at this tolerance (no clear gap), or no parameter acts.
+    """
+    p, nv = int(model.n_params), int(model.nv)
+    if n_samples is None:
+        n_samples = max(40, math.ceil(4 * p / max(nv, 1)))
+    if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)):
+        raise InvalidInputError(f"n_samples must be a positive integer, got {n_samples!r}")
+    if n_samples < 1:
+        raise InvalidInputError(f"n_samples must be a positive integer, got {n_samples!r}")
+    if not (isinstance(rtol, (float, int)) and 0.0 < float(rtol) < 1.0):
+        raise InvalidInputError(f"rtol must be a number in (0, 1), got {rtol!r}")
+    rtol = float(rtol)
+
+    rng = np.random.default_rng(seed)
+    W = np.vstack([model.regressor(*_random_state(model, rng)) for _ in range(n_samples)])
+    norms = np.linalg.norm(W, axis=0)
+    if norms.max(initial=0.0) == 0.0:
+        raise ModelError("no parameter of the model affects its torques (regressor is 0)")
+    active = np.flatnonzero(norms > rtol * norms.max())
+    Wn = W[:, active] / norms[active]
+
+    # Greedy, order-preserving pivoting (modified Gram-Schmidt, twice for stability).
+    basis: list[np.ndarray] = []
+    kept: list[int] = []
+    for k, j in enumerate(active):
+        r = Wn[:, k].copy()
+        for _ in range(2):
+            for b in basis:
+                r -= (b @ r) * b
+        nr = float(np.linalg.norm(r))
+        if nr > rtol:
+            basis.append(r / nr)
+            kept.append(int(j))
+    sv = np.linalg.svd(Wn, compute_uv=False)
+    sv = sv / sv[0]
+    rank = int(np.count_nonzero(sv > rtol))
+    if rank != len(kept):
+        raise ModelError(
+            f"ambiguous numerical rank at rtol={rtol:g}: singular values give {rank}, "
+            f"column scan gives {len(kept)}; sample more states (n_samples > {n_samples}) "
+            "or choose rtol inside the gap of the singular values"
+        )
+
+    B = np.array(kept, dtype=int)
+    D = np.setdiff1d(np.arange(p), B)
+    K = np.zeros((len(B), len(D)))
+    dep_active = np.isin(D, active)
+    if dep_active.any():
+        WD = W[:, D[dep_active]]
+        Ksub = np.linalg.lstsq(W[:, B], WD, rcond=None)[0]
+        # Drop coefficients whose contribution is round-off.
+        contrib = np.abs(Ksub) * norms[B][:, None] / np.linalg.norm(WD, axis=0)[None, :]
+        Ksub[contrib < _DROP_COEFFICIENT] = 0.0
+        K[:, dep_active] = Ksub
+
+    P = np.zeros((len(B), p))
+    P[np.arange(len(B)), B] = 1.0
+    P[:, D] = K
+    S = np.zeros((p, len(B)))
+    S[B, np.arange(len(B))] = 1.0
+    full_names = list(model.parameter_names)
+    names = [
+        _format_name(
+            full_names[b],
+            [(float(K[i, k]), full_names[d]) for k, d in enumerate(D) if K[i, k] != 0.0],
+        )
+        for i, b in enumerate(B)
+    ]
+    return BaseParameterization(
+        model=model,
+        selection=S,
+        offset=np.zeros(p),
+        names=names,
+        coordinate_map=P,
+        kind="base",
+        independent=tuple(int(b) for b in B),
+        singular_values=sv,
+        rtol=rtol,
+    )

@@ -1,0 +1,237 @@
+"""The affine map from adapted coordinates to a model's full parameter vector.
+
+An adaptive controller estimates a vector ``a`` (shape ``(m,)``) rather than the model's
+full parameter vector ``pi`` (shape ``(p,)``): only the payload, or only the identifiable
+(base) combinations. A :class:`Parameterization` fixes that choice as the affine map
+
+    pi = pi_known + S a                                   (S: (p, m), pi_known: (p,))
+
+so that the model's regressor becomes ``Y_a = Y S`` and
+
+    Y(q, v, vr, ar) @ (pi_known + S a) == H(q) ar + C(q, v) vr + g(q)
+
+for the robot it stands for. The controller's adaptive law then runs on ``Y_a`` and ``a``
+(the known part ``Y @ pi_known`` is a feed-forward torque).
+
+``coordinates_of(pi)`` is the inverse direction, ``a = P (pi - pi_known)`` with ``P S = 1``:
+the true value of ``a`` for a plant whose full parameter vector is ``pi`` (what a
+simulation compares ``a_hat`` against).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .._validation import as_vector, check_finite
+from ..exceptions import InvalidInputError, ShapeError
+
+__all__ = ["Parameterization"]
+
+# P S must equal the identity to this accuracy (relative to |P| |S|): both come from exact
+# constructions (selections, SE3 transforms and their inverses, triangular solves).
+_LEFT_INVERSE_TOL = 1e-9
+
+
+def _frozen_copy(x: np.ndarray) -> np.ndarray:
+    y = np.array(x, dtype=np.float64, copy=True)
+    y.setflags(write=False)
+    return y
+
+
+@dataclass(frozen=True, eq=False)
+class Parameterization:
+    """Adapted coordinates ``a`` of a model's parameters: ``pi = pi_known + S a``.
+
+    Parameters
+    ----------
+    model : DynamicsModel
+        The model whose regressor is used (``model.regressor(q, v, vr, ar)`` of shape
+        ``(nv, p)``).
+    selection : numpy.ndarray, shape (p, m)
+        ``S``: full column rank. Most often a column selection (a subset of the identity's
+        columns), in which case :meth:`regressor` only slices.
+    offset : numpy.ndarray, shape (p,)
+        ``pi_known``: the part of the parameters that is known and not adapted (SI).
+    names : list[str]
+        One readable name per adapted coordinate (length ``m``), unique.
+    coordinate_map : numpy.ndarray, shape (m, p), optional
+        ``P`` with ``P S = 1``, used by :meth:`coordinates_of`; default the pseudo-inverse
+        of ``S``.
+    kind : str
+        "all", "base", "payload" or "custom" (informative).
+
+    Notes
+    -----
+    Instances are immutable (arrays are read-only copies) and validated on construction
+    by :meth:`check`.
+    """
+
+    model: Any
+    selection: np.ndarray
+    offset: np.ndarray
+    names: list[str]
+    coordinate_map: np.ndarray | None = None
+    kind: str = "custom"
+    _rows: np.ndarray = field(init=False, repr=False)
+    _block: np.ndarray | None = field(init=False, repr=False)
+    _identity: bool = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        S = np.asarray(self.selection, dtype=np.float64)
+        if S.ndim != 2:
+            raise ShapeError("selection", ("p", "m"), S.shape, hint="S must be a matrix")
+        object.__setattr__(self, "selection", _frozen_copy(S))
+        object.__setattr__(self, "offset", _frozen_copy(np.asarray(self.offset, dtype=float)))
+        object.__setattr__(self, "names", [str(n) for n in self.names])
+        P = self.coordinate_map
+        if P is None:
+            check_finite("selection", S)
+            P = np.linalg.pinv(S) if S.size else np.zeros((S.shape[1], S.shape[0]))
+        object.__setattr__(self, "coordinate_map", _frozen_copy(np.asarray(P, dtype=float)))
+        self.check()
+        # Hot-path layout: only the rows of S that are non-zero matter.
+        rows = np.flatnonzero(np.any(S != 0.0, axis=1))
+        block = S[rows]
+        p, m = S.shape
+        is_selection = block.shape == (m, m) and np.array_equal(block, np.eye(m))
+        object.__setattr__(self, "_rows", rows)
+        object.__setattr__(self, "_block", None if is_selection else _frozen_copy(block))
+        object.__setattr__(self, "_identity", is_selection and m == p)
+
+    # ----------------------------------------------------------------------------------
+    @property
+    def S(self) -> np.ndarray:
+        """``S``, shape (p, m) (alias of :attr:`selection`)."""
+        return self.selection
+
+    @property
+    def pi_known(self) -> np.ndarray:
+        """``pi_known``, shape (p,) (alias of :attr:`offset`)."""
+        return self.offset
+
+    @property
+    def n_params(self) -> int:
+        """Number ``m`` of adapted coordinates."""
+        return int(self.selection.shape[1])
+
+    @property
+    def n_full(self) -> int:
+        """Size ``p`` of the model's full parameter vector."""
+        return int(self.selection.shape[0])
+
+    @property
+    def is_selection(self) -> bool:
+        """True when ``S`` is a column selection (the regressor is a column slice)."""
+        return self._block is None
+
+    def check(self) -> None:
+        """Validate shapes, finiteness, rank and ``P S = 1``.
+
+        Raises
+        ------
+        ShapeError
+            ``S`` not (p, m) with ``p == model.n_params``, ``pi_known`` not (p,), names
+            not of length m, ``P`` not (m, p).
+        NonFiniteError
+            NaN or inf in ``S``, ``pi_known`` or ``P``.
+        InvalidInputError
+            Duplicate names, ``S`` not of full column rank, or ``P S != 1``.
+        """
+        S, pi0, P = self.selection, self.offset, self.coordinate_map
+        p_model = int(self.model.n_params)
+        if S.ndim != 2 or S.shape[0] != p_model or S.shape[1] > p_model:
+            raise ShapeError(
+                "selection", (p_model, "m <= p"), S.shape, hint="S maps a to the model's pi"
+            )
+        p, m = S.shape
+        if pi0.shape != (p,):
+            raise ShapeError("offset", (p,), pi0.shape, hint="pi_known is a full vector")
+        if len(self.names) != m:
+            raise ShapeError("names", (m,), (len(self.names),), hint="one name per column")
+        if len(set(self.names)) != m:
+            dup = sorted({n for n in self.names if self.names.count(n) > 1})
+            raise InvalidInputError(f"parameter names must be unique; duplicated: {dup}")
+        assert P is not None
+        if P.shape != (m, p):
+            raise ShapeError("coordinate_map", (m, p), P.shape)
+        check_finite("selection", S)
+        check_finite("offset", pi0)
+        check_finite("coordinate_map", P)
+        if m and np.linalg.matrix_rank(S) != m:
+            raise InvalidInputError(
+                f"selection S ({p}x{m}) must have full column rank {m}; drop dependent columns"
+            )
+        scale = max(1.0, float(np.abs(P).max(initial=0.0)) * float(np.abs(S).max(initial=0)))
+        err = float(np.abs(P @ S - np.eye(m)).max(initial=0.0))
+        if err > _LEFT_INVERSE_TOL * scale:
+            raise InvalidInputError(
+                f"coordinate_map P is not a left inverse of S: max |P S - 1| = {err:.3e}"
+            )
+
+    # ----------------------------------------------------------------------------------
+    def regressor(self, q: Any, v: Any, vr: Any, ar: Any) -> np.ndarray:
+        """Regressor of the adapted coordinates ``Y_a = Y(q, v, vr, ar) S``, shape (nv, m).
+
+        ``Y_a @ a + Y @ pi_known == H(q) ar + C(q, v) vr + g(q)`` with
+        ``pi = pi_known + S a``. Inputs are validated by the model.
+        """
+        return self.project(self.model.regressor(q, v, vr, ar), _checked=True)
+
+    def project(self, Y_full: Any, *, _checked: bool = False) -> np.ndarray:
+        """``Y_full @ S`` for a full regressor already computed, shape (nv, m).
+
+        Raises
+        ------
+        ShapeError
+            If ``Y_full`` is not a matrix with ``p`` columns.
+        """
+        Y = Y_full if _checked else np.asarray(Y_full, dtype=np.float64)
+        if not _checked and (Y.ndim != 2 or Y.shape[1] != self.n_full):
+            raise ShapeError("Y_full", ("nv", self.n_full), Y.shape)
+        if self._identity:
+            return Y
+        if self._block is None:
+            return Y[:, self._rows]
+        return Y[:, self._rows] @ self._block
+
+    def full_parameters(self, a: Any) -> np.ndarray:
+        """``pi = pi_known + S a``, shape (p,).
+
+        Raises
+        ------
+        ShapeError, NonFiniteError
+            If ``a`` is not a finite vector of shape (m,).
+        """
+        a = as_vector("a", a, self.n_params)
+        pi = np.array(self.offset)
+        if self._block is None:
+            pi[self._rows] += a
+        else:
+            pi[self._rows] += self._block @ a
+        return pi
+
+    def coordinates_of(self, pi_full: Any) -> np.ndarray:
+        """Adapted coordinates ``a = P (pi_full - pi_known)`` of a full vector, shape (m,).
+
+        For a plant whose full parameter vector is ``pi_full`` (e.g.
+        ``add_payload(model, ...).parameters``), this is the true value of ``a``.
+
+        Raises
+        ------
+        ShapeError, NonFiniteError
+            If ``pi_full`` is not a finite vector of shape (p,).
+        """
+        pi = as_vector("pi_full", pi_full, self.n_full)
+        assert self.coordinate_map is not None
+        return self.coordinate_map @ (pi - self.offset)
+
+    def __repr__(self) -> str:
+        shown = ", ".join(self.names[:4]) + (", ..." if self.n_params > 4 else "")
+        model_name = getattr(self.model, "name", type(self.model).__name__)
+        return (
+            f"Parameterization(kind={self.kind!r}, model={model_name!r}, "
+            f"m={self.n_params}, p={self.n_full}, names=[{shown}])"
+        )
