@@ -1,0 +1,360 @@
+"""Meshcat 3-D viewer for any regressor_ctrl model, with a ghost of the desired motion.
+
+``MeshcatViewer(model)`` starts a Meshcat server (a subprocess serving the viewer on
+``viewer.url``, no browser needed), draws the robot from its URDF visuals (or as a stick
+figure) and, optionally, a translucent second copy, the *ghost*, showing the desired
+configuration. Closed chains (:class:`regressor_ctrl.closed_chain.ClosedChainModel`) are
+drawn with every body of their spanning tree placed by ``tree_configuration(q)``, so a
+four-bar appears closed. :meth:`MeshcatViewer.close` always stops the server (it is also
+called at interpreter exit and by the context manager)::
+
+    with MeshcatViewer(model) as viewer:
+        viewer.display(q, q_desired)
+        viewer.replay(log)                      # a SimulationLog, in real time
+        log = simulate(..., callback=viewer.live_callback())
+
+meshcat is an optional dependency (``pip install regressor_ctrl[viz]``), imported when a
+viewer is created.
+"""
+
+from __future__ import annotations
+
+import atexit
+import contextlib
+import io
+import os
+import time
+import weakref
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from .._validation import as_vector
+from ..exceptions import InvalidInputError, ModelError
+from .geometry import build_visual_model, robot_reach
+
+__all__ = ["DEFAULT_GHOST_COLOR", "MeshcatViewer"]
+
+#: RGBA colour of the ghost (translucent blue).
+DEFAULT_GHOST_COLOR: tuple[float, float, float, float] = (0.25, 0.55, 1.0, 0.35)
+
+_ROOT = "regressor_ctrl"
+
+
+def _import_meshcat():
+    try:
+        import meshcat
+        from pinocchio.visualize import MeshcatVisualizer
+    except ImportError as exc:  # pragma: no cover - depends on the installation
+        raise ImportError(
+            "the Meshcat viewer needs the 'meshcat' package: pip install 'regressor_ctrl[viz]'"
+        ) from exc
+    return meshcat, MeshcatVisualizer
+
+
+class _TreeView:
+    """What the viewer needs of a model: its tree, the map q -> q_tree, its URDF."""
+
+    def __init__(self, model: Any):
+        import pinocchio as pin
+
+        self.nq: int
+        self.xml_text: str | None = None
+        self.urdf_path: str | None = None
+        self.to_tree: Callable[[np.ndarray], np.ndarray]
+        if isinstance(model, pin.Model):
+            self.pin_model = model
+            self.nq = model.nq
+            self.to_tree = lambda q: q
+            return
+        source = model
+        if hasattr(model, "tree_configuration"):  # closed chain: draw the whole tree
+            tree = getattr(model, "tree", None) or getattr(model, "tree_model", None)
+            source = tree if tree is not None else model
+            self.to_tree = model.tree_configuration
+        else:
+            self.to_tree = lambda q: q
+        pin_model = getattr(source, "pinocchio_model", None)
+        if pin_model is None:
+            raise ModelError(
+                f"cannot display {type(model).__name__}: the viewer needs a model built from "
+                "a URDF (RobotModel, ClosedChainModel) or a pinocchio.Model; for the paper's "
+                "closed-form arm, view RobotModel.from_urdf(MIT_ARM_URDF) instead"
+            )
+        self.pin_model = pin_model
+        self.nq = int(model.nq)
+        for attr in ("xml_text", "urdf_xml"):
+            text = getattr(source, attr, None)
+            if isinstance(text, str):
+                self.xml_text = text
+                break
+        for attr in ("urdf_path", "source", "path"):
+            path = getattr(source, attr, None)
+            if isinstance(path, (str, os.PathLike)) and os.path.isfile(path):
+                self.urdf_path = os.fspath(path)
+                break
+
+
+class MeshcatViewer:
+    """Show a robot (and a ghost of its desired motion) in a Meshcat viewer.
+
+    Parameters
+    ----------
+    model : RobotModel, ClosedChainModel or pinocchio.Model
+        The model whose configurations ``q`` (shape ``(nq,)``, rad or m) are displayed.
+    urdf : str or os.PathLike, optional
+        URDF file with the ``<visual>`` shapes, if the model does not know its own.
+    package_dirs : sequence of str, optional
+        Folders resolving ``package://`` mesh URIs.
+    visual_model : pinocchio.GeometryModel, optional
+        Shapes to draw (overrides ``urdf``).
+    ghost : bool
+        Also draw the translucent ghost for the desired configuration.
+    color : sequence of 4 floats, optional
+        RGBA colour overriding the URDF colours of the robot.
+    ghost_color : sequence of 4 floats
+        RGBA colour of the ghost (alpha < 1 makes it translucent).
+    zmq_url : str, optional
+        Connect to a running ``meshcat-server`` instead of starting one (then
+        :meth:`close` leaves that server alone).
+    open_browser : bool
+        Open the viewer's page in the default web browser.
+    camera : "auto", "top", "oblique" or None
+        Initial camera: "top" looks down the z axis (planar arms in the horizontal plane),
+        "oblique" from the side; "auto" picks "top" when every joint turns about z.
+
+    Attributes
+    ----------
+    url : str
+        Web address of the viewer page.
+    """
+
+    def __init__(
+        self,
+        model: Any,
+        *,
+        urdf: str | os.PathLike | None = None,
+        package_dirs: Sequence[str] | None = None,
+        visual_model: Any = None,
+        ghost: bool = True,
+        color: Sequence[float] | None = None,
+        ghost_color: Sequence[float] = DEFAULT_GHOST_COLOR,
+        zmq_url: str | None = None,
+        open_browser: bool = False,
+        camera: str | None = "auto",
+    ) -> None:
+        meshcat, PinMeshcatVisualizer = _import_meshcat()
+        self._tree = _TreeView(model)
+        if color is not None:
+            color = as_vector("color", color, 4).tolist()
+        ghost_rgba = as_vector("ghost_color", ghost_color, 4).tolist()
+        if camera not in ("auto", "top", "oblique", None):
+            raise InvalidInputError(
+                f"camera must be 'auto', 'top', 'oblique' or None, got {camera!r}"
+            )
+        pin_model = self._tree.pin_model
+        if visual_model is None:
+            visual_model = build_visual_model(
+                pin_model,
+                xml_text=self._tree.xml_text if urdf is None else None,
+                urdf_path=urdf if urdf is not None else self._tree.urdf_path,
+                package_dirs=package_dirs,
+            )
+        self.visual_model = visual_model
+        self._server_proc = None
+        with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL
+            self._vis = meshcat.Visualizer(zmq_url=zmq_url)
+        self._server_proc = self._vis.window.server_proc
+        self._finalizer = weakref.finalize(self, _stop_server, self._vis.window)
+        atexit.register(self._finalizer)
+        self.url: str = self._vis.url()
+        try:
+            self._robot = PinMeshcatVisualizer(
+                pin_model, None, visual_model, copy_models=False
+            )
+            self._robot.initViewer(viewer=self._vis)
+            self._robot.loadViewerModel(rootNodeName=f"{_ROOT}/robot", visual_color=color)
+            self._ghost = None
+            if ghost:
+                self._ghost = PinMeshcatVisualizer(
+                    pin_model, None, visual_model, copy_models=False
+                )
+                self._ghost.initViewer(viewer=self._vis)
+                self._ghost.loadViewerModel(
+                    rootNodeName=f"{_ROOT}/ghost", visual_color=ghost_rgba
+                )
+            self._set_camera(camera)
+            if open_browser:
+                self._vis.open()
+        except BaseException:
+            self.close()
+            raise
+        self._last_q: np.ndarray | None = None
+
+    # --- life cycle ---------------------------------------------------------------
+    @property
+    def is_running(self) -> bool:
+        """Whether this viewer's own server process is alive."""
+        return self._server_proc is not None and self._server_proc.poll() is None
+
+    def close(self) -> None:
+        """Stop the Meshcat server this viewer started (idempotent, never raises)."""
+        self._finalizer()
+        with contextlib.suppress(Exception):
+            atexit.unregister(self._finalizer)
+
+    def __enter__(self) -> MeshcatViewer:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        state = "running" if self.is_running else "closed"
+        return f"<MeshcatViewer {self.url} ({state})>"
+
+    # --- drawing ------------------------------------------------------------------
+    def _set_camera(self, camera: str | None) -> None:
+        if camera is None:
+            return
+        model = self._tree.pin_model
+        reach = max(robot_reach(model), 0.3)
+        if camera == "auto":
+            planar = all(
+                model.joints[j].shortname() == "JointModelRZ" for j in range(1, model.njoints)
+            )
+            camera = "top" if planar else "oblique"
+        # Meshcat's camera node is Y-up ("rotated"): [x, height, -y].
+        if camera == "top":
+            position = [0.0, 1.7 * reach, 1e-3]
+        else:
+            position = [1.3 * reach, 0.9 * reach, 1.3 * reach]
+        self._vis["/Cameras/default/rotated/<object>"].set_property("position", position)
+
+    def _tree_q(self, name: str, q: Any) -> np.ndarray:
+        q = as_vector(name, q, self._tree.nq)
+        return np.asarray(self._tree.to_tree(q), dtype=np.float64)
+
+    def display(self, q: Any, q_desired: Any | None = None) -> None:
+        """Place the robot at ``q`` and, if given, the ghost at ``q_desired``.
+
+        Parameters
+        ----------
+        q, q_desired : array_like, shape (nq,)
+            Configurations of the model (rad or m; for a closed chain its independent
+            coordinates, the whole linkage is drawn).
+        """
+        self._robot.display(self._tree_q("q", q))
+        if q_desired is not None:
+            self.display_ghost(q_desired)
+
+    def display_ghost(self, q_desired: Any) -> None:
+        """Place the ghost at ``q_desired`` (shape ``(nq,)``); no-op without a ghost."""
+        if self._ghost is not None:
+            self._ghost.display(self._tree_q("q_desired", q_desired))
+
+    def show_ghost(self, visible: bool) -> None:
+        """Show or hide the ghost."""
+        if self._ghost is not None:
+            self._vis[f"{_ROOT}/ghost"].set_property("visible", bool(visible))
+
+    def static_html(self) -> str:
+        """Return the current scene as a self-contained HTML page (works offline)."""
+        return self._vis.static_html()
+
+    def save_html(self, path: str | os.PathLike) -> None:
+        """Write :meth:`static_html` to ``path``."""
+        with open(path, "w", encoding="utf-8") as fh:
+            fh.write(self.static_html())
+
+    # --- motion -------------------------------------------------------------------
+    def replay(
+        self,
+        log: Any,
+        *,
+        realtime: bool = True,
+        speed: float = 1.0,
+        fps: float = 30.0,
+    ) -> int:
+        """Play a :class:`~regressor_ctrl.simulation.SimulationLog` back.
+
+        Parameters
+        ----------
+        log : SimulationLog
+            Needs ``t`` (N,), ``q`` (N, nq) and, for the ghost, ``q_d`` (N, nq).
+        realtime : bool
+            Pace the frames by the wall clock (``speed`` times real time); if False, send
+            them as fast as possible.
+        speed : float
+            Playback speed factor (> 0).
+        fps : float
+            Frames per second of playback (> 0).
+
+        Returns
+        -------
+        int
+            Number of frames displayed.
+        """
+        if not (speed > 0 and fps > 0):
+            raise InvalidInputError(f"speed and fps must be positive, got {speed}, {fps}")
+        t = np.asarray(log.t, dtype=np.float64)
+        q = np.asarray(log.q, dtype=np.float64)
+        q_d = getattr(log, "q_d", None)
+        if t.size == 0:
+            return 0
+        frame_times = np.arange(t[0], t[-1] + 1e-12, speed / fps)
+        indices = np.unique(np.searchsorted(t, frame_times).clip(0, t.size - 1))
+        start = time.perf_counter()
+        for i in indices:
+            if realtime:
+                delay = (t[i] - t[0]) / speed - (time.perf_counter() - start)
+                if delay > 0:
+                    time.sleep(delay)
+            self.display(q[i], None if q_d is None else q_d[i])
+        return int(indices.size)
+
+    def live_callback(
+        self, *, fps: float = 30.0, realtime: bool = False
+    ) -> Callable[..., None]:
+        """Return a ``callback`` for :func:`regressor_ctrl.simulation.simulate`.
+
+        The callback draws the robot at the simulated ``q`` and the ghost at the desired
+        ``q_d`` at most ``fps`` times per simulated second; with ``realtime`` it also
+        slows the simulation down to the wall clock, so the motion is seen at its true
+        speed.
+        """
+        if fps <= 0:
+            raise InvalidInputError(f"fps must be positive, got {fps}")
+        state = {"next": -np.inf, "start": None}
+
+        def callback(t: float, q: Any, *args: Any, q_d: Any = None, **kwargs: Any) -> None:
+            if t < state["next"]:
+                return
+            state["next"] = t + 1.0 / fps
+            if realtime:
+                now = time.perf_counter()
+                if state["start"] is None:
+                    state["start"] = now - t
+                delay = t - (now - state["start"])
+                if delay > 0:
+                    time.sleep(delay)
+            self.display(q, q_d)
+
+        return callback
+
+
+def _stop_server(window: Any) -> None:
+    """Close the ZMQ socket and kill the server process a viewer started."""
+    with contextlib.suppress(Exception):
+        window.zmq_socket.close(linger=0)
+    proc = getattr(window, "server_proc", None)
+    if proc is not None and proc.poll() is None:
+        with contextlib.suppress(Exception):
+            proc.kill()
+        with contextlib.suppress(Exception):
+            proc.wait(timeout=5)
+    if proc is not None:
+        for stream in (proc.stdout, proc.stderr):
+            with contextlib.suppress(Exception):
+                stream.close()

@@ -1,0 +1,214 @@
+"""Meshcat viewer: server life cycle, display, replay, live callback, headless rendering."""
+
+from __future__ import annotations
+
+import shutil
+import signal
+import subprocess
+from contextlib import contextmanager
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+pytest.importorskip("meshcat")
+pin = pytest.importorskip("pinocchio")
+
+from regressor_ctrl.exceptions import InvalidInputError, ModelError, ShapeError  # noqa: E402
+from regressor_ctrl.viz import MeshcatViewer, build_visual_model, stick_figure  # noqa: E402
+
+L1, L2 = 0.4, 0.3  # link lengths of the test arm (m)
+
+TWO_LINK_URDF = f"""<?xml version="1.0"?>
+<robot name="two_link">
+  <link name="base"/>
+  <link name="link1">
+    <inertial><origin xyz="{L1 / 2} 0 0"/><mass value="1.0"/>
+      <inertia ixx="0.001" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><origin xyz="{L1 / 2} 0 0"/><geometry><box size="{L1} 0.04 0.04"/></geometry>
+    </visual>
+  </link>
+  <link name="link2">
+    <inertial><origin xyz="{L2 / 2} 0 0"/><mass value="0.5"/>
+      <inertia ixx="0.001" iyy="0.005" izz="0.005" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><origin xyz="{L2 / 2} 0 0"/><geometry><box size="{L2} 0.04 0.04"/></geometry>
+    </visual>
+  </link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="link1"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="10"/></joint>
+  <joint name="j2" type="revolute"><parent link="link1"/><child link="link2"/>
+    <origin xyz="{L1} 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="10"/></joint>
+</robot>
+"""
+
+
+@pytest.fixture
+def two_link_urdf(tmp_path: Path) -> Path:
+    path = tmp_path / "two_link.urdf"
+    path.write_text(TWO_LINK_URDF)
+    return path
+
+
+@pytest.fixture
+def two_link_model(two_link_urdf: Path):
+    return pin.buildModelFromUrdf(str(two_link_urdf))
+
+
+@contextmanager
+def time_limit(seconds: int):
+    """Fail the test (instead of hanging CI) if the block takes longer than ``seconds``."""
+
+    def handler(signum, frame):
+        raise TimeoutError(f"viewer test exceeded {seconds} s")
+
+    old = signal.signal(signal.SIGALRM, handler)
+    signal.alarm(seconds)
+    try:
+        yield
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, old)
+
+
+def test_viewer_starts_without_browser_displays_and_always_stops(
+    two_link_model, two_link_urdf
+):
+    viewer = None
+    try:
+        with time_limit(30):
+            viewer = MeshcatViewer(two_link_model, urdf=two_link_urdf)
+            assert viewer.is_running
+            assert viewer.url.startswith("http://")
+            viewer.display([0.3, 0.8], [0.5, 0.6])
+            viewer.show_ghost(False)
+            viewer.show_ghost(True)
+            html = viewer.static_html()
+            assert "<html" in html.lower()  # the content is checked by the chromium test
+            with pytest.raises(ShapeError):
+                viewer.display([0.1, 0.2, 0.3])
+    finally:
+        if viewer is not None:
+            proc = viewer._server_proc
+            viewer.close()
+            assert proc.poll() is not None, "meshcat server still running after close()"
+            viewer.close()  # idempotent
+            assert not viewer.is_running
+
+
+def test_viewer_context_manager_stops_server_on_error(two_link_model):
+    with time_limit(30):
+        with (
+            pytest.raises(RuntimeError, match="boom"),
+            MeshcatViewer(two_link_model) as viewer,
+        ):
+            proc = viewer._server_proc
+            raise RuntimeError("boom")
+        assert proc.poll() is not None
+
+
+def test_replay_shows_every_frame_of_a_log_and_live_callback_throttles(two_link_model):
+    t = np.arange(0.0, 1.0 + 1e-9, 0.005)  # 201 samples at 200 Hz
+    q = np.column_stack([np.sin(t), np.cos(t)])
+    log = SimpleNamespace(t=t, q=q, q_d=q + 0.01)
+    with time_limit(30), MeshcatViewer(two_link_model) as viewer:
+        # 1 s at 30 fps -> frames at 0, 1/30, ..., 30/30: 31 distinct samples.
+        assert viewer.replay(log, realtime=False, fps=30) == 31
+        calls = []
+        viewer.display = lambda q, q_d=None: calls.append((q, q_d))  # spy
+        callback = viewer.live_callback(fps=10)
+        for ti, qi in zip(t, q, strict=True):
+            callback(ti, qi, q_d=qi)
+        # 10 frames per simulated second over 1 s: t = 0, 0.1, ..., 1.0 (float rounding
+        # may merge the last one), so 10 or 11 frames out of 201 steps.
+        assert len(calls) in (10, 11)
+        with pytest.raises(InvalidInputError):
+            viewer.replay(log, speed=0.0)
+
+
+def test_stick_figure_draws_models_without_visuals(two_link_model):
+    geom = stick_figure(two_link_model)
+    names = [g.name for g in geom.geometryObjects]
+    # a sphere per joint, the link1->j2 offset, and link2's tip (towards 2 x its com).
+    assert "joint_j1" in names and "joint_j2" in names
+    assert "link_to_j2" in names and "tip_of_j2" in names
+    tip = next(g for g in geom.geometryObjects if g.name == "tip_of_j2")
+    assert tip.geometry.halfLength * 2 == pytest.approx(L2)  # 2 x com = 2 x L2/2
+    # A URDF with visuals gives its own shapes; one without falls back to the stick figure.
+    from_urdf = build_visual_model(two_link_model, xml_text=TWO_LINK_URDF)
+    assert from_urdf.ngeoms == 2
+    bare = TWO_LINK_URDF.replace("<visual>", "<!--").replace("</visual>", "-->")
+    assert build_visual_model(two_link_model, xml_text=bare).ngeoms == geom.ngeoms
+
+
+def test_viewer_rejects_models_it_cannot_draw():
+    with pytest.raises(ModelError, match="cannot display"):
+        MeshcatViewer(object())
+
+
+def _find_chromium() -> str | None:
+    for name in ("chromium", "chromium-browser", "google-chrome"):
+        path = shutil.which(name)
+        if path:
+            return path
+    return None
+
+
+def render_png(html: str, tmp_path: Path, size=(640, 480)) -> np.ndarray:
+    """Render an HTML page with headless Chromium; return the RGB pixels (H, W, 3)."""
+    from PIL import Image
+
+    chromium = _find_chromium()
+    page, png = tmp_path / "scene.html", tmp_path / "scene.png"
+    page.write_text(html, encoding="utf-8")
+    cmd = [
+        chromium,
+        "--headless",
+        "--no-sandbox",
+        "--use-angle=swiftshader",
+        "--enable-unsafe-swiftshader",
+        "--disable-gpu",
+        f"--screenshot={png}",
+        f"--window-size={size[0]},{size[1]}",
+        "--virtual-time-budget=10000",
+        "--no-first-run",
+        "--disable-background-networking",
+        f"--user-data-dir={tmp_path / 'chromium-profile'}",
+        page.as_uri(),
+    ]
+    subprocess.run(cmd, capture_output=True, timeout=90, check=False)
+    assert png.is_file(), "chromium did not write a screenshot"
+    return np.asarray(Image.open(png).convert("RGB")).astype(int)
+
+
+@pytest.mark.skipif(
+    _find_chromium() is None, reason="chromium not installed (.ci/run installs it)"
+)
+def test_headless_chromium_render_shows_the_arm_where_it_is(two_link_model, tmp_path):
+    q = np.array([0.5, 0.9])  # j2 is relative: link 2 points at 1.4 rad
+    with time_limit(120):
+        with MeshcatViewer(two_link_model, color=(1.0, 0.0, 0.0, 1.0), camera="top") as viewer:
+            viewer.display(q, q_desired=q + 0.4)
+            html = viewer.static_html()
+        (tmp_path / "copy.html").write_text(html)
+        rgb = render_png(html, tmp_path)
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    red = (r > 150) & (g < 90) & (b < 90)  # the robot (Phong-lit pure red)
+    # A blank canvas (the blue gradient background) has no red pixel at all; the arm,
+    # 0.7 m long and 4 cm wide, seen from 1.2 m covers about 1-2 % of the picture.
+    assert red.mean() > 0.003, f"only {red.mean():.4%} red pixels: the arm is not drawn"
+    # The arm is where its kinematics put it: with the top camera the base is at the
+    # picture's centre, x to the right, y up. Compare the direction of the red pixels'
+    # centroid with the direction of the arm's centroid (points along both links).
+    s = np.linspace(0, 1, 50)[:, None]
+    elbow = L1 * np.array([np.cos(q[0]), np.sin(q[0])])
+    tip = elbow + L2 * np.array([np.cos(q.sum()), np.sin(q.sum())])
+    points = np.vstack([s * elbow, elbow + s * (tip - elbow)])
+    expected = np.arctan2(points[:, 1].mean(), points[:, 0].mean())
+    rows, cols = np.nonzero(red)
+    height, width = red.shape
+    measured = np.arctan2(-(rows.mean() - height / 2), cols.mean() - width / 2)
+    # 10 degrees: the perspective of a slightly tilted top view and the boxes' width shift
+    # the centroid a little; a wrong configuration (or a mirrored axis) is off by >> 10.
+    assert abs(np.rad2deg(expected - measured)) < 10
