@@ -1,0 +1,108 @@
+"""Sums of sinusoids, for persistently exciting trajectories (parameter convergence).
+
+Coordinate ``j`` follows
+
+    q_d,j(t) = offset_j + sum_k A_jk sin(w_jk t + phi_jk),       w_jk = 2 pi f_jk
+
+    v_d,j(t) = sum_k A_jk w_jk cos(w_jk t + phi_jk)
+    a_d,j(t) = -sum_k A_jk w_jk^2 sin(w_jk t + phi_jk)
+
+A sum of ``K`` sinusoids of distinct frequencies excites up to ``2 K`` parameters per
+coordinate; the adaptive law's estimates converge to the true values when the regressor
+along the trajectory is persistently exciting (the paper's Remark 2).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..exceptions import InvalidInputError, ShapeError
+from .base import TrajectoryBase
+
+__all__ = ["SinusoidTrajectory"]
+
+
+def _matrix(name: str, x: np.ndarray | float, shape: tuple[int, int]) -> np.ndarray:
+    arr = np.asarray(x, dtype=np.float64)
+    try:
+        arr = np.broadcast_to(arr, shape).copy()
+    except ValueError:
+        raise ShapeError(
+            name, shape, arr.shape, hint="or a shape that broadcasts to it"
+        ) from None
+    if not np.all(np.isfinite(arr)):
+        raise InvalidInputError(f"{name} must be finite")
+    return arr
+
+
+class SinusoidTrajectory(TrajectoryBase):
+    """Sum of sinusoids per coordinate (see the module docstring for the formulas).
+
+    Parameters
+    ----------
+    amplitudes : array_like, shape (dim, K)
+        ``A_jk`` (rad or m). A 1-D array means one sinusoid per coordinate (``K = 1``).
+    frequencies : array_like, shape (K,) or (dim, K)
+        ``f_jk`` in Hz (not rad/s), ``> 0``; a ``(K,)`` vector is shared by all coordinates.
+    phases : array_like, broadcastable to (dim, K), optional
+        ``phi_jk`` (rad); default 0.
+    offset : array_like, shape (dim,), optional
+        Centre ``offset_j`` (rad or m); default 0.
+
+    Examples
+    --------
+    Two coordinates, two harmonics each:
+
+    >>> traj = SinusoidTrajectory([[0.3, 0.1], [0.2, 0.1]], [0.5, 1.5],
+    ...                           phases=[[0.0, 1.0], [0.5, 2.0]], offset=[0.5, 1.8])
+    """
+
+    def __init__(
+        self,
+        amplitudes: np.ndarray,
+        frequencies: np.ndarray,
+        *,
+        phases: np.ndarray | float = 0.0,
+        offset: np.ndarray | float = 0.0,
+    ) -> None:
+        A = np.asarray(amplitudes, dtype=np.float64)
+        if A.ndim == 1:
+            A = A[:, None]
+        if A.ndim != 2 or A.size == 0:
+            raise ShapeError("amplitudes", ("dim", "K"), A.shape)
+        shape = (A.shape[0], A.shape[1])
+        self.amplitudes = _matrix("amplitudes", A, shape)
+        self.frequencies = _matrix("frequencies", frequencies, shape)
+        if np.any(self.frequencies <= 0):
+            raise InvalidInputError(f"frequencies must be positive (Hz), got {frequencies!r}")
+        self.phases = _matrix("phases", phases, shape)
+        off = np.asarray(offset, dtype=np.float64)
+        try:
+            self.offset = np.broadcast_to(off, (shape[0],)).copy()
+        except ValueError:
+            raise ShapeError("offset", (shape[0],), off.shape) from None
+        if not np.all(np.isfinite(self.offset)):
+            raise InvalidInputError("offset must be finite")
+        self.dim = shape[0]
+        self._w = 2.0 * np.pi * self.frequencies
+        self._Aw = self.amplitudes * self._w
+        self._Aw2 = self._Aw * self._w
+
+    def __repr__(self) -> str:
+        return (
+            f"SinusoidTrajectory(dim={self.dim}, harmonics={self.amplitudes.shape[1]}, "
+            f"frequencies={self.frequencies.tolist()} Hz)"
+        )
+
+    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return ``(q_d, v_d, a_d)`` at time ``t`` (s), each of shape ``(dim,)``."""
+        tf = float(t)
+        if not np.isfinite(tf):
+            raise InvalidInputError(f"time t must be a finite number of seconds, got {t!r}")
+        arg = self._w * tf + self.phases
+        s, c = np.sin(arg), np.cos(arg)
+        return (
+            self.offset + (self.amplitudes * s).sum(axis=1),
+            (self._Aw * c).sum(axis=1),
+            -(self._Aw2 * s).sum(axis=1),
+        )
