@@ -1,0 +1,253 @@
+"""Figures of simulation logs: tracking errors, parameter estimates, torques.
+
+matplotlib is an optional dependency (``pip install regressor_ctrl[plot]``), imported when
+a figure is made. The functions build :class:`matplotlib.figure.Figure` objects directly
+(no ``pyplot`` state, no GUI backend: files are written with the Agg renderer, and a
+figure returned in a notebook is shown inline). Each takes
+:class:`~regressor_ctrl.simulation.SimulationLog` objects (anything with the same
+attributes works) and, with ``path``, saves the figure (format from the suffix: .png,
+.pdf, .svg).
+
+Units at this edge: errors and angles in degrees, torques in N.m, time in s.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from .exceptions import InvalidInputError
+
+__all__ = [
+    "plot_parameter_estimates",
+    "plot_torques",
+    "plot_tracking_errors",
+    "save_figure",
+]
+
+
+def _new_figure(n_rows: int, *, width: float = 7.0, row_height: float = 2.2):
+    try:
+        from matplotlib.figure import Figure
+    except ImportError as exc:  # pragma: no cover - depends on the installation
+        raise ImportError(
+            "plotting needs matplotlib: pip install 'regressor_ctrl[plot]'"
+        ) from exc
+    fig = Figure(figsize=(width, 0.8 + row_height * n_rows), layout="constrained")
+    axes = fig.subplots(n_rows, 1, sharex=True, squeeze=False)[:, 0]
+    return fig, axes
+
+
+def save_figure(fig: Any, path: str | os.PathLike, *, dpi: int = 120) -> None:
+    """Save ``fig`` to ``path`` (format from the suffix), creating the folder if needed.
+
+    Raises
+    ------
+    OSError
+        If the folder cannot be created or the file cannot be written.
+    """
+    folder = os.path.dirname(os.fspath(path))
+    if folder:
+        os.makedirs(folder, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+
+
+def _check_logs(logs: Mapping[str, Any]) -> None:
+    if not isinstance(logs, Mapping) or not logs:
+        raise InvalidInputError("logs must be a non-empty mapping {label: SimulationLog}")
+
+
+def _joint_labels(n: int, names: Sequence[str] | None) -> list[str]:
+    if names is not None and len(names) == n:
+        return [str(x) for x in names]
+    return [f"joint {i + 1}" for i in range(n)]
+
+
+def _mark_times(ax: Any, times: Sequence[float]) -> None:
+    for t in times:
+        ax.axvline(t, color="0.5", linestyle=":", linewidth=1)
+
+
+def plot_tracking_errors(
+    logs: Mapping[str, Any],
+    path: str | os.PathLike | None = None,
+    *,
+    title: str | None = None,
+    joint_names: Sequence[str] | None = None,
+    mark_times: Sequence[float] = (),
+):
+    """Tracking error ``q - q_d`` (deg) vs time, one panel per joint, one line per log.
+
+    Parameters
+    ----------
+    logs : mapping of str to SimulationLog
+        ``{label: log}``, e.g. ``{"PD": log_pd, "adaptive": log_ad}``; each log needs
+        ``t`` (N,), ``q`` and ``q_d`` (N, nq) in rad.
+    path : str or os.PathLike, optional
+        Save the figure there.
+    title : str, optional
+        Figure title.
+    joint_names : sequence of str, optional
+        Panel labels (default "joint 1", ...).
+    mark_times : sequence of float
+        Times (s) marked by dotted vertical lines (e.g. the end of the motion).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    _check_logs(logs)
+    n = np.asarray(next(iter(logs.values())).q).shape[1]
+    fig, axes = _new_figure(n)
+    labels = _joint_labels(n, joint_names)
+    for name, log in logs.items():
+        err = np.rad2deg(np.asarray(log.q) - np.asarray(log.q_d))
+        for j, ax in enumerate(axes):
+            ax.plot(log.t, err[:, j], label=name, linewidth=1.2)
+    for j, ax in enumerate(axes):
+        ax.axhline(0.0, color="k", linewidth=0.6)
+        _mark_times(ax, mark_times)
+        ax.set_ylabel(f"{labels[j]} error (deg)")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize="small")
+    axes[-1].set_xlabel("time (s)")
+    if title:
+        fig.suptitle(title)
+    if path is not None:
+        save_figure(fig, path)
+    return fig
+
+
+def plot_parameter_estimates(
+    log: Any,
+    path: str | os.PathLike | None = None,
+    *,
+    a_true: Sequence[float] | None = None,
+    parameter_names: Sequence[str] | None = None,
+    title: str | None = None,
+    mark_times: Sequence[float] = (),
+):
+    """Parameter estimates ``a_hat(t)`` vs time, with the true values as dashed lines.
+
+    Parameters
+    ----------
+    log : SimulationLog
+        Needs ``t`` (N,) and ``a_hat`` (N, m) (an adaptive run).
+    path : str or os.PathLike, optional
+        Save the figure there.
+    a_true : sequence of float, optional
+        True values (m,); default ``log.a_true`` when the log has them.
+    parameter_names : sequence of str, optional
+        Legend labels; default ``log.parameter_names``.
+    title : str, optional
+        Figure title.
+    mark_times : sequence of float
+        Times (s) marked by dotted vertical lines.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    InvalidInputError
+        If the log has no parameter estimates.
+    """
+    a_hat = getattr(log, "a_hat", None)
+    if a_hat is None:
+        raise InvalidInputError(
+            "this log has no parameter estimates (a_hat is None): plot an adaptive run"
+        )
+    a_hat = np.asarray(a_hat)
+    m = a_hat.shape[1]
+    if a_true is None:
+        a_true = getattr(log, "a_true", None)
+    names = parameter_names or getattr(log, "parameter_names", None)
+    names = (
+        list(names)
+        if names is not None and len(names) == m
+        else [f"a{i + 1}" for i in range(m)]
+    )
+    fig, (ax,) = _new_figure(1, row_height=3.2)
+    colors = [f"C{i % 10}" for i in range(m)]
+    for i in range(m):
+        ax.plot(log.t, a_hat[:, i], color=colors[i], label=f"{names[i]} estimate")
+        if a_true is not None:
+            ax.axhline(float(a_true[i]), color=colors[i], linestyle="--", linewidth=1)
+    if a_true is not None:
+        ax.plot([], [], color="k", linestyle="--", linewidth=1, label="true values")
+    _mark_times(ax, mark_times)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("parameter value (SI)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize="small", ncol=2)
+    if title:
+        fig.suptitle(title)
+    if path is not None:
+        save_figure(fig, path)
+    return fig
+
+
+def plot_torques(
+    logs: Mapping[str, Any],
+    path: str | os.PathLike | None = None,
+    *,
+    torque_limit: float | Sequence[float] | None = None,
+    applied: bool = True,
+    title: str | None = None,
+    joint_names: Sequence[str] | None = None,
+    mark_times: Sequence[float] = (),
+):
+    """Joint torques (N.m) vs time, one panel per joint, one line per log.
+
+    Parameters
+    ----------
+    logs : mapping of str to SimulationLog
+        Each needs ``t`` and ``tau_applied`` (or ``tau_cmd``), shape (N, nv).
+    path : str or os.PathLike, optional
+        Save the figure there.
+    torque_limit : float or sequence of float, optional
+        Saturation level(s) drawn as dashed lines at +-limit.
+    applied : bool
+        Plot the torque applied to the plant (after saturation and gain error); if
+        False the controller's command.
+    title : str, optional
+        Figure title.
+    joint_names : sequence of str, optional
+        Panel labels.
+    mark_times : sequence of float
+        Times (s) marked by dotted vertical lines.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    _check_logs(logs)
+    attr = "tau_applied" if applied else "tau_cmd"
+    n = np.asarray(getattr(next(iter(logs.values())), attr)).shape[1]
+    fig, axes = _new_figure(n)
+    labels = _joint_labels(n, joint_names)
+    limits = None
+    if torque_limit is not None:
+        limits = np.broadcast_to(np.asarray(torque_limit, dtype=float), (n,))
+    for name, log in logs.items():
+        tau = np.asarray(getattr(log, attr))
+        for j, ax in enumerate(axes):
+            ax.plot(log.t, tau[:, j], label=name, linewidth=1.0)
+    for j, ax in enumerate(axes):
+        if limits is not None:
+            for sign in (-1, 1):
+                ax.axhline(sign * limits[j], color="r", linestyle="--", linewidth=0.8)
+        _mark_times(ax, mark_times)
+        ax.set_ylabel(f"{labels[j]} torque (N.m)")
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize="small")
+    axes[-1].set_xlabel("time (s)")
+    if title:
+        fig.suptitle(title)
+    if path is not None:
+        save_figure(fig, path)
+    return fig
