@@ -1,0 +1,30 @@
+"""Sizing of gain arguments (private helper)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import InvalidInputError
+
+
+def infer_size(nv: int | None, **gains: Any) -> int:
+    """Size implied by the gains (a vector's length or a matrix's order), or ``nv``.
+
+    Raises
+    ------
+    InvalidInputError
+        If every gain is a scalar and ``nv`` is not given, or the gains disagree.
+    """
+    sizes = {name: int(np.shape(g)[0]) for name, g in gains.items() if np.ndim(g) in (1, 2)}
+    if nv is not None:
+        return int(nv)
+    if not sizes:
+        names = ", ".join(gains)
+        raise InvalidInputError(
+            f"all gains ({names}) are scalars: pass nv= to say how many joints there are"
+        )
+    if len(set(sizes.values())) > 1:
+        raise InvalidInputError(f"gains disagree on the number of joints: {sizes}")
+    return next(iter(sizes.values()))

@@ -1,0 +1,251 @@
+"""The parameter adaptation law ``a_hat_dot = -Gamma Y^T s`` (paper eq. (7)) and its options.
+
+:class:`AdaptationOptions` chooses the modifications; :class:`AdaptationLaw` holds the
+estimate ``a_hat`` (shape ``(m,)``) and advances it once per control step. The law is
+written with the product ``Y^T s`` (shape ``(m,)``) that the controller computes, so the
+joint-space, Remark-3 and Cartesian controllers share it.
+
+Continuous-time rate, before the bounds are applied::
+
+    r(a_hat) = 0                                             if |s| <= dead_zone
+    r(a_hat) = -Gamma (Y^T s + sigma (a_hat - a_hat0))       otherwise,
+    r_i = 0 for frozen parameters i.
+
+Sampling (``discrete=True``, the paper's implementation): explicit Euler with the control
+period, the estimate held between samples. The estimate used at sample ``k`` is
+``a_k = a_{k-1} + dt_k r_{k-1}`` with ``dt_k = t_k - t_{k-1}``, the time between the two
+calls (so the control period need not be given and the estimate lags the measurements by
+one sample, as on a real controller). ``discrete=False`` integrates the same
+continuous-time law by the explicit trapezoidal rule (Heun): ``a_k = a_{k-1} +
+dt_k / 2 (r_{k-1} + r_k(a_{k-1} + dt_k r_{k-1}))``, which uses the current sample and is
+second-order accurate; :meth:`AdaptationLaw.rate` gives the continuous-time rate itself
+for integrating ``a_hat`` together with the plant.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .._validation import as_gain_matrix, as_vector
+from ..exceptions import InvalidInputError, ShapeError
+
+__all__ = ["AdaptationLaw", "AdaptationOptions"]
+
+
+@dataclass(frozen=True)
+class AdaptationOptions:
+    """Modifications of the adaptation law (all off by default except sampling).
+
+    Parameters
+    ----------
+    dead_zone : float
+        ``delta >= 0`` (rad/s): no adaptation while ``||s||_2 <= delta``. Stops noise and
+        friction-induced residuals from driving the estimates (a robustness fix that
+        leaves a bounded tracking error of order ``delta``).
+    bounds : tuple of (array_like, array_like), optional
+        ``(lower, upper)``, each a scalar or shape ``(m,)`` (``-inf``/``inf`` allowed):
+        the estimates are kept in this box. By default by projection: after each update
+        the estimate is clipped to the box (in continuous time, a component at a bound
+        stops while its rate points outward). Exact for a diagonal ``Gamma``.
+    sigma : float or array_like, shape (m,)
+        ``sigma >= 0`` (1/s scaled by ``Gamma^-1``): sigma-modification, the rate gets
+        ``-Gamma sigma (a_hat - a_hat0)``, which pulls the estimates toward ``a_hat0``
+        and bounds drift at the price of a bias.
+    stop_on_sign_change : bool
+        The paper's implementation remark, "stop adapting the parameters and resume as
+        soon as the signs of their derivatives change". Our reading (it needs ``bounds``):
+        when an update would take an estimate ``a_hat_i`` out of its bounds, adaptation of
+        that parameter stops, leaving it at its last value inside the box (it is not
+        clipped to the bound); it resumes at the first sample where the sign of its
+        update has changed, i.e. points back into the box. Projection, by contrast,
+        moves the estimate onto the bound and lets it leave as soon as the update points
+        inward.
+    frozen : bool or array_like of bool, shape (m,)
+        Freeze all (``True``) or some estimates: their rate is zero. A controller started
+        with ``frozen=True`` and ``a_hat0`` set is a fixed-parameter controller with the
+        same structure.
+    discrete : bool
+        ``True``: explicit Euler at the control rate (the paper's implementation);
+        ``False``: trapezoidal integration of the continuous-time law (see the module
+        docstring).
+    """
+
+    dead_zone: float = 0.0
+    bounds: tuple[Any, Any] | None = None
+    sigma: Any = 0.0
+    stop_on_sign_change: bool = False
+    frozen: Any = False
+    discrete: bool = True
+
+    def __post_init__(self) -> None:
+        dz = float(self.dead_zone)
+        if not np.isfinite(dz) or dz < 0:
+            raise InvalidInputError(f"dead_zone must be finite and >= 0 (rad/s), got {dz}")
+        sigma = np.asarray(self.sigma, dtype=np.float64)
+        if sigma.ndim > 1 or not np.all(np.isfinite(sigma)) or np.any(sigma < 0):
+            raise InvalidInputError(
+                f"sigma must be a finite scalar or vector >= 0, got {self.sigma!r}"
+            )
+        if self.bounds is not None and len(self.bounds) != 2:
+            raise InvalidInputError("bounds must be a pair (lower, upper)")
+        if self.stop_on_sign_change and self.bounds is None:
+            raise InvalidInputError(
+                "stop_on_sign_change stops an estimate at its bounds: give bounds=(lo, hi)"
+            )
+
+
+class AdaptationLaw:
+    """State and update of the estimate ``a_hat`` (see the module docstring).
+
+    Parameters
+    ----------
+    Gamma : float or array_like, shape (m,) or (m, m)
+        Adaptation gain, symmetric positive definite.
+    a_hat0 : array_like, shape (m,)
+        Initial estimate (SI units of the parameters).
+    options : AdaptationOptions
+        Modifications of the law.
+
+    Raises
+    ------
+    GainError, ShapeError, NonFiniteError, InvalidInputError
+        Bad gain, shapes, bounds with ``lower > upper``, or ``a_hat0`` outside the bounds.
+    """
+
+    def __init__(self, Gamma: Any, a_hat0: Any, options: AdaptationOptions) -> None:
+        self.a_hat0 = as_vector("a_hat0", a_hat0, np.size(a_hat0))
+        m = self.m = self.a_hat0.size
+        self.Gamma = as_gain_matrix("Gamma", Gamma, m)
+        self.options = options
+        self._diag = bool(np.count_nonzero(self.Gamma - np.diag(np.diag(self.Gamma))) == 0)
+        self._gdiag = np.diag(self.Gamma).copy()
+        self._sigma = self._per_parameter("sigma", options.sigma)
+        self._has_sigma = bool(np.any(self._sigma > 0))
+        self._frozen0 = self._per_parameter("frozen", options.frozen, dtype=bool)
+        if options.bounds is None:
+            self.lower = np.full(m, -np.inf)
+            self.upper = np.full(m, np.inf)
+        else:
+            self.lower = self._per_parameter("bounds[0]", options.bounds[0], finite=False)
+            self.upper = self._per_parameter("bounds[1]", options.bounds[1], finite=False)
+            if np.any(np.isnan(self.lower)) or np.any(np.isnan(self.upper)):
+                raise InvalidInputError("bounds must not contain NaN")
+            if np.any(self.lower > self.upper):
+                raise InvalidInputError(
+                    f"bounds: lower must be <= upper, got {self.lower} > {self.upper}"
+                )
+            outside = np.flatnonzero((self.a_hat0 < self.lower) | (self.a_hat0 > self.upper))
+            if outside.size:
+                raise InvalidInputError(
+                    f"a_hat0 is outside the bounds at index {outside.tolist()}: "
+                    "start the estimates inside the box"
+                )
+        self._bounded = options.bounds is not None
+        self.reset()
+
+    def _per_parameter(
+        self, name: str, x: Any, *, dtype: type = np.float64, finite: bool = True
+    ) -> np.ndarray:
+        arr = np.asarray(x, dtype=dtype)
+        if arr.ndim == 0:
+            return np.full(self.m, arr, dtype=dtype)
+        if arr.shape != (self.m,):
+            raise ShapeError(name, (self.m,), arr.shape, hint="a scalar or one per parameter")
+        if finite and dtype is np.float64 and not np.all(np.isfinite(arr)):
+            raise InvalidInputError(f"{name} must be finite, got {arr.tolist()}")
+        return arr.copy()
+
+    # --- state ------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Back to ``a_hat0``, the options' frozen mask, no sample held."""
+        self.a_hat = self.a_hat0.copy()
+        self.frozen = self._frozen0.copy()
+        self.stopped = np.zeros(self.m, dtype=bool)
+        self._stop_sign = np.zeros(self.m)
+        self._t_prev: float | None = None
+        self._rate_prev = np.zeros(self.m)
+        #: Rate ``r`` computed at the last sample (units of ``a`` per second).
+        self.a_hat_dot = np.zeros(self.m)
+
+    # --- the law ----------------------------------------------------------------------
+    def _raw_rate(self, a: np.ndarray, Yts: np.ndarray, adapting: bool) -> np.ndarray:
+        if not adapting:
+            return np.zeros(self.m)
+        g = Yts + self._sigma * (a - self.a_hat0) if self._has_sigma else Yts
+        r = -(self._gdiag * g) if self._diag else -(self.Gamma @ g)
+        r[self.frozen] = 0.0
+        return r
+
+    def adapting(self, s: np.ndarray) -> bool:
+        """Return False inside the dead zone ``||s|| <= dead_zone``, else True."""
+        dz = self.options.dead_zone
+        return dz == 0.0 or float(np.sqrt(s @ s)) > dz
+
+    def rate(self, a: np.ndarray, Yts: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """Continuous-time rate ``a_hat_dot`` at the estimate ``a``, shape ``(m,)``.
+
+        Includes the dead zone, sigma-modification, freezing and the projection onto the
+        bounds (a component at a bound with an outward rate is zeroed; for
+        ``stop_on_sign_change`` this is its continuous-time limit). Stateless: for
+        integrating ``a_hat`` together with the plant.
+        """
+        r = self._raw_rate(a, Yts, self.adapting(s))
+        if self._bounded:
+            r[((a >= self.upper) & (r > 0)) | ((a <= self.lower) & (r < 0))] = 0.0
+        return r
+
+    def step(self, t: float, Yts: np.ndarray, s: np.ndarray) -> np.ndarray:
+        """Advance the estimate to sample time ``t`` and return it (the value to use now).
+
+        Parameters
+        ----------
+        t : float
+            Sample time (s); must not decrease between calls (call :meth:`reset` first).
+        Yts : numpy.ndarray, shape (m,)
+            ``Y^T s`` at this sample.
+        s : numpy.ndarray, shape (nv,)
+            Sliding variable at this sample (for the dead zone).
+
+        Raises
+        ------
+        InvalidInputError
+            If ``t`` is earlier than the previous sample.
+        """
+        adapting = self.adapting(s)
+        if self._t_prev is not None:
+            dt = t - self._t_prev
+            if dt < 0:
+                raise InvalidInputError(
+                    f"control time went backwards ({t} s after {self._t_prev} s); "
+                    "call reset() before restarting a run"
+                )
+            if dt > 0:
+                inc = dt * self._rate_prev
+                if not self.options.discrete:
+                    r_now = self._raw_rate(self.a_hat + inc, Yts, adapting)
+                    inc = 0.5 * (inc + dt * r_now)
+                self._apply(inc)
+        self._t_prev = t
+        self._rate_prev = self._raw_rate(self.a_hat, Yts, adapting)
+        self.a_hat_dot = self._rate_prev
+        return self.a_hat
+
+    def _apply(self, inc: np.ndarray) -> None:
+        a_new = self.a_hat + inc
+        if not self._bounded:
+            self.a_hat = a_new
+            return
+        if not self.options.stop_on_sign_change:
+            self.a_hat = np.clip(a_new, self.lower, self.upper)
+            return
+        sign = np.sign(inc)
+        resume = self.stopped & (sign != 0) & (sign == -self._stop_sign)
+        self.stopped &= ~resume
+        leaving = ~self.stopped & ((a_new < self.lower) | (a_new > self.upper))
+        self._stop_sign[leaving] = sign[leaving]
+        self.stopped |= leaving
+        inc = np.where(self.stopped, 0.0, inc)
+        self.a_hat = self.a_hat + inc

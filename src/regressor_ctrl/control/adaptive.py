@@ -1,0 +1,254 @@
+"""Slotine-Li adaptive joint-space control (paper eqs. (5)-(8), Remark 3).
+
+With ``e = q - q_d``, ``qr_dot = v_d - Lambda e``, ``qr_ddot = a_d - Lambda e_dot`` and
+``s = v - qr_dot = e_dot + Lambda e``:
+
+``variant="joint"`` (eqs. (6)-(7))::
+
+    tau       = Y(q, v, qr_dot, qr_ddot) a_hat - K_D s   (+ robust term)
+    a_hat_dot = -Gamma Y^T s
+
+``variant="remark3"`` (``K_D = lambda H_hat``, eq. (16))::
+
+    Y'        = Y(q, v, qr_dot, qr_ddot - lambda s)
+    tau       = Y' a_hat = H_hat (qr_ddot - lambda s) + C_hat qr_dot + g_hat
+    a_hat_dot = -Gamma Y'^T s
+
+With ``Lambda = lambda I`` the Remark-3 torque is the paper's
+``H_hat (a_d - 2 lambda e_dot - lambda^2 e) + C_hat qr_dot + g_hat``, computed torque with
+critically damped error dynamics. Both laws make
+``V = 1/2 s^T H s + 1/2 a_tilde^T Gamma^-1 a_tilde`` (``a_tilde = a_hat - a``) decrease:
+``Vdot = -s^T K_D s`` for the joint law and ``Vdot = -lambda s^T H s`` (true ``H``) for
+Remark 3, because ``H s_dot + C s = Y a_tilde - K_D s`` (resp. ``Y' a_tilde - lambda H s``)
+and ``dH/dt - 2C`` is skew-symmetric.
+
+A parameterisation ``pi = pi_known + S a`` (all, base or payload parameters) enters as
+``tau = Y_full (pi_known + S a_hat) - K_D s`` with the adaptation driven by
+``Y_full S``; one regressor call per step.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .._validation import as_gain_matrix, as_vector
+from ..exceptions import GainError, InvalidInputError
+from ._parameters import as_parameterization
+from .adaptation import AdaptationLaw, AdaptationOptions
+from .base import check_step_inputs, check_time
+from .robust import SlidingModeTerm
+
+__all__ = ["AdaptiveController"]
+
+_VARIANTS = ("joint", "remark3")
+
+
+def positive_scalar(name: str, x: Any) -> float:
+    """Return ``x`` as a positive finite float or raise :class:`GainError`."""
+    if np.ndim(x) != 0:
+        raise GainError(name, x, "must be a positive scalar (lambda of K_D = lambda H_hat)")
+    val = float(x)
+    if not np.isfinite(val) or val <= 0:
+        raise GainError(name, x, "must be a positive finite scalar")
+    return val
+
+
+class AdaptiveController:
+    """Slotine-Li adaptive controller on any model or parameterisation.
+
+    Parameters
+    ----------
+    parameterization : Parameterization or DynamicsModel
+        What is adapted: a :class:`regressor_ctrl.parameterization.Parameterization`
+        (all, base or payload parameters), or a bare model (all its parameters).
+    Lambda : float or array_like, shape (nv,) or (nv, nv)
+        ``Lambda`` of ``s = e_dot + Lambda e`` (1/s), symmetric positive definite.
+    Kd : float or array_like
+        ``variant="joint"``: ``K_D`` (N.m.s/rad), symmetric positive definite, scalar,
+        shape ``(nv,)`` or ``(nv, nv)``. ``variant="remark3"``: the positive scalar
+        ``lambda`` (1/s) of ``K_D = lambda H_hat``.
+    Gamma : float or array_like, shape (m,) or (m, m)
+        Adaptation gain, symmetric positive definite.
+    a_hat0 : array_like, shape (m,), optional
+        Initial estimate; default zeros (the paper's ``a_hat(0) = 0``).
+    options : AdaptationOptions, optional
+        Dead zone, bounds, sigma-modification, stop-on-sign-change, freezing, sampling.
+    robust : SlidingModeTerm, optional
+        Robust term ``-eta_i sat(s_i / phi_i)`` added to the torque.
+    variant : {"joint", "remark3"}
+        The control law (see the module docstring).
+
+    Attributes
+    ----------
+    a_hat : numpy.ndarray, shape (m,)
+        Estimate used at the last step (a copy).
+    a_hat_dot : numpy.ndarray, shape (m,)
+        Adaptation rate computed at the last step.
+    s : numpy.ndarray, shape (nv,)
+        Sliding variable at the last step.
+    parameter_names : list[str]
+        Names of the adapted coordinates.
+
+    Raises
+    ------
+    GainError, ShapeError, NonFiniteError, InvalidInputError, ModelError
+        Bad gains, shapes, options, or an unusable model.
+
+    Examples
+    --------
+    The paper's controller: ``AdaptiveController(PaperArmModel(), Lambda=[20, 15],
+    Kd=2.0, Gamma=0.2)``.
+    """
+
+    def __init__(
+        self,
+        parameterization: Any,
+        Lambda: Any,
+        Kd: Any,
+        Gamma: Any,
+        a_hat0: Any = None,
+        options: AdaptationOptions | None = None,
+        robust: SlidingModeTerm | None = None,
+        variant: str = "joint",
+    ) -> None:
+        if variant not in _VARIANTS:
+            raise InvalidInputError(f"variant must be one of {_VARIANTS}, got {variant!r}")
+        self.variant = variant
+        self.parameterization = param = as_parameterization(parameterization)
+        self.model = param.model
+        n = self.nv = int(self.model.nv)
+        m = self.n_params = int(param.n_params)
+        self.Lambda = as_gain_matrix("Lambda", Lambda, n)
+        if variant == "joint":
+            self.Kd = as_gain_matrix("Kd", Kd, n)
+            self.lam = 0.0
+        else:
+            self.lam = positive_scalar("Kd", Kd)
+            self.Kd = None
+        if robust is not None:
+            if not isinstance(robust, SlidingModeTerm):
+                raise InvalidInputError("robust must be a SlidingModeTerm or None")
+            robust.check_size(n)
+        self.robust = robust
+        self.options = AdaptationOptions() if options is None else options
+        a0 = np.zeros(m) if a_hat0 is None else as_vector("a_hat0", a_hat0, m)
+        self.law = AdaptationLaw(Gamma, a0, self.options)
+        self.Gamma = self.law.Gamma
+        self.parameter_names = list(param.names)
+        offset = getattr(param, "offset", None)
+        self._offset = None if offset is None or not np.any(offset) else np.asarray(offset)
+        self.s = np.zeros(n)
+
+    # --- state ------------------------------------------------------------------------
+    @property
+    def a_hat(self) -> np.ndarray:
+        """Current estimate, shape ``(m,)`` (a copy)."""
+        return self.law.a_hat.copy()
+
+    @property
+    def a_hat_dot(self) -> np.ndarray:
+        """Adaptation rate at the last step, shape ``(m,)``."""
+        return self.law.a_hat_dot.copy()
+
+    def reset(self) -> None:
+        """Back to ``a_hat0`` and the options' frozen mask; forget the held sample."""
+        self.law.reset()
+        self.s = np.zeros(self.nv)
+
+    def freeze(self, mask: Any = True) -> None:
+        """Freeze all estimates (``True``) or those where ``mask`` (shape ``(m,)``) is true."""
+        m = np.broadcast_to(np.asarray(mask, dtype=bool), (self.n_params,))
+        self.law.frozen = self.law.frozen | m
+
+    def unfreeze(self) -> None:
+        """Resume adapting every estimate."""
+        self.law.frozen = np.zeros(self.n_params, dtype=bool)
+
+    # --- the law ----------------------------------------------------------------------
+    def _check(self, q: Any, v: Any, q_d: Any, v_d: Any, a_d: Any) -> tuple[np.ndarray, ...]:
+        return check_step_inputs(self.nv, q, v, q_d, v_d, a_d)
+
+    def _signals(
+        self, q: np.ndarray, v: np.ndarray, q_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return ``(Y_full, Y, s)`` for validated inputs (one regressor call)."""
+        L = self.Lambda
+        e = q - q_d
+        e_dot = v - v_d
+        qr_dot = v_d - L @ e
+        qr_ddot = a_d - L @ e_dot
+        s = e_dot + L @ e
+        if self.lam:
+            qr_ddot = qr_ddot - self.lam * s
+        Y_full = self.model.regressor(q, v, qr_dot, qr_ddot)
+        return Y_full, self.parameterization.project(Y_full), s
+
+    def _torque(
+        self, Y_full: np.ndarray, Y: np.ndarray, s: np.ndarray, a_hat: np.ndarray
+    ) -> np.ndarray:
+        tau = Y @ a_hat
+        if self._offset is not None:
+            tau = tau + Y_full @ self._offset
+        if self.Kd is not None:
+            tau = tau - self.Kd @ s
+        if self.robust is not None:
+            tau = tau + self.robust(s)
+        return tau
+
+    def __call__(
+        self,
+        t: float,
+        q: np.ndarray,
+        v: np.ndarray,
+        q_d: np.ndarray,
+        v_d: np.ndarray,
+        a_d: np.ndarray,
+    ) -> np.ndarray:
+        """One control step at time ``t`` (s): torques, shape ``(nv,)`` (N.m).
+
+        Updates ``a_hat`` to this sample first (see
+        :class:`regressor_ctrl.control.adaptation.AdaptationLaw`), then returns
+        ``Y a_hat - K_D s`` (+ robust term).
+
+        Raises
+        ------
+        ShapeError, NonFiniteError
+            A measurement or desired vector has the wrong shape or holds NaN/inf.
+        InvalidInputError
+            ``t`` is earlier than the previous step's (call :meth:`reset`).
+        """
+        t = check_time(t)
+        q, v, q_d, v_d, a_d = self._check(q, v, q_d, v_d, a_d)
+        Y_full, Y, s = self._signals(q, v, q_d, v_d, a_d)
+        a_hat = self.law.step(t, Y.T @ s, s)
+        self.s = s
+        return self._torque(Y_full, Y, s, a_hat)
+
+    def continuous_law(
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        q_d: np.ndarray,
+        v_d: np.ndarray,
+        a_d: np.ndarray,
+        a_hat: np.ndarray,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Continuous-time law at an explicit estimate: ``(tau, a_hat_dot)``.
+
+        Stateless (does not touch :attr:`a_hat`): the right-hand side for integrating the
+        closed loop with ``a_hat`` as a state, e.g. to check the Lyapunov function.
+        Shapes ``(nv,)`` and ``(m,)``.
+        """
+        q, v, q_d, v_d, a_d = self._check(q, v, q_d, v_d, a_d)
+        a_hat = as_vector("a_hat", a_hat, self.n_params)
+        Y_full, Y, s = self._signals(q, v, q_d, v_d, a_d)
+        return self._torque(Y_full, Y, s, a_hat), self.law.rate(a_hat, Y.T @ s, s)
+
+    def __repr__(self) -> str:
+        kind = getattr(self.parameterization, "kind", "custom")
+        return (
+            f"AdaptiveController(variant={self.variant!r}, parameters={kind!r}, "
+            f"nv={self.nv}, m={self.n_params})"
+        )

@@ -1,0 +1,95 @@
+"""Computed-torque control with fixed parameters (paper section 4.2).
+
+``tau = H_hat(q) (a_d - k1 e_dot - k2 e) + C_hat(q, v) v + g_hat(q)``
+
+with ``e = q - q_d``, ``e_dot = v - v_d`` and ``H_hat, C_hat, g_hat`` the model evaluated
+at a fixed parameter vector ``pi_hat``. With the model's regressor this is one call,
+``tau = Y(q, v, v, a_ref) @ pi_hat`` with ``a_ref = a_d - k1 e_dot - k2 e``, because
+``Y(q, v, vr, ar) pi = H(q) ar + C(q, v) vr + g(q)``. With exact parameters the error
+obeys ``e_ddot + k1 e_dot + k2 e = 0``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .._validation import as_gain_matrix, as_vector
+from ._parameters import as_parameterization
+from .base import check_step_inputs, check_time
+from .reference import tracking_error
+
+__all__ = ["ComputedTorqueController"]
+
+
+class ComputedTorqueController:
+    """Computed torque ``tau = H_hat (a_d - k1 e_dot - k2 e) + C_hat v + g_hat``.
+
+    Parameters
+    ----------
+    model : DynamicsModel or Parameterization
+        The model (any object satisfying :class:`regressor_ctrl.protocol.DynamicsModel`),
+        or a parameterisation of one (then ``parameters`` are its coordinates ``a`` and
+        ``pi_hat = pi_known + S a``).
+    k1 : float or array_like, shape (nv,) or (nv, nv)
+        Velocity gain (1/s), symmetric positive definite.
+    k2 : float or array_like, shape (nv,) or (nv, nv)
+        Position gain (1/s^2), symmetric positive definite.
+    parameters : array_like, optional
+        The fixed parameter estimate: shape ``(p,)`` for a model (default
+        ``model.parameters``), shape ``(m,)`` for a parameterisation (default the
+        coordinates of the model's nominal parameters).
+
+    Raises
+    ------
+    GainError, ShapeError, NonFiniteError, InvalidInputError, ModelError
+        Bad gains, a parameter vector of the wrong size, or an unusable model.
+
+    Examples
+    --------
+    The paper's comparison uses the drawing parameters:
+    ``ComputedTorqueController(PaperArmModel(), k1=[40, 30], k2=[400, 225],
+    parameters=DRAWING_PARAMETERS)``.
+    """
+
+    def __init__(
+        self, model: Any, k1: Any, k2: Any, parameters: np.ndarray | None = None
+    ) -> None:
+        param = as_parameterization(model)
+        self.model = param.model
+        self.nv = int(self.model.nv)
+        self.k1 = as_gain_matrix("k1", k1, self.nv)
+        self.k2 = as_gain_matrix("k2", k2, self.nv)
+        if parameters is None:
+            a = param.coordinates_of(self.model.parameters)
+        else:
+            a = as_vector("parameters", parameters, int(param.n_params))
+        #: Fixed full parameter vector ``pi_hat``, shape ``(p,)``.
+        self.parameters = np.array(param.full_parameters(a), dtype=np.float64)
+        self.parameters.setflags(write=False)
+
+    def reset(self) -> None:
+        """Nothing to reset: the law has no state."""
+
+    def __call__(
+        self,
+        t: float,
+        q: np.ndarray,
+        v: np.ndarray,
+        q_d: np.ndarray,
+        v_d: np.ndarray,
+        a_d: np.ndarray,
+    ) -> np.ndarray:
+        """Return the computed torque, shape ``(nv,)`` (N.m).
+
+        Raises
+        ------
+        ShapeError, NonFiniteError
+            A measurement or desired vector has the wrong shape or holds NaN/inf.
+        """
+        check_time(t)
+        q, v, q_d, v_d, a_d = check_step_inputs(self.nv, q, v, q_d, v_d, a_d)
+        e, e_dot = tracking_error(q, v, q_d, v_d)
+        a_ref = a_d - self.k1 @ e_dot - self.k2 @ e
+        return self.model.regressor(q, v, v, a_ref) @ self.parameters

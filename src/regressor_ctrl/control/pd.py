@@ -1,0 +1,72 @@
+"""Joint-space PD control (paper section 4.1): ``tau = -K_D e_dot - K_P e``."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .._validation import as_gain_matrix
+from ._gains import infer_size
+from .base import check_step_inputs, check_time
+from .reference import tracking_error
+
+__all__ = ["PDController"]
+
+
+class PDController:
+    """Proportional-derivative joint control, ``tau = -K_D (v - v_d) - K_P (q - q_d)``.
+
+    Parameters
+    ----------
+    Kp : float or array_like, shape (nv,) or (nv, nv)
+        Stiffness ``K_P`` (N.m/rad), symmetric positive definite (a scalar means
+        ``Kp * I``, a vector a diagonal).
+    Kd : float or array_like, shape (nv,) or (nv, nv)
+        Damping ``K_D`` (N.m.s/rad), symmetric positive definite.
+    nv : int, optional
+        Number of joints; needed only when both gains are scalars.
+
+    Raises
+    ------
+    GainError
+        A gain is not symmetric positive definite.
+    ShapeError, InvalidInputError
+        A gain has the wrong shape, or the size cannot be inferred.
+
+    Examples
+    --------
+    The paper's gains: ``PDController(Kp=[40.0, 30.0], Kd=2.0)``.
+    """
+
+    def __init__(self, Kp: Any, Kd: Any, *, nv: int | None = None) -> None:
+        self.nv = infer_size(nv, Kp=Kp, Kd=Kd)
+        self.Kp = as_gain_matrix("Kp", Kp, self.nv)
+        self.Kd = as_gain_matrix("Kd", Kd, self.nv)
+
+    def reset(self) -> None:
+        """Nothing to reset: the PD law has no state."""
+
+    def __call__(
+        self,
+        t: float,
+        q: np.ndarray,
+        v: np.ndarray,
+        q_d: np.ndarray,
+        v_d: np.ndarray,
+        a_d: np.ndarray,
+    ) -> np.ndarray:
+        """Return ``tau = -K_D e_dot - K_P e``, shape ``(nv,)`` (N.m); ``a_d`` is unused.
+
+        Raises
+        ------
+        ShapeError, NonFiniteError
+            A measurement or desired vector has the wrong shape or holds NaN/inf.
+        """
+        check_time(t)
+        q, v, q_d, v_d, _ = check_step_inputs(self.nv, q, v, q_d, v_d, a_d)
+        e, e_dot = tracking_error(q, v, q_d, v_d)
+        return -(self.Kd @ e_dot) - self.Kp @ e
+
+    def __repr__(self) -> str:
+        return f"PDController(Kp={np.diag(self.Kp).tolist()}, Kd={np.diag(self.Kd).tolist()})"
