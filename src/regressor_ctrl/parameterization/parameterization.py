@@ -75,7 +75,7 @@ class Parameterization:
     names: list[str]
     coordinate_map: np.ndarray | None = None
     kind: str = "custom"
-    _rows: np.ndarray = field(init=False, repr=False)
+    _rows: np.ndarray | slice = field(init=False, repr=False)
     _block: np.ndarray | None = field(init=False, repr=False)
     _identity: bool = field(init=False, repr=False)
 
@@ -97,6 +97,8 @@ class Parameterization:
         block = S[rows]
         p, m = S.shape
         is_selection = block.shape == (m, m) and np.array_equal(block, np.eye(m))
+        if rows.size and np.array_equal(rows, np.arange(rows[0], rows[-1] + 1)):
+            rows = slice(int(rows[0]), int(rows[-1]) + 1)  # a view, no gather
         object.__setattr__(self, "_rows", rows)
         object.__setattr__(self, "_block", None if is_selection else _frozen_copy(block))
         object.__setattr__(self, "_identity", is_selection and m == p)
