@@ -1,0 +1,492 @@
+r"""Constraint reduction of a kinematic tree closed by point loop closures.
+
+Notation: the tree has ``n`` 1-DoF joints with coordinates ``qt`` (``nq == nv == n``).
+Each closure ``c`` asks two points to coincide, ``p_A(qt) == p_B(qt)`` (world frame), so the
+closure function and its Jacobian are
+
+.. math::
+
+    \Phi(q_t) = \big[p_{A,c}(q_t) - p_{B,c}(q_t)\big]_c \in \mathbb{R}^{3m},\qquad
+    J(q_t) = \partial\Phi/\partial q_t \in \mathbb{R}^{3m\times n}
+
+(differences of LOCAL_WORLD_ALIGNED linear Jacobians). ``k`` independent joints (index set
+``i``, selection ``E_i``) are the closed chain's coordinates ``q = E_i qt``; the others
+(``d``) are dependent.
+
+- **Positions**: ``qt = phi(q)`` solves ``Phi(qt) = 0`` with ``E_i qt = q`` by Newton on the
+  dependent joints (least-squares steps through the SVD of ``J_d``, so the redundant row of
+  a planar loop does no harm). The branch is kept by continuation: starting from the last
+  solution (or the reference configuration), the independent joints are moved in steps of
+  at most ``max_step`` with a first-order predictor ``qt += G dq`` and Newton corrections.
+- **Velocities**: ``vt = G(q) v`` with ``G = N (E_i N)^{-1}``, ``N`` an orthonormal basis of
+  the null space of ``J`` from its SVD (rank fixed at construction). ``E_i G = I``.
+- **Accelerations**: ``at = G a + Gdot(v) v``. Differentiating ``J G = 0`` gives
+  ``J Gdot(v) w = -Jdot(vt) G w`` with ``E_i Gdot = 0``, hence
+  ``Gdot(v) w = -E_d^T J_d^+ Jdot(G v) G w``. ``Jdot(x) y = \sum_k \partial_k J\, x_k y`` is
+  the second derivative of ``Phi`` (a Hessian), symmetric in ``(x, y)``; ``Jdot(x) x`` is the
+  classical acceleration of ``p_A - p_B`` at zero joint acceleration (the "drift"), so
+  ``Jdot(x) y = [drift(x + y) - drift(x - y)] / 4`` (polarization). The fast path takes
+  ``Jdot(vt)`` as a matrix from Pinocchio's ``getFrameJacobianTimeVariation``; the tests
+  check it against the polarization formula and finite differences.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .._validation import as_vector
+from ..exceptions import (
+    ClosureError,
+    ClosureNotSatisfiableError,
+    ConfigurationOutOfRangeError,
+    UnderdeterminedClosureError,
+    UnknownNameError,
+    UnsupportedJointError,
+)
+from .closure import LoopClosure
+
+__all__ = ["LoopReduction", "ReducedKinematics"]
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+#: Relative singular-value threshold separating the constraint Jacobian's rank.
+_RANK_RTOL = 1e-8
+#: E_i N is considered singular when its condition number exceeds this.
+_COND_MAX = 1e8
+
+
+@dataclass(frozen=True)
+class ReducedKinematics:
+    """Kinematic quantities of the closed chain at one configuration.
+
+    Attributes
+    ----------
+    q : numpy.ndarray, shape (k,)
+        Independent coordinates.
+    qt : numpy.ndarray, shape (n,)
+        Tree configuration, ``Phi(qt) = 0``.
+    J : numpy.ndarray, shape (3m, n)
+        Constraint Jacobian ``dPhi/dqt``.
+    G : numpy.ndarray, shape (n, k)
+        Velocity map ``vt = G v``.
+    Jd_pinv : numpy.ndarray, shape (n - k, 3m)
+        Pseudo-inverse of the dependent columns ``J_d``.
+    """
+
+    q: np.ndarray
+    qt: np.ndarray
+    J: np.ndarray
+    G: np.ndarray
+    Jd_pinv: np.ndarray
+
+
+class LoopReduction:
+    """Kinematics of a tree closed by :class:`LoopClosure` constraints (see module doc).
+
+    Parameters
+    ----------
+    model : pinocchio.Model
+        The spanning tree (1-DoF joints only). It is copied; closure points are added to
+        the copy as operational frames.
+    closures : sequence of LoopClosure
+        The loop closures (at least one).
+    independent_joints : sequence of str, optional
+        Independent (actuated) joints in the order of ``q``. Default: the union of the
+        closures' declared lists, followed by the tree joints no loop involves.
+    reference : array_like, shape (n,), optional
+        A tree configuration near the wanted assembly (it selects the branch). Default: the
+        middle of each joint's limits (0 for unlimited joints). It is projected onto the
+        closure by a minimum-norm Gauss-Newton iteration over all joints.
+    check_limits : bool
+        Whether :meth:`solve` rejects solutions whose dependent joints leave their limits.
+    max_step : float
+        Largest change of an independent coordinate per continuation step (rad or m).
+
+    Raises
+    ------
+    UnknownNameError
+        A closure names a link that is not in the model, or an independent joint is unknown.
+    UnsupportedJointError
+        A joint is not 1-DoF with ``nq == nv == 1``.
+    ClosureNotSatisfiableError
+        The closure points cannot be made to coincide near the reference configuration.
+    UnderdeterminedClosureError
+        Too few independent joints, or joints that do not determine the loop (``E_i N``
+        singular at the reference configuration).
+    ClosureError
+        More independent joints than the loop's degrees of freedom, or no closure at all.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        closures: Sequence[LoopClosure],
+        *,
+        independent_joints: Sequence[str] | None = None,
+        reference: np.ndarray | None = None,
+        check_limits: bool = True,
+        max_step: float = 0.2,
+    ) -> None:
+        closures = list(closures)
+        if not closures:
+            raise ClosureError("no loop closure given; a closed chain needs at least one")
+        self.closures: tuple[LoopClosure, ...] = tuple(closures)
+        self.model = pin.Model(model)
+        for j in range(1, self.model.njoints):
+            jm = self.model.joints[j]
+            if jm.nq != 1 or jm.nv != 1:
+                raise UnsupportedJointError(
+                    self.model.names[j],
+                    jm.shortname(),
+                    "closed-chain reduction supports 1-DoF joints with nq == nv == 1 "
+                    "(revolute with limits, prismatic); give continuous joints limits",
+                )
+        self.n = self.model.nv
+        self.joint_names: list[str] = [
+            self.model.names[j] for j in range(1, self.model.njoints)
+        ]
+        self._point_frames = [self._add_point_frames(c) for c in self.closures]
+        self.data = self.model.createData()
+        self.m = 3 * len(self.closures)
+        self.check_limits = bool(check_limits)
+        self.max_step = float(max_step)
+        self.lower = np.array(self.model.lowerPositionLimit, dtype=float)
+        self.upper = np.array(self.model.upperPositionLimit, dtype=float)
+        self.length_scale = self._length_scale()
+        self.tol = 1e-12 * self.length_scale
+
+        # --- independent coordinates -----------------------------------------------
+        names = self._independent_names(independent_joints)
+        self.independent_names: list[str] = names
+        self.independent = np.array([self.joint_names.index(n) for n in names], dtype=int)
+        self.dependent = np.array(
+            [i for i in range(self.n) if i not in set(self.independent.tolist())], dtype=int
+        )
+        self.dependent_names: list[str] = [self.joint_names[i] for i in self.dependent]
+        self.k = len(self.independent)
+
+        # --- reference assembly, rank and determinacy -------------------------------
+        qt0 = self._default_reference() if reference is None else reference
+        qt0 = as_vector("reference", qt0, self.n).copy()
+        qt0 = self._assemble(qt0)
+        J0 = self.constraint_jacobian(qt0)
+        s = np.linalg.svd(J0, compute_uv=False)
+        self.rank = int(np.sum(s > _RANK_RTOL * max(s.max(initial=0.0), 1e-300)))
+        dof = self.n - self.rank
+        if self.k < dof:
+            raise UnderdeterminedClosureError(
+                f"the closed chain has {dof} degrees of freedom but {self.k} independent "
+                f"joint(s) are declared ({names}); declare {dof - self.k} more among "
+                f"{self.dependent_names} in <independent joints=...>"
+            )
+        if self.k > dof:
+            raise ClosureError(
+                f"the closed chain has {dof} degrees of freedom but {self.k} independent "
+                f"joints are declared ({names}): the set is over-determined; declare {dof}"
+            )
+        N = self._null_space(J0)
+        cond = np.linalg.cond(N[self.independent, :]) if self.k else 1.0
+        if not cond < _COND_MAX:
+            raise UnderdeterminedClosureError(
+                f"the independent joints {names} do not determine the loop: with them held "
+                f"fixed the dependent joints {self.dependent_names} can still move at the "
+                f"reference configuration (cond(E_i N) = {cond:.2e}); choose joints whose "
+                "motion changes the loop's shape, e.g. the actuated ones"
+            )
+        self.reference_tree = qt0
+        self.reference_tree.setflags(write=False)
+        self._cache: ReducedKinematics | None = None
+        ref = self._kinematics(qt0[self.independent].copy(), qt0)
+        self.reference_kinematics = ref
+        self._cache = ref
+
+    # --- construction helpers -------------------------------------------------------
+    def _add_point_frames(self, closure: LoopClosure) -> tuple[int, int]:
+        bodies = [f.name for f in self.model.frames if f.type == pin.FrameType.BODY]
+        ids = []
+        for tag, link, point in (
+            ("1", closure.link1, closure.point1),
+            ("2", closure.link2, closure.point2),
+        ):
+            if link not in bodies:
+                raise UnknownNameError("link", link, bodies)
+            parent_frame = self.model.getFrameId(link, pin.FrameType.BODY)
+            frame = self.model.frames[parent_frame]
+            placement = frame.placement * pin.SE3(np.eye(3), np.asarray(point, dtype=float))
+            ids.append(
+                self.model.addFrame(
+                    pin.Frame(
+                        f"__closure_{closure.name}_{tag}",
+                        frame.parentJoint,
+                        parent_frame,
+                        placement,
+                        pin.FrameType.OP_FRAME,
+                    )
+                )
+            )
+        return ids[0], ids[1]
+
+    def _independent_names(self, independent_joints: Sequence[str] | None) -> list[str]:
+        if independent_joints is None:
+            declared: list[str] = []
+            for c in self.closures:
+                declared += [j for j in c.independent_joints if j not in declared]
+            if not declared:
+                raise ClosureError(
+                    'no independent joints declared: add <independent joints="j1 j2"/> to '
+                    "a <loop_closure>, or pass independent_joints"
+                )
+            in_loop = self._loop_joints()
+            extra = [name for i, name in enumerate(self.joint_names) if i not in in_loop]
+            declared += [j for j in extra if j not in declared]
+        else:
+            declared = list(independent_joints)
+        for name in declared:
+            if name not in self.joint_names:
+                raise UnknownNameError("joint", name, self.joint_names)
+        if len(set(declared)) != len(declared):
+            raise ClosureError(f"independent joints {declared} contain duplicates")
+        return declared
+
+    def loop_joint_indices(self) -> set[int]:
+        """Return the indices (in ``qt``) of the joints that move a closure's points apart."""
+        return self._loop_joints()
+
+    def _loop_joints(self) -> set[int]:
+        out: set[int] = set()
+        for fa, fb in self._point_frames:
+            ja, jb = self.model.frames[fa].parentJoint, self.model.frames[fb].parentJoint
+            sa, sb = set(self.model.supports[ja]), set(self.model.supports[jb])
+            out |= {j - 1 for j in (sa ^ sb) if j > 0}
+        return out
+
+    def _default_reference(self) -> np.ndarray:
+        lo, hi = self.lower, self.upper
+        finite = np.isfinite(lo) & np.isfinite(hi) & (np.abs(lo) < 1e10) & (np.abs(hi) < 1e10)
+        return np.where(finite, 0.5 * (lo + hi), 0.0)
+
+    def _length_scale(self) -> float:
+        total = sum(
+            float(np.linalg.norm(self.model.jointPlacements[j].translation))
+            for j in range(1, self.model.njoints)
+        )
+        for c in self.closures:
+            total += float(np.linalg.norm(c.point1) + np.linalg.norm(c.point2))
+        return max(total, 1e-3)
+
+    def _assemble(self, qt: np.ndarray, max_iter: int = 100) -> np.ndarray:
+        """Project ``qt`` onto ``Phi = 0`` by minimum-norm Gauss-Newton on all joints."""
+        r = self.closure_residual(qt)
+        for _ in range(max_iter):
+            if np.linalg.norm(r) <= self.tol:
+                return qt
+            step = np.linalg.lstsq(self.constraint_jacobian(qt), -r, rcond=None)[0]
+            biggest = np.abs(step).max()
+            if biggest > 0.5:
+                step *= 0.5 / biggest
+            qt = qt + step
+            r = self.closure_residual(qt)
+        res = float(np.linalg.norm(r))
+        names = ", ".join(f"{c.name!r} ({c.link1} / {c.link2})" for c in self.closures)
+        raise ClosureNotSatisfiableError(
+            res,
+            f"closure {names}: the two points cannot be made to coincide near the "
+            "reference configuration; check the links' xyz points and lengths, or pass a "
+            "reference tree configuration close to an assembled one",
+        )
+
+    # --- kinematics of the closure --------------------------------------------------
+    def closure_residual(self, qt: np.ndarray) -> np.ndarray:
+        """``Phi(qt) = [p_A - p_B]`` stacked over closures (m), shape ``(3m,)``."""
+        pin.framesForwardKinematics(self.model, self.data, qt)
+        return np.concatenate(
+            [
+                self.data.oMf[a].translation - self.data.oMf[b].translation
+                for a, b in self._point_frames
+            ]
+        )
+
+    def constraint_jacobian(self, qt: np.ndarray) -> np.ndarray:
+        """``J = dPhi/dqt`` (LOCAL_WORLD_ALIGNED linear rows), shape ``(3m, n)``."""
+        pin.computeJointJacobians(self.model, self.data, qt)
+        pin.updateFramePlacements(self.model, self.data)
+        return self._jacobian_from_data()
+
+    def _jacobian_from_data(self) -> np.ndarray:
+        return np.vstack(
+            [
+                pin.getFrameJacobian(self.model, self.data, a, _LWA)[:3]
+                - pin.getFrameJacobian(self.model, self.data, b, _LWA)[:3]
+                for a, b in self._point_frames
+            ]
+        )
+
+    def jacobian_time_variation(self, qt: np.ndarray, vt: np.ndarray) -> np.ndarray:
+        """``Jdot(vt) = d/dt J`` along ``vt``, shape ``(3m, n)``."""
+        pin.computeJointJacobiansTimeVariation(self.model, self.data, qt, vt)
+        pin.updateFramePlacements(self.model, self.data)
+        return np.vstack(
+            [
+                pin.getFrameJacobianTimeVariation(self.model, self.data, a, _LWA)[:3]
+                - pin.getFrameJacobianTimeVariation(self.model, self.data, b, _LWA)[:3]
+                for a, b in self._point_frames
+            ]
+        )
+
+    def drift(self, qt: np.ndarray, vt: np.ndarray) -> np.ndarray:
+        """``Jdot(vt) vt``: classical acceleration of ``p_A - p_B`` at zero ``at``; (3m,)."""
+        pin.forwardKinematics(self.model, self.data, qt, vt, np.zeros(self.n))
+        return np.concatenate(
+            [
+                pin.getFrameClassicalAcceleration(self.model, self.data, a, _LWA).linear
+                - pin.getFrameClassicalAcceleration(self.model, self.data, b, _LWA).linear
+                for a, b in self._point_frames
+            ]
+        )
+
+    def hessian_product(self, qt: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """``Jdot(x) y = Phi''(qt)[x, y]`` by polarization of :meth:`drift`; (3m,)."""
+        return 0.25 * (self.drift(qt, x + y) - self.drift(qt, x - y))
+
+    def _null_space(self, J: np.ndarray) -> np.ndarray:
+        _, _, Vt = np.linalg.svd(J)
+        return Vt[self.rank :].T
+
+    # --- the reduction ----------------------------------------------------------------
+    def _kinematics(self, q: np.ndarray, qt: np.ndarray) -> ReducedKinematics:
+        J = self.constraint_jacobian(qt)
+        N = self._null_space(J)
+        Ni = N[self.independent, :]
+        cond = np.linalg.cond(Ni)
+        if not cond < _COND_MAX:
+            raise ConfigurationOutOfRangeError(
+                q,
+                f"the linkage is at a singular (dead-centre) configuration where the "
+                f"independent joints {self.independent_names} do not determine it "
+                f"(cond(E_i N) = {cond:.2e})",
+            )
+        G = N @ np.linalg.inv(Ni)
+        G[self.independent, :] = np.eye(self.k)
+        Jd_pinv = np.linalg.pinv(J[:, self.dependent], rcond=_RANK_RTOL)
+        for arr in (q, qt, J, G, Jd_pinv):
+            arr.setflags(write=False)
+        return ReducedKinematics(q=q, qt=qt, J=J, G=G, Jd_pinv=Jd_pinv)
+
+    def _newton(self, qt: np.ndarray, max_iter: int = 30) -> tuple[np.ndarray, float]:
+        dep = self.dependent
+        r = self.closure_residual(qt)
+        for _ in range(max_iter):
+            if np.linalg.norm(r) <= self.tol:
+                break
+            Jd = self.constraint_jacobian(qt)[:, dep]
+            step = np.linalg.lstsq(Jd, -r, rcond=_RANK_RTOL)[0]
+            biggest = np.abs(step).max()
+            if biggest > 0.5:  # damp large steps: stay near the branch of the guess
+                step *= 0.5 / biggest
+            qt = qt.copy()
+            qt[dep] += step
+            r = self.closure_residual(qt)
+        return qt, float(np.linalg.norm(r))
+
+    def _continue(self, start: ReducedKinematics, q: np.ndarray) -> ReducedKinematics | None:
+        """Follow the branch from ``start`` to ``q``; None if the loop stops closing."""
+        dq = q - start.q
+        n_steps = max(1, math.ceil(np.abs(dq).max() / self.max_step))
+        state = start
+        for i in range(1, n_steps + 1):
+            target = start.q + dq * (i / n_steps)
+            guess = state.qt + state.G @ (target - state.q)
+            guess[self.independent] = target
+            qt, res = self._newton(guess)
+            if res > self.tol:
+                return None
+            try:
+                state = self._kinematics(target.copy(), qt)
+            except ConfigurationOutOfRangeError:
+                return None
+        return state
+
+    def solve(self, q: np.ndarray) -> ReducedKinematics:
+        """Assemble the loop at independent coordinates ``q`` (shape ``(k,)``).
+
+        Returns
+        -------
+        ReducedKinematics
+            ``qt``, ``J``, ``G`` and ``J_d^+`` at ``q`` (cached: repeated calls at the same
+            ``q`` cost nothing).
+
+        Raises
+        ------
+        ConfigurationOutOfRangeError
+            The loop cannot close at ``q`` (on the branch followed from the reference
+            assembly), it is at a singular configuration, or a dependent joint would leave
+            its limits (when ``check_limits``).
+        """
+        q = as_vector("q", q, self.k)
+        cache = self._cache
+        if cache is not None and np.array_equal(cache.q, q):
+            return cache
+        state = None
+        starts = [cache, self.reference_kinematics] if cache is not None else []
+        if not starts:
+            starts = [self.reference_kinematics]
+        for start in starts:
+            state = self._continue(start, q)
+            if state is not None:
+                break
+        if state is None:
+            raise ConfigurationOutOfRangeError(
+                q.copy(),
+                f"the loop cannot close there (Newton on the closure did not converge to "
+                f"{self.tol:.1e} m; independent joints {self.independent_names} = "
+                f"{np.round(np.rad2deg(q), 3).tolist()} deg if revolute)",
+            )
+        if self.check_limits:
+            self._check_dependent_limits(q, state.qt)
+        self._cache = state
+        return state
+
+    def _check_dependent_limits(self, q: np.ndarray, qt: np.ndarray) -> None:
+        margin = 1e-9
+        for i in self.dependent:
+            if qt[i] < self.lower[i] - margin or qt[i] > self.upper[i] + margin:
+                raise ConfigurationOutOfRangeError(
+                    q.copy(),
+                    f"dependent joint {self.joint_names[i]!r} would be at "
+                    f"{math.degrees(qt[i]):.3f} deg (rad {qt[i]:.6f}), outside its limits "
+                    f"[{math.degrees(self.lower[i]):.3f}, {math.degrees(self.upper[i]):.3f}] "
+                    "deg",
+                )
+
+    def is_reachable(self, q: np.ndarray) -> bool:
+        """Whether :meth:`solve` succeeds at ``q`` (does not raise)."""
+        try:
+            self.solve(q)
+        except ConfigurationOutOfRangeError:
+            return False
+        return True
+
+    def velocity_product(self, kin: ReducedKinematics, v: np.ndarray, w: np.ndarray):
+        """``Gdot(v) w`` (shape ``(n,)``), ``Gdot = dG/dt`` along ``vt = G v``."""
+        Jdot = self.jacobian_time_variation(kin.qt, kin.G @ v)
+        out = np.zeros(self.n)
+        out[self.dependent] = -kin.Jd_pinv @ (Jdot @ (kin.G @ w))
+        return out
+
+    def velocity_map_derivative(self, kin: ReducedKinematics, v: np.ndarray) -> np.ndarray:
+        """``Gdot(v) = dG/dt`` along ``vt = G v``, shape ``(n, k)``."""
+        Jdot = self.jacobian_time_variation(kin.qt, kin.G @ v)
+        out = np.zeros((self.n, self.k))
+        out[self.dependent, :] = -kin.Jd_pinv @ (Jdot @ kin.G)
+        return out
+
+    def copy(self) -> LoopReduction:
+        """Return an independent copy (own Pinocchio data), same reference assembly."""
+        new = object.__new__(LoopReduction)
+        new.__dict__.update(self.__dict__)
+        new.data = new.model.createData()
+        return new
