@@ -6,6 +6,7 @@ The public API is re-exported here; see ``__all__``.
 from __future__ import annotations
 
 from . import exceptions
+from .dynamics import RobotModel
 from .exceptions import RegressorCtrlError
 from .models.mit_arm import DRAWING_PARAMETERS, MIT_ARM_URDF, PaperArmModel, paper_parameters
 from .protocol import DynamicsModel, KinematicModel
@@ -19,6 +20,7 @@ __all__ = [
     "KinematicModel",
     "PaperArmModel",
     "RegressorCtrlError",
+    "RobotModel",
     "__version__",
     "exceptions",
     "paper_parameters",

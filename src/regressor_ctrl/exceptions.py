@@ -14,6 +14,7 @@ __all__ = [
     "ClosureError",
     "ClosureNotSatisfiableError",
     "ConfigurationOutOfRangeError",
+    "DtypeError",
     "GainError",
     "InertiaError",
     "InvalidInputError",
@@ -56,6 +57,27 @@ class ShapeError(InvalidInputError):
         self.name, self.expected, self.got = name, tuple(expected), tuple(got)
         msg = f"{name} must have shape {self.expected}, got {self.got}"
         super().__init__(msg + (f"; {hint}" if hint else ""))
+
+
+class DtypeError(ShapeError):
+    """An array has a non-real dtype (bool, complex, string, object).
+
+    Attributes
+    ----------
+    name : str
+        Name of the argument.
+    dtype : str
+        The dtype received.
+    """
+
+    def __init__(self, name: str, dtype: Any, expected: Sequence[Any] = ()):
+        self.dtype = str(dtype)
+        InvalidInputError.__init__(
+            self,
+            f"{name} must be a real-valued (float or integer) array, got dtype {self.dtype}; "
+            "convert it with numpy.asarray(x, dtype=float)",
+        )
+        self.name, self.expected, self.got = name, tuple(expected), ()
 
 
 class NonFiniteError(InvalidInputError):

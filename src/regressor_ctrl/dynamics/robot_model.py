@@ -1,0 +1,552 @@
+r"""RobotModel: a kinematic tree from a URDF with its exact Slotine-Li regressor.
+
+Dynamics, in SI units and radians (``q`` shape ``(nq,)``, ``v``, ``vr``, ``ar``, ``tau``
+shape ``(nv,)``):
+
+.. math::  H(q) \dot v + C(q, v) v + g(q) + f(v) = \tau
+
+with ``H`` from ``pinocchio.crba`` (including the rotor inertia ``model.armature``), ``C``
+from ``pinocchio.computeCoriolisMatrix`` (skew-consistent), ``g`` from
+``pinocchio.computeGeneralizedGravity`` and friction ``f(v) = fv * v + fc * phi(v)`` when
+the model carries the friction columns (see :mod:`.extra_terms`). The parameter vector
+
+    pi = [phi_1, ..., phi_N, armature (nv), fv (nv), fc (nv)]
+
+stacks the bodies' 10-vectors (see :mod:`.inertial`) and the extra columns requested
+(each optional, in this order). Always:
+
+- ``regressor(q, v, vr, ar) @ parameters == H(q) ar + C(q, v) vr + g(q) + f(v)``;
+- ``regressor(q, v, v, a) @ parameters == inverse_dynamics(q, v, a)``.
+
+Pinocchio's ``rnea``/``crba`` include ``model.armature`` but its regressor does not, so a
+model with nonzero armature must be built with ``extra_columns=("armature",)`` (otherwise
+:class:`~regressor_ctrl.exceptions.ModelError` is raised); URDF files carry no armature.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from .._validation import as_vector, check_finite
+from ..exceptions import (
+    DtypeError,
+    InvalidInputError,
+    ModelError,
+    UnknownNameError,
+)
+from .extra_terms import coulomb_phi, extra_parameter_names, normalize_extra_columns
+from .inertial import (
+    N_INERTIAL,
+    body_names,
+    inertial_parameter_names,
+    model_inertial_parameters,
+    set_model_inertial_parameters,
+)
+from .loading import load_example_robot_data, load_urdf
+from .slotine_li import SlotineLiRegressor
+
+__all__ = ["RobotModel"]
+
+_F64 = np.dtype(np.float64)
+_REAL_KINDS = frozenset("fiu")
+
+
+def _vector(name: str, x: Any, size: int) -> np.ndarray:
+    """Return ``x`` as a finite float64 vector of shape ``(size,)`` (else raise)."""
+    if type(x) is np.ndarray and x.dtype is _F64 and x.shape == (size,):
+        return check_finite(name, x)
+    arr = np.asarray(x) if not isinstance(x, np.ndarray) else x
+    if arr.dtype.kind not in _REAL_KINDS:
+        raise DtypeError(name, arr.dtype, (size,))
+    return as_vector(name, arr, size)
+
+
+def _unbounded(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Mask of coordinates without usable limits (infinite, huge sentinel, or empty)."""
+    return ~((np.abs(lo) < 1e10) & (np.abs(hi) < 1e10)) | (lo >= hi)
+
+
+class RobotModel:
+    """A fixed- or floating-base kinematic tree with its Slotine-Li regressor.
+
+    Build it with :meth:`from_urdf`, :meth:`from_example_robot_data` or
+    :meth:`from_pinocchio`. Instances are treated as immutable: :meth:`with_parameters`
+    returns an independent copy; do not modify :attr:`pinocchio_model` in place.
+
+    Attributes
+    ----------
+    pinocchio_model : pinocchio.Model
+        The tree (read-only by convention).
+    pinocchio_data : pinocchio.Data
+        Work data used by every method.
+    name : str
+        Robot name.
+    extra_columns : tuple of str
+        The extra parameter kinds, subset of ``("armature", "viscous", "coulomb")``.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        *,
+        extra_columns: Iterable[str] = (),
+        name: str | None = None,
+    ):
+        if not isinstance(model, pin.Model):
+            raise ModelError(f"expected a pinocchio.Model, got {type(model).__name__}")
+        self.pinocchio_model = model
+        self.pinocchio_data = model.createData()
+        self.name = name if name is not None else (model.name or "robot")
+        self.extra_columns = normalize_extra_columns(extra_columns)
+        if "armature" not in self.extra_columns and np.any(model.armature != 0.0):
+            raise ModelError(
+                f"model {self.name!r} has nonzero rotor inertia (model.armature = "
+                f"{np.asarray(model.armature).tolist()}), which pinocchio's regressor omits; "
+                'build it with extra_columns=("armature",) so that the regressor and the '
+                "dynamics agree, or zero model.armature"
+            )
+        self._sl = SlotineLiRegressor(model, self.pinocchio_data)
+        self.regressor_path = "fast" if self._sl.fast_valid else "general"
+        self._nq, self._nv = model.nq, model.nv
+        self._nb = model.njoints - 1
+        self._n_inertial = N_INERTIAL * self._nb
+        self._joint_names = [model.names[j] for j in range(1, model.njoints)]
+        self._dof_names = []
+        for j in range(1, model.njoints):
+            nvj = model.joints[j].nv
+            jn = model.names[j]
+            self._dof_names += [jn] if nvj == 1 else [f"{jn}[{k}]" for k in range(nvj)]
+        self._link_names = body_names(model)
+        extra_values = {
+            "armature": np.asarray(model.armature, dtype=np.float64),
+            "viscous": np.asarray(model.damping, dtype=np.float64),
+            "coulomb": np.asarray(model.friction, dtype=np.float64),
+        }
+        self._parameters = np.concatenate(
+            [model_inertial_parameters(model)] + [extra_values[k] for k in self.extra_columns]
+        )
+        self._parameters.setflags(write=False)
+        self._parameter_names = inertial_parameter_names(self._link_names) + (
+            extra_parameter_names(self.extra_columns, self._dof_names)
+        )
+        self._n_params = self._parameters.shape[0]
+        self._col = {
+            k: self._n_inertial + i * self._nv for i, k in enumerate(self.extra_columns)
+        }
+        self._viscous = extra_values["viscous"] if "viscous" in self.extra_columns else None
+        self._coulomb = extra_values["coulomb"] if "coulomb" in self.extra_columns else None
+        self._dofs = np.arange(self._nv)
+        self._frame_names = [f.name for f in model.frames]
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def from_urdf(
+        cls,
+        urdf: str | os.PathLike,
+        *,
+        locked_joints: Sequence[str] = (),
+        extra_columns: Iterable[str] = (),
+        floating_base: bool = False,
+        gravity: Any = None,
+        package_dirs: Sequence[str] | None = None,
+    ) -> Any:
+        """Load a URDF file or XML string.
+
+        Parameters
+        ----------
+        urdf : str or os.PathLike
+            Path to a ``.urdf`` file, or the URDF text (a string starting with ``<``).
+        locked_joints : sequence of str
+            Joints to lock at their neutral position.
+        extra_columns : iterable of str
+            Subset of ``("armature", "viscous", "coulomb")`` (see :mod:`.extra_terms`).
+        floating_base : bool
+            Add a free-flyer root joint ``"root_joint"`` (6 DoF, general regressor path).
+        gravity : array_like, shape (3,), optional
+            Gravity in the world frame (m/s^2); default ``(0, 0, -9.81)``.
+        package_dirs : sequence of str, optional
+            Accepted for symmetry with the viewers (meshes are not loaded).
+
+        Returns
+        -------
+        RobotModel or regressor_ctrl.closed_chain.ClosedChainModel
+            A ``ClosedChainModel`` when the URDF declares ``<loop_closure>`` elements.
+
+        Raises
+        ------
+        UrdfError
+            Missing file, malformed XML or invalid URDF.
+        UnknownNameError
+            Unknown joint in ``locked_joints``.
+        UnsupportedJointError
+            A joint type outside those of :mod:`.slotine_li`.
+        """
+        loaded = load_urdf(
+            urdf,
+            locked_joints=locked_joints,
+            floating_base=floating_base,
+            package_dirs=package_dirs,
+        )
+        tree = cls._build(loaded.model, extra_columns, gravity, None)
+        if "<loop_closure" in loaded.xml_text:
+            from regressor_ctrl.closed_chain import ClosedChainModel, parse_loop_closures
+
+            return ClosedChainModel.from_tree(tree, parse_loop_closures(loaded.xml_text))
+        return tree
+
+    @classmethod
+    def from_example_robot_data(
+        cls,
+        name: str,
+        *,
+        locked_joints: Sequence[str] | None = None,
+        extra_columns: Iterable[str] = (),
+        floating_base: bool | None = None,
+        gravity: Any = None,
+    ) -> RobotModel:
+        """Load a robot of ``example-robot-data`` by name (e.g. "ur5", "panda").
+
+        ``"panda"`` has its two finger joints locked by default (7 DoF); pass
+        ``locked_joints=()`` to keep them. See :func:`.loading.load_example_robot_data`.
+
+        Raises
+        ------
+        UnknownRobotError
+            Unknown name (the message lists the available robots).
+        """
+        loaded = load_example_robot_data(
+            name, locked_joints=locked_joints, floating_base=floating_base
+        )
+        return cls._build(loaded.model, extra_columns, gravity, name)
+
+    @classmethod
+    def from_pinocchio(
+        cls, model: pin.Model, *, extra_columns: Iterable[str] = (), name: str | None = None
+    ) -> RobotModel:
+        """Wrap a copy of a Pinocchio model (built depth-first, as ``addJoint`` requires)."""
+        if not isinstance(model, pin.Model):
+            raise ModelError(f"expected a pinocchio.Model, got {type(model).__name__}")
+        return cls(model.copy(), extra_columns=extra_columns, name=name)
+
+    @classmethod
+    def _build(
+        cls, model: pin.Model, extra_columns: Iterable[str], gravity: Any, name: str | None
+    ) -> RobotModel:
+        if gravity is not None:
+            model.gravity = pin.Motion(as_vector("gravity", gravity, 3), np.zeros(3))
+        return cls(model, extra_columns=extra_columns, name=name)
+
+    # ------------------------------------------------------------------ descriptions
+    @property
+    def nq(self) -> int:
+        """Size of the configuration vector ``q``."""
+        return self._nq
+
+    @property
+    def nv(self) -> int:
+        """Number of degrees of freedom (size of ``v``)."""
+        return self._nv
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Joint names in the order of ``v`` (a multi-DoF joint appears once)."""
+        return list(self._joint_names)
+
+    @property
+    def dof_names(self) -> list[str]:
+        """One name per entry of ``v`` (``"joint[k]"`` for multi-DoF joints)."""
+        return list(self._dof_names)
+
+    @property
+    def link_names(self) -> list[str]:
+        """Name of the body moved by each joint (the prefix of its parameter names)."""
+        return list(self._link_names)
+
+    @property
+    def frame_names(self) -> list[str]:
+        """Every frame name accepted by the ``frame_*`` methods."""
+        return list(self._frame_names)
+
+    @property
+    def parameters(self) -> np.ndarray:
+        """Nominal parameter vector ``pi``, shape ``(p,)`` (read-only; SI units)."""
+        return self._parameters
+
+    @property
+    def parameter_names(self) -> list[str]:
+        """One name per entry of :attr:`parameters`, e.g. ``"panda_link3.Ixy"``."""
+        return list(self._parameter_names)
+
+    @property
+    def n_params(self) -> int:
+        """Number of parameters ``p``."""
+        return self._n_params
+
+    def __repr__(self) -> str:
+        return (
+            f"RobotModel({self.name!r}, nq={self._nq}, nv={self._nv}, "
+            f"n_params={self._n_params}, path={self.regressor_path!r})"
+        )
+
+    # ------------------------------------------------------------------ validation
+    def _q(self, q: Any) -> np.ndarray:
+        q = _vector("q", q, self._nq)
+        if self._nq != self._nv and not pin.isNormalized(self.pinocchio_model, q, 1e-6):
+            raise InvalidInputError(
+                "q is not a valid configuration: its unit quaternions / (cos, sin) pairs "
+                "are not normalised; use pinocchio.normalize or random_configuration()"
+            )
+        return q
+
+    def _v(self, name: str, x: Any) -> np.ndarray:
+        return _vector(name, x, self._nv)
+
+    # ------------------------------------------------------------------ regressor
+    def regressor(
+        self, q: Any, v: Any, vr: Any, ar: Any, *, path: str | None = None
+    ) -> np.ndarray:
+        r"""Slotine-Li regressor :math:`Y(q, \dot q, \dot q_r, \ddot q_r)`, shape ``(nv, p)``.
+
+        ``Y @ parameters == H(q) ar + C(q, v) vr + g(q) + f(v)`` exactly (up to rounding).
+
+        Parameters
+        ----------
+        q : array_like, shape (nq,)
+            Configuration (rad, m).
+        v : array_like, shape (nv,)
+            Measured velocity :math:`\dot q` (rad/s).
+        vr : array_like, shape (nv,)
+            Reference velocity :math:`\dot q_r` (rad/s).
+        ar : array_like, shape (nv,)
+            Reference acceleration :math:`\ddot q_r` (rad/s^2).
+        path : {"fast", "general"}, optional
+            Force a path; default :attr:`regressor_path`.
+
+        Raises
+        ------
+        ShapeError, DtypeError, NonFiniteError
+            Bad inputs.
+        ModelError
+            ``path="fast"`` on a model with multi-DoF joints.
+        """
+        nv, sl = self._nv, self._sl
+        if (
+            type(q) is np.ndarray
+            and type(v) is np.ndarray
+            and type(vr) is np.ndarray
+            and type(ar) is np.ndarray
+            and q.dtype is _F64
+            and v.dtype is _F64
+            and vr.dtype is _F64
+            and ar.dtype is _F64
+            and q.shape == (self._nq,)
+            and v.shape == vr.shape == ar.shape == (nv,)
+            and self._nq == nv
+            # a NaN/inf anywhere makes this non-finite (0*inf = nan); a finite overflow
+            # falls through to the exact per-argument check below
+            and math.isfinite(q @ q + v @ vr + ar @ ar)
+        ):
+            pass
+        else:
+            q, v, vr, ar = self._q(q), self._v("v", v), self._v("vr", vr), self._v("ar", ar)
+        if path is None:
+            Y = sl.fast(q, v, vr, ar) if sl.fast_valid else sl.general(q, v, vr, ar)
+        elif path == "general":
+            Y = sl.general(q, v, vr, ar)
+        elif path == "fast":
+            if not sl.fast_valid:
+                raise ModelError(
+                    f"the fast regressor path needs a tree of 1-DoF joints; {self.name!r} "
+                    'has multi-DoF joints, use path="general" (the default picks it)'
+                )
+            Y = sl.fast(q, v, vr, ar)
+        else:
+            raise InvalidInputError(f'path must be None, "fast" or "general", got {path!r}')
+        if not self.extra_columns:
+            return Y
+        out = np.zeros((nv, self._n_params))
+        out[:, : self._n_inertial] = Y
+        dofs, col = self._dofs, self._col
+        if "armature" in col:
+            out[dofs, col["armature"] + dofs] = ar
+        if "viscous" in col:
+            out[dofs, col["viscous"] + dofs] = v
+        if "coulomb" in col:
+            out[dofs, col["coulomb"] + dofs] = coulomb_phi(v)
+        return out
+
+    # ------------------------------------------------------------------ dynamics
+    def _friction(self, v: np.ndarray) -> np.ndarray | None:
+        f = None
+        if self._viscous is not None:
+            f = self._viscous * v
+        if self._coulomb is not None:
+            fc = self._coulomb * coulomb_phi(v)
+            f = fc if f is None else f + fc
+        return f
+
+    def mass_matrix(self, q: Any) -> np.ndarray:
+        """Inertia matrix ``H(q)`` (incl. armature), shape ``(nv, nv)``, symmetric."""
+        q = self._q(q)
+        M = pin.crba(self.pinocchio_model, self.pinocchio_data, q)
+        return np.triu(M) + np.triu(M, 1).T
+
+    def coriolis_matrix(self, q: Any, v: Any) -> np.ndarray:
+        """Skew-consistent Coriolis matrix ``C(q, v)``, shape ``(nv, nv)``.
+
+        ``C v`` is the Coriolis/centrifugal torque and ``dH/dt = C + C^T``.
+        """
+        q, v = self._q(q), self._v("v", v)
+        return np.array(
+            pin.computeCoriolisMatrix(self.pinocchio_model, self.pinocchio_data, q, v)
+        )
+
+    def gravity(self, q: Any) -> np.ndarray:
+        """Gravity torque ``g(q)``, shape ``(nv,)`` (N.m or N)."""
+        q = self._q(q)
+        return np.array(
+            pin.computeGeneralizedGravity(self.pinocchio_model, self.pinocchio_data, q)
+        )
+
+    def friction(self, v: Any) -> np.ndarray:
+        """Friction torque ``f(v) = fv v + fc phi(v)`` (extra columns), shape ``(nv,)``."""
+        f = self._friction(self._v("v", v))
+        return np.zeros(self._nv) if f is None else f
+
+    def inverse_dynamics(self, q: Any, v: Any, a: Any) -> np.ndarray:
+        """Torque ``tau = H a + C v + g + f(v)``, shape ``(nv,)``.
+
+        Equals ``regressor(q, v, v, a) @ parameters``.
+        """
+        q, v, a = self._q(q), self._v("v", v), self._v("a", a)
+        tau = np.array(pin.rnea(self.pinocchio_model, self.pinocchio_data, q, v, a))
+        f = self._friction(v)
+        return tau if f is None else tau + f
+
+    def forward_dynamics(self, q: Any, v: Any, tau: Any) -> np.ndarray:
+        """Acceleration ``a = H^-1 (tau - C v - g - f(v))``, shape ``(nv,)`` (ABA)."""
+        q, v, tau = self._q(q), self._v("v", v), self._v("tau", tau)
+        f = self._friction(v)
+        if f is not None:
+            tau = tau - f
+        return np.array(pin.aba(self.pinocchio_model, self.pinocchio_data, q, v, tau))
+
+    def with_parameters(self, pi: Any) -> RobotModel:
+        """Independent copy with parameter vector ``pi`` (shape ``(p,)``).
+
+        Raises
+        ------
+        ShapeError, NonFiniteError
+            Wrong shape or NaN/inf.
+        ModelError
+            A body with non-positive mass (Pinocchio stores ``c = h / m``).
+        """
+        pi = _vector("pi", pi, self._n_params)
+        model = self.pinocchio_model.copy()
+        set_model_inertial_parameters(model, pi[: self._n_inertial])
+        for kind, attr in (
+            ("armature", "armature"),
+            ("viscous", "damping"),
+            ("coulomb", "friction"),
+        ):
+            if kind in self._col:
+                c = self._col[kind]
+                setattr(model, attr, pi[c : c + self._nv].copy())
+        return RobotModel(model, extra_columns=self.extra_columns, name=self.name)
+
+    # ------------------------------------------------------------------ kinematics
+    def frame_id(self, frame: str) -> int:
+        """Pinocchio index of a frame (link, joint or other URDF frame)."""
+        if not isinstance(frame, str) or not self.pinocchio_model.existFrame(frame):
+            raise UnknownNameError("frame", str(frame), self._frame_names)
+        return self.pinocchio_model.getFrameId(frame)
+
+    def frame_position(self, q: Any, frame: str) -> np.ndarray:
+        """World position of ``frame``'s origin, shape ``(3,)`` (m)."""
+        fid = self.frame_id(frame)
+        q = self._q(q)
+        model, data = self.pinocchio_model, self.pinocchio_data
+        pin.forwardKinematics(model, data, q)
+        return np.array(pin.updateFramePlacement(model, data, fid).translation)
+
+    def frame_jacobian(self, q: Any, frame: str) -> np.ndarray:
+        """Jacobian of the frame origin's velocity in world axes, shape ``(3, nv)``."""
+        fid = self.frame_id(frame)
+        q = self._q(q)
+        J = pin.computeFrameJacobian(
+            self.pinocchio_model,
+            self.pinocchio_data,
+            q,
+            fid,
+            pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
+        )
+        return np.array(J[:3])
+
+    def frame_jacobian_dot_v(self, q: Any, v: Any, frame: str) -> np.ndarray:
+        """``dJ/dt @ v`` for :meth:`frame_jacobian`, shape ``(3,)`` (m/s^2).
+
+        The classical acceleration of the frame origin at zero joint acceleration.
+        """
+        fid = self.frame_id(frame)
+        q, v = self._q(q), self._v("v", v)
+        model, data = self.pinocchio_model, self.pinocchio_data
+        pin.forwardKinematics(model, data, q, v, np.zeros(self._nv))
+        acc = pin.getFrameClassicalAcceleration(
+            model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        )
+        return np.array(acc.linear)
+
+    def neutral_configuration(self) -> np.ndarray:
+        """Pinocchio's neutral configuration (zero angles, identity quaternions), ``(nq,)``.
+
+        It may lie outside the joint limits (e.g. the Panda's joint 4).
+        """
+        return np.array(pin.neutral(self.pinocchio_model))
+
+    def random_configuration(self, rng: np.random.Generator | int | None = None) -> np.ndarray:
+        """Draw a random configuration within the joint limits, shape ``(nq,)``.
+
+        Bounded coordinates are uniform between their URDF limits (limits beyond 1e10
+        count as none, Pinocchio's default for hand-built models); unbounded 1-DoF
+        coordinates and continuous joints uniform in ``[-pi, pi]``; rotations of
+        spherical/free-flyer/planar joints are ``exp`` of a rotation vector uniform in
+        ``[-pi, pi]^3``; their unbounded translations uniform in ``[-1, 1]`` m.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator or int, optional
+            Random generator or seed (default: a fresh unseeded generator).
+        """
+        rng = np.random.default_rng(rng)
+        model = self.pinocchio_model
+        lo = np.asarray(model.lowerPositionLimit, dtype=np.float64)
+        hi = np.asarray(model.upperPositionLimit, dtype=np.float64)
+        q = np.array(pin.neutral(model))
+        for j in range(1, model.njoints):
+            jm = model.joints[j]
+            iq, nqj, iv, nvj = jm.idx_q, jm.nq, jm.idx_v, jm.nv
+            kind = jm.shortname()
+            if nqj == nvj:
+                sl = slice(iq, iq + nqj)
+                a, b = lo[sl].copy(), hi[sl].copy()
+                unbounded = _unbounded(a, b)
+                a[unbounded], b[unbounded] = -np.pi, np.pi
+                q[sl] = rng.uniform(a, b)
+                continue
+            dv = np.zeros(model.nv)
+            dv[iv : iv + nvj] = rng.uniform(-np.pi, np.pi, nvj)
+            q = np.array(pin.integrate(model, q, dv))
+            if kind in ("JointModelFreeFlyer", "JointModelPlanar"):
+                ntr = 3 if kind == "JointModelFreeFlyer" else 2
+                sl = slice(iq, iq + ntr)
+                a, b = lo[sl].copy(), hi[sl].copy()
+                unbounded = _unbounded(a, b)
+                a[unbounded], b[unbounded] = -1.0, 1.0
+                q[sl] = rng.uniform(a, b)
+        return q

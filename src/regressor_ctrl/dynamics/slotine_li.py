@@ -1,0 +1,234 @@
+r"""The exact Slotine-Li regressor of a Pinocchio kinematic tree.
+
+The regressor :math:`Y(q, \dot q, \dot q_r, \ddot q_r)` (shape ``(nv, 10 N)``) satisfies
+
+.. math::  Y \pi = H(q)\,\ddot q_r + C(q, \dot q)\,\dot q_r + g(q)
+
+for the stacked inertial parameters ``pi`` (see :mod:`.inertial`), with ``C`` the
+Coriolis matrix of ``pinocchio.computeCoriolisMatrix`` (skew-consistent:
+:math:`\dot H - 2C` is skew-symmetric). ``pinocchio.computeJointTorqueRegressor(q, w, a)``
+is :math:`Y_P(q, w, a)\pi = H a + C(q, w) w + g`: the same velocity in both slots of
+``C``, which is not the Slotine-Li form. Two exact constructions are provided.
+
+Fast path (trees of 1-DoF joints: revolute, continuous, prismatic, helical)
+    There ``C`` is the Christoffel matrix and :math:`C(q,x)y = C(q,y)x`, so the
+    quadratic velocity term polarises. With :math:`t = \dot q_r / 4`,
+
+    .. math::  Y = Y_P(q, \dot q + t, \ddot q_r) - Y_P^{0}(q, \dot q - t, 0)
+
+    where :math:`Y_P^{0}` is the raw regressor of the same model with zero gravity:
+    :math:`C(\dot q + t)(\dot q + t) - C(\dot q - t)(\dot q - t) = 4 C(\dot q) t`.
+    Two raw calls and four vector/matrix operations; exact up to rounding (the
+    rounding error relative to :math:`C \dot q_r` grows like
+    :math:`\epsilon\,|\dot q| / |\dot q_r|`).
+
+General path (any mix of 1-DoF, spherical, planar, translation and free-flyer joints)
+    A Newton-Euler form. With the body twist :math:`V_i = J_i \dot q`, the reference
+    twist :math:`V_{r,i} = J_i \dot q_r`, and the reference acceleration
+    :math:`A_{r,i} = J_i \ddot q_r + \dot J_i \dot q_r - a_{g,i}` (local frames, Pinocchio's
+    ``LOCAL`` Jacobians, :math:`a_{g,i}` gravity in body ``i``'s frame), body ``i`` needs
+    the wrench
+
+    .. math::  F_i = I_i A_{r,i} + \tfrac12\left[V_i \times^* I_i V_{r,i}
+               + I_i (V_i \times V_{r,i}) + V_{r,i} \times^* I_i V_i\right]
+
+    and :math:`\tau = \sum_i J_i^T F_i`. The bracket is
+    :math:`B(I_i, V_i) V_{r,i}` with :math:`B` skew-symmetric and :math:`B(I, V) V = V
+    \times^* I V`, so :math:`C = \sum_i J_i^T (I_i \dot J_i + B(I_i, V_i) J_i)` satisfies
+    :math:`C \dot q` = Coriolis/centrifugal torque and :math:`\dot H = C + C^T` (this is
+    the factorisation Pinocchio's ``computeCoriolisMatrix`` computes; the tests check
+    both). Each term is linear in the body's 10-vector: ``F_i = K_i pi_i``.
+    It needs :math:`\dot J_i` exact, hence joints whose motion subspace is constant in
+    the joint frame (not ``SphericalZYX``, ``Universal``, composite or mimic joints).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from ..exceptions import UnsupportedJointError
+
+__all__ = [
+    "FAST_PATH_JOINTS",
+    "GENERAL_PATH_JOINTS",
+    "SlotineLiRegressor",
+    "body_regressor_matrix",
+    "check_supported_joints",
+    "fast_path_applies",
+]
+
+#: Pinocchio joint types (``shortname()``) of the fast path (1-DoF, Christoffel C).
+FAST_PATH_JOINTS: frozenset[str] = frozenset(
+    "JointModel" + s
+    for s in (
+        "RX",
+        "RY",
+        "RZ",
+        "RevoluteUnaligned",
+        "RUBX",
+        "RUBY",
+        "RUBZ",
+        "RevoluteUnboundedUnaligned",
+        "PX",
+        "PY",
+        "PZ",
+        "PrismaticUnaligned",
+        "HX",
+        "HY",
+        "HZ",
+        "HelicalUnaligned",
+    )
+)
+#: Joint types the general path is exact for (constant motion subspace in the joint frame).
+GENERAL_PATH_JOINTS: frozenset[str] = FAST_PATH_JOINTS | frozenset(
+    {
+        "JointModelSpherical",
+        "JointModelFreeFlyer",
+        "JointModelPlanar",
+        "JointModelTranslation",
+    }
+)
+
+
+def check_supported_joints(model: pin.Model) -> None:
+    """Raise :class:`UnsupportedJointError` on a joint not in :data:`GENERAL_PATH_JOINTS`."""
+    for j in range(1, model.njoints):
+        kind = model.joints[j].shortname()
+        if kind not in GENERAL_PATH_JOINTS:
+            raise UnsupportedJointError(
+                model.names[j],
+                kind,
+                "the exact Slotine-Li regressor needs joints whose motion subspace is "
+                "constant in the joint frame (revolute, continuous, prismatic, helical, "
+                "spherical, planar, translation, free-flyer); replace it by a chain of such "
+                "joints, or lock it with locked_joints=[...]",
+            )
+
+
+def fast_path_applies(model: pin.Model) -> bool:
+    """Return whether every joint is a 1-DoF joint of :data:`FAST_PATH_JOINTS`."""
+    return all(
+        model.joints[j].shortname() in FAST_PATH_JOINTS for j in range(1, model.njoints)
+    )
+
+
+def _skew(w: np.ndarray) -> np.ndarray:
+    """Batched cross-product matrices, ``(..., 3) -> (..., 3, 3)``."""
+    S = np.zeros((*w.shape[:-1], 3, 3))
+    S[..., 0, 1], S[..., 0, 2] = -w[..., 2], w[..., 1]
+    S[..., 1, 0], S[..., 1, 2] = w[..., 2], -w[..., 0]
+    S[..., 2, 0], S[..., 2, 1] = -w[..., 1], w[..., 0]
+    return S
+
+
+def body_regressor_matrix(x: np.ndarray) -> np.ndarray:
+    """Matrix ``K(x)`` with ``K(x) @ phi == I(phi) @ x`` for a spatial motion ``x``.
+
+    Parameters
+    ----------
+    x : numpy.ndarray, shape (..., 6)
+        Spatial motion(s) ``[linear, angular]`` (Pinocchio's order).
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 6, 10)
+        ``phi`` in the order of :mod:`.inertial`; the spatial inertia about the frame
+        origin is ``[[m 1, -[h]x], [[h]x, I]]``.
+    """
+    v, w = x[..., :3], x[..., 3:]
+    K = np.zeros((*x.shape[:-1], 6, 10))
+    K[..., :3, 0] = v
+    K[..., :3, 1:4] = _skew(w)
+    K[..., 3:, 1:4] = -_skew(v)
+    wx, wy, wz = w[..., 0], w[..., 1], w[..., 2]
+    K[..., 3, 4], K[..., 3, 5], K[..., 3, 7] = wx, wy, wz
+    K[..., 4, 5], K[..., 4, 6], K[..., 4, 8] = wx, wy, wz
+    K[..., 5, 7], K[..., 5, 8], K[..., 5, 9] = wx, wy, wz
+    return K
+
+
+def _dual_cross_matrix(x: np.ndarray) -> np.ndarray:
+    """Batched ``x x*`` (force cross product) matrices, ``(..., 6) -> (..., 6, 6)``."""
+    Sv, Sw = _skew(x[..., :3]), _skew(x[..., 3:])
+    D = np.zeros((*x.shape[:-1], 6, 6))
+    D[..., :3, :3] = Sw
+    D[..., 3:, 3:] = Sw
+    D[..., 3:, :3] = Sv
+    return D
+
+
+def _motion_cross(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Batched spatial motion cross product ``x x y``."""
+    v, w = x[..., :3], x[..., 3:]
+    vy, wy = y[..., :3], y[..., 3:]
+    return np.concatenate([np.cross(w, vy) + np.cross(v, wy), np.cross(w, wy)], axis=-1)
+
+
+class SlotineLiRegressor:
+    """Evaluator of the inertial Slotine-Li regressor of one Pinocchio model.
+
+    Parameters
+    ----------
+    model : pinocchio.Model
+        The tree; its joints must be in :data:`GENERAL_PATH_JOINTS`. Treated as read-only.
+    data : pinocchio.Data, optional
+        Work data (created if omitted).
+
+    Notes
+    -----
+    Inputs are not validated here (see :class:`~regressor_ctrl.dynamics.RobotModel`).
+    """
+
+    def __init__(self, model: pin.Model, data: pin.Data | None = None):
+        check_supported_joints(model)
+        self.model = model
+        self.data = model.createData() if data is None else data
+        self.model_no_gravity = model.copy()
+        self.model_no_gravity.gravity = pin.Motion.Zero()
+        self.fast_valid = fast_path_applies(model)
+        self._zero = np.zeros(model.nv)
+        self._nb = model.njoints - 1
+
+    def fast(self, q: np.ndarray, v: np.ndarray, vr: np.ndarray, ar: np.ndarray) -> np.ndarray:
+        """Fast path (valid iff :attr:`fast_valid`), shape ``(nv, 10 N)``."""
+        t = 0.25 * vr
+        Y = pin.computeJointTorqueRegressor(self.model, self.data, q, v + t, ar)
+        Y -= pin.computeJointTorqueRegressor(
+            self.model_no_gravity, self.data, q, v - t, self._zero
+        )
+        return Y
+
+    def general(
+        self, q: np.ndarray, v: np.ndarray, vr: np.ndarray, ar: np.ndarray
+    ) -> np.ndarray:
+        """General path (any supported joint), shape ``(nv, 10 N)``."""
+        model, data, nb = self.model, self.data, self._nb
+        nv = model.nv
+        pin.computeJointJacobiansTimeVariation(model, data, q, v)
+        J = np.empty((nb, 6, nv))
+        Jd = np.empty((nb, 6, nv))
+        R = np.empty((nb, 3, 3))
+        local = pin.ReferenceFrame.LOCAL
+        for i in range(1, nb + 1):
+            J[i - 1] = pin.getJointJacobian(model, data, i, local)
+            Jd[i - 1] = pin.getJointJacobianTimeVariation(model, data, i, local)
+            R[i - 1] = data.oMi[i].rotation
+        V = J @ v
+        Vr = J @ vr
+        Ar = J @ ar + Jd @ vr
+        Ar[:, :3] -= np.einsum("bji,j->bi", R, model.gravity.linear)  # a_0 = -g
+        K = body_regressor_matrix(Ar + 0.5 * _motion_cross(V, Vr))
+        K += 0.5 * (
+            _dual_cross_matrix(V) @ body_regressor_matrix(Vr)
+            + _dual_cross_matrix(Vr) @ body_regressor_matrix(V)
+        )
+        return np.einsum("bjn,bjk->nbk", J, K).reshape(nv, 10 * nb)
+
+    def __call__(
+        self, q: np.ndarray, v: np.ndarray, vr: np.ndarray, ar: np.ndarray
+    ) -> np.ndarray:
+        """Fast path where valid, else the general path."""
+        if self.fast_valid:
+            return self.fast(q, v, vr, ar)
+        return self.general(q, v, vr, ar)

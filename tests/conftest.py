@@ -1,0 +1,152 @@
+"""Shared fixtures: small URDFs, example robots, random trees (built depth-first)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from regressor_ctrl.dynamics import RobotModel
+
+# --- 2-DoF planar arm in the VERTICAL x-z plane (gravity -z), joints about -y -----------
+# Angles are measured from +x towards +z (up). Centres of mass are offset along the link
+# (x) AND across it (z) so that every gravity/inertia column of the hand model is used.
+PLANAR_ARM = {
+    "l1": 0.37,  # m, joint 1 -> joint 2
+    "m1": 0.9,
+    "c1": (0.17, 0.02, 0.03),  # link-1 com in its frame (x along link, z across)
+    "I1": ((0.012, 0.001, 0.002), (0.001, 0.011, 0.0015), (0.002, 0.0015, 0.004)),
+    "m2": 0.6,
+    "c2": (0.15, -0.01, -0.025),
+    "I2": ((0.006, -0.0005, 0.001), (-0.0005, 0.0065, 0.0008), (0.001, 0.0008, 0.002)),
+}
+
+
+def _inertial_xml(m: float, c, inertia) -> str:
+    (ixx, ixy, ixz), (_, iyy, iyz), (_, _, izz) = inertia
+    return (
+        f'<inertial><origin xyz="{c[0]} {c[1]} {c[2]}" rpy="0 0 0"/><mass value="{m}"/>'
+        f'<inertia ixx="{ixx}" ixy="{ixy}" ixz="{ixz}" iyy="{iyy}" iyz="{iyz}" izz="{izz}"/>'
+        "</inertial>"
+    )
+
+
+_LINK1 = _inertial_xml(PLANAR_ARM["m1"], PLANAR_ARM["c1"], PLANAR_ARM["I1"])
+_LINK2 = _inertial_xml(PLANAR_ARM["m2"], PLANAR_ARM["c2"], PLANAR_ARM["I2"])
+PLANAR_ARM_URDF = f"""<?xml version="1.0"?>
+<robot name="planar_arm">
+  <link name="base"/>
+  <link name="link1">{_LINK1}</link>
+  <link name="link2">{_LINK2}</link>
+  <link name="tip"/>
+  <joint name="shoulder" type="revolute">
+    <parent link="base"/><child link="link1"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 -1 0"/>
+    <limit lower="-3.14" upper="3.14" effort="9" velocity="10"/>
+  </joint>
+  <joint name="elbow" type="revolute">
+    <parent link="link1"/><child link="link2"/>
+    <origin xyz="{PLANAR_ARM["l1"]} 0 0" rpy="0 0 0"/><axis xyz="0 -1 0"/>
+    <limit lower="-2.5" upper="2.5" effort="9" velocity="10"/>
+  </joint>
+  <joint name="tip_joint" type="fixed">
+    <parent link="link2"/><child link="tip"/><origin xyz="0.34 0 0" rpy="0 0 0"/>
+  </joint>
+</robot>
+"""
+
+
+@pytest.fixture(scope="session")
+def planar_arm_urdf() -> str:
+    """URDF text of the vertical 2-DoF planar arm (see ``PLANAR_ARM``)."""
+    return PLANAR_ARM_URDF
+
+
+@pytest.fixture(scope="session")
+def planar_arm() -> RobotModel:
+    """The vertical 2-DoF planar arm as a RobotModel."""
+    return RobotModel.from_urdf(PLANAR_ARM_URDF)
+
+
+@pytest.fixture(scope="session")
+def panda() -> RobotModel:
+    """Franka Panda, fingers locked (7 DoF)."""
+    return RobotModel.from_example_robot_data("panda")
+
+
+@pytest.fixture(scope="session")
+def ur5() -> RobotModel:
+    """Universal Robots UR5 (6 DoF)."""
+    return RobotModel.from_example_robot_data("ur5")
+
+
+@pytest.fixture(scope="session")
+def double_pendulum() -> RobotModel:
+    """example-robot-data's double pendulum (2 DoF)."""
+    return RobotModel.from_example_robot_data("double_pendulum")
+
+
+def random_tree_model(
+    joint_types: list[pin.JointModel], parents: list[int], seed: int
+) -> pin.Model:
+    """A Pinocchio tree with random placements and random (consistent) inertias.
+
+    ``parents[k]`` is the index (0 = world, k >= 1 = the k-th joint added) of the parent of
+    joint ``k + 1``; joints must be listed depth-first (a joint's subtree before its next
+    sibling), as ``crba`` requires.
+    """
+    rng = np.random.default_rng(seed)
+    model = pin.Model()
+    ids = [0]
+    for k, (jm, parent) in enumerate(zip(joint_types, parents, strict=True)):
+        rot = pin.Quaternion(rng.normal(size=4)).normalized().matrix()
+        placement = pin.SE3(rot, rng.uniform(-0.4, 0.4, 3))
+        jid = model.addJoint(ids[parent], jm, placement, f"joint{k + 1}")
+        mass = rng.uniform(0.5, 3.0)
+        lever = rng.uniform(-0.2, 0.2, 3)
+        A = rng.normal(size=(3, 3))
+        inertia = 0.05 * (A @ A.T) + 0.01 * np.eye(3)
+        model.appendBodyToJoint(jid, pin.Inertia(mass, lever, inertia), pin.SE3.Identity())
+        model.addBodyFrame(f"body{k + 1}", jid, pin.SE3.Identity(), 0)
+        ids.append(jid)
+    return model
+
+
+@pytest.fixture(scope="session")
+def random_revolute_tree() -> RobotModel:
+    """A branching tree of 1-DoF joints (revolute, prismatic, continuous, helical)."""
+    types = [
+        pin.JointModelRX(),
+        pin.JointModelRevoluteUnaligned(
+            np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8])
+        ),
+        pin.JointModelPZ(),
+        pin.JointModelRUBY(),
+        pin.JointModelRZ(),  # branch from joint 1
+        pin.JointModelHY(0.05),
+        pin.JointModelRY(),  # second branch from the world
+    ]
+    parents = [0, 1, 2, 3, 1, 5, 0]
+    return RobotModel.from_pinocchio(random_tree_model(types, parents, seed=3), name="tree1")
+
+
+@pytest.fixture(scope="session")
+def multi_dof_tree() -> RobotModel:
+    """A floating base carrying spherical, planar, translation and 1-DoF joints."""
+    types = [
+        pin.JointModelFreeFlyer(),
+        pin.JointModelSpherical(),
+        pin.JointModelRY(),
+        pin.JointModelPlanar(),
+        pin.JointModelRX(),
+        pin.JointModelTranslation(),  # branch from the free flyer
+        pin.JointModelSpherical(),
+    ]
+    parents = [0, 1, 2, 3, 4, 1, 6]
+    return RobotModel.from_pinocchio(random_tree_model(types, parents, seed=5), name="tree2")
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    """A seeded generator (fresh per test)."""
+    return np.random.default_rng(12345)

@@ -1,0 +1,250 @@
+"""RobotModel: the Slotine-Li identities, dynamics properties, copies and kinematics.
+
+Tolerances. Every identity below compares two double-precision evaluations of the same
+rigid-body quantity (a few hundred flops per entry, condition ~1): rounding gives
+~1e-15 relative (measured: <= 5e-16 on these models). We assert 1e-10 relative to the
+magnitude of the terms being compared, the issue's "about 1e-10": loose enough to be
+robust to summation order, tight enough that any wrong term (a missing C column,
+a wrong sign, gravity in the wrong slot) fails by many orders of magnitude.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from regressor_ctrl.dynamics import RobotModel
+
+RTOL = 1e-10
+MODEL_FIXTURES = [
+    "planar_arm",
+    "double_pendulum",
+    "ur5",
+    "panda",
+    "random_revolute_tree",
+    "multi_dof_tree",
+]
+
+
+def _state(model: RobotModel, rng: np.random.Generator):
+    q = model.random_configuration(rng)
+    v, vr, ar = rng.normal(size=(3, model.nv))
+    return q, v, vr, ar
+
+
+def _close(a: np.ndarray, b: np.ndarray, scale: float) -> float:
+    """Max abs difference divided by the scale of the compared terms."""
+    return float(np.abs(a - b).max() / scale)
+
+
+@pytest.mark.parametrize("fixture", MODEL_FIXTURES)
+def test_regressor_times_parameters_is_H_ar_plus_C_vr_plus_g(fixture, request, rng):
+    model: RobotModel = request.getfixturevalue(fixture)
+    for _ in range(5):
+        q, v, vr, ar = _state(model, rng)
+        H, C, g = model.mass_matrix(q), model.coriolis_matrix(q, v), model.gravity(q)
+        terms = [H @ ar, C @ vr, g]
+        scale = max(np.abs(t).max() for t in terms)
+        Y = model.regressor(q, v, vr, ar)
+        assert Y.shape == (model.nv, model.n_params)
+        assert _close(Y @ model.parameters, sum(terms), scale) < RTOL
+
+
+@pytest.mark.parametrize("fixture", MODEL_FIXTURES)
+def test_regressor_with_v_in_both_slots_is_rnea(fixture, request, rng):
+    model: RobotModel = request.getfixturevalue(fixture)
+    for _ in range(5):
+        q, v, _, a = _state(model, rng)
+        tau = pin.rnea(model.pinocchio_model, model.pinocchio_model.createData(), q, v, a)
+        assert np.allclose(model.inverse_dynamics(q, v, a), tau, rtol=0, atol=1e-14 * 1e2)
+        Y = model.regressor(q, v, v, a)
+        assert _close(Y @ model.parameters, tau, np.abs(tau).max()) < RTOL
+
+
+def test_regressor_differs_from_raw_pinocchio_regressor_called_with_vr(panda, rng):
+    # The common mistake Y_P(q, vr, ar) gives C(q, vr) vr, not C(q, v) vr: it must differ.
+    q, v, vr, ar = _state(panda, rng)
+    raw = pin.computeJointTorqueRegressor(
+        panda.pinocchio_model, panda.pinocchio_model.createData(), q, vr, ar
+    )
+    diff = np.abs((panda.regressor(q, v, vr, ar) - raw) @ panda.parameters).max()
+    assert diff > 1e-2
+
+
+@pytest.mark.parametrize("fixture", MODEL_FIXTURES)
+def test_mass_matrix_is_symmetric_positive_definite(fixture, request, rng):
+    model: RobotModel = request.getfixturevalue(fixture)
+    for _ in range(5):
+        H = model.mass_matrix(model.random_configuration(rng))
+        assert np.array_equal(H, H.T)
+        assert np.linalg.eigvalsh(H).min() > 0.0
+
+
+@pytest.mark.parametrize("fixture", MODEL_FIXTURES)
+def test_Hdot_minus_2C_is_skew_symmetric_along_a_trajectory(fixture, request, rng):
+    # Trajectory q(t) = integrate(q0, v t): constant velocity v in the tangent space.
+    # Hdot(0) by central differences with h = 1e-5: truncation error h^2/6 |H'''| ~ 2e-11
+    # |H| (|v| ~ 1) plus rounding eps |H| / h ~ 2e-11 |H|. Measured worst: 3e-10 relative
+    # (the floating-base tree with |v| up to 3). Tolerance 1e-8 relative to |H| |v|.
+    model: RobotModel = request.getfixturevalue(fixture)
+    pm, h = model.pinocchio_model, 1e-5
+    for _ in range(3):
+        q0, v, _, _ = _state(model, rng)
+        Hdot = (
+            model.mass_matrix(pin.integrate(pm, q0, v * h))
+            - model.mass_matrix(pin.integrate(pm, q0, -v * h))
+        ) / (2 * h)
+        N = Hdot - 2 * model.coriolis_matrix(q0, v)
+        scale = np.abs(Hdot).max() + np.abs(model.mass_matrix(q0)).max() * np.abs(v).max()
+        assert np.abs(N + N.T).max() / scale < 1e-8
+        # and C v is the Coriolis/centrifugal torque of rnea
+        nle = pin.nonLinearEffects(pm, pm.createData(), q0, v) - model.gravity(q0)
+        assert _close(model.coriolis_matrix(q0, v) @ v, nle, np.abs(nle).max()) < RTOL
+
+
+@pytest.mark.parametrize("fixture", MODEL_FIXTURES)
+def test_forward_dynamics_inverts_inverse_dynamics(fixture, request, rng):
+    model: RobotModel = request.getfixturevalue(fixture)
+    q, v, _, a = _state(model, rng)
+    tau = model.inverse_dynamics(q, v, a)
+    a_back = model.forward_dynamics(q, v, tau)
+    # cond(H) up to ~1e4 on these models: 1e-10 relative is 1e6 times rounding
+    assert _close(a_back, a, np.abs(a).max()) < 1e-9
+
+
+def test_parameters_are_the_urdf_inertias_with_readable_names(panda):
+    pm = panda.pinocchio_model
+    assert panda.nv == 7 and panda.n_params == 70 == len(panda.parameter_names)
+    assert panda.joint_names == [f"panda_joint{k}" for k in range(1, 8)]
+    assert panda.link_names == [f"panda_link{k}" for k in range(1, 8)]
+    i = panda.parameter_names.index("panda_link3.Ixy")
+    assert panda.parameters[i] == pm.inertias[3].toDynamicParameters()[5]
+    assert panda.parameter_names[20:24] == [
+        "panda_link3.m",
+        "panda_link3.mcx",
+        "panda_link3.mcy",
+        "panda_link3.mcz",
+    ]
+    with pytest.raises(ValueError):
+        panda.parameters[0] = 1.0  # read-only
+
+
+def test_with_parameters_returns_an_independent_model_with_the_new_dynamics(ur5, rng):
+    pi = ur5.parameters.copy()
+    pi[0::10] *= 1.5  # heavier bodies, same centres of mass
+    pi[1::10] *= 1.5
+    pi[2::10] *= 1.5
+    pi[3::10] *= 1.5
+    heavy = ur5.with_parameters(pi)
+    assert heavy is not ur5 and heavy.pinocchio_model is not ur5.pinocchio_model
+    assert np.array_equal(heavy.parameters, pi)
+    assert not np.array_equal(ur5.parameters, pi)  # the original is untouched
+    q, v, vr, ar = _state(ur5, rng)
+    lhs = heavy.regressor(q, v, vr, ar) @ pi
+    rhs = heavy.mass_matrix(q) @ ar + heavy.coriolis_matrix(q, v) @ vr + heavy.gravity(q)
+    assert _close(lhs, rhs, np.abs(rhs).max()) < RTOL
+    # the regressor depends on the kinematics only
+    assert np.allclose(heavy.regressor(q, v, vr, ar), ur5.regressor(q, v, vr, ar), atol=1e-12)
+    # gravity is linear in the masses here (com unchanged): scaled by 1.5 except rotor terms
+    assert _close(heavy.gravity(q), 1.5 * ur5.gravity(q), np.abs(ur5.gravity(q)).max()) < RTOL
+
+
+def test_frame_kinematics_match_finite_differences(planar_arm, rng):
+    # tip = l1 e(q1) + 0.34 e(q1 + q2) in the x-z plane, angles from +x towards +z
+    q = np.array([0.3, -0.7])
+    tip = planar_arm.frame_position(q, "tip")
+    l1, l2 = 0.37, 0.34
+    expected = np.array(
+        [
+            l1 * np.cos(q[0]) + l2 * np.cos(q.sum()),
+            0.0,
+            l1 * np.sin(q[0]) + l2 * np.sin(q.sum()),
+        ]
+    )
+    assert np.allclose(tip, expected, rtol=0, atol=1e-15)
+    J = planar_arm.frame_jacobian(q, "tip")
+    J_expected = np.array(
+        [
+            [-l1 * np.sin(q[0]) - l2 * np.sin(q.sum()), -l2 * np.sin(q.sum())],
+            [0.0, 0.0],
+            [l1 * np.cos(q[0]) + l2 * np.cos(q.sum()), l2 * np.cos(q.sum())],
+        ]
+    )
+    assert J.shape == (3, 2) and np.allclose(J, J_expected, rtol=0, atol=1e-15)
+    # dJ/dt v by central differences of J along q + v t (error ~ h^2 |v|^3 ~ 1e-12)
+    v, h = np.array([0.8, -1.3]), 1e-5
+    Jd_v = (
+        (
+            planar_arm.frame_jacobian(q + h * v, "tip")
+            - planar_arm.frame_jacobian(q - h * v, "tip")
+        )
+        @ v
+        / (2 * h)
+    )
+    assert np.allclose(planar_arm.frame_jacobian_dot_v(q, v, "tip"), Jd_v, rtol=0, atol=1e-9)
+
+
+def test_frame_jacobian_dot_v_on_panda(panda, rng):
+    q, v, _, _ = _state(panda, rng)
+    h = 1e-6
+    Jd_v = (
+        (
+            panda.frame_jacobian(q + h * v, "panda_hand")
+            - panda.frame_jacobian(q - h * v, "panda_hand")
+        )
+        @ v
+        / (2 * h)
+    )
+    assert np.allclose(panda.frame_jacobian_dot_v(q, v, "panda_hand"), Jd_v, rtol=0, atol=1e-8)
+
+
+def test_random_configuration_respects_joint_limits_and_is_seeded(panda):
+    pm = panda.pinocchio_model
+    qs = np.array([panda.random_configuration(np.random.default_rng(s)) for s in range(50)])
+    assert np.all(qs >= pm.lowerPositionLimit) and np.all(qs <= pm.upperPositionLimit)
+    assert np.array_equal(panda.random_configuration(7), panda.random_configuration(7))
+    assert panda.neutral_configuration().shape == (7,)
+
+
+def test_random_configuration_of_a_floating_base_is_normalised(multi_dof_tree):
+    pm = multi_dof_tree.pinocchio_model
+    for s in range(10):
+        q = multi_dof_tree.random_configuration(s)
+        assert q.shape == (pm.nq,) and pin.isNormalized(pm, q, 1e-12)
+
+
+def test_fast_path_is_chosen_for_1dof_trees_and_general_otherwise(
+    panda, random_revolute_tree, multi_dof_tree
+):
+    assert panda.regressor_path == "fast"
+    assert random_revolute_tree.regressor_path == "fast"
+    assert multi_dof_tree.regressor_path == "general"
+
+
+def test_floating_base_from_urdf_uses_a_free_flyer_root(planar_arm_urdf, rng):
+    model = RobotModel.from_urdf(planar_arm_urdf, floating_base=True)
+    assert model.nv == 8 and model.nq == 9 and model.joint_names[0] == "root_joint"
+    assert model.regressor_path == "general"
+    q, v, vr, ar = _state(model, rng)
+    rhs = model.mass_matrix(q) @ ar + model.coriolis_matrix(q, v) @ vr + model.gravity(q)
+    assert (
+        _close(model.regressor(q, v, vr, ar) @ model.parameters, rhs, np.abs(rhs).max()) < RTOL
+    )
+
+
+def test_locked_joints_freeze_the_named_joints(planar_arm_urdf):
+    model = RobotModel.from_urdf(planar_arm_urdf, locked_joints=["elbow"])
+    assert model.nv == 1 and model.joint_names == ["shoulder"]
+    # link2 is merged into link1: total mass
+    assert np.isclose(model.parameters[0], 0.9 + 0.6, rtol=0, atol=1e-15)
+
+
+def test_gravity_option_sets_the_world_gravity(planar_arm_urdf):
+    model = RobotModel.from_urdf(planar_arm_urdf, gravity=[0.0, 0.0, 0.0])
+    assert np.array_equal(model.gravity(np.array([0.4, 0.2])), np.zeros(2))
+
+
+def test_panda_keeps_fingers_when_asked():
+    model = RobotModel.from_example_robot_data("panda", locked_joints=())
+    assert model.nv == 9
