@@ -112,6 +112,21 @@ def random_tree_model(
     return model
 
 
+def random_depth_first_parents(n: int, rng: np.random.Generator) -> list[int]:
+    """Random parent list of ``n`` joints in depth-first order (see ``random_tree_model``).
+
+    Each new joint hangs on a node of the current root-to-leaf path (the world or an
+    ancestor of the last joint added, or that joint itself), so every subtree is complete
+    before a sibling branch starts.
+    """
+    path, parents = [0], []
+    for k in range(1, n + 1):
+        i = int(rng.integers(0, len(path)))
+        parents.append(path[i])
+        path = [*path[: i + 1], k]
+    return parents
+
+
 @pytest.fixture(scope="session")
 def random_revolute_tree() -> RobotModel:
     """A branching tree of 1-DoF joints (revolute, prismatic, continuous, helical)."""
