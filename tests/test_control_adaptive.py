@@ -1,0 +1,263 @@
+"""Slotine-Li adaptive controller: Lyapunov function, convergence, variants, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from _control_helpers import TwoLinkGravityArm, run_continuous, run_sampled, sinusoid_reference
+from regressor_ctrl.control import AdaptationOptions, AdaptiveController, SlidingModeTerm
+from regressor_ctrl.exceptions import GainError, InvalidInputError, NonFiniteError, ShapeError
+from regressor_ctrl.models.mit_arm import PaperArmModel
+
+D = np.deg2rad
+# True plant: the drawing parameters plus a load (a4 != 0 so every parameter is exercised).
+A_TRUE = np.array([0.12, 0.03, 0.035, 0.006])
+# A persistently exciting reference for the MIT arm: two sinusoids on both joints plus a
+# third on q2 only, so that the relative angle q2 - q1 = 89 +- 35 deg stays inside the
+# linkage's 39..139 deg and sweeps cos/sin(q2 - q1) (needed to separate a3 from a4).
+PE_REF = sinusoid_reference(
+    D(np.array([45.0, 134.0])),
+    D(np.array([[30.0, 15.0, 0.0], [30.0, 15.0, 35.0]])),
+    np.array([[2.1, 5.3, 1.0], [2.1, 5.3, 3.7]]),
+)
+PAPER_GAINS = {"Lambda": [20.0, 15.0], "Kd": 2.0, "Gamma": 0.2}
+
+
+def lyapunov(plant, ctrl, q, v, q_d, v_d, a_hat):
+    """``V = 1/2 s^T H s + 1/2 a_tilde^T Gamma^-1 a_tilde`` for the true plant."""
+    s = (v - v_d) + ctrl.Lambda @ (q - q_d)
+    a_t = a_hat - plant.parameters
+    return 0.5 * s @ plant.mass_matrix(q) @ s + 0.5 * a_t @ np.linalg.solve(ctrl.Gamma, a_t)
+
+
+def lyapunov_rate(plant, ctrl, q, v, q_d, v_d, a_d, a_hat):
+    """Exact ``dV/dt`` along the closed loop at one state, and the predicted value.
+
+    ``dV/dt = s^T H s_dot + 1/2 s^T Hdot s + a_tilde^T Gamma^-1 a_hat_dot`` with
+    ``s_dot = a - qr_ddot`` (the plant's acceleration under the controller's torque) and
+    ``Hdot = C + C^T``. Predicted: ``-s^T K_D s`` (joint) or ``-lambda s^T H s`` (Remark 3).
+    """
+    L = ctrl.Lambda
+    s = (v - v_d) + L @ (q - q_d)
+    qr_ddot = a_d - L @ (v - v_d)
+    tau, a_dot = ctrl.continuous_law(q, v, q_d, v_d, a_d, a_hat)
+    acc = plant.forward_dynamics(q, v, tau)
+    H, C = plant.mass_matrix(q), plant.coriolis_matrix(q, v)
+    a_t = a_hat - plant.parameters
+    vdot = s @ H @ (acc - qr_ddot) + s @ C @ s + a_t @ np.linalg.solve(ctrl.Gamma, a_dot)
+    predicted = -(s @ ctrl.Kd @ s) if ctrl.variant == "joint" else -ctrl.lam * (s @ H @ s)
+    return vdot, predicted
+
+
+@pytest.mark.parametrize("variant", ["joint", "remark3"])
+@pytest.mark.parametrize("model_cls", [PaperArmModel, TwoLinkGravityArm])
+def test_lyapunov_rate_equals_minus_s_kd_s_at_random_states(variant, model_cls):
+    rng = np.random.default_rng(3)
+    nominal = model_cls()
+    plant = nominal.with_parameters(
+        nominal.parameters * rng.uniform(0.5, 1.5, nominal.n_params)
+    )
+    kd = 3.0 if variant == "remark3" else np.array([[2.0, 0.3], [0.3, 1.5]])
+    ctrl = AdaptiveController(
+        nominal,
+        Lambda=[[20.0, 2.0], [2.0, 15.0]],
+        Kd=kd,
+        Gamma=np.diag(rng.uniform(0.1, 2, nominal.n_params)),
+        variant=variant,
+    )
+    for _ in range(20):
+        q = np.array([0.4, 1.9]) + rng.normal(0, 0.3, 2)
+        v, q_d, v_d, a_d = (rng.normal(0, 1.0, 2) for _ in range(4))
+        a_hat = rng.normal(0, 0.2, nominal.n_params)
+        vdot, predicted = lyapunov_rate(plant, ctrl, q, v, q_d, v_d, a_d, a_hat)
+        # Exact identity: the cross terms cancel analytically; what is left is rounding
+        # (terms of size |s|^2 |H| ~ 1..100, so 1e-12 relative to the largest term).
+        scale = max(1.0, abs(predicted))
+        assert abs(vdot - predicted) < 1e-11 * scale, (vdot, predicted)
+        assert predicted < 0
+
+
+@pytest.mark.parametrize("variant", ["joint", "remark3"])
+def test_lyapunov_function_decreases_along_the_continuous_closed_loop(variant):
+    plant = PaperArmModel(A_TRUE)
+    gains = {"Lambda": 10.0, "Kd": 2.0 if variant == "joint" else 10.0, "Gamma": 0.5}
+    ctrl = AdaptiveController(PaperArmModel(), variant=variant, **gains)
+    h, T = 2e-3, 2.0
+    log = run_continuous(plant, ctrl, PE_REF, T, h, np.zeros(4))
+    V, W = [], []
+    for t, q, v, a in zip(log["t"], log["q"], log["v"], log["a_hat"], strict=True):
+        q_d, v_d, a_d = PE_REF(t)
+        V.append(lyapunov(plant, ctrl, q, v, q_d, v_d, a))
+        W.append(lyapunov_rate(plant, ctrl, q, v, q_d, v_d, a_d, a)[1])
+    V, W = np.array(V), np.array(W)
+    # Non-increasing up to RK4 error: no step may increase V by more than 1e-10 V0
+    # (measured: every step decreases V; the smallest decrease is 3e-8 V0).  V falls to
+    # 4 % (joint) and 0.08 % (Remark 3) of V0 in 2 s.
+    assert np.diff(V).max() < 1e-10 * V[0]
+    assert V[-1] < 0.2 * V[0]
+    # V(T) - V(0) equals the integral of Vdot = -s^T K_D s (Simpson's rule on the samples):
+    # measured mismatch 7e-7 V0 (RK4 + Simpson error at h = 2 ms); bound 1e-5 V0. A wrong
+    # sign or a missing term in the law shows as an O(1) mismatch.
+    integral = h / 3 * (W[0] + W[-1] + 4 * W[1:-1:2].sum() + 2 * W[2:-1:2].sum())
+    assert abs((V[-1] - V[0]) - integral) < 1e-5 * V[0]
+
+
+def test_paper_arm_tracking_and_parameters_converge_in_continuous_time():
+    # The paper's gains, a_hat(0) = 0, ideal plant, continuous-time adaptation.
+    plant = PaperArmModel(A_TRUE)
+    ctrl = AdaptiveController(PaperArmModel(), **PAPER_GAINS)
+    log = run_continuous(plant, ctrl, PE_REF, 10.0, 2e-3, np.zeros(4))
+    q_d = np.array([PE_REF(t)[0] for t in log["t"]])
+    err_deg = np.rad2deg(np.abs(log["q"] - q_d))
+    last = log["t"] >= 9.0
+    # Measured: max error over the last second 3.2e-4 deg (joint 1); relative parameter
+    # error 5.5e-5. Bounds 1e-3 deg and 2e-3 leave a 3x / 30x margin for the still
+    # decaying transient (the parameter error keeps shrinking exponentially).
+    assert err_deg[last].max() < 1e-3
+    rel = np.linalg.norm(log["a_hat"][-1] - A_TRUE) / np.linalg.norm(A_TRUE)
+    assert rel < 2e-3
+    # and the error was large at the start (a_hat(0) = 0 is far from the truth).
+    assert err_deg[log["t"] < 1.0].max() > 0.3
+
+
+def test_paper_arm_at_200_hz_tracks_and_estimates_within_sampling_bias():
+    # The paper's setting: 200 Hz control, explicit Euler adaptation, estimate held.
+    plant = PaperArmModel(A_TRUE)
+    ctrl = AdaptiveController(PaperArmModel(), **PAPER_GAINS)
+    log = run_sampled(plant, ctrl, PE_REF, 10.0, control_rate=200.0, substeps=5)
+    err_deg = np.rad2deg(np.abs(log["q"] - log["q_d"]))
+    late = log["t"] >= 8.0
+    # Measured: 0.017 / 0.020 deg over the last 2 s. Sampling at 5 ms leaves a small
+    # residual and a parameter bias (the discrete loop is not the continuous one): bound
+    # 0.05 deg and 5 % relative parameter error (measured 0.66 %).
+    assert err_deg[late].max() < 0.05
+    rel = np.linalg.norm(log["a_hat"][-1] - A_TRUE) / np.linalg.norm(A_TRUE)
+    assert rel < 0.05
+    assert err_deg[late].max() < 0.1 * err_deg[log["t"] < 1.0].max()
+
+
+def test_hand_written_gravity_model_adaptation_beats_frozen_estimates():
+    # A user's model (not from this library) with gravity: the same controller code works.
+    nominal = TwoLinkGravityArm()
+    plant = TwoLinkGravityArm((0.6, 0.25, 0.2, 7.0, 2.5))
+    ref = sinusoid_reference([0.3, 1.2], [[0.5, 0.2], [0.4, 0.3]], [[1.3, 3.1], [1.7, 2.9]])
+    errors = {}
+    for frozen in (False, True):
+        ctrl = AdaptiveController(
+            nominal,
+            Lambda=10.0,
+            Kd=20.0,
+            Gamma=[5, 5, 5, 200, 200],
+            a_hat0=nominal.parameters,
+            options=AdaptationOptions(frozen=frozen),
+        )
+        log = run_continuous(plant, ctrl, ref, 6.0, 2e-3, nominal.parameters)
+        q_d = np.array([ref(t)[0] for t in log["t"]])
+        errors[frozen] = np.abs(log["q"] - q_d)[log["t"] >= 4.0].max()
+    # Measured over 4..6 s: 6.2e-4 rad adaptive vs 9.0e-3 rad frozen (14.6x); bound 10x.
+    assert errors[False] < 0.1 * errors[True]
+
+
+def test_remark3_torque_is_computed_torque_with_critical_damping():
+    # With Lambda = lambda I: tau = H_hat (a_d - 2 lambda e_dot - lambda^2 e) + C_hat qr_dot.
+    model = PaperArmModel(A_TRUE)
+    lam = 7.0
+    ctrl = AdaptiveController(
+        model, Lambda=lam, Kd=lam, Gamma=1.0, a_hat0=A_TRUE, variant="remark3"
+    )
+    rng = np.random.default_rng(0)
+    q, v, q_d, v_d, a_d = (rng.normal(0, 1, 2) for _ in range(5))
+    e, e_dot = q - q_d, v - v_d
+    expected = model.mass_matrix(q) @ (
+        a_d - 2 * lam * e_dot - lam**2 * e
+    ) + model.coriolis_matrix(q, v) @ (v_d - lam * e)
+    np.testing.assert_allclose(
+        ctrl(0.0, q, v, q_d, v_d, a_d), expected, rtol=1e-12, atol=1e-12
+    )
+
+
+def test_joint_torque_is_y_a_hat_minus_kd_s_and_robust_term_adds():
+    model = PaperArmModel()
+    rng = np.random.default_rng(1)
+    a_hat = rng.normal(0, 0.1, 4)
+    robust = SlidingModeTerm([0.5, 0.3])
+    plain = AdaptiveController(model, Lambda=[20, 15], Kd=2.0, Gamma=0.2, a_hat0=a_hat)
+    rob = AdaptiveController(
+        model, Lambda=[20, 15], Kd=2.0, Gamma=0.2, a_hat0=a_hat, robust=robust
+    )
+    q, v, q_d, v_d, a_d = (rng.normal(0, 1, 2) for _ in range(5))
+    L = np.diag([20.0, 15.0])
+    s = (v - v_d) + L @ (q - q_d)
+    Y = model.regressor(q, v, v_d - L @ (q - q_d), a_d - L @ (v - v_d))
+    np.testing.assert_allclose(
+        plain(0.0, q, v, q_d, v_d, a_d), Y @ a_hat - 2.0 * s, rtol=1e-13
+    )
+    np.testing.assert_allclose(plain.s, s, rtol=1e-14)
+    np.testing.assert_allclose(
+        rob(0.0, q, v, q_d, v_d, a_d),
+        Y @ a_hat - 2.0 * s - [0.5, 0.3] * np.sign(s),
+        rtol=1e-13,
+    )
+
+
+def test_reset_restores_initial_estimate():
+    ctrl = AdaptiveController(PaperArmModel(), **PAPER_GAINS)
+    log = run_sampled(PaperArmModel(A_TRUE), ctrl, PE_REF, 0.2, control_rate=200.0)
+    assert np.abs(log["a_hat"][-1]).max() > 0
+    ctrl.reset()
+    np.testing.assert_array_equal(ctrl.a_hat, np.zeros(4))
+    np.testing.assert_array_equal(ctrl.s, np.zeros(2))
+    # after reset, time may start again from 0
+    ctrl(0.0, *PE_REF(0.0)[:1], np.zeros(2), *PE_REF(0.0))
+
+
+def test_time_going_backwards_is_an_error():
+    ctrl = AdaptiveController(PaperArmModel(), **PAPER_GAINS)
+    x = PE_REF(0.0)
+    ctrl(1.0, x[0], x[1], *x)
+    with pytest.raises(InvalidInputError, match=r"backwards.*reset"):
+        ctrl(0.5, x[0], x[1], *x)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "exc", "match"),
+    [
+        ({"Lambda": [[20, 1], [0, 15]]}, GainError, "Lambda.*symmetric"),
+        ({"Lambda": [20, -1]}, GainError, "Lambda.*positive definite"),
+        ({"Kd": [[1, 2], [2, 1]]}, GainError, "Kd.*positive definite"),
+        ({"Gamma": [1, 1, 1]}, ShapeError, "Gamma"),
+        ({"Gamma": 0.0}, GainError, "Gamma.*positive definite"),
+        ({"a_hat0": [0, 0]}, ShapeError, "a_hat0"),
+        ({"a_hat0": [0, np.nan, 0, 0]}, NonFiniteError, "a_hat0"),
+        ({"variant": "fast"}, InvalidInputError, "variant"),
+        ({"variant": "remark3", "Kd": [1.0, 2.0]}, GainError, "Kd.*scalar"),
+        ({"variant": "remark3", "Kd": -1.0}, GainError, "Kd.*positive"),
+        ({"robust": SlidingModeTerm([1, 1, 1])}, ShapeError, "eta"),
+    ],
+)
+def test_bad_construction_arguments_raise_clear_errors(kwargs, exc, match):
+    args = {**PAPER_GAINS, **kwargs}
+    with pytest.raises(exc, match=match):
+        AdaptiveController(PaperArmModel(), **args)
+
+
+def test_not_a_model_is_rejected():
+    with pytest.raises(InvalidInputError, match="Parameterization or a DynamicsModel"):
+        AdaptiveController(object(), **PAPER_GAINS)
+
+
+@pytest.mark.parametrize("which", range(5))
+def test_nan_or_wrongly_shaped_measurement_raises(which):
+    ctrl = AdaptiveController(PaperArmModel(), **PAPER_GAINS)
+    args = [np.array([0.3, 1.8]), np.zeros(2), np.array([0.3, 1.8]), np.zeros(2), np.zeros(2)]
+    names = ["q", "v", "q_d", "v_d", "a_d"]
+    bad = list(args)
+    bad[which] = np.array([np.nan, 0.0])
+    with pytest.raises(NonFiniteError, match=names[which]):
+        ctrl(0.0, *bad)
+    bad[which] = np.zeros(3)
+    with pytest.raises(ShapeError, match=rf"{names[which]}.*\(2,\)"):
+        ctrl(0.0, *bad)
+    with pytest.raises(NonFiniteError, match="t "):
+        ctrl(float("nan"), *args)
