@@ -261,3 +261,72 @@ def test_nan_or_wrongly_shaped_measurement_raises(which):
         ctrl(0.0, *bad)
     with pytest.raises(NonFiniteError, match="t "):
         ctrl(float("nan"), *args)
+
+
+# --- Panda from example-robot-data ---------------------------------------------------
+PANDA_Q0 = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+
+
+@pytest.fixture(scope="module")
+def panda():
+    from regressor_ctrl.dynamics import RobotModel, add_payload
+
+    nominal = RobotModel.from_example_robot_data("panda")
+    plant = add_payload(
+        nominal,
+        "panda_link7",
+        2.0,
+        com=(0.02, 0.0, 0.12),
+        inertia=np.diag([0.01, 0.01, 0.005]),
+    )
+    return nominal, plant
+
+
+@pytest.mark.parametrize("variant", ["joint", "remark3"])
+def test_lyapunov_rate_identity_on_panda_with_all_70_parameters(panda, variant):
+    nominal, plant = panda
+    rng = np.random.default_rng(5)
+    ctrl = AdaptiveController(
+        nominal, Lambda=8.0, Kd=4.0, Gamma=rng.uniform(0.5, 2.0, 70), variant=variant
+    )
+    for _ in range(5):
+        q = PANDA_Q0 + rng.normal(0, 0.3, 7)
+        v, q_d, v_d, a_d = (rng.normal(0, 1.0, 7) for _ in range(4))
+        a_hat = nominal.parameters + rng.normal(0, 0.01, 70)
+        vdot, predicted = lyapunov_rate(plant, ctrl, q, v, q_d, v_d, a_d, a_hat)
+        # Terms of size up to ~1e3 (gravity torques x s); rounding 1e-12 relative.
+        assert abs(vdot - predicted) < 1e-10 * max(1.0, abs(predicted))
+
+
+def test_panda_payload_adaptation_cuts_tracking_error_at_least_5x(panda):
+    from regressor_ctrl.parameterization import payload_parameters
+
+    nominal, plant = panda
+    param = payload_parameters(nominal, "panda_link7")
+    a_true = param.coordinates_of(plant.parameters)
+    rng = np.random.default_rng(0)
+    ref = sinusoid_reference(
+        PANDA_Q0,
+        np.column_stack([np.full(7, 0.4), np.full(7, 0.2)]),
+        np.column_stack([rng.uniform(1.0, 2.0, 7), rng.uniform(2.5, 4.0, 7)]),
+    )
+    T = 4.0
+    worst, a_hat = {}, None
+    for frozen in (True, False):  # frozen at a_hat0 = 0: the payload ignored
+        ctrl = AdaptiveController(
+            param,
+            Lambda=10.0,
+            Kd=20.0,
+            Gamma=[20, 2, 2, 2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2],
+            options=AdaptationOptions(frozen=frozen),
+        )
+        log = run_sampled(plant, ctrl, ref, T, control_rate=1000.0, substeps=2)
+        worst[frozen] = np.abs(log["q"] - log["q_d"])[log["t"] >= T - 1.0].max()
+        a_hat = log["a_hat"][-1]
+    # Measured over the last second: 2.79 deg ignoring the 2 kg payload, 0.034 deg
+    # adapting its 10 parameters (82x). The issue asks for at least 5x.
+    assert worst[False] < worst[True] / 5
+    assert worst[False] < 0.1 * np.pi / 180
+    # The payload mass is well excited (gravity on every pitch joint): within 1 %
+    # (measured 2.004 kg vs 2.0 kg).
+    assert abs(a_hat[0] - a_true[0]) < 0.01 * a_true[0]
