@@ -213,3 +213,43 @@ class Constant:
 
     def __call__(self, t, q, v, q_d, v_d, a_d):
         return self.tau.copy()
+
+
+class _IdentityParameterization:
+    """a = pi (all parameters), enough for the simulator's a_true="auto"."""
+
+    def __init__(self, model):
+        self.model = model
+        self.names = list(model.parameter_names)
+
+    def coordinates_of(self, pi):
+        return np.asarray(pi, float)
+
+
+class ToyAdaptive:
+    """Slotine-Li adaptive law on a model's own parameters (Euler update at each step).
+
+    tau = Y(q, v, qr_dot, qr_ddot) a_hat - Kd s;  a_hat += -dt Gamma Y^T s.
+    """
+
+    def __init__(self, model, lam=10.0, kd=5.0, gamma=1.0, dt=0.005, a0=None):
+        self.model, self.lam, self.kd, self.gamma, self.dt = model, lam, kd, gamma, dt
+        self.parameterization = _IdentityParameterization(model)
+        self.parameter_names = list(model.parameter_names)
+        self._a0 = np.zeros(model.n_params) if a0 is None else np.asarray(a0, float)
+        self.reset()
+
+    def reset(self):
+        self.a_hat = self._a0.copy()
+        self.s = np.zeros(self.model.nv)
+
+    def __call__(self, t, q, v, q_d, v_d, a_d):
+        e, ed = q - q_d, v - v_d
+        vr = v_d - self.lam * e
+        ar = a_d - self.lam * ed
+        s = ed + self.lam * e
+        Y = self.model.regressor(q, v, vr, ar)
+        tau = Y @ self.a_hat - self.kd * s
+        self.a_hat = self.a_hat - self.dt * self.gamma * (Y.T @ s)
+        self.s = s
+        return tau

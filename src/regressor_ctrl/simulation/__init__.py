@@ -1,0 +1,25 @@
+"""Closed-loop simulation with the real arm's imperfections.
+
+- :func:`simulate` -> :class:`SimulationLog`;
+- :class:`Imperfections` (saturation, gain error, friction, quantization, noise, delay),
+  with the preset :meth:`Imperfections.mit_arm`;
+- :func:`rk4_step`, the fixed-step integrator;
+- :class:`ConstraintPlant`: a closed-chain plant on Pinocchio's constraint dynamics.
+"""
+
+from __future__ import annotations
+
+from .imperfections import MIT_ARM_ENCODER_RESOLUTION, Imperfections
+from .integrator import rk4_step
+from .log import SimulationLog
+from .plants import ConstraintPlant
+from .simulator import simulate
+
+__all__ = [
+    "MIT_ARM_ENCODER_RESOLUTION",
+    "ConstraintPlant",
+    "Imperfections",
+    "SimulationLog",
+    "rk4_step",
+    "simulate",
+]

@@ -1,0 +1,269 @@
+"""The real arm's imperfections, as the simulator applies them (paper, section 4.4).
+
+Each field is off when ``None`` (or 0 for ``delay_steps``); scalars apply to every joint,
+vectors are per joint (shape ``(nv,)``). SI units: N.m, rad, rad/s.
+
+Signal path at each control instant ``t_k`` (period ``dt``)::
+
+    measured q  = quantize(q(t_k))               encoder_resolution (rad per count)
+    measured v  = v(t_k) + N(0, velocity_noise_std^2)     (tachometer noise)
+    tau_cmd     = controller(t_k, measured q, measured v, desired ...)
+    tau_applied = clip((1 + gain_error) tau_cmd[k - delay_steps], +-torque_limit)
+
+and the plant integrates ``H a + C v + g = tau_applied - tau_friction(v)``, held constant
+over the control period (zero-order hold), with the plant's own friction
+
+    tau_friction(v) = viscous * v + coulomb * tanh(v / coulomb_velocity)
+
+(unknown to the controller). Notes on each choice:
+
+- Saturation is applied after the gain error: ``torque_limit`` is what the motor can
+  physically deliver (9 N.m on the MIT arm).
+- Coulomb friction is smoothed by ``tanh`` with a small velocity ``coulomb_velocity``
+  (default 0.01 rad/s) so that the fixed-step RK4 stays accurate; at 0.1 rad/s the
+  smoothed force is within 1e-8 of the discontinuous one. Static friction (stiction) is
+  not modelled.
+- Encoders round to the nearest count (a mid-tread quantizer: error within half a count)
+  relative to ``q = 0``.
+- The delay holds the first ``delay_steps`` commands at zero torque.
+- The noise generator is seeded by ``seed`` (or the simulator's ``seed`` when ``None``), so
+  runs are reproducible.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import InvalidInputError, ShapeError
+
+__all__ = ["MIT_ARM_ENCODER_RESOLUTION", "Imperfections"]
+
+#: The MIT arm's encoder step, 0.045 deg as the paper prints it (in rad). (The paper's
+#: "12 bits/180 deg" would be 0.0439 deg; the printed 0.045 deg is used.)
+MIT_ARM_ENCODER_RESOLUTION: float = float(np.deg2rad(180.0 / 4000.0))
+
+
+def _per_joint(name: str, value: Any, nv: int, *, positive: bool = False) -> np.ndarray:
+    arr = np.asarray(value, dtype=np.float64)
+    try:
+        arr = np.broadcast_to(arr, (nv,)).copy()
+    except ValueError:
+        raise ShapeError(
+            f"Imperfections.{name}",
+            (nv,),
+            arr.shape,
+            hint="give a scalar or one value per joint",
+        ) from None
+    if not np.all(np.isfinite(arr)):
+        raise InvalidInputError(f"Imperfections.{name} must be finite, got {value!r}")
+    if positive and np.any(arr <= 0):
+        raise InvalidInputError(f"Imperfections.{name} must be positive, got {value!r}")
+    if not positive and np.any(arr < 0):
+        raise InvalidInputError(f"Imperfections.{name} must be non-negative, got {value!r}")
+    return arr
+
+
+@dataclass(frozen=True)
+class Imperfections:
+    """Configurable, seeded plant and sensor imperfections (see the module docstring).
+
+    Parameters
+    ----------
+    torque_limit : float or array_like (nv,), optional
+        Saturation ``|tau_applied| <= torque_limit`` (N.m), ``> 0``.
+    gain_error : float or array_like (nv,), optional
+        Relative actuator gain error: the motor delivers ``(1 + gain_error) tau_cmd``
+        (e.g. 0.05 for a motor 5 % stronger than the controller believes); ``> -1``.
+    viscous : float or array_like (nv,), optional
+        Viscous friction coefficient of the plant (N.m.s/rad), ``>= 0``.
+    coulomb : float or array_like (nv,), optional
+        Coulomb friction level of the plant (N.m), ``>= 0``.
+    coulomb_velocity : float, optional
+        Smoothing velocity of the Coulomb term (rad/s), ``> 0``; default 0.01.
+    encoder_resolution : float or array_like (nv,), optional
+        Position quantization step (rad), ``> 0``; the MIT arm's is
+        :data:`MIT_ARM_ENCODER_RESOLUTION` (0.045 deg).
+    velocity_noise_std : float or array_like (nv,), optional
+        Standard deviation of the Gaussian velocity-measurement noise (rad/s), ``>= 0``.
+    delay_steps : int, optional
+        Computation delay in control periods (0: the torque computed at ``t_k`` acts from
+        ``t_k``; 1: from ``t_{k+1}``).
+    seed : int, optional
+        Seed of the noise; ``None`` uses the simulator's ``seed``.
+    """
+
+    torque_limit: float | np.ndarray | None = None
+    gain_error: float | np.ndarray | None = None
+    viscous: float | np.ndarray | None = None
+    coulomb: float | np.ndarray | None = None
+    coulomb_velocity: float = 0.01
+    encoder_resolution: float | np.ndarray | None = None
+    velocity_noise_std: float | np.ndarray | None = None
+    delay_steps: int = 0
+    seed: int | None = None
+    _validated: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.delay_steps, (int, np.integer)) and self.delay_steps >= 0):
+            raise InvalidInputError(
+                f"Imperfections.delay_steps must be a non-negative integer, got "
+                f"{self.delay_steps!r}"
+            )
+        cv = float(self.coulomb_velocity)
+        if not (np.isfinite(cv) and cv > 0):
+            raise InvalidInputError(
+                f"Imperfections.coulomb_velocity must be positive (rad/s), got {cv!r}"
+            )
+        # scalar sanity checks now; per-joint shapes are checked by resolve(nv)
+        self.resolve(1 if self._all_scalar() else self._guess_nv())
+
+    def _sizes(self) -> list[int]:
+        out = []
+        for f in (
+            "torque_limit",
+            "gain_error",
+            "viscous",
+            "coulomb",
+            "encoder_resolution",
+            "velocity_noise_std",
+        ):
+            val = getattr(self, f)
+            if val is not None and np.ndim(val) > 0:
+                out.append(int(np.size(val)))
+        return out
+
+    def _all_scalar(self) -> bool:
+        return not self._sizes()
+
+    def _guess_nv(self) -> int:
+        sizes = self._sizes()
+        if len(set(sizes)) > 1:
+            raise InvalidInputError(
+                f"Imperfections: per-joint fields have different lengths {sizes}"
+            )
+        return sizes[0]
+
+    # --- presets ------------------------------------------------------------------
+    @classmethod
+    def ideal(cls) -> Imperfections:
+        """No imperfection at all (perfect actuators and sensors, no friction)."""
+        return cls()
+
+    @classmethod
+    def mit_arm(cls, **overrides: Any) -> Imperfections:
+        """Return the MIT arm of the paper (sections 3.1, 4.4); keywords override fields.
+
+        From the paper: 9 N.m saturation per motor, encoders of 0.045 deg. Not given in
+        the paper, chosen here as plausible for the hardware and documented as choices:
+
+        - actuator gain error ``[+0.05, -0.05]``: the 1.12 N.m/V motor+amplifier constant
+          taken as known to within 5 %;
+        - viscous friction 0.02 N.m.s/rad and Coulomb friction 0.05 N.m per joint (the
+          paper neglects both in the controller and notes small steady-state errors due to
+          the motors' static friction);
+        - tachometer noise of standard deviation 0.01 rad/s (0.6 deg/s);
+        - no computation delay (``delay_steps=1`` to study one).
+        """
+        params: dict[str, Any] = {
+            "torque_limit": 9.0,
+            "gain_error": np.array([0.05, -0.05]),
+            "viscous": 0.02,
+            "coulomb": 0.05,
+            "encoder_resolution": MIT_ARM_ENCODER_RESOLUTION,
+            "velocity_noise_std": 0.01,
+            "delay_steps": 0,
+        }
+        params.update(overrides)
+        return cls(**params)
+
+    def replace(self, **changes: Any) -> Imperfections:
+        """Return a copy with some fields changed."""
+        return dataclasses.replace(self, **changes)
+
+    # --- resolved per-joint arrays (used by the simulator) ---------------------------
+    def resolve(self, nv: int) -> _Resolved:
+        """Per-joint arrays for a plant of ``nv`` joints (raises on shape mismatch)."""
+        get = self._validated.get(nv)
+        if get is not None:
+            return get
+        gain = None
+        if self.gain_error is not None:
+            g = np.asarray(self.gain_error, dtype=np.float64)
+            try:
+                g = np.broadcast_to(g, (nv,)).copy()
+            except ValueError:
+                raise ShapeError("Imperfections.gain_error", (nv,), g.shape) from None
+            if not np.all(np.isfinite(g) & (g > -1)):
+                raise InvalidInputError(
+                    "Imperfections.gain_error must be finite and > -1, "
+                    f"got {self.gain_error!r}"
+                )
+            gain = 1.0 + g
+        res = _Resolved(
+            torque_limit=None
+            if self.torque_limit is None
+            else _per_joint("torque_limit", self.torque_limit, nv, positive=True),
+            gain=gain,
+            viscous=None if self.viscous is None else _per_joint("viscous", self.viscous, nv),
+            coulomb=None if self.coulomb is None else _per_joint("coulomb", self.coulomb, nv),
+            coulomb_velocity=float(self.coulomb_velocity),
+            encoder_resolution=None
+            if self.encoder_resolution is None
+            else _per_joint("encoder_resolution", self.encoder_resolution, nv, positive=True),
+            velocity_noise_std=None
+            if self.velocity_noise_std is None
+            else _per_joint("velocity_noise_std", self.velocity_noise_std, nv),
+            delay_steps=int(self.delay_steps),
+        )
+        self._validated[nv] = res
+        return res
+
+
+@dataclass(frozen=True)
+class _Resolved:
+    """Per-joint arrays of an :class:`Imperfections` for one plant size (internal)."""
+
+    torque_limit: np.ndarray | None
+    gain: np.ndarray | None
+    viscous: np.ndarray | None
+    coulomb: np.ndarray | None
+    coulomb_velocity: float
+    encoder_resolution: np.ndarray | None
+    velocity_noise_std: np.ndarray | None
+    delay_steps: int
+
+    @property
+    def has_friction(self) -> bool:
+        return self.viscous is not None or self.coulomb is not None
+
+    def actuate(self, tau_cmd: np.ndarray) -> np.ndarray:
+        """``clip((1 + gain_error) tau_cmd, -limit, limit)`` (N.m)."""
+        tau = tau_cmd if self.gain is None else self.gain * tau_cmd
+        if self.torque_limit is not None:
+            tau = np.clip(tau, -self.torque_limit, self.torque_limit)
+        return tau
+
+    def friction(self, v: np.ndarray) -> np.ndarray:
+        """Plant friction torque opposing the motion (N.m)."""
+        out = 0.0 if self.viscous is None else self.viscous * v
+        if self.coulomb is not None:
+            out = out + self.coulomb * np.tanh(v / self.coulomb_velocity)
+        return out
+
+    def measure(
+        self, q: np.ndarray, v: np.ndarray, rng: np.random.Generator
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Return the encoder reading of ``q`` and the noisy tachometer reading of ``v``."""
+        if self.encoder_resolution is not None:
+            q = np.round(q / self.encoder_resolution) * self.encoder_resolution
+        else:
+            q = q.copy()
+        if self.velocity_noise_std is not None:
+            v = v + self.velocity_noise_std * rng.standard_normal(v.shape[0])
+        else:
+            v = v.copy()
+        return q, v

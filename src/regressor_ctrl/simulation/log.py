@@ -1,0 +1,336 @@
+"""The record of one simulation run, with error metrics and ``.npz`` save/load.
+
+Rows are the control instants ``t_k = k / control_rate``, ``k = 0..N-1`` (the last one at
+the end of the run). Each row holds the plant's TRUE state at ``t_k`` (``q``, ``v``), what the
+controller measured (``q_meas``, ``v_meas``), the desired values it was given (``q_d``,
+``v_d``, ``a_d``), the torque it commanded at ``t_k`` (``tau_cmd``) and the torque the
+actuators applied over ``[t_k, t_{k+1})`` (``tau_applied``: after delay, gain error and
+saturation). Errors are ``e = q - q_d`` (the paper's ``q~``), or for a Cartesian
+trajectory ``e = x - x_d`` with ``x`` the frame's true position.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import InvalidInputError
+
+__all__ = ["SimulationLog"]
+
+_ARRAY_FIELDS = (
+    "t", "q", "v", "q_d", "v_d", "a_d", "tau_cmd", "tau_applied",
+    "a_hat", "s", "a_true", "q_meas", "v_meas", "x",
+)  # fmt: skip
+_ROW_FIELDS = (
+    "q", "v", "q_d", "v_d", "a_d", "tau_cmd", "tau_applied", "a_hat", "s", "q_meas",
+    "v_meas", "x",
+)  # fmt: skip
+
+
+@dataclass
+class SimulationLog:
+    """Time histories of a run (see the module docstring); shapes below, ``N`` rows.
+
+    Attributes
+    ----------
+    t : numpy.ndarray, shape (N,)
+        Control instants (s).
+    q, v : numpy.ndarray, shape (N, nv)
+        True plant position (rad) and velocity (rad/s).
+    q_d, v_d, a_d : numpy.ndarray, shape (N, dim)
+        Desired position, velocity, acceleration (joint space: ``dim == nv``; Cartesian:
+        ``dim == 3``, in m, m/s, m/s^2).
+    tau_cmd, tau_applied : numpy.ndarray, shape (N, nv)
+        Commanded and applied torque (N.m).
+    a_hat : numpy.ndarray, shape (N, m), optional
+        The controller's parameter estimate after each step (adaptive controllers).
+    s : numpy.ndarray, shape (N, nv), optional
+        The controller's sliding variable ``s = e_dot + Lambda e`` at each step.
+    parameter_names : list of str, optional
+        Names of the entries of ``a_hat``.
+    a_true : numpy.ndarray, shape (m,), optional
+        The plant's true value of the estimated vector (for parameter errors).
+    q_meas, v_meas : numpy.ndarray, shape (N, nv), optional
+        Measurements given to the controller.
+    x : numpy.ndarray, shape (N, 3), optional
+        True position of ``frame`` (Cartesian trajectories).
+    frame : str, optional
+        Frame a Cartesian trajectory was tracking; ``None`` in joint space.
+    joint_names : list of str, optional
+        Names of the plant's joints.
+    control_rate, plant_rate : float
+        Rates of the controller and of the integrator (Hz).
+    extras : dict of str to numpy.ndarray
+        Further histories with N rows (e.g. ``"time_scale_rate"``).
+    metadata : dict of str to str
+        Descriptions (plant, controller, trajectory, imperfections).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    q_d: np.ndarray
+    v_d: np.ndarray
+    a_d: np.ndarray
+    tau_cmd: np.ndarray
+    tau_applied: np.ndarray
+    a_hat: np.ndarray | None = None
+    s: np.ndarray | None = None
+    parameter_names: list[str] | None = None
+    a_true: np.ndarray | None = None
+    q_meas: np.ndarray | None = None
+    v_meas: np.ndarray | None = None
+    x: np.ndarray | None = None
+    frame: str | None = None
+    joint_names: list[str] | None = None
+    control_rate: float = float("nan")
+    plant_rate: float = float("nan")
+    extras: dict[str, np.ndarray] = field(default_factory=dict)
+    metadata: dict[str, str] = field(default_factory=dict)
+
+    # --- basic properties ---------------------------------------------------------------
+    @property
+    def n_samples(self) -> int:
+        """Number of rows ``N``."""
+        return int(self.t.shape[0])
+
+    @property
+    def nv(self) -> int:
+        """Number of joints."""
+        return int(self.q.shape[1])
+
+    @property
+    def space(self) -> str:
+        """``"joint"`` or ``"cartesian"`` (what the trajectory specified)."""
+        return "joint" if self.frame is None else "cartesian"
+
+    @property
+    def duration(self) -> float:
+        """Simulated time covered (s)."""
+        return float(self.t[-1] - self.t[0])
+
+    def error(self) -> np.ndarray:
+        """Tracking error ``q - q_d`` (rad) or ``x - x_d`` (m), shape ``(N, dim)``."""
+        if self.frame is None:
+            return self.q - self.q_d
+        if self.x is None:
+            raise InvalidInputError("Cartesian log without the frame positions x")
+        return self.x - self.q_d
+
+    def parameter_error(self) -> np.ndarray:
+        """``a_hat - a_true`` at each row, shape ``(N, m)``."""
+        if self.a_hat is None or self.a_true is None:
+            raise InvalidInputError(
+                "parameter_error needs both a_hat (an adaptive controller) and a_true "
+                "(pass a_true= to simulate)"
+            )
+        return self.a_hat - self.a_true
+
+    # --- windowed metrics ---------------------------------------------------------------
+    def _window(self, t_start: float, t_end: float) -> np.ndarray:
+        mask = (self.t >= t_start) & (self.t <= t_end)
+        if not mask.any():
+            raise InvalidInputError(
+                f"no sample in the window [{t_start}, {t_end}] s; the log covers "
+                f"[{self.t[0]}, {self.t[-1]}] s"
+            )
+        return mask
+
+    def _joint_error(self, kind: str) -> np.ndarray:
+        if self.frame is not None:
+            raise InvalidInputError(
+                f"this log tracked the Cartesian frame {self.frame!r}; use {kind}_mm() for "
+                "the position error in millimetres"
+            )
+        return self.q - self.q_d
+
+    def _cart_error(self, kind: str) -> np.ndarray:
+        if self.frame is None:
+            raise InvalidInputError(f"this log is in joint space; use {kind}_deg()")
+        return self.error()
+
+    def max_error_deg(self, t_start: float = 0.0, t_end: float = np.inf) -> np.ndarray:
+        """``max |q - q_d|`` per joint over ``t_start <= t <= t_end`` (deg), ``(nv,)``."""
+        e = self._joint_error("max_error")[self._window(t_start, t_end)]
+        return np.rad2deg(np.abs(e).max(axis=0))
+
+    def rms_error_deg(self, t_start: float = 0.0, t_end: float = np.inf) -> np.ndarray:
+        """RMS of ``q - q_d`` per joint over the window (deg), shape ``(nv,)``."""
+        e = self._joint_error("rms_error")[self._window(t_start, t_end)]
+        return np.rad2deg(np.sqrt(np.mean(e * e, axis=0)))
+
+    def final_error_deg(self) -> np.ndarray:
+        """``|q - q_d|`` at the last row (deg), shape ``(nv,)``."""
+        return np.rad2deg(np.abs(self._joint_error("final_error")[-1]))
+
+    def max_error_mm(self, t_start: float = 0.0, t_end: float = np.inf) -> np.ndarray:
+        """``max |x - x_d|`` per axis over the window (mm), shape ``(3,)``."""
+        e = self._cart_error("max_error")[self._window(t_start, t_end)]
+        return 1e3 * np.abs(e).max(axis=0)
+
+    def rms_error_mm(self, t_start: float = 0.0, t_end: float = np.inf) -> np.ndarray:
+        """RMS of ``x - x_d`` per axis over the window (mm), shape ``(3,)``."""
+        e = self._cart_error("rms_error")[self._window(t_start, t_end)]
+        return 1e3 * np.sqrt(np.mean(e * e, axis=0))
+
+    def final_error_mm(self) -> np.ndarray:
+        """``|x - x_d|`` at the last row (mm), shape ``(3,)``."""
+        return 1e3 * np.abs(self._cart_error("final_error")[-1])
+
+    # --- self-check and summary -----------------------------------------------------------
+    def check(self) -> SimulationLog:
+        """Verify shapes, finiteness and increasing time; return ``self``.
+
+        Raises
+        ------
+        InvalidInputError
+            Naming the first inconsistent field.
+        """
+        t = np.asarray(self.t)
+        if t.ndim != 1 or t.size == 0:
+            raise InvalidInputError(
+                f"SimulationLog.t must be a non-empty 1-D array, got {t.shape}"
+            )
+        if t.size > 1 and not np.all(np.diff(t) > 0):
+            raise InvalidInputError("SimulationLog.t must be strictly increasing")
+        n = t.size
+        for name in _ROW_FIELDS:
+            val = getattr(self, name)
+            if val is None:
+                continue
+            if val.ndim != 2 or val.shape[0] != n:
+                raise InvalidInputError(
+                    f"SimulationLog.{name} must have shape ({n}, ...), got {val.shape}"
+                )
+        nv = self.q.shape[1]
+        for name in ("v", "tau_cmd", "tau_applied", "s", "q_meas", "v_meas"):
+            val = getattr(self, name)
+            if val is not None and val.shape[1] != nv:
+                raise InvalidInputError(
+                    f"SimulationLog.{name} has {val.shape[1]} columns, q has {nv}"
+                )
+        if not (self.q_d.shape == self.v_d.shape == self.a_d.shape):
+            raise InvalidInputError("SimulationLog.q_d, v_d, a_d must have the same shape")
+        if self.frame is None and self.q_d.shape[1] != nv:
+            raise InvalidInputError(
+                f"joint-space log: q_d has {self.q_d.shape[1]} columns, q has {nv}"
+            )
+        if self.frame is not None and (self.x is None or self.x.shape[1] != 3):
+            raise InvalidInputError("Cartesian log: x must have shape (N, 3)")
+        if self.a_hat is not None:
+            m = self.a_hat.shape[1]
+            if self.parameter_names is not None and len(self.parameter_names) != m:
+                raise InvalidInputError(
+                    f"SimulationLog: {len(self.parameter_names)} parameter_names for {m} "
+                    "columns of a_hat"
+                )
+            if self.a_true is not None and np.shape(self.a_true) != (m,):
+                raise InvalidInputError(f"SimulationLog.a_true must have shape ({m},)")
+        for name in _ARRAY_FIELDS:
+            val = getattr(self, name)
+            if val is not None and not np.all(np.isfinite(val)):
+                raise InvalidInputError(f"SimulationLog.{name} holds NaN or inf")
+        for key, val in self.extras.items():
+            if np.shape(val)[:1] != (n,):
+                raise InvalidInputError(f"SimulationLog.extras[{key!r}] must have {n} rows")
+        return self
+
+    def summary(self, t_start: float = 0.0, t_end: float = np.inf) -> str:
+        """Return a readable multi-line summary of errors, torques and estimates."""
+        lines = [
+            f"SimulationLog: {self.n_samples} samples over {self.duration:.3f} s "
+            f"(control {self.control_rate:g} Hz, plant {self.plant_rate:g} Hz)"
+        ]
+        for key, val in self.metadata.items():
+            lines.append(f"  {key}: {val}")
+        names = self.joint_names or [f"joint {i}" for i in range(self.nv)]
+        if self.frame is None:
+            mx, rms = self.max_error_deg(t_start, t_end), self.rms_error_deg(t_start, t_end)
+            fin = self.final_error_deg()
+            lines.append(f"  tracking error (deg) over [{t_start:g}, {t_end:g}] s:")
+            for i, nm in enumerate(names):
+                lines.append(
+                    f"    {nm:>16s}: max {mx[i]:8.4f}  rms {rms[i]:8.4f}  final {fin[i]:8.4f}"
+                )
+        else:
+            mx, rms = self.max_error_mm(t_start, t_end), self.rms_error_mm(t_start, t_end)
+            fin = self.final_error_mm()
+            lines.append(
+                f"  {self.frame} position error (mm) over [{t_start:g}, {t_end:g}] s:"
+            )
+            for i, ax in enumerate("xyz"):
+                lines.append(
+                    f"    {ax:>16s}: max {mx[i]:8.3f}  rms {rms[i]:8.3f}  final {fin[i]:8.3f}"
+                )
+        peak_cmd = np.abs(self.tau_cmd).max(axis=0)
+        peak_app = np.abs(self.tau_applied).max(axis=0)
+        lines.append(
+            "  peak |tau_cmd| (N.m): " + ", ".join(f"{x:.3f}" for x in peak_cmd)
+            + "; peak |tau_applied|: " + ", ".join(f"{x:.3f}" for x in peak_app)
+        )  # fmt: skip
+        if self.a_hat is not None:
+            pn = self.parameter_names or [f"a{i}" for i in range(self.a_hat.shape[1])]
+            final = self.a_hat[-1]
+            if self.a_true is not None:
+                lines.append("  final estimates (true):")
+                lines.extend(
+                    f"    {n:>16s}: {f: .6g} ({a: .6g})"
+                    for n, f, a in zip(pn, final, self.a_true, strict=True)
+                )
+            else:
+                lines.append("  final estimates:")
+                lines.extend(f"    {n:>16s}: {f: .6g}" for n, f in zip(pn, final, strict=True))
+        return "\n".join(lines)
+
+    # --- save / load ------------------------------------------------------------------
+    def save(self, path: str | os.PathLike) -> None:
+        """Write the log to a compressed ``.npz`` file (readable by :meth:`load`)."""
+        data: dict[str, Any] = {}
+        for name in _ARRAY_FIELDS:
+            val = getattr(self, name)
+            if val is not None:
+                data[name] = np.asarray(val)
+        for key, val in self.extras.items():
+            data[f"extra__{key}"] = np.asarray(val)
+        header = {
+            "format": "regressor_ctrl.SimulationLog/1",
+            "parameter_names": self.parameter_names,
+            "joint_names": self.joint_names,
+            "frame": self.frame,
+            "control_rate": self.control_rate,
+            "plant_rate": self.plant_rate,
+            "metadata": self.metadata,
+        }
+        data["header"] = np.array(json.dumps(header))
+        np.savez_compressed(path, **data)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> SimulationLog:
+        """Read a log written by :meth:`save`.
+
+        Raises
+        ------
+        InvalidInputError
+            If the file is not a saved :class:`SimulationLog`.
+        """
+        with np.load(path, allow_pickle=False) as z:
+            if "header" not in z.files:
+                raise InvalidInputError(f"{os.fspath(path)!r} is not a saved SimulationLog")
+            header = json.loads(str(z["header"]))
+            if header.get("format") != "regressor_ctrl.SimulationLog/1":
+                raise InvalidInputError(
+                    f"{os.fspath(path)!r}: unknown log format {header.get('format')!r}"
+                )
+            kwargs: dict[str, Any] = {n: z[n] for n in _ARRAY_FIELDS if n in z.files}
+            extras = {k[7:]: z[k] for k in z.files if k.startswith("extra__")}
+        known = {f.name for f in fields(cls)}
+        for key in ("parameter_names", "joint_names", "frame", "control_rate", "plant_rate",
+                    "metadata"):  # fmt: skip
+            if key in known and header.get(key) is not None:
+                kwargs[key] = header[key]
+        return cls(**kwargs, extras=extras)
