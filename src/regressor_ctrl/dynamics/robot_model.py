@@ -54,6 +54,9 @@ from .slotine_li import SlotineLiRegressor
 __all__ = ["RobotModel"]
 
 _F64 = np.dtype(np.float64)
+_NDARRAY = np.ndarray
+_JTR = pin.computeJointTorqueRegressor
+_isfinite = math.isfinite
 _REAL_KINDS = frozenset("fiu")
 
 
@@ -143,6 +146,11 @@ class RobotModel:
         self._coulomb = extra_values["coulomb"] if "coulomb" in self.extra_columns else None
         self._dofs = np.arange(self._nv)
         self._frame_names = [f.name for f in model.frames]
+        # hot-path constants of regressor()
+        self._hot = self._sl.fast_valid and not self.extra_columns and self._nq == self._nv
+        self._shape = (self._nv,)
+        self._pm, self._pd = model, self.pinocchio_data
+        self._pm0, self._zero = self._sl.model_no_gravity, np.zeros(self._nv)
 
     # ------------------------------------------------------------------ constructors
     @classmethod
@@ -335,26 +343,34 @@ class RobotModel:
         ModelError
             ``path="fast"`` on a model with multi-DoF joints.
         """
-        nv, sl = self._nv, self._sl
+        # Hot path (1-DoF tree, no extra columns, float64 arrays of the right shapes):
+        # the exact 2-call polarisation of slotine_li.SlotineLiRegressor.fast, inlined.
         if (
-            type(q) is np.ndarray
-            and type(v) is np.ndarray
-            and type(vr) is np.ndarray
-            and type(ar) is np.ndarray
+            path is None
+            and self._hot
+            and type(q) is _NDARRAY
+            and type(v) is _NDARRAY
+            and type(vr) is _NDARRAY
+            and type(ar) is _NDARRAY
             and q.dtype is _F64
             and v.dtype is _F64
             and vr.dtype is _F64
             and ar.dtype is _F64
-            and q.shape == (self._nq,)
-            and v.shape == vr.shape == ar.shape == (nv,)
-            and self._nq == nv
-            # a NaN/inf anywhere makes this non-finite (0*inf = nan); a finite overflow
-            # falls through to the exact per-argument check below
-            and math.isfinite(q @ q + v @ vr + ar @ ar)
+            and q.shape == v.shape == vr.shape == ar.shape == self._shape
         ):
-            pass
-        else:
-            q, v, vr, ar = self._q(q), self._v("v", v), self._v("vr", vr), self._v("ar", ar)
+            t = vr * 0.25
+            w = v + t
+            # NaN/inf in v, vr or ar makes w.ar non-finite (0*inf = nan), in q q.q; a
+            # finite overflow falls through to the exact per-argument checks below.
+            if _isfinite(w.dot(ar) + q.dot(q)):
+                Y = _JTR(self._pm, self._pd, q, w, ar)
+                Y -= _JTR(self._pm0, self._pd, q, v - t, self._zero)
+                return Y
+        return self._regressor_checked(q, v, vr, ar, path)
+
+    def _regressor_checked(self, q: Any, v: Any, vr: Any, ar: Any, path: str | None):
+        nv, sl = self._nv, self._sl
+        q, v, vr, ar = self._q(q), self._v("v", v), self._v("vr", vr), self._v("ar", ar)
         if path is None:
             Y = sl.fast(q, v, vr, ar) if sl.fast_valid else sl.general(q, v, vr, ar)
         elif path == "general":
