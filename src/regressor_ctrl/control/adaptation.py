@@ -233,6 +233,14 @@ class AdaptationLaw:
         self.a_hat_dot = self._rate_prev
         return self.a_hat
 
+    def set_frozen(self, mask: Any) -> None:
+        """Freeze the estimates where ``mask`` (bool, scalar or shape ``(m,)``) is true.
+
+        Takes effect at once: a pending update of a newly frozen estimate is dropped.
+        """
+        self.frozen = np.array(np.broadcast_to(np.asarray(mask, dtype=bool), (self.m,)))
+        self._rate_prev = np.where(self.frozen, 0.0, self._rate_prev)
+
     def _apply(self, inc: np.ndarray) -> None:
         a_new = self.a_hat + inc
         if not self._bounded:

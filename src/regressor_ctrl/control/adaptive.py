@@ -160,11 +160,11 @@ class AdaptiveController:
     def freeze(self, mask: Any = True) -> None:
         """Freeze all estimates (``True``) or those where ``mask`` (shape ``(m,)``) is true."""
         m = np.broadcast_to(np.asarray(mask, dtype=bool), (self.n_params,))
-        self.law.frozen = self.law.frozen | m
+        self.law.set_frozen(self.law.frozen | m)
 
     def unfreeze(self) -> None:
-        """Resume adapting every estimate."""
-        self.law.frozen = np.zeros(self.n_params, dtype=bool)
+        """Resume adapting every estimate (from the next sample on)."""
+        self.law.set_frozen(False)
 
     # --- the law ----------------------------------------------------------------------
     def _check(self, q: Any, v: Any, q_d: Any, v_d: Any, a_d: Any) -> tuple[np.ndarray, ...]:

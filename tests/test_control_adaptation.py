@@ -1,0 +1,211 @@
+"""Adaptation law options: sampling, dead zone, projection, stop-on-sign-change, sigma,
+freezing; each test shows the option's effect against the plain law."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from regressor_ctrl.control import AdaptationLaw, AdaptationOptions, AdaptiveController
+from regressor_ctrl.exceptions import GainError, InvalidInputError, ShapeError
+from regressor_ctrl.models.mit_arm import PaperArmModel
+
+S_BIG = np.array([1.0, 0.0])  # a sliding variable outside any dead zone used here
+
+
+def drive(law, times, yts):
+    """Step the law at the given times with the given Y^T s rows; return the estimates."""
+    return np.array([law.step(t, g, S_BIG).copy() for t, g in zip(times, yts, strict=True)])
+
+
+def test_discrete_update_is_explicit_euler_held_between_samples():
+    gamma = np.array([0.5, 2.0])
+    law = AdaptationLaw(gamma, [1.0, -1.0], AdaptationOptions())
+    g = np.array([[1.0, 2.0], [3.0, -1.0], [0.5, 0.5]])
+    a = drive(law, [0.0, 0.01, 0.03], g)
+    np.testing.assert_array_equal(a[0], [1.0, -1.0])  # first sample: a_hat0
+    # the estimate used at a sample integrates the PREVIOUS sample's rate over the period
+    np.testing.assert_allclose(a[1], a[0] - 0.01 * gamma * g[0], rtol=1e-15)
+    np.testing.assert_allclose(a[2], a[1] - 0.02 * gamma * g[1], rtol=1e-15)
+    np.testing.assert_allclose(law.a_hat_dot, -gamma * g[2])
+    # a repeated call at the same time does not integrate again
+    np.testing.assert_array_equal(law.step(0.03, g[2], S_BIG), a[2])
+
+
+@pytest.mark.parametrize(("discrete", "order"), [(True, 1), (False, 2)])
+def test_discrete_is_first_order_and_continuous_trapezoid_second_order(discrete, order):
+    # Y^T s = cos(t): the continuous law gives a_hat(t) = -Gamma sin(t) exactly.
+    def error(dt):
+        law = AdaptationLaw(1.0, [0.0], AdaptationOptions(discrete=discrete))
+        times = np.arange(0.0, 2.0 + dt / 2, dt)
+        a = drive(law, times, np.cos(times)[:, None])
+        return np.abs(a[:, 0] + np.sin(times)).max()
+
+    e1, e2 = error(0.02), error(0.01)
+    # Halving the period divides the error by 2 (Euler) or 4 (trapezoid): measured ratios
+    # 2.0 and 4.0.
+    assert e1 / e2 == pytest.approx(2.0**order, rel=0.05)
+    # Measured at 100 Hz: 7.1e-3 (Euler), 8.3e-6 (trapezoid).
+    assert e2 < (2e-2 if discrete else 3e-5)
+
+
+def test_trapezoid_sampling_is_closer_to_continuous_adaptation_in_closed_loop():
+    # The MIT-arm loop at the paper's 200 Hz, a_hat(0) = 0, Gamma = 1: the estimate after
+    # 1 s compared with the continuous-time closed loop (controller and adaptation
+    # evaluated at every RK4 stage, h = 0.5 ms).
+    from _control_helpers import run_continuous, run_sampled
+    from test_control_adaptive import A_TRUE, PE_REF
+
+    plant = PaperArmModel(A_TRUE)
+
+    def controller(discrete):
+        return AdaptiveController(
+            PaperArmModel(),
+            Lambda=[20, 15],
+            Kd=2.0,
+            Gamma=1.0,
+            options=AdaptationOptions(discrete=discrete),
+        )
+
+    cont = run_continuous(plant, controller(True), PE_REF, 1.0, 5e-4, np.zeros(4))
+    a_cont = cont["a_hat"][-1]
+    dist = {}
+    for discrete in (True, False):
+        log = run_sampled(
+            plant, controller(discrete), PE_REF, 1.005, control_rate=200.0, substeps=20
+        )
+        assert log["t"][-1] == pytest.approx(1.0)
+        dist[discrete] = np.linalg.norm(log["a_hat"][-1] - a_cont)
+    # Measured: |a_hat - a_hat_continuous| = 0.130 (Euler) vs 0.044 (trapezoid), with
+    # |a_hat_continuous| = 0.09. Both include the zero-order hold of the torque, which the
+    # update rule cannot remove; the trapezoid removes most of the one-sample lag.
+    assert dist[False] < 0.5 * dist[True]
+
+
+def test_dead_zone_stops_adaptation_for_small_s():
+    law = AdaptationLaw(1.0, [0.0, 0.0], AdaptationOptions(dead_zone=0.05))
+    g = np.array([1.0, -1.0])
+    small, big = np.array([0.03, 0.03]), np.array([0.04, 0.04])  # |s| = 0.042 and 0.057
+    for k in range(10):
+        law.step(0.01 * k, g, small)
+    np.testing.assert_array_equal(law.a_hat, [0.0, 0.0])
+    np.testing.assert_array_equal(law.a_hat_dot, [0.0, 0.0])
+    for k in range(10, 20):
+        law.step(0.01 * k, g, big)
+    np.testing.assert_allclose(law.a_hat, -0.09 * g, rtol=1e-12)  # 9 periods of rate -g
+    # without a dead zone the small-s samples adapt too
+    plain = AdaptationLaw(1.0, [0.0, 0.0], AdaptationOptions())
+    for k in range(10):
+        plain.step(0.01 * k, g, small)
+    np.testing.assert_allclose(plain.a_hat, -0.09 * g, rtol=1e-12)
+
+
+def test_projection_keeps_estimates_in_bounds_and_leaves_as_soon_as_update_turns():
+    opts = AdaptationOptions(bounds=([-0.1, -np.inf], [0.1, np.inf]))
+    law = AdaptationLaw(1.0, [0.0, 0.0], opts)
+    push = np.array([-1.0, -1.0])  # rate +1 on both
+    a = drive(law, 0.03 * np.arange(8), np.tile(push, (8, 1)))
+    assert a[:, 0].max() == 0.1  # clipped exactly onto the bound
+    np.testing.assert_allclose(a[-1, 1], 0.21)  # the unbounded one keeps going
+    law.step(0.24, -push, S_BIG)  # the update turns: rate -1 from now on
+    a_next = law.step(0.27, -push, S_BIG)
+    np.testing.assert_allclose(a_next[0], 0.1 - 0.03)
+    # continuous-time rate: zero while at the bound and pushing outward
+    np.testing.assert_array_equal(law.rate(np.array([0.1, 0.0]), push, S_BIG), [0.0, 1.0])
+
+
+def test_stop_on_sign_change_holds_inside_bounds_until_the_update_reverses():
+    opts = AdaptationOptions(bounds=(-0.1, 0.1), stop_on_sign_change=True)
+    law = AdaptationLaw(1.0, [0.0], opts)
+    a = drive(law, 0.03 * np.arange(8), np.full((8, 1), -1.0))
+    # stops at its last value inside the box (0.09, the next step would reach 0.12),
+    # unlike projection, which would sit on the bound 0.1
+    assert a[:, 0].max() == pytest.approx(0.09)
+    assert bool(law.stopped[0])
+    np.testing.assert_allclose(a[-1, 0], 0.09)
+    law.step(0.24, np.array([1.0]), S_BIG)  # the update changes sign ...
+    a_next = law.step(0.27, np.array([1.0]), S_BIG)
+    np.testing.assert_allclose(a_next[0], 0.09 - 0.03)  # ... and adaptation resumes
+    assert not law.stopped[0]
+
+
+def test_sigma_modification_bounds_drift_and_pulls_back_to_a_hat0():
+    a0, gamma, sigma, c = np.array([0.5]), 2.0, 0.5, np.array([1.0])
+    dt, n = 0.01, 2000
+    times = dt * np.arange(n)
+    plain = drive(AdaptationLaw(gamma, a0, AdaptationOptions()), times, np.tile(c, (n, 1)))
+    mod = drive(
+        AdaptationLaw(gamma, a0, AdaptationOptions(sigma=sigma)), times, np.tile(c, (n, 1))
+    )
+    # constant excitation: the plain law drifts linearly (-Gamma c t = -40 after 20 s),
+    # sigma-modification settles at a_hat0 - c / sigma = -1.5
+    np.testing.assert_allclose(plain[-1], a0 - gamma * c * times[-1], rtol=1e-12)
+    np.testing.assert_allclose(mod[-1], a0 - c / sigma, atol=1e-6)
+    # with no excitation (Y^T s = 0) the estimate returns to a_hat0 at the rate
+    # Gamma sigma: exactly (1 - dt Gamma sigma)^k for the Euler update
+    law = AdaptationLaw(gamma, a0, AdaptationOptions(sigma=sigma))
+    drive(law, times[:100], np.tile(c, (100, 1)))
+    start = law.step(times[100], np.zeros(1), S_BIG).copy()
+    for k in range(1, 101):
+        law.step(times[100 + k], np.zeros(1), S_BIG)
+    expected = a0 + (1 - dt * gamma * sigma) ** 100 * (start - a0)
+    np.testing.assert_allclose(law.a_hat, expected, rtol=1e-12)
+    assert abs(law.a_hat[0] - a0[0]) < 0.4 * abs(start[0] - a0[0])
+
+
+def test_frozen_estimates_do_not_move_and_freeze_unfreeze_work():
+    g = np.array([1.0, 1.0, 1.0])
+    law = AdaptationLaw(1.0, [1.0, 2.0, 3.0], AdaptationOptions(frozen=[True, False, True]))
+    drive(law, [0.0, 0.1, 0.2], np.tile(g, (3, 1)))
+    np.testing.assert_allclose(law.a_hat, [1.0, 1.8, 3.0])
+    # controller-level: freeze() holds every estimate, unfreeze() resumes
+    ctrl = AdaptiveController(PaperArmModel(), Lambda=20.0, Kd=2.0, Gamma=1.0)
+    q, v = np.array([0.3, 1.9]), np.array([1.0, -1.0])
+    args = (q, v, q + 0.01, np.zeros(2), np.ones(2))
+    ctrl(0.0, *args)
+    ctrl(0.01, *args)
+    ctrl.freeze()
+    held = ctrl.a_hat
+    ctrl(0.02, *args)
+    ctrl(0.03, *args)
+    np.testing.assert_array_equal(ctrl.a_hat, held)
+    ctrl.unfreeze()
+    ctrl(0.04, *args)
+    ctrl(0.05, *args)
+    assert np.abs(ctrl.a_hat - held).max() > 0
+    ctrl.reset()
+    np.testing.assert_array_equal(ctrl.a_hat, np.zeros(4))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"dead_zone": -1.0}, "dead_zone"),
+        ({"sigma": -0.1}, "sigma"),
+        ({"stop_on_sign_change": True}, "bounds"),
+        ({"bounds": (0.0,)}, "pair"),
+    ],
+)
+def test_bad_options_raise(kwargs, match):
+    with pytest.raises(InvalidInputError, match=match):
+        AdaptationOptions(**kwargs)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "exc", "match"),
+    [
+        ({"bounds": ([1.0, 1.0], [0.0, 2.0])}, InvalidInputError, "lower must be <= upper"),
+        ({"bounds": ([0.5, 0.5], [1.0, 1.0])}, InvalidInputError, "a_hat0 is outside"),
+        ({"bounds": ([0.0, 0.0, 0.0], 1.0)}, ShapeError, r"bounds\[0\]"),
+        ({"sigma": [0.1, 0.1, 0.1]}, ShapeError, "sigma"),
+        ({"frozen": [True]}, ShapeError, "frozen"),
+    ],
+)
+def test_options_that_do_not_fit_the_parameters_raise(kwargs, exc, match):
+    with pytest.raises(exc, match=match):
+        AdaptationLaw(1.0, [0.0, 0.0], AdaptationOptions(**kwargs))
+
+
+def test_gamma_must_be_spd():
+    with pytest.raises(GainError, match=r"Gamma.*symmetric"):
+        AdaptationLaw([[1.0, 0.5], [0.0, 1.0]], [0.0, 0.0], AdaptationOptions())
