@@ -1,0 +1,204 @@
+"""Tests of base_parameters: the identifiable parameters, computed numerically."""
+
+from __future__ import annotations
+
+from typing import ClassVar
+
+import numpy as np
+import pytest
+
+from parameterization_support import (
+    L1,
+    PLANAR_2R_URDF,
+    example_robot,
+    planar_arm,
+    random_states,
+    rel_err,
+)
+from regressor_ctrl.dynamics import RobotModel
+from regressor_ctrl.exceptions import InvalidInputError, ModelError
+from regressor_ctrl.parameterization import base_parameters
+
+# Base-parameter counts. The planar arms are derived by hand below; Panda's 43 matches
+# the count identified by Gaz et al. (RA-L 2019) for the 7 links without friction; UR5
+# and the double pendulum are what the method finds, pinned so that a change shows.
+#
+# Hand count for the 2R arm (joint axes y, links along x, joint 2 at (L1, 0, 0) in link 1,
+# gravity -z, i.e. a vertical plane). Pinocchio's 10 parameters per body are
+# [m, mcx, mcy, mcz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz] about the joint origin, joint axes.
+# - Torques about parallel y axes of a motion in the x-z plane: a body's angular momentum
+#   about y is Iyy w, and the products Ixy, Iyz only give moments about x and z (taken by
+#   the bearings); Ixx, Izz, Ixz never enter. First moments along y (mcy) give forces
+#   along y, no torque about y. So only m, mcx, mcz, Iyy of each body can act.
+# - Body 1 rotates about a fixed axis through its origin: its mass m1 never moves and
+#   has no effect; it acts through Iyy1 and, with gravity, through mcx1 and mcz1.
+# - Body 2: Iyy2, mcx2, mcz2 act, and m2, which behaves as a point mass at joint 2's
+#   origin, i.e. at (L1, 0, 0) on body 1: it regroups exactly into
+#   Iyy1 + L1^2 m2 and mcx1 + L1 m2 (the classic regrouping).
+# With gravity: {Iyy1 + L1^2 m2, mcx1 + L1 m2, mcz1, Iyy2, mcx2, mcz2}: 6.
+# Without gravity mcx1 and mcz1 drop out (body 1's first moment only meets the fixed
+# axis' reaction) and m2 regroups into Iyy1 alone: {Iyy1 + L1^2 m2, Iyy2, mcx2, mcz2}: 4.
+# (The textbook model with centres of mass on the link axes writes 5 with gravity: the
+# three inertia terms plus m1 lc1 + m2 l1 and m2 lc2, where m2 l1 lc2 = l1 * (m2 lc2) is
+# not independent of the fourth; the off-axis first moments mcz1, mcz2 add the rest. The
+# regressor's columns do not depend on the parameter values, so the count does not
+# either.)
+EXPECTED_COUNTS = {"2r": 6, "2r_no_gravity": 4, "panda": 43, "ur5": 36, "double_pendulum": 6}
+
+
+def _model(name: str):
+    if name == "2r":
+        return planar_arm()
+    if name == "2r_no_gravity":
+        return planar_arm(gravity=False)
+    return example_robot(name)
+
+
+@pytest.mark.parametrize("name", list(EXPECTED_COUNTS))
+def test_base_regressor_reproduces_the_full_torque_at_fresh_states(name) -> None:
+    model = _model(name)
+    base = base_parameters(model, seed=0)
+    assert base.kind == "base"
+    assert base.n_params == EXPECTED_COUNTS[name]
+    beta = base.coordinates_of(model.parameters)
+    # Fresh states: another generator than the sampler's (seed 0).
+    rng = np.random.default_rng(12345)
+    for q, v, vr, ar in random_states(model, rng, 5):
+        Y = model.regressor(q, v, vr, ar)
+        tau = Y @ model.parameters
+        # The relation Y_D = Y_B K is exact for the robot; K is found by least squares on
+        # sampled data, and the only errors are round-off: 1e-10 relative.
+        assert rel_err(base.regressor(q, v, vr, ar) @ beta, tau) < 1e-10
+        assert rel_err(Y @ base.full_parameters(beta), tau) < 1e-10
+    # The base regressor is a column selection of the full one.
+    assert base.is_selection
+    assert np.array_equal(base.project(Y), Y[:, list(base.independent)])
+
+
+@pytest.mark.parametrize("name", ["2r", "panda", "ur5"])
+def test_count_and_choice_are_stable_across_seeds(name) -> None:
+    model = _model(name)
+    ref = base_parameters(model, seed=0)
+    for seed in (1, 2, 3):
+        other = base_parameters(model, seed=seed)
+        assert other.independent == ref.independent
+        assert (
+            np.abs(other.regrouping - ref.regrouping).max()
+            < 1e-8 * np.abs(ref.regrouping).max()
+        )
+
+
+def test_deterministic_for_a_given_seed() -> None:
+    model = _model("ur5")
+    a, b = base_parameters(model, seed=7), base_parameters(model, seed=7)
+    assert np.array_equal(a.regrouping, b.regrouping) and a.names == b.names
+
+
+def test_clear_rank_gap() -> None:
+    base = base_parameters(_model("panda"))
+    r = base.n_params
+    # Kept directions are excited (> 1e-3) and the others are round-off (< 1e-12).
+    assert base.singular_values[r - 1] > 1e-3
+    assert base.singular_values[r] < 1e-12
+
+
+def test_planar_arm_regrouping_matches_the_hand_derivation() -> None:
+    model = planar_arm()
+    base = base_parameters(model)
+    names = model.parameter_names
+    kept = [names[i] for i in base.independent]
+    assert kept == [
+        "link1.mcx",
+        "link1.mcz",
+        "link1.Iyy",
+        "link2.mcx",
+        "link2.mcz",
+        "link2.Iyy",
+    ]
+    P = base.regrouping
+    m2 = names.index("link2.m")
+    expected = np.zeros_like(P)
+    expected[np.arange(6), list(base.independent)] = 1.0
+    expected[0, m2] = L1  # mcx1 + L1 m2
+    expected[2, m2] = L1**2  # Iyy1 + L1^2 m2
+    assert np.abs(P - expected).max() < 1e-12
+    assert base.names[0] == "link1.mcx + 0.37*link2.m"
+    assert base.names[2] == "link1.Iyy + 0.1369*link2.m"
+    base0 = base_parameters(planar_arm(gravity=False))
+    assert [names[i] for i in base0.independent] == [
+        "link1.Iyy",
+        "link2.mcx",
+        "link2.mcz",
+        "link2.Iyy",
+    ]
+
+
+def test_base_with_extra_columns_regroups_armature() -> None:
+    model = RobotModel.from_urdf(PLANAR_2R_URDF, extra_columns=("armature", "viscous"))
+    base = base_parameters(model)
+    # Rotor 1 spins with link 1 about the same axis: its armature regroups into Iyy1
+    # (same column ar1). Rotor 2's armature is H22-only (ar2) and Iyy2 also appears in
+    # H11, H12: independent. The two viscous columns v1, v2 are independent: 6 + 1 + 2.
+    assert base.n_params == 9
+    assert base.names[2] == "link1.Iyy + 0.1369*link2.m + shoulder.armature"
+    assert "elbow.armature" in base.names
+    rng = np.random.default_rng(99)
+    beta = base.coordinates_of(model.parameters)
+    for q, v, vr, ar in random_states(model, rng, 3):
+        tau = model.regressor(q, v, vr, ar) @ model.parameters
+        assert rel_err(base.regressor(q, v, vr, ar) @ beta, tau) < 1e-10
+
+
+class _NearlyDependent:
+    """A fake 1-DoF model whose second column is the first plus 1.5e-8 of noise."""
+
+    nq = nv = 1
+    n_params = 2
+    parameter_names: ClassVar[list[str]] = ["a", "b"]
+    parameters = np.ones(2)
+
+    def __init__(self) -> None:
+        self._rng = np.random.default_rng(0)
+
+    def regressor(self, q, v, vr, ar):
+        x = float(np.cos(q[0]) + 2.0)
+        return np.array([[x, x * (1.0 + 1.5e-8 * self._rng.standard_normal())]])
+
+
+def test_ambiguous_rank_raises() -> None:
+    with pytest.raises(ModelError, match="ambiguous numerical rank at rtol=1e-08"):
+        base_parameters(_NearlyDependent(), n_samples=50)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"n_samples": 0}, "n_samples must be a positive integer, got 0"),
+        ({"n_samples": 2.5}, "n_samples must be a positive integer, got 2.5"),
+        ({"rtol": 0.0}, r"rtol must be a number in \(0, 1\), got 0.0"),
+        ({"rtol": 1.5}, r"rtol must be a number in \(0, 1\), got 1.5"),
+        ({"rtol": "1e-8"}, r"rtol must be a number in \(0, 1\)"),
+    ],
+)
+def test_bad_arguments(kwargs, message) -> None:
+    with pytest.raises(InvalidInputError, match=message):
+        base_parameters(planar_arm(), **kwargs)
+
+
+def test_model_without_acting_parameters() -> None:
+    class Dead(_NearlyDependent):
+        def regressor(self, q, v, vr, ar):
+            return np.zeros((1, 2))
+
+    with pytest.raises(ModelError, match="no parameter of the model affects its torques"):
+        base_parameters(Dead())
+
+
+def test_paper_closed_form_model_has_four_base_parameters() -> None:
+    # The paper's closed-form parameters a1..a4 are already minimal: nothing regroups.
+    from regressor_ctrl.models.mit_arm import PaperArmModel
+
+    base = base_parameters(PaperArmModel())
+    assert base.n_params == 4
+    assert base.names == ["a1", "a2", "a3", "a4"]
+    assert np.array_equal(base.regrouping, np.eye(4))
