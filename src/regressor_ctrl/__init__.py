@@ -7,8 +7,15 @@ from __future__ import annotations
 
 from . import exceptions
 from .dynamics import RobotModel
+from .dynamics.payload import Payload, add_payload
 from .exceptions import RegressorCtrlError
 from .models.mit_arm import DRAWING_PARAMETERS, MIT_ARM_URDF, PaperArmModel, paper_parameters
+from .parameterization import (
+    Parameterization,
+    all_parameters,
+    base_parameters,
+    payload_parameters,
+)
 from .protocol import DynamicsModel, KinematicModel
 
 __version__ = "0.1.0"
@@ -19,9 +26,15 @@ __all__ = [
     "DynamicsModel",
     "KinematicModel",
     "PaperArmModel",
+    "Parameterization",
+    "Payload",
     "RegressorCtrlError",
     "RobotModel",
     "__version__",
+    "add_payload",
+    "all_parameters",
+    "base_parameters",
     "exceptions",
     "paper_parameters",
+    "payload_parameters",
 ]
