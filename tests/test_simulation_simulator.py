@@ -1,0 +1,269 @@
+import numpy as np
+import pytest
+
+from h4_support import PD, ComputedTorque, Constant, PlanarTwoLink, ToyAdaptive, UnitInertia
+from regressor_ctrl.exceptions import (
+    InvalidInputError,
+    ModelError,
+    ShapeError,
+    SimulationDivergedError,
+)
+from regressor_ctrl.models import PaperArmModel
+from regressor_ctrl.simulation import simulate
+from regressor_ctrl.trajectories import (
+    CartesianCircle,
+    QuinticTrajectory,
+    SinusoidTrajectory,
+)
+
+Q_S, Q_E = np.deg2rad([20.0, 100.0]), np.deg2rad([70.0, 160.0])
+
+
+def test_zero_order_hold_matches_the_exact_sampled_system():
+    # unit inertias under PD with a held torque: the exact discretisation is
+    # q+ = q + dt v + dt^2/2 tau, v+ = v + dt tau (RK4 is exact for constant acceleration)
+    traj = SinusoidTrajectory([[0.3], [0.2]], [1.0], offset=[0.1, -0.2])
+    kp, kd, dt = np.array([40.0, 30.0]), np.array([2.0, 3.0]), 1 / 200
+    log = simulate(UnitInertia(2), PD(kp, kd), traj, 0.5, q0=[0.0, 0.0], v0=[0.5, 0.0])
+    q, v = np.array([0.0, 0.0]), np.array([0.5, 0.0])
+    for k in range(log.n_samples):
+        np.testing.assert_allclose(log.q[k], q, rtol=0, atol=1e-13)
+        np.testing.assert_allclose(log.v[k], v, rtol=0, atol=1e-13)
+        qd, vd, _ = traj(k * dt)
+        tau = -kd * (v - vd) - kp * (q - qd)
+        np.testing.assert_allclose(log.tau_cmd[k], tau, rtol=0, atol=1e-12)
+        q, v = q + dt * v + 0.5 * dt**2 * tau, v + dt * tau
+
+
+def test_log_rows_are_the_control_instants():
+    traj = QuinticTrajectory(Q_S, Q_E, 0.5)
+    log = simulate(PaperArmModel(), PD([40, 30], [2, 2]), traj, 1.0, control_rate=200.0)
+    assert log.n_samples == 201
+    np.testing.assert_allclose(log.t, np.arange(201) / 200.0, rtol=0, atol=1e-15)
+    assert log.control_rate == 200.0 and log.plant_rate == 2000.0
+    # starts on the trajectory by default
+    np.testing.assert_array_equal(log.q[0], Q_S)
+    np.testing.assert_array_equal(log.v[0], 0.0)
+    np.testing.assert_array_equal(log.q_d[-1], Q_E)
+    assert log.joint_names == ["shoulder", "crank"]
+    log.check()
+    # a duration that is not a multiple of the period ends at the last instant before it
+    short = simulate(PaperArmModel(), PD([40, 30], [2, 2]), traj, 0.0123)
+    assert short.t[-1] == pytest.approx(0.010)
+
+
+def test_plant_integration_converges_at_fourth_order_in_the_plant_step():
+    # same controller samples, plant steps halved: max |q_h - q_ref| (ref: 8 kHz) measured
+    # 2.09e-9, 1.30e-10, 8.1e-12 rad at 200, 400, 800 Hz: ratios 16.1, 16.06 = 2^4 (RK4)
+    traj = QuinticTrajectory(Q_S, Q_E, 0.5)
+    plant, ctrl = PaperArmModel(), PD([40, 30], [2, 2])
+    ref = simulate(plant, ctrl, traj, 0.4, plant_rate=8000.0).q
+    errors = [
+        np.abs(simulate(plant, ctrl, traj, 0.4, plant_rate=rate).q - ref).max()
+        for rate in (200.0, 400.0, 800.0)
+    ]
+    for coarse, fine in ((errors[0], errors[1]), (errors[1], errors[2])):
+        assert 14.0 < coarse / fine < 18.0, errors
+
+
+def test_true_plant_differs_from_the_controllers_model():
+    # computed torque with the drawing parameters on a plant with a heavier link 2:
+    # the mismatch shows as tracking error; with matched parameters the error is ~zero
+    traj = QuinticTrajectory(Q_S, Q_E, 0.5)
+    model = PaperArmModel()
+    heavy = model.with_parameters(model.parameters * [1.0, 1.8, 1.5, 1.0])
+    ct = ComputedTorque(model, 2 * 20.0, 20.0**2)
+    matched = simulate(model, ct, traj, 1.0)
+    mismatched = simulate(heavy, ct, traj, 1.0)
+    # matched: only the 200 Hz sampling (ZOH) error, measured 0.077 deg (0.016 at 1 kHz);
+    # mismatched: measured 2.79 deg on joint 2, whose inertia is the most wrong
+    assert matched.max_error_deg().max() < 0.1
+    assert mismatched.max_error_deg()[1] > 10 * matched.max_error_deg().max()
+
+
+def test_adaptive_controller_state_is_logged_with_true_parameters():
+    plant = PlanarTwoLink()
+    traj = SinusoidTrajectory([[0.6, 0.2], [0.5, 0.3]], [0.4, 1.1], offset=[0.3, 1.2])
+    ctrl = ToyAdaptive(plant, lam=10.0, kd=5.0, gamma=0.5, dt=1 / 200)
+    log = simulate(plant, ctrl, traj, 8.0)
+    assert log.a_hat.shape == (log.n_samples, 3) and log.s.shape == (log.n_samples, 2)
+    assert log.parameter_names == ["a1", "a2", "a3"]
+    np.testing.assert_array_equal(log.a_hat[0], ctrl.a_hat * 0 + log.a_hat[0])
+    np.testing.assert_allclose(log.a_true, plant.parameters)  # a_true="auto"
+    # s is e_dot + lambda e of the measured (here exact) state
+    e, ed = log.q - log.q_d, log.v - log.v_d
+    np.testing.assert_allclose(log.s, ed + 10.0 * e, atol=1e-15)
+    # adaptation from a_hat = 0 reduces the tracking error: measured max error 0.80 deg in
+    # the first second, 0.065 deg in the last; the estimates end within 0.3, 2.1, 0.5 %
+    assert log.max_error_deg(7.0).max() < 0.2 * log.max_error_deg(0.0, 1.0).max()
+    rel = np.abs(log.parameter_error()[-1]) / plant.parameters
+    assert rel.max() < 0.05
+    assert simulate(plant, ctrl, traj, 0.1, a_true=None).a_true is None
+
+
+def test_controller_and_trajectory_are_reset_first():
+    ctrl = PD([1.0], [1.0])
+    ctrl.calls = 99
+    simulate(UnitInertia(1), ctrl, QuinticTrajectory([0.0], [1.0], 1.0), 0.1)
+    assert ctrl.calls == 21  # reset to 0, then 21 steps
+
+
+def test_callback_sees_each_control_step():
+    seen = []
+
+    def callback(t, q, v, *, q_d, tau):
+        seen.append((t, q.copy(), q_d.copy(), tau.copy()))
+
+    log = simulate(UnitInertia(1), PD([5.0], [1.0]), QuinticTrajectory([0.0], [1.0], 1.0),
+                   0.1, callback=callback)  # fmt: skip
+    assert [s[0] for s in seen] == pytest.approx(log.t.tolist())
+    np.testing.assert_array_equal(np.array([s[1] for s in seen]), log.q)
+    np.testing.assert_array_equal(np.array([s[2] for s in seen]), log.q_d)
+
+
+def test_progress_is_printed(capsys):
+    simulate(UnitInertia(1), PD([5.0], [1.0]), QuinticTrajectory([0.0], [1.0], 1.0), 0.2,
+             progress=True)  # fmt: skip
+    err = capsys.readouterr().err
+    assert "simulate:" in err and "100%" in err
+
+
+class _Unstable:
+    """Positive position feedback on joint 1 only: e grows like exp(30 t)."""
+
+    def reset(self):
+        pass
+
+    def __call__(self, t, q, v, q_d, v_d, a_d):
+        return np.array([900.0 * (q[0] - q_d[0]), -5.0 * (q[1] - q_d[1]) - v[1]])
+
+
+def test_divergence_stops_with_time_and_joint():
+    traj = QuinticTrajectory([0.0, 0.0], [0.0, 0.0], 1.0)
+    with pytest.raises(SimulationDivergedError) as info:
+        simulate(UnitInertia(2), _Unstable(), traj, 2.0, q0=[1e-3, 0.0])
+    err = info.value
+    assert err.joints == [0]
+    # e = 1e-3 cosh(30 t): |v| ~ 0.015 e^{30 t} reaches 1e3 at ln(1e3 / 0.015) / 30 =
+    # 0.370 s; the zero-order hold lags a little (measured 0.384 s)
+    assert 0.36 < err.time < 0.40
+    assert "joint(s) [0]" in str(err) and "max_velocity" in str(err)
+
+
+class _NaNPlant(UnitInertia):
+    def forward_dynamics(self, q, v, tau):
+        a = super().forward_dynamics(q, v, tau)
+        if q[0] > 0.5:
+            a = a.copy()
+            a[1] = np.nan
+        return a
+
+
+def test_non_finite_state_is_reported_not_logged():
+    with pytest.raises(SimulationDivergedError, match=r"joint\(s\) \[1\].*non-finite") as info:
+        simulate(_NaNPlant(2), Constant([1.0, 0.0]), QuinticTrajectory([0, 0], [0, 0], 1), 2.0)
+    # q0 = 1/2 t^2 passes 0.5 at t = 1 s
+    assert 0.99 < info.value.time < 1.01
+
+
+def test_non_finite_controller_output_raises():
+    with pytest.raises(SimulationDivergedError, match="controller returned a non-finite"):
+        simulate(UnitInertia(2), Constant([np.nan, 0.0]), _args()[2], 1.0)
+
+
+def test_cartesian_trajectory_logs_frame_error_in_mm():
+    plant = PlanarTwoLink()
+
+    class ResolvedAcceleration:
+        """tau = H J^-1 (x_dd - Jdot v - kd (J v - x_d_dot) - kp (x - x_d)) + C v."""
+
+        def reset(self):
+            pass
+
+        def __call__(self, t, q, v, x_d, xd_dot, xd_ddot):
+            J = plant.frame_jacobian(q)[:2]
+            x = plant.frame_position(q)[:2]
+            acc = (xd_ddot[:2] - plant.frame_jacobian_dot_v(q, v)[:2]
+                   - 40 * (J @ v - xd_dot[:2]) - 400 * (x - x_d[:2]))  # fmt: skip
+            a = np.linalg.solve(J, acc)
+            return plant.mass_matrix(q) @ a + plant.coriolis_matrix(q, v) @ v
+
+    q0 = np.array([0.3, 1.2])
+    center = plant.frame_position(q0) - np.array([0.05, 0.0, 0.0])
+    traj = CartesianCircle(center, 0.05, 1.0, "tip")
+    log = simulate(plant, ResolvedAcceleration(), traj, 1.2, q0=q0)
+    assert log.space == "cartesian" and log.frame == "tip"
+    np.testing.assert_allclose(log.x[0], traj(0.0)[0], atol=1e-15)
+    np.testing.assert_allclose(log.x[7], plant.frame_position(log.q[7]), atol=1e-15)
+    # exact model: only the sampling error, first order in the period: measured 0.35 mm at
+    # 200 Hz and 0.072 mm at 1 kHz
+    assert log.max_error_mm()[:2].max() < 0.5
+    fast = simulate(plant, ResolvedAcceleration(), traj, 1.2, q0=q0, control_rate=1000.0)
+    assert fast.max_error_mm().max() < log.max_error_mm().max() / 3
+    with pytest.raises(InvalidInputError, match="max_error_mm"):
+        log.max_error_deg()
+    with pytest.raises(InvalidInputError, match="pass q0"):
+        simulate(plant, ResolvedAcceleration(), traj, 0.1)
+
+
+# --- bad input ------------------------------------------------------------------------
+
+
+def _args(n=2):
+    return UnitInertia(n), PD([1.0] * n, [1.0] * n), QuinticTrajectory([0.0] * n, [1.0] * n, 1)
+
+
+def test_plant_rate_not_a_multiple_of_control_rate():
+    with pytest.raises(
+        InvalidInputError,
+        match=r"plant_rate \(1000 Hz\) must be an integer "
+        r"multiple of control_rate \(300 Hz\).*try plant_rate=900 or 1200",
+    ):
+        simulate(*_args(), 1.0, control_rate=300.0, plant_rate=1000.0)
+    with pytest.raises(InvalidInputError, match="integer multiple"):
+        simulate(*_args(), 1.0, control_rate=200.0, plant_rate=100.0)
+
+
+def test_trajectory_of_wrong_dimension():
+    plant, ctrl, _ = _args(2)
+    with pytest.raises(ShapeError, match=r"trajectory.dim must have shape \(2,\), got \(3,\)"):
+        simulate(plant, ctrl, QuinticTrajectory([0.0] * 3, [1.0] * 3, 1), 1.0)
+
+
+@pytest.mark.parametrize("duration", [-1.0, 0.0, np.nan, np.inf])
+def test_bad_duration(duration):
+    with pytest.raises(InvalidInputError, match="duration must be a positive finite number"):
+        simulate(*_args(), duration)
+
+
+def test_duration_shorter_than_a_control_period():
+    with pytest.raises(InvalidInputError, match="shorter than one control period"):
+        simulate(*_args(), 0.001)
+
+
+def test_wrong_shapes_of_state_and_torque():
+    plant, ctrl, traj = _args(2)
+    with pytest.raises(ShapeError, match=r"q0 must have shape \(2,\)"):
+        simulate(plant, ctrl, traj, 1.0, q0=[0.0])
+    with pytest.raises(ShapeError, match=r"v0 must have shape \(2,\)"):
+        simulate(plant, ctrl, traj, 1.0, v0=np.zeros(3))
+    with pytest.raises(ShapeError, match=r"Constant\(...\) torque must have shape \(2,\)"):
+        simulate(plant, Constant([1.0, 2.0, 3.0]), traj, 1.0)
+
+
+def test_other_bad_arguments():
+    plant, ctrl, traj = _args(2)
+    with pytest.raises(ModelError, match="DynamicsModel"):
+        simulate(object(), ctrl, traj, 1.0)
+    with pytest.raises(InvalidInputError, match="controller must be callable"):
+        simulate(plant, "pd", traj, 1.0)
+    with pytest.raises(InvalidInputError, match="trajectory must have a dim"):
+        simulate(plant, ctrl, lambda t: t, 1.0)
+    with pytest.raises(InvalidInputError, match="dynamics must be"):
+        simulate(plant, ctrl, traj, 1.0, dynamics="exact")
+    with pytest.raises(ModelError, match="no constraint-dynamics path"):
+        simulate(PaperArmModel(), PD([1, 1], [1, 1]), traj, 1.0, dynamics="constraint")
+    with pytest.raises(InvalidInputError, match="imperfections must be an Imperfections"):
+        simulate(plant, ctrl, traj, 1.0, imperfections={"torque_limit": 9})
+    with pytest.raises(InvalidInputError, match="control_rate must be a positive"):
+        simulate(plant, ctrl, traj, 1.0, control_rate=0.0)
