@@ -70,6 +70,17 @@ def planar_arm(gravity: bool = True) -> RobotModel:
     return RobotModel.from_urdf(PLANAR_2R_URDF, gravity=np.zeros(3))
 
 
+@cache
+def floating_arm() -> RobotModel:
+    """The 2R arm on a free-flying base of 3 kg (a mobile manipulator; general path)."""
+    base = (
+        '<link name="base"><inertial><origin xyz="0 0 0.05"/><mass value="3.0"/>'
+        '<inertia ixx="0.02" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.04"/></inertial></link>'
+    )
+    urdf = PLANAR_2R_URDF.replace('<link name="base"/>', base)
+    return RobotModel.from_urdf(urdf, floating_base=True)
+
+
 def random_states(model, rng: np.random.Generator, n: int):
     """``n`` random ``(q, v, vr, ar)`` with ``vr != v`` (Slotine-Li form)."""
     for _ in range(n):

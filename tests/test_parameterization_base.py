@@ -11,6 +11,7 @@ from parameterization_support import (
     L1,
     PLANAR_2R_URDF,
     example_robot,
+    floating_arm,
     planar_arm,
     random_states,
     rel_err,
@@ -43,7 +44,14 @@ from regressor_ctrl.parameterization import base_parameters
 # not independent of the fourth; the off-axis first moments mcz1, mcz2 add the rest. The
 # regressor's columns do not depend on the parameter values, so the count does not
 # either.)
-EXPECTED_COUNTS = {"2r": 6, "2r_no_gravity": 4, "panda": 43, "ur5": 36, "double_pendulum": 6}
+EXPECTED_COUNTS = {
+    "2r": 6,
+    "2r_no_gravity": 4,
+    "panda": 43,
+    "ur5": 36,
+    "double_pendulum": 6,
+    "floating": 24,  # the 2R arm on a free-flying base (general regressor path)
+}
 
 
 def _model(name: str):
@@ -51,6 +59,8 @@ def _model(name: str):
         return planar_arm()
     if name == "2r_no_gravity":
         return planar_arm(gravity=False)
+    if name == "floating":
+        return floating_arm()
     return example_robot(name)
 
 
@@ -75,7 +85,7 @@ def test_base_regressor_reproduces_the_full_torque_at_fresh_states(name) -> None
     assert np.array_equal(base.project(Y), Y[:, list(base.independent)])
 
 
-@pytest.mark.parametrize("name", ["2r", "panda", "ur5"])
+@pytest.mark.parametrize("name", ["2r", "panda", "ur5", "floating"])
 def test_count_and_choice_are_stable_across_seeds(name) -> None:
     model = _model(name)
     ref = base_parameters(model, seed=0)

@@ -7,6 +7,7 @@ import pytest
 
 from parameterization_support import (
     example_robot,
+    floating_arm,
     planar_arm,
     random_states,
     rel_err,
@@ -30,10 +31,14 @@ CASES = [
     ("ur5", "forearm_link", True),
     ("2r", "tool", False),
     ("2r", "link2", True),
+    ("floating", "tool", False),  # free-flyer: the general regressor path
+    ("floating", "base", True),  # the floating body itself
 ]
 
 
 def _model(name: str):
+    if name == "floating":
+        return floating_arm()
     return planar_arm() if name == "2r" else example_robot(name)
 
 

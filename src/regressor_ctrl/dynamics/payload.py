@@ -40,6 +40,7 @@ from ..exceptions import (
     ShapeError,
     UnknownNameError,
 )
+from .inertial import INERTIAL_SUFFIXES
 
 __all__ = [
     "INERTIAL_PARAMETER_NAMES",
@@ -51,19 +52,9 @@ __all__ = [
     "link_attachment",
 ]
 
-#: Names of the 10 inertial parameters of one body, in Pinocchio's order.
-INERTIAL_PARAMETER_NAMES: tuple[str, ...] = (
-    "m",
-    "mcx",
-    "mcy",
-    "mcz",
-    "Ixx",
-    "Ixy",
-    "Iyy",
-    "Ixz",
-    "Iyz",
-    "Izz",
-)
+#: Names of the 10 inertial parameters of one body, in Pinocchio's order
+#: (``m, mcx, mcy, mcz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz``; same as ``INERTIAL_SUFFIXES``).
+INERTIAL_PARAMETER_NAMES: tuple[str, ...] = INERTIAL_SUFFIXES
 
 # (row, col) of the 3x3 rotational inertia for entries 4..9 of the 10-vector.
 _INERTIA_INDEX = ((0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2))
