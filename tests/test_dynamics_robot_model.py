@@ -248,3 +248,176 @@ def test_gravity_option_sets_the_world_gravity(planar_arm_urdf):
 def test_panda_keeps_fingers_when_asked():
     model = RobotModel.from_example_robot_data("panda", locked_joints=())
     assert model.nv == 9
+
+
+# --- bad input ---------------------------------------------------------------------------
+STATE_ARGS = ["q", "v", "vr", "ar"]
+
+
+def _good_state(model):
+    return {
+        "q": model.neutral_configuration(),
+        "v": np.full(model.nv, 0.1),
+        "vr": np.full(model.nv, 0.2),
+        "ar": np.full(model.nv, 0.3),
+    }
+
+
+@pytest.mark.parametrize("arg", STATE_ARGS)
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+@pytest.mark.parametrize("fixture", ["panda", "multi_dof_tree"])
+def test_nan_or_inf_in_any_regressor_input_raises_non_finite_error(fixture, arg, bad, request):
+    from regressor_ctrl.exceptions import NonFiniteError
+
+    model = request.getfixturevalue(fixture)
+    state = _good_state(model)
+    state[arg] = state[arg].copy()
+    state[arg][1] = bad
+    with pytest.raises(NonFiniteError) as info:
+        model.regressor(**state)
+    assert info.value.name == arg and info.value.indices == [1]
+    assert str(info.value) == (
+        f"{arg} contains NaN or inf at index [1]; check the sensor or the upstream computation"
+    )
+
+
+def test_nan_in_v_with_zero_ar_is_still_caught(panda):
+    # the cheap finiteness probe multiplies entries: inf * 0 must not hide anything
+    from regressor_ctrl.exceptions import NonFiniteError
+
+    state = {k: np.zeros(7) for k in STATE_ARGS}
+    state["q"] = panda.neutral_configuration()
+    for arg in ["v", "vr", "ar", "q"]:
+        s = {k: x.copy() for k, x in state.items()}
+        s[arg][3] = np.inf
+        with pytest.raises(NonFiniteError, match=f"^{arg} contains NaN or inf at index"):
+            panda.regressor(**s)
+
+
+def test_huge_but_finite_inputs_are_not_mistaken_for_non_finite(panda):
+    # overflow of the finiteness probe (sum = inf) falls back to the exact per-argument
+    # check, which passes; the torques then overflow, hence the silenced FP warnings
+    q = panda.neutral_configuration()
+    v = np.zeros(7)
+    v[:2] = 1e308
+    with np.errstate(all="ignore"):
+        Y = panda.regressor(q, v, np.zeros(7), np.zeros(7))
+    assert Y.shape == (7, 70)
+
+
+@pytest.mark.parametrize("arg", STATE_ARGS)
+def test_wrong_shapes_raise_shape_error_with_the_expected_shape(arg, panda):
+    from regressor_ctrl.exceptions import ShapeError
+
+    for wrong in (np.zeros(6), np.zeros((7, 1)), np.zeros(8), 0.5):
+        state = _good_state(panda)
+        state[arg] = wrong
+        with pytest.raises(ShapeError) as info:
+            panda.regressor(**state)
+        got = np.shape(wrong)
+        assert str(info.value) == f"{arg} must have shape (7,), got {got}"
+
+
+@pytest.mark.parametrize(
+    "wrong",
+    [np.zeros(7, dtype=complex), np.zeros(7, dtype=bool), np.array(["0"] * 7), [None] * 7],
+)
+def test_non_real_dtypes_raise_dtype_error(wrong, panda):
+    from regressor_ctrl.exceptions import DtypeError, ShapeError
+
+    state = _good_state(panda)
+    state["vr"] = wrong
+    with pytest.raises(DtypeError, match=r"^vr must be a real-valued") as info:
+        panda.regressor(**state)
+    assert isinstance(info.value, ShapeError)
+
+
+def test_ragged_input_raises_shape_error(panda):
+    from regressor_ctrl.exceptions import ShapeError
+
+    state = _good_state(panda)
+    state["v"] = [[0.0, 1.0], [2.0]]
+    with pytest.raises(ShapeError, match=r"^v must have shape"):
+        panda.regressor(**state)
+
+
+def test_lists_and_integer_arrays_are_accepted_and_give_the_same_regressor(panda):
+    state = _good_state(panda)
+    Y = panda.regressor(**state)
+    as_lists = {k: x.tolist() for k, x in state.items()}
+    assert np.array_equal(panda.regressor(**as_lists), Y)
+    ints = dict(state, ar=np.arange(7))
+    assert np.array_equal(
+        panda.regressor(**ints), panda.regressor(**dict(state, ar=np.arange(7.0)))
+    )
+
+
+def test_every_dynamics_method_validates_its_inputs(panda):
+    from regressor_ctrl.exceptions import NonFiniteError, ShapeError
+
+    q, v = panda.neutral_configuration(), np.zeros(7)
+    bad_q = q.copy()
+    bad_q[0] = np.nan
+    calls = {
+        "mass_matrix": lambda x: panda.mass_matrix(x),
+        "gravity": lambda x: panda.gravity(x),
+        "coriolis_matrix": lambda x: panda.coriolis_matrix(x, v),
+        "inverse_dynamics": lambda x: panda.inverse_dynamics(x, v, v),
+        "forward_dynamics": lambda x: panda.forward_dynamics(x, v, v),
+        "frame_position": lambda x: panda.frame_position(x, "panda_hand"),
+        "frame_jacobian": lambda x: panda.frame_jacobian(x, "panda_hand"),
+        "frame_jacobian_dot_v": lambda x: panda.frame_jacobian_dot_v(x, v, "panda_hand"),
+    }
+    for name, call in calls.items():
+        with pytest.raises(NonFiniteError, match=r"^q contains NaN"):
+            call(bad_q)
+        with pytest.raises(ShapeError, match=r"^q must have shape \(7,\), got \(9,\)"):
+            call(np.zeros(9))
+        assert np.all(np.isfinite(call(q))), name
+    with pytest.raises(ShapeError, match=r"^tau must have shape \(7,\)"):
+        panda.forward_dynamics(q, v, np.zeros(3))
+    with pytest.raises(NonFiniteError, match=r"^a contains NaN"):
+        panda.inverse_dynamics(q, v, np.full(7, np.nan))
+
+
+def test_unknown_frame_lists_the_frames(panda):
+    from regressor_ctrl.exceptions import UnknownNameError
+
+    with pytest.raises(
+        UnknownNameError, match=r"^unknown frame 'gripper'; available frames: "
+    ):
+        panda.frame_position(panda.neutral_configuration(), "gripper")
+
+
+def test_non_normalised_quaternion_is_rejected(multi_dof_tree):
+    from regressor_ctrl.exceptions import InvalidInputError
+
+    q = multi_dof_tree.neutral_configuration()
+    q[3:7] = [0.0, 0.0, 0.0, 2.0]  # free-flyer quaternion of norm 2
+    z = np.zeros(multi_dof_tree.nv)
+    with pytest.raises(InvalidInputError, match="not normalised"):
+        multi_dof_tree.regressor(q, z, z, z)
+
+
+def test_with_parameters_rejects_bad_vectors(ur5):
+    from regressor_ctrl.exceptions import ModelError, NonFiniteError, ShapeError
+
+    with pytest.raises(ShapeError, match=r"^pi must have shape \(60,\), got \(59,\)"):
+        ur5.with_parameters(np.ones(59))
+    pi = ur5.parameters.copy()
+    pi[5] = np.inf
+    with pytest.raises(NonFiniteError, match=r"^pi contains NaN or inf at index \[5\]"):
+        ur5.with_parameters(pi)
+    pi = ur5.parameters.copy()
+    pi[10] = 0.0  # mass of body 2
+    with pytest.raises(
+        ModelError, match=r"would get mass 0\.0; every body needs a positive mass"
+    ):
+        ur5.with_parameters(pi)
+
+
+def test_from_pinocchio_rejects_other_objects():
+    from regressor_ctrl.exceptions import ModelError
+
+    with pytest.raises(ModelError, match=r"expected a pinocchio\.Model, got str"):
+        RobotModel.from_pinocchio("panda")

@@ -106,8 +106,8 @@ def set_model_inertial_parameters(model: pin.Model, pi: np.ndarray) -> None:
         phi = pi[N_INERTIAL * (j - 1) : N_INERTIAL * j]
         if not phi[0] > 0.0:
             raise ModelError(
-                f"body {j} ({model.names[j]}) would get mass {phi[0]!r}; every body needs "
-                "a positive mass (Pinocchio stores the centre of mass as h / m)"
+                f"body {j} ({model.names[j]}) would get mass {float(phi[0])!r}; every body "
+                "needs a positive mass (Pinocchio stores the centre of mass as h / m)"
             )
         model.inertias[j] = pin.Inertia.FromDynamicParameters(phi.copy())
 

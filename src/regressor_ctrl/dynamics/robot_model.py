@@ -38,6 +38,7 @@ from ..exceptions import (
     DtypeError,
     InvalidInputError,
     ModelError,
+    ShapeError,
     UnknownNameError,
 )
 from .extra_terms import coulomb_phi, extra_parameter_names, normalize_extra_columns
@@ -64,7 +65,10 @@ def _vector(name: str, x: Any, size: int) -> np.ndarray:
     """Return ``x`` as a finite float64 vector of shape ``(size,)`` (else raise)."""
     if type(x) is np.ndarray and x.dtype is _F64 and x.shape == (size,):
         return check_finite(name, x)
-    arr = np.asarray(x) if not isinstance(x, np.ndarray) else x
+    try:
+        arr = np.asarray(x)
+    except (TypeError, ValueError) as exc:
+        raise ShapeError(name, (size,), (), hint=f"not a numeric array ({exc})") from None
     if arr.dtype.kind not in _REAL_KINDS:
         raise DtypeError(name, arr.dtype, (size,))
     return as_vector(name, arr, size)
@@ -345,6 +349,9 @@ class RobotModel:
         """
         # Hot path (1-DoF tree, no extra columns, float64 arrays of the right shapes):
         # the exact 2-call polarisation of slotine_li.SlotineLiRegressor.fast, inlined.
+        # Finiteness probe: a NaN/inf entry makes the sum non-finite (inf - inf = nan);
+        # Python float sums never warn, and a finite overflow falls through to the exact
+        # per-argument checks. Cheaper than four isfinite().all() calls.
         if (
             path is None
             and self._hot
@@ -357,15 +364,14 @@ class RobotModel:
             and vr.dtype is _F64
             and ar.dtype is _F64
             and q.shape == v.shape == vr.shape == ar.shape == self._shape
+            and _isfinite(
+                sum(q.tolist()) + sum(v.tolist()) + sum(vr.tolist()) + sum(ar.tolist())
+            )
         ):
             t = vr * 0.25
-            w = v + t
-            # NaN/inf in v, vr or ar makes w.ar non-finite (0*inf = nan), in q q.q; a
-            # finite overflow falls through to the exact per-argument checks below.
-            if _isfinite(w.dot(ar) + q.dot(q)):
-                Y = _JTR(self._pm, self._pd, q, w, ar)
-                Y -= _JTR(self._pm0, self._pd, q, v - t, self._zero)
-                return Y
+            Y = _JTR(self._pm, self._pd, q, v + t, ar)
+            Y -= _JTR(self._pm0, self._pd, q, v - t, self._zero)
+            return Y
         return self._regressor_checked(q, v, vr, ar, path)
 
     def _regressor_checked(self, q: Any, v: Any, vr: Any, ar: Any, path: str | None):
