@@ -81,6 +81,14 @@ def floating_arm() -> RobotModel:
     return RobotModel.from_urdf(urdf, floating_base=True)
 
 
+@cache
+def mit_arm() -> RobotModel:
+    """The MIT arm's URDF with its four-bar closed (a ClosedChainModel, 2 DoF)."""
+    from regressor_ctrl import MIT_ARM_URDF
+
+    return RobotModel.from_urdf(MIT_ARM_URDF)
+
+
 def random_states(model, rng: np.random.Generator, n: int):
     """``n`` random ``(q, v, vr, ar)`` with ``vr != v`` (Slotine-Li form)."""
     for _ in range(n):

@@ -12,6 +12,7 @@ from parameterization_support import (
     PLANAR_2R_URDF,
     example_robot,
     floating_arm,
+    mit_arm,
     planar_arm,
     random_states,
     rel_err,
@@ -212,3 +213,24 @@ def test_paper_closed_form_model_has_four_base_parameters() -> None:
     assert base.n_params == 4
     assert base.names == ["a1", "a2", "a3", "a4"]
     assert np.array_equal(base.regrouping, np.eye(4))
+
+
+def test_closed_chain_mit_arm_has_the_papers_four_parameters() -> None:
+    """Second derivation: the URDF four-bar reduced numerically vs the paper's closed form.
+
+    Its 40 tree parameters reduce to 4 base parameters, and their regressor spans exactly
+    the paper's: Y_base = Y_paper M with M invertible (a relabelling of a1..a4).
+    """
+    from regressor_ctrl.models.mit_arm import PaperArmModel
+
+    model, paper = mit_arm(), PaperArmModel()
+    base = base_parameters(model)
+    assert base.n_params == 4
+    rng = np.random.default_rng(2024)
+    states = list(random_states(model, rng, 20))
+    Yb = np.vstack([base.regressor(*s) for s in states])
+    Yp = np.vstack([paper.regressor(*s) for s in states])
+    M = np.linalg.lstsq(Yp, Yb, rcond=None)[0]
+    # Measured: residual 3e-15 relative, cond(M) = 20 (M = a permutation with 0.05 scales).
+    assert rel_err(Yp @ M, Yb) < 1e-10
+    assert np.linalg.cond(M) < 1e3

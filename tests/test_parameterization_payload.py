@@ -8,6 +8,7 @@ import pytest
 from parameterization_support import (
     example_robot,
     floating_arm,
+    mit_arm,
     planar_arm,
     random_states,
     rel_err,
@@ -33,12 +34,15 @@ CASES = [
     ("2r", "link2", True),
     ("floating", "tool", False),  # free-flyer: the general regressor path
     ("floating", "base", True),  # the floating body itself
+    ("mit", "end_effector", False),  # closed four-bar (reduced ClosedChainModel)
 ]
 
 
 def _model(name: str):
     if name == "floating":
         return floating_arm()
+    if name == "mit":
+        return mit_arm()
     return planar_arm() if name == "2r" else example_robot(name)
 
 
