@@ -34,8 +34,10 @@ Method
    ``K`` whose contribution is below ``1e-11`` of the dependent column are set to zero.
 
 The structural dependencies are exact for every state, so the sampled singular values
-show a wide gap (typically ``1e-3`` against ``1e-15`` for the arms tested); the default
-``rtol = 1e-8`` sits in it.
+show a wide gap: measured with the defaults, the smallest kept one is 0.17 (Panda, 43 of
+70), 0.21 (UR5, 36 of 60), 0.43 (double pendulum, 6 of 20) and 0.79 (the closed-chain
+MIT arm, 4 of 40), the largest dropped one 1e-16 .. 1.5e-14. The default ``rtol = 1e-8``
+sits in the gap, six orders from either side.
 """
 
 from __future__ import annotations
