@@ -33,6 +33,7 @@ closure function and its Jacobian are
 from __future__ import annotations
 
 import math
+from collections import OrderedDict
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -57,6 +58,8 @@ _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 _RANK_RTOL = 1e-8
 #: E_i N is considered singular when its condition number exceeds this.
 _COND_MAX = 1e8
+#: Number of solved configurations kept (a controller evaluates at q and q_d, say).
+_CACHE_SIZE = 8
 
 
 @dataclass(frozen=True)
@@ -74,7 +77,9 @@ class ReducedKinematics:
     G : numpy.ndarray, shape (n, k)
         Velocity map ``vt = G v``.
     Jd_pinv : numpy.ndarray, shape (n - k, 3m)
-        Pseudo-inverse of the dependent columns ``J_d``.
+        Solve operator of the dependent columns: for ``b`` in the range of ``J``,
+        ``x = Jd_pinv @ b`` is the unique solution of ``J_d x = b`` (a pseudo-inverse of
+        ``J_d`` on that range).
     """
 
     q: np.ndarray
@@ -199,10 +204,9 @@ class LoopReduction:
             )
         self.reference_tree = qt0
         self.reference_tree.setflags(write=False)
-        self._cache: ReducedKinematics | None = None
         ref = self._kinematics(qt0[self.independent].copy(), qt0)
         self.reference_kinematics = ref
-        self._cache = ref
+        self._cache: OrderedDict[bytes, ReducedKinematics] = OrderedDict()
 
     # --- construction helpers -------------------------------------------------------
     def _add_point_frames(self, closure: LoopClosure) -> tuple[int, int]:
@@ -359,9 +363,18 @@ class LoopReduction:
     # --- the reduction ----------------------------------------------------------------
     def _kinematics(self, q: np.ndarray, qt: np.ndarray) -> ReducedKinematics:
         J = self.constraint_jacobian(qt)
-        N = self._null_space(J)
+        U, S, Vt = np.linalg.svd(J)
+        r = self.rank
+        if r and not S[r - 1] > _RANK_RTOL * S[0]:
+            raise ConfigurationOutOfRangeError(
+                q,
+                "the closure Jacobian loses rank there (a singular configuration of the "
+                f"loop: singular values {S.tolist()})",
+            )
+        N = Vt[r:].T
         Ni = N[self.independent, :]
-        cond = np.linalg.cond(Ni)
+        sv = np.linalg.svd(Ni, compute_uv=False)
+        cond = sv[0] / sv[-1] if sv[-1] > 0 else np.inf
         if not cond < _COND_MAX:
             raise ConfigurationOutOfRangeError(
                 q,
@@ -371,17 +384,27 @@ class LoopReduction:
             )
         G = N @ np.linalg.inv(Ni)
         G[self.independent, :] = np.eye(self.k)
-        Jd_pinv = np.linalg.pinv(J[:, self.dependent], rcond=_RANK_RTOL)
-        for arr in (q, qt, J, G, Jd_pinv):
+        # Dependent solve operator K (n - k, 3m): for b in range(J), x = K b is the unique
+        # x with J_d x = b. From y = J^+ b minus its null-space part G y_i.
+        Jp = (Vt[:r].T / S[:r]) @ U[:, :r].T
+        K = Jp[self.dependent] - G[self.dependent] @ Jp[self.independent]
+        for arr in (q, qt, J, G, K):
             arr.setflags(write=False)
-        return ReducedKinematics(q=q, qt=qt, J=J, G=G, Jd_pinv=Jd_pinv)
+        return ReducedKinematics(q=q, qt=qt, J=J, G=G, Jd_pinv=K)
 
     def _newton(self, qt: np.ndarray, max_iter: int = 30) -> tuple[np.ndarray, float]:
         dep = self.dependent
         r = self.closure_residual(qt)
+        floor = 1e-15 * self.length_scale  # round-off level of the point positions
+        polished = False
         for _ in range(max_iter):
-            if np.linalg.norm(r) <= self.tol:
-                break
+            res = np.linalg.norm(r)
+            if res <= self.tol:
+                # one more (quadratically convergent) step takes the residual from the
+                # tolerance to round-off, so that qt(q) is smooth to ~1e-15
+                if polished or res <= floor:
+                    break
+                polished = True
             Jd = self.constraint_jacobian(qt)[:, dep]
             step = np.linalg.lstsq(Jd, -r, rcond=_RANK_RTOL)[0]
             biggest = np.abs(step).max()
@@ -398,7 +421,7 @@ class LoopReduction:
         n_steps = max(1, math.ceil(np.abs(dq).max() / self.max_step))
         state = start
         for i in range(1, n_steps + 1):
-            target = start.q + dq * (i / n_steps)
+            target = q if i == n_steps else start.q + dq * (i / n_steps)
             guess = state.qt + state.G @ (target - state.q)
             guess[self.independent] = target
             qt, res = self._newton(guess)
@@ -416,8 +439,8 @@ class LoopReduction:
         Returns
         -------
         ReducedKinematics
-            ``qt``, ``J``, ``G`` and ``J_d^+`` at ``q`` (cached: repeated calls at the same
-            ``q`` cost nothing).
+            ``qt``, ``J``, ``G`` and ``J_d^+`` at ``q``. The last 8 solutions are cached:
+            a repeated ``q`` costs a dictionary look-up.
 
         Raises
         ------
@@ -427,13 +450,16 @@ class LoopReduction:
             its limits (when ``check_limits``).
         """
         q = as_vector("q", q, self.k)
-        cache = self._cache
-        if cache is not None and np.array_equal(cache.q, q):
-            return cache
+        key = q.tobytes()
+        hit = self._cache.get(key)
+        if hit is not None:
+            self._cache.move_to_end(key)
+            return hit
+        last = next(reversed(self._cache.values())) if self._cache else None
         state = None
-        starts = [cache, self.reference_kinematics] if cache is not None else []
-        if not starts:
-            starts = [self.reference_kinematics]
+        starts = (
+            [self.reference_kinematics] if last is None else [last, self.reference_kinematics]
+        )
         for start in starts:
             state = self._continue(start, q)
             if state is not None:
@@ -447,20 +473,22 @@ class LoopReduction:
             )
         if self.check_limits:
             self._check_dependent_limits(q, state.qt)
-        self._cache = state
+        self._cache[key] = state
+        if len(self._cache) > _CACHE_SIZE:
+            self._cache.popitem(last=False)
         return state
 
     def _check_dependent_limits(self, q: np.ndarray, qt: np.ndarray) -> None:
         margin = 1e-9
-        for i in self.dependent:
-            if qt[i] < self.lower[i] - margin or qt[i] > self.upper[i] + margin:
-                raise ConfigurationOutOfRangeError(
-                    q.copy(),
-                    f"dependent joint {self.joint_names[i]!r} would be at "
-                    f"{math.degrees(qt[i]):.3f} deg (rad {qt[i]:.6f}), outside its limits "
-                    f"[{math.degrees(self.lower[i]):.3f}, {math.degrees(self.upper[i]):.3f}] "
-                    "deg",
-                )
+        bad = [
+            f"dependent joint {self.joint_names[i]!r} would be at {math.degrees(qt[i]):.3f} "
+            f"deg ({qt[i]:.6f} rad), outside its limits [{math.degrees(self.lower[i]):.3f}, "
+            f"{math.degrees(self.upper[i]):.3f}] deg"
+            for i in self.dependent
+            if qt[i] < self.lower[i] - margin or qt[i] > self.upper[i] + margin
+        ]
+        if bad:
+            raise ConfigurationOutOfRangeError(q.copy(), "; ".join(bad))
 
     def is_reachable(self, q: np.ndarray) -> bool:
         """Whether :meth:`solve` succeeds at ``q`` (does not raise)."""
@@ -489,4 +517,5 @@ class LoopReduction:
         new = object.__new__(LoopReduction)
         new.__dict__.update(self.__dict__)
         new.data = new.model.createData()
+        new._cache = OrderedDict()
         return new

@@ -30,11 +30,12 @@ The printed C(1,2) and C(2,1) agree with the derivation.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from .._validation import as_vector
-from ..exceptions import InvalidInputError, UnknownNameError
+from ..exceptions import InvalidInputError, ModelError, UnknownNameError
 
 __all__ = [
     "DRAWING_PARAMETERS",
@@ -44,7 +45,9 @@ __all__ = [
     "SHOULDER_RANGE_DEG",
     "PaperArmModel",
     "mit_arm_urdf_path",
+    "paper_parameter_map",
     "paper_parameters",
+    "paper_parameters_of",
 ]
 
 #: Parameters ``[a1, a2, a3, a4]`` (kg.m^2) the paper computed from the engineering
@@ -143,6 +146,79 @@ def paper_parameters(
             m2 * h2 * l1 * np.sin(delta),
         ]
     )
+
+
+def paper_parameter_map(model: Any) -> np.ndarray:
+    """Linear map ``A`` with ``a = A @ pi`` from the MIT-arm URDF model's parameters.
+
+    The paper's formulas (:func:`paper_parameters`) written for the 10-vectors of the
+    URDF's bodies (inertia about each joint's origin, all joint axes along z)::
+
+        a1 = link1.Izz + l1^2 link2.m + coupler.Izz   (+ shoulder.armature)
+        a2 = link2.Izz + crank.Izz + r^2 coupler.m     (+ crank.armature)
+        a3 = l1 link2.mcx - r coupler.mcx
+        a4 = -l1 link2.mcy - r coupler.mcy
+
+    with ``l1`` the elbow's offset on link 1 and ``r`` the crank length. ``link2.Izz`` about
+    the elbow is ``J2 + m2 h2^2``, ``coupler.Izz`` about its pivot ``Ja + ma ha^2``; the
+    paper's ``delta`` is measured clockwise (``link2.mcy = -m2 h2 sin(delta)``). Rotors
+    fixed to link 1 / the crank are part of those bodies; rotor inertia as armature columns
+    of the actuated joints adds to ``a1`` / ``a2``.
+
+    Parameters
+    ----------
+    model : ClosedChainModel or RobotModel
+        Built from ``urdf/mit_arm.urdf`` (bodies ``link1``, ``link2``, ``crank``,
+        ``coupler``; joints ``shoulder``, ``elbow``, ``crank``, ``coupler``), possibly with
+        other inertial values or a payload merged into ``link2``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``A``, shape ``(4, model.n_params)``.
+
+    Raises
+    ------
+    UnknownNameError
+        A required body parameter is missing.
+    ModelError
+        Armature on a passive joint (elbow, coupler): a rotor turning with a relative
+        angle is not of the paper's 4-parameter form.
+    """
+    names = list(model.parameter_names)
+    index = {n: i for i, n in enumerate(names)}
+    pm = model.pinocchio_model
+    l1 = float(np.linalg.norm(pm.jointPlacements[pm.getJointId("elbow")].translation))
+    r = float(np.linalg.norm(pm.jointPlacements[pm.getJointId("coupler")].translation))
+    A = np.zeros((4, len(names)))
+    rows = {
+        0: {"link1.Izz": 1.0, "link2.m": l1**2, "coupler.Izz": 1.0},
+        1: {"link2.Izz": 1.0, "crank.Izz": 1.0, "coupler.m": r**2},
+        2: {"link2.mcx": l1, "coupler.mcx": -r},
+        3: {"link2.mcy": -l1, "coupler.mcy": -r},
+    }
+    for row, terms in rows.items():
+        for name, coef in terms.items():
+            if name not in index:
+                raise UnknownNameError("parameter", name, names)
+            A[row, index[name]] = coef
+    for row, joint in ((0, "shoulder"), (1, "crank")):
+        if f"{joint}.armature" in index:
+            A[row, index[f"{joint}.armature"]] = 1.0
+    pi = np.asarray(model.parameters)
+    for joint in ("elbow", "coupler"):
+        i = index.get(f"{joint}.armature")
+        if i is not None and pi[i] != 0.0:
+            raise ModelError(
+                f"armature {pi[i]!r} on the passive joint {joint!r} has no place in the "
+                "paper's 4-parameter model; put rotor inertia on shoulder/crank only"
+            )
+    return A
+
+
+def paper_parameters_of(model: Any) -> np.ndarray:
+    """Return ``a = paper_parameter_map(model) @ model.parameters``, shape ``(4,)``."""
+    return paper_parameter_map(model) @ np.asarray(model.parameters)
 
 
 class PaperArmModel:

@@ -1,0 +1,257 @@
+"""ClosedChainModel: reduced dynamics vs identities, Euler-Lagrange and constraintDynamics."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from closed_chain_cases import CASES, fresh, load, random_states, rk4_step
+from regressor_ctrl.closed_chain import ClosedChainModel, ConstraintDynamicsPlant
+from regressor_ctrl.dynamics import RobotModel
+from regressor_ctrl.exceptions import InvalidInputError, ShapeError
+from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
+from regressor_ctrl.protocol import DynamicsModel, KinematicModel
+
+ALL = list(CASES)
+
+
+def _scale(x: np.ndarray) -> float:
+    return max(1.0, float(np.abs(x).max()))
+
+
+def test_from_urdf_returns_the_reduced_mit_arm_in_paper_coordinates():
+    model = RobotModel.from_urdf(MIT_ARM_URDF)
+    assert isinstance(model, ClosedChainModel)
+    assert isinstance(model, DynamicsModel) and isinstance(model, KinematicModel)
+    assert (model.nq, model.nv) == (2, 2)
+    assert model.joint_names == ["shoulder", "crank"]
+    assert sorted(model.dependent_joint_names) == ["coupler", "elbow"]
+    assert model.n_params == 40 and len(model.parameter_names) == 40
+    np.testing.assert_array_equal(model.parameters, model.tree.parameters)
+    # horizontal plane: no gravity torque on the reduced model
+    np.testing.assert_allclose(model.gravity(model.neutral_configuration()), 0.0, atol=1e-15)
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_reduced_regressor_satisfies_the_slotine_li_identity(name):
+    model = load(name)
+    pi = model.parameters
+    for q, v, vr, ar in random_states(model, 10, seed=11):
+        Y = model.regressor(q, v, vr, ar)
+        assert Y.shape == (model.nv, model.n_params)
+        rhs = model.mass_matrix(q) @ ar + model.coriolis_matrix(q, v) @ vr + model.gravity(q)
+        # three independent computations (regressor, crba, coriolis matrix) agree to
+        # round-off of torques of order 1 N.m
+        np.testing.assert_allclose(Y @ pi, rhs, rtol=1e-11, atol=1e-12 * _scale(rhs))
+        np.testing.assert_allclose(
+            model.regressor(q, v, v, ar) @ pi,
+            model.inverse_dynamics(q, v, ar),
+            rtol=1e-11,
+            atol=1e-12 * _scale(rhs),
+        )
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_reduced_mass_matrix_is_spd_and_hdot_minus_2c_is_skew(name):
+    model = fresh(name)
+    eps = 1e-6
+    for q, v, *_ in random_states(model, 6, seed=12, scale=1.0):
+        H = model.mass_matrix(q)
+        np.testing.assert_array_equal(H, H.T)
+        assert np.linalg.eigvalsh(H).min() > 0
+        C = model.coriolis_matrix(q, v)
+        Hdot = (model.mass_matrix(q + eps * v) - model.mass_matrix(q - eps * v)) / (2 * eps)
+        N = Hdot - 2 * C
+        # central difference error ~ eps^2 |H'''| + 1e-16 / eps: ~1e-10 on entries ~1e-2
+        np.testing.assert_allclose(N + N.T, 0.0, atol=1e-8)
+        np.testing.assert_allclose(Hdot, C + C.T, atol=1e-8)
+
+
+def _lagrange_torque(model, q, v, a, eps=1e-5):
+    """H a + C v + g from the reduced Lagrangian L = 1/2 v^T H_r(q) v - V(q), by FD.
+
+    Uses only H_r(q) = G^T H_t G and g_r: an independent check of C_r (hence of Gdot).
+    """
+
+    def p(t):
+        return model.mass_matrix(q + v * t + 0.5 * a * t**2) @ (v + a * t)
+
+    dLdq = np.array(
+        [
+            0.5 * v @ (model.mass_matrix(q + eps * e) - model.mass_matrix(q - eps * e)) @ v
+            for e in np.eye(model.nv)
+        ]
+    ) / (2 * eps)
+    return (p(eps) - p(-eps)) / (2 * eps) - dLdq + model.gravity(q)
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_reduced_dynamics_match_the_euler_lagrange_equations_of_the_reduced_lagrangian(name):
+    model = fresh(name)
+    for q, v, _, a in random_states(model, 5, seed=13, scale=1.5):
+        tau = model.inverse_dynamics(q, v, a)
+        # FD with eps = 1e-5: truncation ~1e-10 |d3 H| |v|^3, rounding ~1e-11
+        np.testing.assert_allclose(tau, _lagrange_torque(model, q, v, a), atol=1e-7)
+
+
+@pytest.mark.parametrize("name", ALL)
+@pytest.mark.parametrize("mu", [1e-8, 1e-6])
+def test_reduced_forward_dynamics_equal_pinocchio_constraint_dynamics(name, mu):
+    model = load(name)
+    rng = np.random.default_rng(14)
+    worst = 0.0
+    for q, v, *_ in random_states(model, 10, seed=14):
+        tau = rng.normal(scale=2.0, size=model.nv)
+        a = model.forward_dynamics(q, v, tau)
+        a_c = model.constraint_forward_dynamics(q, v, tau, mu=mu)
+        worst = max(worst, np.abs(a - a_c).max() / _scale(a))
+        at_c = model.constraint_forward_dynamics(q, v, tau, mu=mu, return_tree=True)
+        np.testing.assert_allclose(
+            at_c, model.tree_acceleration(q, v, a), atol=1e-8 * _scale(a)
+        )
+    # The proximal solver iterates to its 1e-12 accuracy, so mu only slows convergence;
+    # measured worst relative difference ~1e-12 (mit_arm, crank_rocker, skewed_arm). The
+    # 1e-9 bound leaves room for the conditioning of H_r (|G| up to 6 on skewed_arm).
+    assert worst < 1e-9
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_forward_dynamics_inverts_inverse_dynamics(name):
+    model = load(name)
+    for q, v, _, a in random_states(model, 5, seed=15):
+        tau = model.inverse_dynamics(q, v, a)
+        np.testing.assert_allclose(
+            model.forward_dynamics(q, v, tau), a, rtol=1e-10, atol=1e-10
+        )
+
+
+def _torque(model, q0, q, v):
+    """Gravity compensation + PD towards q0 + 0.3 rad: a lively motion (peak speed
+    ~4 rad/s) that stays inside the linkage's range."""
+    H0 = model.mass_matrix(q0)  # natural frequency ~10 rad/s whatever the inertia
+    return model.gravity(q) - H0 @ (100.0 * (q - q0 - 0.3) + 2.0 * v)
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_simulated_motion_keeps_the_loop_closed(name):
+    """RK4 on the TREE state with the reduced model's tree accelerations, no projection.
+
+    at = G a + Gdot(v) v must be tangent to the closure manifold to second order; a wrong G
+    or Gdot would open the loop at O(1) rate. Over 0.5 s at 1 ms steps the measured
+    closure gap stays below 1e-11 m, and it shrinks as h^4 with the step (RK4 error, not
+    a model error: 1.6e-8 / 1.0e-9 / 6.5e-11 m at h = 2 / 1 / 0.5 ms for a 8 rad/s motion).
+    """
+    model = fresh(name)
+    red = model.reduction
+    ind = red.independent
+    q0 = model.neutral_configuration()
+    n = red.n
+    x = np.concatenate([model.tree_configuration(q0), np.zeros(n)])
+
+    def f(x):
+        qt, vt = x[:n], x[n:]
+        q, v = qt[ind], vt[ind]
+        # evaluate the reduced model at the tree state's independent part; the tree
+        # state itself (dependent joints included) is what is integrated and checked
+        a = model.forward_dynamics(q, v, _torque(model, q0, q, v))
+        return np.concatenate([vt, model.tree_acceleration(q, v, a)])
+
+    worst = 0.0
+    for _ in range(500):
+        x = rk4_step(f, x, 1e-3)
+        worst = max(worst, np.linalg.norm(model.closure_residual(x[:n])))
+    assert worst < 1e-9
+    # and the tree state stays the closure solution at its independent coordinates
+    np.testing.assert_allclose(x[:n], model.tree_configuration(x[:n][ind]), atol=1e-9)
+    np.testing.assert_allclose(x[n:], model.tree_velocity(x[:n][ind], x[n:][ind]), atol=1e-8)
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_constraint_dynamics_simulation_matches_the_reduced_one(name):
+    model = fresh(name)
+    plant = model.constraint_plant(mu=1e-8)
+    assert isinstance(plant, ConstraintDynamicsPlant) and isinstance(plant, DynamicsModel)
+    q0 = model.neutral_configuration()
+    x_r = x_c = np.concatenate([q0, np.zeros(model.nv)])
+    k = model.nv
+
+    def f(m):
+        return lambda x: np.concatenate(
+            [x[k:], m.forward_dynamics(x[:k], x[k:], _torque(model, q0, x[:k], x[k:]))]
+        )
+
+    for _ in range(200):
+        x_r = rk4_step(f(model), x_r, 1e-3)
+        x_c = rk4_step(f(plant), x_c, 1e-3)
+    # same ODE through two engines: differences at the 1e-12 level accumulate to ~1e-11
+    np.testing.assert_allclose(x_c, x_r, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_frame_kinematics_match_finite_differences(name):
+    model = fresh(name)
+    frame = {"mit_arm": "end_effector", "crank_rocker": "rocker", "skewed_arm": "tool"}[name]
+    q, v, *_ = random_states(model, 1, seed=16, scale=1.0)[0]
+    eps = 1e-6
+    J_fd = np.column_stack(
+        [
+            (
+                model.frame_position(q + eps * e, frame)
+                - model.frame_position(q - eps * e, frame)
+            )
+            / (2 * eps)
+            for e in np.eye(model.nv)
+        ]
+    )
+    np.testing.assert_allclose(model.frame_jacobian(q, frame), J_fd, atol=1e-9)
+    Jdot_fd = (
+        model.frame_jacobian(q + eps * v, frame) - model.frame_jacobian(q - eps * v, frame)
+    ) / (2 * eps)
+    np.testing.assert_allclose(model.frame_jacobian_dot_v(q, v, frame), Jdot_fd @ v, atol=1e-8)
+
+
+def test_mit_arm_end_effector_is_the_paper_forward_kinematics():
+    model = load("mit_arm")
+    for q, *_ in random_states(model, 5, seed=17):
+        expected = 0.37 * np.array([np.cos(q[0]), np.sin(q[0]), 0]) + 0.34 * np.array(
+            [np.cos(q[1]), np.sin(q[1]), 0]
+        )
+        np.testing.assert_allclose(
+            model.frame_position(q, "end_effector"), expected, atol=1e-14
+        )
+
+
+def test_with_parameters_returns_an_independent_model():
+    model = load("skewed_arm")
+    pi = model.parameters.copy()
+    pi[0] *= 2.0
+    other = model.with_parameters(pi)
+    assert other.parameters[0] == 2 * model.parameters[0]
+    q, v, vr, ar = random_states(model, 1, seed=18)[0]
+    np.testing.assert_allclose(
+        other.regressor(q, v, vr, ar) @ pi,
+        other.inverse_dynamics(q, v, ar) - 0
+        if np.array_equal(v, vr)
+        else other.mass_matrix(q) @ ar + other.coriolis_matrix(q, v) @ vr + other.gravity(q),
+        rtol=1e-10,
+    )
+    np.testing.assert_allclose(model.regressor(q, v, vr, ar), other.regressor(q, v, vr, ar))
+
+
+def test_random_configurations_are_admissible_and_reproducible():
+    model = fresh("mit_arm")
+    qs = [model.random_configuration(np.random.default_rng(3)) for _ in range(2)]
+    np.testing.assert_array_equal(qs[0], qs[1])
+    for q in (model.random_configuration(i) for i in range(20)):
+        assert np.deg2rad(39) - 1e-12 <= q[1] - q[0] <= np.deg2rad(139) + 1e-12
+
+
+def test_bad_shapes_and_parameters_raise():
+    model = load("mit_arm")
+    q = model.neutral_configuration()
+    with pytest.raises(ShapeError, match=r"v must have shape \(2,\)"):
+        model.regressor(q, np.zeros(3), np.zeros(2), np.zeros(2))
+    with pytest.raises(InvalidInputError, match="mu must be positive"):
+        model.constraint_forward_dynamics(q, np.zeros(2), np.zeros(2), mu=0.0)
+    with pytest.raises(InvalidInputError, match="needs q"):
+        model.friction(np.zeros(2))
