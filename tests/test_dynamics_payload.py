@@ -241,3 +241,26 @@ def test_payloads_accumulate(panda) -> None:
     twice = add_payload(add_payload(panda, "panda_hand", 0.5, COM), "panda_hand", 0.8, COM)
     once = add_payload(panda, "panda_hand", 1.3, COM)
     assert _rel(twice.parameters, once.parameters) < 1e-14
+
+
+def test_payload_from_dynamic_parameters_round_trip() -> None:
+    payload = Payload(MASS, COM, INERTIA)
+    back = Payload.from_dynamic_parameters(payload.dynamic_parameters())
+    assert back.mass == pytest.approx(MASS, rel=1e-15)
+    assert np.abs(back.com - COM).max() < 1e-15
+    assert np.abs(back.inertia - INERTIA).max() < 1e-15
+
+
+@pytest.mark.parametrize(
+    ("phi", "exc", "message"),
+    [
+        (np.zeros(10), InertiaError, r"phi has mass 0.0 kg; a payload needs m > 0"),
+        (np.ones(9), ShapeError, r"phi must have shape \(10,\)"),
+        (np.full(10, np.nan), NonFiniteError, "phi contains NaN"),
+        # 1 kg, no offset, Izz = 3 > Ixx + Iyy = 2: no rigid body.
+        ([1, 0, 0, 0, 1, 0, 1, 0, 0, 3], InertiaError, "triangle inequality"),
+    ],
+)
+def test_payload_from_dynamic_parameters_rejects_impossible_bodies(phi, exc, message) -> None:
+    with pytest.raises(exc, match=message):
+        Payload.from_dynamic_parameters(phi)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from parameterization_support import (
+    PLANAR_2R_URDF,
     example_robot,
     floating_arm,
     mit_arm,
@@ -14,6 +15,7 @@ from parameterization_support import (
     rel_err,
     slotine_li_torque,
 )
+from regressor_ctrl.dynamics import RobotModel
 from regressor_ctrl.dynamics.payload import Payload, add_payload
 from regressor_ctrl.exceptions import InvalidInputError, ModelError, UnknownNameError
 from regressor_ctrl.parameterization import payload_parameters
@@ -105,3 +107,19 @@ def test_payload_needs_a_pinocchio_model() -> None:
 
     with pytest.raises(ModelError, match="Closed has no pinocchio_model"):
         payload_parameters(Closed(), "link2")
+
+
+def test_payload_block_with_extra_columns() -> None:
+    # Extra columns come after the inertial blocks: the payload block is unchanged.
+    model = RobotModel.from_urdf(PLANAR_2R_URDF, extra_columns=("armature", "viscous"))
+    par = payload_parameters(model, "tool")
+    plant = add_payload(model, "tool", PAYLOAD.mass, PAYLOAD.com, PAYLOAD.inertia)
+    a = par.coordinates_of(plant.parameters)
+    assert rel_err(a, PAYLOAD.dynamic_parameters()) < 1e-12
+    rng = np.random.default_rng(8)
+    for q, v, vr, ar in random_states(model, rng, 3):
+        tau = model.regressor(q, v, vr, ar) @ par.full_parameters(a)
+        assert rel_err(tau, plant.regressor(q, v, vr, ar) @ plant.parameters) < 1e-12
+    # The adapted payload reads back in physical terms.
+    estimate = Payload.from_dynamic_parameters(a)
+    assert estimate.mass == pytest.approx(PAYLOAD.mass, rel=1e-12)

@@ -286,6 +286,34 @@ class Payload:
         I_O = self.inertia + m * (float(c @ c) * np.eye(3) - np.outer(c, c))
         return _pack(m, m * c, I_O)
 
+    @classmethod
+    def from_dynamic_parameters(cls, phi: Any) -> Payload:
+        """Read a 10-vector about the link origin back as mass, centre of mass, inertia.
+
+        The inverse of :meth:`dynamic_parameters`: ``c = h / m``,
+        ``I_c = I_O - m (|c|^2 1 - c c^T)``. Use it to read an adapted payload estimate
+        (``payload_parameters(...)`` coordinates) in physical terms.
+
+        Parameters
+        ----------
+        phi : array_like, shape (10,)
+            ``[m, m cx, m cy, m cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`` (SI).
+
+        Raises
+        ------
+        ShapeError, NonFiniteError
+            Wrong shape, NaN or inf.
+        InertiaError
+            If no rigid body has these parameters (``m <= 0``, or ``I_c`` not PSD or
+            violating the triangle inequalities), e.g. an estimate that has not converged.
+        """
+        phi = as_vector("phi", phi, 10)
+        m, h, I_O = _unpack(phi)
+        if not m > 0.0:
+            raise InertiaError("phi", f"has mass {m!r} kg; a payload needs m > 0")
+        c = h / m
+        return cls(m, c, I_O - m * (float(c @ c) * np.eye(3) - np.outer(c, c)))
+
     def to_pinocchio(self) -> pin.Inertia:
         """Return the payload as a :class:`pinocchio.Inertia` (spatial, in the link frame)."""
         return pin.Inertia(self.mass, np.array(self.com), np.array(self.inertia))
