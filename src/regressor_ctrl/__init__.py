@@ -6,6 +6,15 @@ The public API is re-exported here; see ``__all__``.
 from __future__ import annotations
 
 from . import exceptions
+from .control import (
+    AdaptationOptions,
+    AdaptiveController,
+    CartesianAdaptiveController,
+    ComputedTorqueController,
+    Controller,
+    PDController,
+    SlidingModeTerm,
+)
 from .dynamics import RobotModel
 from .dynamics.payload import Payload, add_payload
 from .exceptions import RegressorCtrlError
@@ -23,13 +32,20 @@ __version__ = "0.1.0"
 __all__ = [
     "DRAWING_PARAMETERS",
     "MIT_ARM_URDF",
+    "AdaptationOptions",
+    "AdaptiveController",
+    "CartesianAdaptiveController",
+    "ComputedTorqueController",
+    "Controller",
     "DynamicsModel",
     "KinematicModel",
+    "PDController",
     "PaperArmModel",
     "Parameterization",
     "Payload",
     "RegressorCtrlError",
     "RobotModel",
+    "SlidingModeTerm",
     "__version__",
     "add_payload",
     "all_parameters",
