@@ -198,3 +198,17 @@ def test_unsupported_joint_types_are_rejected_with_a_hint():
     assert info.value.joint == "joint2" and "lock it with locked_joints" in str(info.value)
     with pytest.raises(UnsupportedJointError):
         RobotModel.from_pinocchio(model)
+
+
+def test_motion_action_matrix_matches_pinocchio(rng):
+    from regressor_ctrl.dynamics.slotine_li import motion_action_matrix
+
+    for _ in range(5):
+        x, y = rng.normal(size=(2, 6))
+        mx = pin.Motion(x)
+        assert np.allclose(motion_action_matrix(x), mx.action, rtol=0, atol=1e-15)
+        assert np.allclose(
+            motion_action_matrix(x) @ y, mx.cross(pin.Motion(y)).vector, atol=1e-14
+        )
+        # force cross product x x* = -A(x)^T = pinocchio's dualAction
+        assert np.allclose(-motion_action_matrix(x).T, mx.dualAction, rtol=0, atol=1e-15)

@@ -56,6 +56,7 @@ __all__ = [
     "body_regressor_matrix",
     "check_supported_joints",
     "fast_path_applies",
+    "motion_action_matrix",
 ]
 
 #: Pinocchio joint types (``shortname()``) of the fast path (1-DoF, Christoffel C).
@@ -148,21 +149,31 @@ def body_regressor_matrix(x: np.ndarray) -> np.ndarray:
     return K
 
 
-def _dual_cross_matrix(x: np.ndarray) -> np.ndarray:
-    """Batched ``x x*`` (force cross product) matrices, ``(..., 6) -> (..., 6, 6)``."""
+def motion_action_matrix(x: np.ndarray) -> np.ndarray:
+    """Matrix ``A(x)`` of the spatial motion cross product, ``A(x) @ y == x x y``.
+
+    Parameters
+    ----------
+    x : numpy.ndarray, shape (..., 6)
+        Spatial motion(s) ``[linear, angular]``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 6, 6)
+        ``[[ [w]x, [v]x ], [0, [w]x ]]``; the force cross product is ``x x* = -A(x)^T``.
+    """
     Sv, Sw = _skew(x[..., :3]), _skew(x[..., 3:])
-    D = np.zeros((*x.shape[:-1], 6, 6))
-    D[..., :3, :3] = Sw
-    D[..., 3:, 3:] = Sw
-    D[..., 3:, :3] = Sv
-    return D
+    A = np.zeros((*x.shape[:-1], 6, 6))
+    A[..., :3, :3] = Sw
+    A[..., 3:, 3:] = Sw
+    A[..., :3, 3:] = Sv
+    return A
 
 
-def _motion_cross(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Batched spatial motion cross product ``x x y``."""
-    v, w = x[..., :3], x[..., 3:]
-    vy, wy = y[..., :3], y[..., 3:]
-    return np.concatenate([np.cross(w, vy) + np.cross(v, wy), np.cross(w, wy)], axis=-1)
+# Both maps are linear in x: tabulate them on the unit motions once, then a batch costs
+# one matrix product: K(x) = x @ _K_TABLE, A(x) = x @ _A_TABLE.
+_K_TABLE = np.stack([body_regressor_matrix(e) for e in np.eye(6)]).reshape(6, 60)
+_A_TABLE = np.stack([motion_action_matrix(e) for e in np.eye(6)]).reshape(6, 36)
 
 
 class SlotineLiRegressor:
@@ -218,11 +229,14 @@ class SlotineLiRegressor:
         Vr = J @ vr
         Ar = J @ ar + Jd @ vr
         Ar[:, :3] -= np.einsum("bji,j->bi", R, model.gravity.linear)  # a_0 = -g
-        K = body_regressor_matrix(Ar + 0.5 * _motion_cross(V, Vr))
-        K += 0.5 * (
-            _dual_cross_matrix(V) @ body_regressor_matrix(Vr)
-            + _dual_cross_matrix(Vr) @ body_regressor_matrix(V)
-        )
+        AV = (V @ _A_TABLE).reshape(nb, 6, 6)  # V x .
+        AVr = (Vr @ _A_TABLE).reshape(nb, 6, 6)
+        X = Ar + 0.5 * np.einsum("bij,bj->bi", AV, Vr)  # A_r + 1/2 V x V_r
+        K = (X @ _K_TABLE).reshape(nb, 6, 10)
+        KV = (V @ _K_TABLE).reshape(nb, 6, 10)
+        KVr = (Vr @ _K_TABLE).reshape(nb, 6, 10)
+        # + 1/2 [V x* (I V_r) + V_r x* (I V)], with x x* = -A(x)^T
+        K -= 0.5 * (AV.transpose(0, 2, 1) @ KVr + AVr.transpose(0, 2, 1) @ KV)
         return np.einsum("bjn,bjk->nbk", J, K).reshape(nv, 10 * nb)
 
     def __call__(
