@@ -223,3 +223,174 @@ def test_bad_input_raises_clear_errors():
         PaperArmModel(np.zeros(5))
     with pytest.raises(InvalidInputError, match="finite"):
         paper_parameters(np.nan, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0)
+
+
+# --- the URDF's reduced model against the closed form -------------------------------------
+# (Generic path: RobotModel.from_urdf(MIT_ARM_URDF) -> ClosedChainModel, 40 tree parameters.)
+
+
+@pytest.fixture(scope="module")
+def reduced():
+    from regressor_ctrl.dynamics import RobotModel
+    from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
+
+    return RobotModel.from_urdf(MIT_ARM_URDF)
+
+
+def _urdf_physical_quantities(model) -> dict:
+    """Read the paper's physical quantities off the URDF model's bodies (pinocchio)."""
+    pm = model.pinocchio_model
+    body = {
+        name: pm.inertias[pm.getJointId(name)]
+        for name in ("shoulder", "elbow", "crank", "coupler")
+    }
+    link2, coupler = body["elbow"], body["coupler"]
+    izz_about_joint = {
+        k: (b.inertia[2, 2] + b.mass * (b.lever[0] ** 2 + b.lever[1] ** 2))
+        for k, b in body.items()
+    }
+    return {
+        "J1": izz_about_joint["shoulder"],  # link 1 + motor-1 rotor, about the shoulder
+        "J2": link2.inertia[2, 2],  # about link 2's centroid
+        "Ja": coupler.inertia[2, 2],  # about the coupler's centroid
+        "Jb": izz_about_joint["crank"],  # crank + motor-2 rotor, about the base axis
+        "m2": link2.mass,
+        "ma": coupler.mass,
+        "l1": float(np.linalg.norm(pm.jointPlacements[pm.getJointId("elbow")].translation)),
+        "h2": float(np.hypot(link2.lever[0], link2.lever[1])),
+        "ha": float(np.hypot(coupler.lever[0], coupler.lever[1])),
+        "ra": float(np.linalg.norm(pm.jointPlacements[pm.getJointId("coupler")].translation)),
+        "delta": float(-np.arctan2(link2.lever[1], link2.lever[0])),  # clockwise, see map doc
+    }
+
+
+def test_urdf_gives_the_drawing_parameters_within_one_percent(reduced):
+    from regressor_ctrl.models.mit_arm import paper_parameters_of
+
+    a = paper_parameters(**_urdf_physical_quantities(reduced))
+    np.testing.assert_allclose(paper_parameters_of(reduced), a, rtol=1e-13, atol=1e-16)
+    # chosen values reproduce a1..a3 to 0.031 % and a4 = 0 exactly (delta = 0)
+    np.testing.assert_allclose(a[:3], DRAWING_PARAMETERS[:3], rtol=1e-2)
+    np.testing.assert_allclose(a[:3], DRAWING_PARAMETERS[:3], rtol=4e-4)
+    assert a[3] == 0.0
+
+
+def _random_physical_parameters(model, rng):
+    """The URDF's 40-vector with every body's mass, first moments and Izz perturbed."""
+    pi = model.parameters.copy()
+    names = model.parameter_names
+    for i, n in enumerate(names):
+        if n.endswith((".m", ".Izz")):
+            pi[i] *= rng.uniform(0.5, 1.5)
+        elif n.endswith((".mcx", ".mcy")):
+            pi[i] += rng.normal(scale=0.02)
+    return pi
+
+
+def test_reduced_regressor_equals_closed_form_at_a_of_pi(reduced):
+    from regressor_ctrl.models.mit_arm import paper_parameter_map
+
+    rng = np.random.default_rng(20)
+    A = paper_parameter_map(reduced)
+    closed = PaperArmModel()
+    pis = [reduced.parameters] + [_random_physical_parameters(reduced, rng) for _ in range(3)]
+    for pi in pis:
+        a = A @ pi
+        assert abs(a[3]) > 0 or pi is reduced.parameters  # perturbed: delta != 0 too
+        for _ in range(5):
+            q = reduced.random_configuration(rng)
+            v, vr, ar = rng.normal(scale=2.0, size=(3, 2))
+            lhs = reduced.regressor(q, v, vr, ar) @ pi
+            rhs = closed.regressor(q, v, vr, ar) @ a
+            # two derivations (tree regressor + reduction, closed form) of ~1 N.m torques
+            np.testing.assert_allclose(lhs, rhs, rtol=1e-11, atol=1e-13)
+
+
+def test_reduced_h_c_and_forward_dynamics_equal_the_closed_form(reduced):
+    from regressor_ctrl.models.mit_arm import paper_parameters_of
+
+    closed = PaperArmModel(paper_parameters_of(reduced))
+    rng = np.random.default_rng(21)
+    for _ in range(5):
+        q = reduced.random_configuration(rng)
+        v, tau = rng.normal(size=(2, 2))
+        np.testing.assert_allclose(reduced.mass_matrix(q), closed.mass_matrix(q), atol=1e-15)
+        # G is constant for the parallelogram, so C_r is the Christoffel form exactly
+        np.testing.assert_allclose(
+            reduced.coriolis_matrix(q, v), closed.coriolis_matrix(q, v), atol=1e-14
+        )
+        np.testing.assert_allclose(
+            reduced.forward_dynamics(q, v, tau), closed.forward_dynamics(q, v, tau), rtol=1e-11
+        )
+
+
+def test_numerical_base_parameters_are_four_and_map_to_a(reduced):
+    from regressor_ctrl.models.mit_arm import paper_parameter_map
+    from regressor_ctrl.parameterization import base_parameters
+
+    base = base_parameters(reduced)
+    assert base.n_params == 4
+    # Y_r S = Y_closed T for a constant T (4x4): fit T on samples, then check elsewhere.
+    closed = PaperArmModel()
+    rng = np.random.default_rng(22)
+
+    def sample():
+        q = reduced.random_configuration(rng)
+        v, vr, ar = rng.normal(size=(3, 2))
+        return base.regressor(q, v, vr, ar), closed.regressor(q, v, vr, ar)
+
+    pairs = [sample() for _ in range(12)]
+    T = np.linalg.lstsq(
+        np.vstack([p[1] for p in pairs]), np.vstack([p[0] for p in pairs]), rcond=None
+    )[0]
+    for Yb, Yc in (sample() for _ in range(5)):
+        np.testing.assert_allclose(Yb, Yc @ T, atol=1e-11)
+    # a(pi) through the numerical base map equals the paper formulas, for any pi
+    A = paper_parameter_map(reduced)
+    for pi in [reduced.parameters, _random_physical_parameters(reduced, rng)]:
+        np.testing.assert_allclose(T @ base.coordinates_of(pi), A @ pi, rtol=1e-9, atol=1e-12)
+
+
+def test_rotor_inertia_keeps_four_base_parameters(reduced):
+    """Why rotors add no parameter: each spins about a base-fixed axis with an actuated
+    coordinate (motor 1 with q1, motor 2 with q2), so its kinetic energy 1/2 Jr q_i_dot^2
+    only adds to a1 or a2. In the URDF they are bodies on fixed joints (merged into link 1
+    and the crank); as armature columns of the actuated joints they give columns equal to
+    those of link1.Izz and crank.Izz."""
+    from regressor_ctrl.dynamics import RobotModel
+    from regressor_ctrl.models.mit_arm import MIT_ARM_URDF, paper_parameter_map
+    from regressor_ctrl.parameterization import base_parameters
+
+    names = reduced.parameter_names
+    pm = reduced.pinocchio_model
+    rotor = 0.006  # kg.m^2, urdf/mit_arm.urdf
+    assert pm.inertias[pm.getJointId("shoulder")].inertia[2, 2] > rotor  # merged in
+    with_armature = RobotModel.from_urdf(MIT_ARM_URDF, extra_columns=("armature",))
+    an = with_armature.parameter_names
+    rng = np.random.default_rng(23)
+    q = with_armature.random_configuration(rng)
+    v, vr, ar = rng.normal(size=(3, 2))
+    Y = with_armature.regressor(q, v, vr, ar)
+    np.testing.assert_allclose(
+        Y[:, an.index("shoulder.armature")], Y[:, an.index("link1.Izz")], atol=1e-15
+    )
+    np.testing.assert_allclose(
+        Y[:, an.index("crank.armature")], Y[:, an.index("crank.Izz")], atol=1e-15
+    )
+    # rotor inertia on the actuated joints: still Y_r pi == Y_closed a(pi)
+    pi = with_armature.parameters.copy()
+    pi[an.index("shoulder.armature")] = 0.004
+    pi[an.index("crank.armature")] = 0.003
+    a = paper_parameter_map(with_armature) @ pi
+    a_no_rotor = paper_parameter_map(reduced) @ reduced.parameters
+    np.testing.assert_allclose(
+        a, a_no_rotor + np.array([0.004, 0.003, 0, 0]), rtol=1e-14, atol=1e-17
+    )
+    np.testing.assert_allclose(
+        Y @ pi, PaperArmModel(a).regressor(q, v, vr, ar) @ a, rtol=1e-11, atol=1e-13
+    )
+    # Counting with ALL armature columns: the passive joints' (elbow, coupler: one shared
+    # column, since their rates are q2dot - q1dot and its negative) add a fifth parameter,
+    # a rotor turning with the relative angle, which the real arm does not have.
+    assert base_parameters(with_armature).n_params == 5
+    assert len(names) == 40 and len(an) == 44
