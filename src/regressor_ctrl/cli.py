@@ -1,0 +1,654 @@
+"""The ``regressor-ctrl`` command line.
+
+Subcommands:
+
+``regressor-ctrl case-study``
+    Reproduce section 4 of Slotine & Li (1988) on the simulated MIT arm, print the table,
+    and with ``--out DIR`` write ``DIR/results.json`` and the figures.
+``regressor-ctrl simulate ROBOT``
+    Simulate a controller on any URDF (a path, or an example-robot-data name such as
+    ``panda``), optionally carrying a payload the controller does not know; print the
+    summary; with ``--out DIR`` write the log (``log.npz``), ``summary.json`` and figures.
+
+``--viz`` on both shows the robot in Meshcat (a browser page whose address is printed)
+as it is simulated, with the desired motion as a translucent ghost.
+
+Errors of the user's making (unknown robot, link or file, bad numbers, an output folder
+that cannot be written) print one line ``regressor-ctrl: error: ...`` on stderr and exit
+with status 1 (2 for malformed arguments), without a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+import math
+import os
+import sys
+import tempfile
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any, NoReturn
+
+import numpy as np
+
+from .exceptions import InvalidInputError, RegressorCtrlError
+
+__all__ = ["build_parser", "main"]
+
+PROG = "regressor-ctrl"
+
+
+# --- argument parsing ----------------------------------------------------------------
+class _Parser(argparse.ArgumentParser):
+    """ArgumentParser whose errors are one line on stderr (exit status 2)."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{PROG}: error: {message} (see '{self.prog} --help')\n")
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a positive number, got {text}")
+    return value
+
+
+def _non_negative_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value >= 0):
+        raise argparse.ArgumentTypeError(f"must be a non-negative number, got {text}")
+    return value
+
+
+def _finite_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text}")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the argument parser of ``regressor-ctrl`` (all options documented)."""
+    fmt = argparse.ArgumentDefaultsHelpFormatter
+    parser = _Parser(
+        prog=PROG,
+        description="Slotine-Li adaptive control of robot manipulators from any URDF.",
+        formatter_class=fmt,
+    )
+    from . import __version__
+
+    parser.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+
+    cs = sub.add_parser(
+        "case-study",
+        help="reproduce the paper's experiment (section 4) on the simulated MIT arm",
+        description=(
+            "Reproduce section 4 of Slotine & Li (1988) in simulation: PD, computed torque "
+            "and adaptive control of the MIT arm (reduced closed-chain model of "
+            "urdf/mit_arm.urdf) with the real arm's imperfections, with no load, a large "
+            "load, and the large load with the adaptive controller warm-started. Prints "
+            "the table of errors (deg) and parameter estimates."
+        ),
+        formatter_class=fmt,
+    )
+    cs.add_argument("--out", metavar="DIR", help="write DIR/results.json and the figures")
+    cs.add_argument(
+        "--viz",
+        action="store_true",
+        help="show the runs live in Meshcat (real time; prints the viewer's address)",
+    )
+    cs.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    cs.add_argument(
+        "--load-mass",
+        type=_non_negative_float,
+        default=None,
+        metavar="KG",
+        help="large-load mass at the tip of link 2 (default: 0.6 kg, see the docs)",
+    )
+    cs.add_argument(
+        "--plant",
+        choices=("reduced", "closed-form"),
+        default="reduced",
+        help="simulated plant: the URDF's reduced closed chain, or the paper's closed "
+        "form with the same parameters (5x faster)",
+    )
+    cs.add_argument(
+        "--ideal",
+        action="store_true",
+        help="switch the imperfections off (no friction, noise, quantization, saturation)",
+    )
+    cs.add_argument("--quiet", action="store_true", help="print only the table")
+    cs.set_defaults(func=_cmd_case_study)
+
+    sim = sub.add_parser(
+        "simulate",
+        help="simulate a controller on any URDF or example-robot-data robot",
+        description=(
+            "Simulate PD, computed torque or Slotine-Li adaptive control of a robot "
+            "(a URDF file, or an example-robot-data name such as 'panda' or 'ur5'), "
+            "optionally carrying a payload unknown to the controller. The adaptive "
+            "controller estimates the payload's 10 inertial parameters when "
+            "--payload-link is given, else the robot's base parameters. Errors are "
+            "reported in degrees (rad for prismatic joints: m)."
+        ),
+        formatter_class=fmt,
+    )
+    sim.add_argument("robot", help="path to a .urdf file, or an example-robot-data name")
+    sim.add_argument(
+        "--locked-joints",
+        nargs="+",
+        default=None,
+        metavar="JOINT",
+        help="joints to lock at zero (default for 'panda': its two fingers)",
+    )
+    sim.add_argument("--payload-link", metavar="LINK", help="link carrying the payload")
+    sim.add_argument(
+        "--payload-mass",
+        type=_positive_float,
+        default=1.0,
+        metavar="KG",
+        help="payload mass (used with --payload-link)",
+    )
+    sim.add_argument(
+        "--payload-com",
+        type=_finite_float,
+        nargs=3,
+        default=(0.0, 0.0, 0.0),
+        metavar=("X", "Y", "Z"),
+        help="payload centre of mass in the link frame (m)",
+    )
+    sim.add_argument(
+        "--controller",
+        choices=("pd", "computed-torque", "adaptive"),
+        default="adaptive",
+        help="pd: -Kd e_dot - Kp e; computed-torque: nominal model (payload ignored); "
+        "adaptive: Slotine-Li",
+    )
+    sim.add_argument(
+        "--trajectory",
+        choices=("quintic", "sinusoid"),
+        default="quintic",
+        help="quintic: point-to-point in the first half of the run, then hold; sinusoid: "
+        "two harmonics per joint around the start (persistently exciting)",
+    )
+    sim.add_argument(
+        "--amplitude",
+        type=_positive_float,
+        default=20.0,
+        metavar="DEG",
+        help="motion amplitude per joint (deg)",
+    )
+    sim.add_argument(
+        "--duration", type=_positive_float, default=2.0, metavar="S", help="simulated time"
+    )
+    sim.add_argument(
+        "--control-rate",
+        type=_positive_float,
+        default=500.0,
+        metavar="HZ",
+        help="control rate",
+    )
+    sim.add_argument(
+        "--plant-rate",
+        type=_positive_float,
+        default=None,
+        metavar="HZ",
+        help="integration rate, a multiple of the control rate (default 4x)",
+    )
+    sim.add_argument(
+        "--kp",
+        type=_positive_float,
+        default=None,
+        help="PD position gain (N.m/rad) times identity; default lambda^2 H(q0)",
+    )
+    sim.add_argument(
+        "--kd",
+        type=_positive_float,
+        default=None,
+        help="PD velocity gain and adaptive K_D (N.m.s/rad) times identity; default "
+        "2 lambda H(q0), H(q0) the nominal inertia matrix at the start (every mode at "
+        "lambda, so that light distal joints stay stable at the control rate)",
+    )
+    sim.add_argument(
+        "--lambda",
+        dest="lam",
+        type=_positive_float,
+        default=10.0,
+        help="adaptive Lambda and computed-torque bandwidth (1/s; k1 = 2 lambda, "
+        "k2 = lambda^2)",
+    )
+    sim.add_argument(
+        "--gamma", type=_positive_float, default=1.0, help="adaptation gain (scalar Gamma)"
+    )
+    sim.add_argument(
+        "--torque-limit",
+        type=_positive_float,
+        default=None,
+        metavar="NM",
+        help="actuator saturation (N.m), none by default",
+    )
+    sim.add_argument(
+        "--velocity-noise",
+        type=_non_negative_float,
+        default=0.0,
+        metavar="RAD_S",
+        help="standard deviation of the velocity-measurement noise (rad/s)",
+    )
+    sim.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
+    sim.add_argument("--out", metavar="DIR", help="write log.npz, summary.json and figures")
+    sim.add_argument("--viz", action="store_true", help="show the run live in Meshcat")
+    sim.add_argument(
+        "--no-progress", action="store_true", help="no progress bar (shown after 2 s)"
+    )
+    sim.set_defaults(func=_cmd_simulate)
+    return parser
+
+
+# --- helpers ---------------------------------------------------------------------------
+def _prepare_out(folder: str | None) -> Path | None:
+    """Create ``folder`` and check it can be written (raises OSError early)."""
+    if folder is None:
+        return None
+    path = Path(folder)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path, prefix=".write-test-"):
+            pass
+    except OSError as exc:
+        reason = exc.strerror or str(exc)
+        raise OSError(f"cannot write to output folder {str(path)!r}: {reason}") from None
+    return path
+
+
+class _ProgressBar:
+    """A one-line progress bar on stderr, drawn only once a run has taken ``delay`` s."""
+
+    def __init__(self, duration: float, *, delay: float = 2.0, enabled: bool = True):
+        self.duration, self.delay, self.enabled = duration, delay, enabled
+        self.start = time.perf_counter()
+        self.last_draw = -1.0
+        self.drawn = False
+
+    def update(self, t: float) -> None:
+        if not self.enabled:
+            return
+        now = time.perf_counter() - self.start
+        if now < self.delay or now - self.last_draw < 0.2:
+            return
+        self.last_draw = now
+        frac = min(max(t / self.duration, 0.0), 1.0)
+        width = 30
+        bar = "#" * round(frac * width)
+        sys.stderr.write(
+            f"\r[{bar:<{width}}] {100 * frac:5.1f}%  t = {t:.2f} / {self.duration:.2f} s"
+        )
+        sys.stderr.flush()
+        self.drawn = True
+
+    def finish(self) -> None:
+        if not self.drawn:
+            return
+        width = 30
+        sys.stderr.write(
+            f"\r[{'#' * width}] 100.0%  t = {self.duration:.2f} / {self.duration:.2f} s\n"
+        )
+        sys.stderr.flush()
+
+
+def _chain(*callbacks: Callable[..., Any] | None) -> Callable[..., Any] | None:
+    active = [c for c in callbacks if c is not None]
+    if not active:
+        return None
+
+    def callback(t: float, q: Any, *args: Any, **kwargs: Any) -> None:
+        for c in active:
+            c(t, q, *args, **kwargs)
+
+    return callback
+
+
+def _open_viewer(model: Any, urdf: str | None) -> Any:
+    from .viz import MeshcatViewer
+
+    viewer = MeshcatViewer(model, urdf=urdf)
+    print(f"Meshcat viewer: {viewer.url}  (open it in a browser)", file=sys.stderr)
+    return viewer
+
+
+def _wait_for_user(viewer: Any) -> None:
+    if sys.stdin is not None and sys.stdin.isatty():
+        with contextlib.suppress(EOFError, KeyboardInterrupt):
+            input("Viewer still open; press Enter to close it. ")
+
+
+def _fmt(x: Any, digits: int = 3) -> str:
+    return "[" + ", ".join(f"{v:.{digits}f}" for v in np.asarray(x, dtype=float)) + "]"
+
+
+# --- case-study ------------------------------------------------------------------------
+def _cmd_case_study(args: argparse.Namespace) -> int:
+    from .case_study import CaseStudyConfig, run_case_study
+
+    out = _prepare_out(args.out)
+    kwargs: dict[str, Any] = {
+        "seed": args.seed,
+        "plant": "reduced" if args.plant == "reduced" else "closed_form",
+    }
+    if args.load_mass is not None:
+        kwargs["load_mass"] = args.load_mass
+    if args.ideal:
+        from .simulation import Imperfections
+
+        kwargs["imperfections"] = Imperfections.ideal()
+    config = CaseStudyConfig(**kwargs)
+    viewer = None
+    try:
+        callback_factory = None
+        if args.viz:
+            from .dynamics import RobotModel
+            from .models.mit_arm import MIT_ARM_URDF
+
+            viewer = _open_viewer(RobotModel.from_urdf(MIT_ARM_URDF), str(MIT_ARM_URDF))
+
+            def callback_factory(scenario: str, controller: str, plant: Any) -> Any:
+                print(f"  showing {scenario} / {controller}", file=sys.stderr)
+                return viewer.live_callback(fps=30, realtime=True)
+
+        def on_run(run: Any) -> None:
+            if not args.quiet:
+                print(
+                    f"  {run.scenario:<16} {run.controller:<16} done "
+                    f"(max |e| {_fmt(run.max_error_deg, 2)} deg)",
+                    file=sys.stderr,
+                )
+
+        results = run_case_study(config, callback_factory=callback_factory, on_run=on_run)
+        print(results.table())
+        if out is not None:
+            paths = results.save(out)
+            print(f"\nwrote {len(paths)} files to {out}/ (results.json and figures)")
+        if not args.quiet:
+            print(f"({results.wall_time:.1f} s of computation)", file=sys.stderr)
+        if viewer is not None:
+            _wait_for_user(viewer)
+    finally:
+        if viewer is not None:
+            viewer.close()
+    return 0
+
+
+# --- simulate --------------------------------------------------------------------------
+def _load_robot(name: str, locked: Sequence[str] | None) -> tuple[Any, str | None]:
+    """Return ``(model, urdf_path)`` for a URDF path or an example-robot-data name."""
+    from .dynamics import RobotModel
+
+    looks_like_path = (
+        name.endswith((".urdf", ".xml")) or os.sep in name or os.path.exists(name)
+    )
+    if looks_like_path:
+        return RobotModel.from_urdf(name, locked_joints=locked or ()), name
+    model = RobotModel.from_example_robot_data(name, locked_joints=locked)
+    urdf = None
+    with contextlib.suppress(Exception):
+        import example_robot_data as erd
+        from example_robot_data.utils import getModelPath
+
+        loader = erd.ROBOTS[name]
+        rel = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
+        urdf = os.path.join(loader.model_path or getModelPath(rel), rel)
+    return model, urdf
+
+
+def _start_configuration(model: Any) -> np.ndarray:
+    """Middle of the joint limits (tree models) or the model's neutral configuration."""
+    q0 = np.asarray(model.neutral_configuration(), dtype=float)
+    pm = getattr(model, "pinocchio_model", None)
+    if pm is not None and pm.nq == model.nq and not hasattr(model, "tree_configuration"):
+        lo, hi = np.asarray(pm.lowerPositionLimit), np.asarray(pm.upperPositionLimit)
+        bounded = np.isfinite(lo) & np.isfinite(hi) & (np.abs(lo) < 1e10) & (np.abs(hi) < 1e10)
+        q0 = np.where(bounded, 0.5 * (lo + hi), q0)
+    return q0
+
+
+def _trajectory(args: argparse.Namespace, model: Any, q0: np.ndarray) -> Any:
+    from .trajectories import QuinticTrajectory, SinusoidTrajectory
+
+    n = model.nv
+    amp = np.deg2rad(args.amplitude) * np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
+    if args.trajectory == "quintic":
+        return QuinticTrajectory(q0, q0 + amp, 0.5 * args.duration)
+    # Two harmonics per joint at incommensurate frequencies; the phases make v_d(0) = 0
+    # impossible in general, so the start is on the trajectory (q0 = q_d(0)).
+    base = 1.0 / max(args.duration, 1.0)
+    freqs = np.array([base, 2.7 * base])
+    amps = np.column_stack([0.7 * np.abs(amp), 0.3 * np.abs(amp)])
+    phases = np.column_stack([np.zeros(n), 0.5 + np.arange(n)])
+    return SinusoidTrajectory(amps, freqs, phases=phases, offset=q0)
+
+
+def _feedback_gains(args: argparse.Namespace, nominal: Any) -> tuple[np.ndarray, np.ndarray]:
+    """``(Kp, Kd)`` matrices: the user's scalars times I, or scaled by the nominal ``H(q0)``.
+
+    ``Kp = lambda^2 H(q0)``, ``Kd = 2 lambda H(q0)`` place every mode of the linearised
+    loop at ``lambda`` at the start, however ill-conditioned ``H`` is there (light distal
+    joints, nearly coaxial axes), which keeps the sampled loop stable.
+    """
+    n = nominal.nv
+    H = nominal.mass_matrix(_start_configuration(nominal))
+    H = 0.5 * (H + H.T)
+    lam = args.lam
+    kp = args.kp * np.eye(n) if args.kp is not None else lam**2 * H
+    kd = args.kd * np.eye(n) if args.kd is not None else 2.0 * lam * H
+    return kp, kd
+
+
+def _gain_text(args: argparse.Namespace) -> str:
+    kp = f"{args.kp:g} I" if args.kp is not None else f"{args.lam**2:g} H(q0)"
+    kd = f"{args.kd:g} I" if args.kd is not None else f"{2 * args.lam:g} H(q0)"
+    return f"Kp = {kp}, Kd = {kd}" if args.controller == "pd" else f"K_D = {kd}"
+
+
+def _controller(args: argparse.Namespace, nominal: Any) -> tuple[Any, str]:
+    from .control import AdaptiveController, ComputedTorqueController, PDController
+
+    kp, kd = _feedback_gains(args, nominal)
+    if args.controller == "pd":
+        return PDController(Kp=kp, Kd=kd), f"PD ({_gain_text(args)})"
+    if args.controller == "computed-torque":
+        lam = args.lam
+        return ComputedTorqueController(nominal, 2 * lam, lam**2), (
+            f"computed torque on the nominal model (k1 = {2 * lam:g}, k2 = {lam**2:g})"
+        )
+    from .parameterization import base_parameters, payload_parameters
+
+    if args.payload_link:
+        param = payload_parameters(nominal, args.payload_link)
+        a0 = np.zeros(param.n_params)
+        what = f"the {param.n_params} payload parameters of {args.payload_link!r}"
+    else:
+        param = base_parameters(nominal)
+        a0 = param.coordinates_of(nominal.parameters)
+        what = f"the {param.n_params} base parameters (from the nominal values)"
+    controller = AdaptiveController(param, Lambda=args.lam, Kd=kd, Gamma=args.gamma, a_hat0=a0)
+    return controller, (
+        f"Slotine-Li adaptive on {what} (Lambda = {args.lam:g}, {_gain_text(args)}, "
+        f"Gamma = {args.gamma:g})"
+    )
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from .simulation import Imperfections, simulate
+
+    out = _prepare_out(args.out)
+    nominal, urdf = _load_robot(args.robot, args.locked_joints)
+    if int(nominal.nq) != int(nominal.nv):
+        raise InvalidInputError(
+            f"robot {args.robot!r} has nq={nominal.nq} != nv={nominal.nv} (a floating base "
+            "or spherical joints); the controllers need joint coordinates in a vector space"
+        )
+    plant = nominal
+    if args.payload_link:
+        from .dynamics import add_payload
+
+        plant = add_payload(nominal, args.payload_link, args.payload_mass, args.payload_com)
+    q0 = _start_configuration(nominal)
+    trajectory = _trajectory(args, nominal, q0)
+    controller, description = _controller(args, nominal)
+    plant_rate = args.plant_rate if args.plant_rate is not None else 4 * args.control_rate
+    imperfections = Imperfections(
+        torque_limit=args.torque_limit,
+        velocity_noise_std=args.velocity_noise or None,
+    )
+    name = getattr(nominal, "name", args.robot)
+    print(f"robot: {name} ({nominal.nv} DoF), controller: {description}")
+    if args.payload_link:
+        print(
+            f"plant payload: {args.payload_mass:g} kg on {args.payload_link!r} at "
+            f"{list(args.payload_com)} m (unknown to the controller)"
+        )
+    print(
+        f"trajectory: {args.trajectory}, amplitude {args.amplitude:g} deg, "
+        f"{args.duration:g} s at {args.control_rate:g} Hz"
+    )
+    viewer = None
+    progress = _ProgressBar(args.duration, enabled=not args.no_progress)
+    try:
+        live = None
+        if args.viz:
+            viewer = _open_viewer(nominal, urdf)
+            live = viewer.live_callback(fps=30, realtime=True)
+        log = simulate(
+            plant,
+            controller,
+            trajectory,
+            args.duration,
+            control_rate=args.control_rate,
+            plant_rate=plant_rate,
+            imperfections=imperfections,
+            q0=trajectory(0.0)[0],
+            v0=trajectory(0.0)[1],
+            seed=args.seed,
+            callback=_chain(lambda t, *a, **k: progress.update(t), live),
+        )
+        progress.finish()
+        summary = _summary(log, controller)
+        _print_summary(summary)
+        if out is not None:
+            _write_outputs(out, log, summary, args)
+        if viewer is not None:
+            _wait_for_user(viewer)
+    finally:
+        if viewer is not None:
+            viewer.close()
+    return 0
+
+
+def _summary(log: Any, controller: Any) -> dict[str, Any]:
+    err = np.rad2deg(np.asarray(log.q) - np.asarray(log.q_d))
+    half = len(log.t) // 2
+    out: dict[str, Any] = {
+        "max_error_deg": np.abs(err).max(axis=0).tolist(),
+        "max_error_deg_second_half": np.abs(err[half:]).max(axis=0).tolist(),
+        "rms_error_deg": np.sqrt(np.mean(err**2, axis=0)).tolist(),
+        "final_error_deg": np.abs(err[-1]).tolist(),
+        "peak_torque": np.abs(np.asarray(log.tau_applied)).max(axis=0).tolist(),
+    }
+    a_hat = getattr(log, "a_hat", None)
+    if a_hat is not None:
+        out["a_hat_final"] = _clean(np.asarray(a_hat)[-1])
+        out["parameter_names"] = list(getattr(log, "parameter_names", []) or [])
+        a_true = getattr(log, "a_true", None)
+        out["a_true"] = None if a_true is None else _clean(a_true)
+    return out
+
+
+def _clean(x: Any) -> list[float]:
+    """Round-off (below 1e-12 of the largest entry, or 1e-15) shown as exact zeros."""
+    x = np.asarray(x, dtype=float)
+    tiny = max(1e-15, 1e-12 * float(np.abs(x).max(initial=0.0)))
+    return np.where(np.abs(x) < tiny, 0.0, x).tolist()
+
+
+def _print_summary(summary: dict[str, Any]) -> None:
+    print(f"max |e| (deg)             {_fmt(summary['max_error_deg'])}")
+    print(f"max |e| 2nd half (deg)    {_fmt(summary['max_error_deg_second_half'])}")
+    print(f"rms e (deg)               {_fmt(summary['rms_error_deg'])}")
+    print(f"final |e| (deg)           {_fmt(summary['final_error_deg'])}")
+    print(f"peak |tau| (N.m)          {_fmt(summary['peak_torque'], 2)}")
+    if "a_hat_final" in summary:
+        names = summary["parameter_names"] or [
+            f"a{i}" for i in range(len(summary["a_hat_final"]))
+        ]
+        true = summary.get("a_true")
+        print("estimates at the end (true value in brackets):")
+        for i, name in enumerate(names):
+            tail = "" if true is None else f"  ({true[i]: .5g})"
+            print(f"  {name:<28} {summary['a_hat_final'][i]: .5g}{tail}")
+
+
+def _write_outputs(out: Path, log: Any, summary: dict[str, Any], args: argparse.Namespace):
+    from .plotting import plot_parameter_estimates, plot_torques, plot_tracking_errors
+
+    log.save(out / "log.npz")
+    (out / "summary.json").write_text(
+        json.dumps({"command": vars_for_json(args), **summary}, indent=2) + "\n",
+        encoding="utf-8",
+    )
+    label = {"pd": "PD", "computed-torque": "computed torque", "adaptive": "adaptive"}
+    logs = {label[args.controller]: log}
+    marks = [0.5 * args.duration] if args.trajectory == "quintic" else []
+    plot_tracking_errors(logs, out / "tracking_errors.png", mark_times=marks)
+    plot_torques(logs, out / "torques.png", torque_limit=args.torque_limit, mark_times=marks)
+    written = ["log.npz", "summary.json", "tracking_errors.png", "torques.png"]
+    if getattr(log, "a_hat", None) is not None:
+        plot_parameter_estimates(log, out / "parameter_estimates.png", mark_times=marks)
+        written.append("parameter_estimates.png")
+    print(f"wrote {', '.join(written)} to {out}/")
+
+
+def vars_for_json(args: argparse.Namespace) -> dict[str, Any]:
+    """Return the parsed options as JSON-serialisable values (without the handler)."""
+    return {
+        k: (list(v) if isinstance(v, tuple) else v)
+        for k, v in vars(args).items()
+        if k != "func"
+    }
+
+
+# --- entry point -----------------------------------------------------------------------
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split())
+    return text or type(exc).__name__
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``regressor-ctrl``; return the exit status (0 success, 1 error, 2 usage)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except (RegressorCtrlError, OSError) as exc:
+        sys.stdout.flush()
+        print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"{PROG}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,200 @@
+"""The paper's section 4 reproduced in simulation: the findings, asserted on the numbers.
+
+One run of the whole case study (9 simulations on the reduced closed-chain MIT arm, about
+11 s here) is shared by the tests of this module. The figures quoted in the comments are
+those measured with the default configuration (seed 0); the bounds leave the margins
+explained next to each.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from regressor_ctrl.case_study import (
+    LARGE_LOAD_MASS,
+    CaseStudyConfig,
+    build_plant,
+    computed_torque_gains,
+    run_case_study,
+    settling_time,
+    true_paper_parameters,
+)
+from regressor_ctrl.exceptions import InvalidInputError, ModelError
+from regressor_ctrl.models.mit_arm import DRAWING_PARAMETERS, LINK_LENGTHS, PaperArmModel
+
+
+@pytest.fixture(scope="module")
+def results():
+    return run_case_study()
+
+
+def whole_run_max(run) -> np.ndarray:
+    return np.maximum(run.max_error_deg, run.max_error_deg_after)
+
+
+def test_all_paper_findings_hold(results):
+    findings = results.findings()
+    assert findings == dict.fromkeys(findings, True), results.table()
+    assert results.plant.startswith("reduced closed-chain")
+
+
+def test_adaptive_beats_pd_at_the_end_of_the_motion_without_load(results):
+    pd, ad = results["no_load"]["pd"], results["no_load"]["adaptive"]
+    # measured at t = 0.5 s: PD [2.82, 0.78] deg, adaptive [0.016, 0.047] deg (ratios
+    # 0.006 and 0.06); a factor 4 leaves room for other noise seeds.
+    assert np.all(ad.error_end_of_motion_deg < 0.25 * pd.error_end_of_motion_deg)
+    # and over the regulation phase (PD [2.82, 0.78], adaptive [0.016, 0.047])
+    assert np.all(ad.max_error_deg_after < 0.25 * pd.max_error_deg_after)
+
+
+def test_pd_does_not_settle_with_the_large_load(results):
+    pd, ad = results["large_load"]["pd"], results["large_load"]["adaptive"]
+    # measured: PD still [8.5, 4.4] deg after the motion, adaptive [0.25, 0.12] deg; PD
+    # gets within 1 deg for good only at t = 0.80 s on joint 1 (adaptive: 0.25 s).
+    assert np.all(pd.max_error_deg_after > 3.0)
+    assert np.all(pd.max_error_deg_after > 10 * ad.max_error_deg_after)
+    assert pd.settling_time[0] > 0.7
+    assert np.all(ad.settling_time < 0.5)  # adaptive settles during the motion
+
+
+def test_computed_torque_degrades_with_the_load_most_on_joint_2(results):
+    nl = results["no_load"]["computed_torque"].max_error_deg
+    ll = results["large_load"]["computed_torque"].max_error_deg
+    # measured: [0.24, 0.28] -> [2.54, 4.19] deg (x10.7 and x15); increases 2.30 < 3.91.
+    assert np.all(ll > 4 * nl)
+    increase = ll - nl
+    assert increase[1] > 1.3 * increase[0]
+    # with the drawing parameters and no load, computed torque is the most accurate during
+    # the motion (its model is almost exact: a_true is the drawing values to 0.03 %)
+    no_load = results["no_load"]
+    assert np.all(no_load["computed_torque"].max_error_deg < no_load["adaptive"].max_error_deg)
+
+
+def test_adaptive_is_best_with_the_large_load(results):
+    ll = results["large_load"]
+    ad = whole_run_max(ll["adaptive"])
+    # measured: adaptive [1.13, 1.12], PD [9.47, 5.97], computed torque [2.54, 4.19] deg
+    for other in ("pd", "computed_torque"):
+        assert np.all(ad < 0.6 * whole_run_max(ll[other])), other
+
+
+def test_warm_started_adaptive_stays_within_one_degree(results):
+    warm = results["large_load_warm"]
+    ad = whole_run_max(warm["adaptive"])
+    # the paper's claim: within 1 deg. Measured [0.47, 0.39] deg, so 0.75 deg still holds
+    # with a 50 % margin.
+    assert np.all(ad < 1.0)
+    assert np.all(ad < 0.75)
+    # warm start halves the adaptive error of the cold large-load run (1.13, 1.12 deg)
+    assert np.all(ad < 0.6 * whole_run_max(results["large_load"]["adaptive"]))
+    # the learned parameters also help the fixed-parameter controller: computed torque
+    # with them beats computed torque with the drawing values ([1.06, 1.90] vs [2.54, 4.19])
+    ct_warm = warm["computed_torque"].max_error_deg
+    assert np.all(ct_warm < 0.8 * results["large_load"]["computed_torque"].max_error_deg)
+    # PD has nothing to warm-start: its entry is the large-load run
+    assert (
+        warm["pd"].max_error_deg.tolist() == results["large_load"]["pd"].max_error_deg.tolist()
+    )
+
+
+def test_large_load_keeps_every_controller_under_the_torque_limit(results):
+    # the load was chosen so (peak 7.96 N.m for PD on joint 1, limit 9 N.m)
+    for scenario in ("no_load", "large_load", "large_load_warm"):
+        for name, run in results[scenario].items():
+            assert np.all(run.peak_torque < 9.0), (scenario, name, run.peak_torque)
+            assert np.all(run.saturated_fraction == 0.0)
+
+
+def test_estimates_move_towards_the_true_parameters(results):
+    # One point-to-point motion is not persistently exciting, so the estimates need not
+    # converge; they do approach a_true: error norm 0.073 after the cold large-load run
+    # (from 0.241 at a_hat = 0) and 0.036 after the warm run.
+    cold, warm = results["large_load"]["adaptive"], results["large_load_warm"]["adaptive"]
+    start = np.linalg.norm(cold.a_true)
+    assert np.linalg.norm(cold.a_hat_final - cold.a_true) < 0.5 * start
+    assert np.linalg.norm(warm.a_hat_final - warm.a_true) < 0.25 * start
+    assert cold.a_hat_final[0] == pytest.approx(cold.a_true[0], rel=0.1)  # 0.199 vs 0.192
+
+
+def test_true_parameters_of_the_urdf_plant_match_the_drawing_and_the_load_formula():
+    config = CaseStudyConfig()
+    _, a_no_load = build_plant(config)
+    # urdf/mit_arm.urdf was designed so that a equals the drawing values within 1 %
+    np.testing.assert_allclose(a_no_load, DRAWING_PARAMETERS, rtol=0, atol=0.01 * 0.11)
+    # A point mass m at the tip of link 2 (delta = 0) adds m [l1^2, l2^2, l1 l2, 0]
+    # (paper's formulas with J = 0): an independent check of the payload on the reduced
+    # closed chain and of the least-squares fit.
+    _, a_load = build_plant(config, load_mass=LARGE_LOAD_MASS)
+    l1, l2 = LINK_LENGTHS
+    expected = a_no_load + LARGE_LOAD_MASS * np.array([l1**2, l2**2, l1 * l2, 0.0])
+    np.testing.assert_allclose(a_load, expected, rtol=0, atol=1e-10)
+
+
+def test_reduced_and_closed_form_plants_give_the_same_run(results):
+    # The closed-form plant (used by the fast CLI test and the notebook) has the reduced
+    # model's exact dynamics, so the same seed gives the same motion up to round-off.
+    fast = run_case_study(CaseStudyConfig(plant="closed_form"))
+    for scenario in ("no_load", "large_load"):
+        q_reduced = results[scenario]["adaptive"].log.q
+        q_fast = fast[scenario]["adaptive"].log.q
+        np.testing.assert_allclose(q_fast, q_reduced, rtol=0, atol=1e-8)
+
+
+def test_true_paper_parameters_rejects_a_model_of_another_form():
+    class NotTheArm(PaperArmModel):
+        def regressor(self, q, v, vr, ar):  # adds a gravity-like term in cos(q1)
+            Y = super().regressor(q, v, vr, ar)
+            return Y + np.cos(q[0]) * np.array([[1.0, 0, 0, 0], [0, 0, 0, 0]])
+
+    with pytest.raises(ModelError, match="not of the paper's 4-parameter form"):
+        true_paper_parameters(NotTheArm())
+    np.testing.assert_allclose(
+        true_paper_parameters(PaperArmModel()), DRAWING_PARAMETERS, atol=1e-14
+    )
+
+
+def test_computed_torque_gains_match_the_adaptive_loop_poles():
+    config = CaseStudyConfig()
+    k1, k2 = computed_torque_gains(config, DRAWING_PARAMETERS)
+    # roots of s^2 + k1 s + k2 are lambda_i and K_D / a_i
+    for i, (lam, a) in enumerate(zip(config.lambda_, DRAWING_PARAMETERS[:2], strict=True)):
+        roots = np.sort(np.roots([1.0, k1[i], k2[i]]).real)
+        np.testing.assert_allclose(roots, np.sort([-lam, -config.adaptive_kd / a]))
+    with pytest.raises(InvalidInputError):
+        computed_torque_gains(config, [0.0, 0.03, 0, 0])
+
+
+def test_settling_time_definition():
+    t = np.linspace(0, 1, 11)
+    err = np.column_stack([np.where(t < 0.45, 2.0, 0.5), np.full(11, 0.5)])
+    np.testing.assert_allclose(settling_time(t, err), [0.5, 0.0])
+    err[-1, 1] = 3.0
+    assert settling_time(t, err)[1] == 1.0
+
+
+def test_config_rejects_bad_values():
+    with pytest.raises(InvalidInputError):
+        CaseStudyConfig(plant="mujoco")
+    with pytest.raises(InvalidInputError):
+        CaseStudyConfig(duration=0.2)  # shorter than the motion
+    with pytest.raises(InvalidInputError):
+        CaseStudyConfig(load_mass=-1.0)
+
+
+def test_results_json_has_the_issue_shape(results, tmp_path):
+    paths = results.save(tmp_path)
+    data = json.loads((tmp_path / "results.json").read_text())
+    assert list(data["scenarios"]) == ["no_load", "large_load", "large_load_warm"]
+    for runs in data["scenarios"].values():
+        assert list(runs) == ["pd", "computed_torque", "adaptive"]
+        for run in runs.values():
+            assert {"max_error_deg", "max_error_deg_after_0.5s", "final_error_deg",
+                    "a_hat_final", "a_true"} <= set(run)  # fmt: skip
+    assert data["scenarios"]["no_load"]["pd"]["a_hat_final"] == []  # PD has no parameters
+    assert data["load"]["mass_kg"] == LARGE_LOAD_MASS
+    assert len(paths) == 10 and all(p.stat().st_size > 0 for p in paths)
+    table = results.table()
+    assert "large_load_warm" in table and "a_true" in table
