@@ -106,3 +106,15 @@ def test_importing_plotting_and_viz_does_not_import_matplotlib_or_meshcat():
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
+
+
+def test_cartesian_log_errors_are_plotted_in_millimetres():
+    log = fake_log(0.01)
+    log.frame = "tool"
+    log.q_d = np.column_stack([np.sin(log.t), np.cos(log.t), np.zeros_like(log.t)])
+    log.x = log.q_d + 0.002  # 2 mm off on every axis
+    fig = plot_tracking_errors({"adaptive": log})
+    axes = fig.get_axes()
+    assert len(axes) == 3
+    np.testing.assert_allclose(axes[2].get_lines()[0].get_ydata(), 2.0)
+    assert "(mm)" in axes[0].get_ylabel()

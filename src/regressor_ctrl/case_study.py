@@ -525,6 +525,7 @@ class CaseStudyResults:
                 parameter_names=["a1", "a2", "a3", "a4"],
                 title=f"adaptive estimates, {title} (dashed: true)",
                 mark_times=marks,
+                ylabel="a_i (kg.m^2)",
             )
             paths.append(p)
         return paths

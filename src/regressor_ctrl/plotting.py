@@ -71,6 +71,15 @@ def _mark_times(ax: Any, times: Sequence[float]) -> None:
         ax.axvline(t, color="0.5", linestyle=":", linewidth=1)
 
 
+def _errors(log: Any) -> tuple[np.ndarray, str, list[str] | None]:
+    """``(error, unit, axis labels)``: joint errors in deg, or Cartesian errors in mm."""
+    frame = getattr(log, "frame", None)
+    x = getattr(log, "x", None)
+    if frame is not None and x is not None:
+        return 1e3 * (np.asarray(x) - np.asarray(log.q_d)), "mm", [f"{frame} x", "y", "z"]
+    return np.rad2deg(np.asarray(log.q) - np.asarray(log.q_d)), "deg", None
+
+
 def plot_tracking_errors(
     logs: Mapping[str, Any],
     path: str | os.PathLike | None = None,
@@ -81,11 +90,15 @@ def plot_tracking_errors(
 ):
     """Tracking error ``q - q_d`` (deg) vs time, one panel per joint, one line per log.
 
+    For a Cartesian log (``log.frame`` set) the error is ``x - x_d`` in mm, one panel per
+    world axis.
+
     Parameters
     ----------
     logs : mapping of str to SimulationLog
         ``{label: log}``, e.g. ``{"PD": log_pd, "adaptive": log_ad}``; each log needs
-        ``t`` (N,), ``q`` and ``q_d`` (N, nq) in rad.
+        ``t`` (N,), ``q`` and ``q_d`` (N, nq) in rad (Cartesian: ``x`` and ``q_d``,
+        (N, 3) in m).
     path : str or os.PathLike, optional
         Save the figure there.
     title : str, optional
@@ -100,17 +113,18 @@ def plot_tracking_errors(
     matplotlib.figure.Figure
     """
     _check_logs(logs)
-    n = np.asarray(next(iter(logs.values())).q).shape[1]
+    first_err, unit, axis_labels = _errors(next(iter(logs.values())))
+    n = first_err.shape[1]
     fig, axes = _new_figure(n)
-    labels = _joint_labels(n, joint_names)
+    labels = axis_labels or _joint_labels(n, joint_names)
     for name, log in logs.items():
-        err = np.rad2deg(np.asarray(log.q) - np.asarray(log.q_d))
+        err, _, _ = _errors(log)
         for j, ax in enumerate(axes):
             ax.plot(log.t, err[:, j], label=name, linewidth=1.2)
     for j, ax in enumerate(axes):
         ax.axhline(0.0, color="k", linewidth=0.6)
         _mark_times(ax, mark_times)
-        ax.set_ylabel(f"{labels[j]} error (deg)")
+        ax.set_ylabel(f"{labels[j]} error ({unit})")
         ax.grid(True, alpha=0.3)
     axes[0].legend(loc="upper right", fontsize="small")
     axes[-1].set_xlabel("time (s)")
@@ -129,6 +143,7 @@ def plot_parameter_estimates(
     parameter_names: Sequence[str] | None = None,
     title: str | None = None,
     mark_times: Sequence[float] = (),
+    ylabel: str = "parameter value (SI units)",
 ):
     """Parameter estimates ``a_hat(t)`` vs time, with the true values as dashed lines.
 
@@ -146,6 +161,8 @@ def plot_parameter_estimates(
         Figure title.
     mark_times : sequence of float
         Times (s) marked by dotted vertical lines.
+    ylabel : str
+        Label of the vertical axis (say the unit).
 
     Returns
     -------
@@ -181,7 +198,7 @@ def plot_parameter_estimates(
         ax.plot([], [], color="k", linestyle="--", linewidth=1, label="true values")
     _mark_times(ax, mark_times)
     ax.set_xlabel("time (s)")
-    ax.set_ylabel("parameter value (SI)")
+    ax.set_ylabel(ylabel)
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize="small", ncol=2)
     if title:
