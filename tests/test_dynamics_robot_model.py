@@ -2,8 +2,9 @@
 
 Tolerances. Every identity below compares two double-precision evaluations of the same
 rigid-body quantity (a few hundred flops per entry, condition ~1): rounding gives
-~1e-15 relative (measured: <= 5e-16 on these models). We assert 1e-10 relative to the
-magnitude of the terms being compared, the issue's "about 1e-10": loose enough to be
+~1e-15 relative (measured over 50 random states per model: <= 5e-15). We assert 1e-10
+relative to the magnitude of the terms being compared, the issue's "about 1e-10": loose
+enough to be
 robust to summation order, tight enough that any wrong term (a missing C column,
 a wrong sign, gravity in the wrong slot) fails by many orders of magnitude.
 """
@@ -84,20 +85,26 @@ def test_mass_matrix_is_symmetric_positive_definite(fixture, request, rng):
 @pytest.mark.parametrize("fixture", MODEL_FIXTURES)
 def test_Hdot_minus_2C_is_skew_symmetric_along_a_trajectory(fixture, request, rng):
     # Trajectory q(t) = integrate(q0, v t): constant velocity v in the tangent space.
-    # Hdot(0) by central differences with h = 1e-5: truncation error h^2/6 |H'''| ~ 2e-11
-    # |H| (|v| ~ 1) plus rounding eps |H| / h ~ 2e-11 |H|. Measured worst: 3e-10 relative
-    # (the floating-base tree with |v| up to 3). Tolerance 1e-8 relative to |H| |v|.
+    # Hdot(0) by central differences D(h) = (H(h) - H(-h)) / 2h with Richardson
+    # extrapolation (4 D(h) - D(2h)) / 3: truncation O(h^4) ~ 1e-14 |H| for h = 3e-4 and
+    # |v| ~ 1, rounding ~ eps |H| / h ~ 1e-12 |H|. Measured worst over 50 states per model:
+    # 4e-12 relative. Tolerance 1e-10 relative to |Hdot| + |H| |v|. (C^T would pass this
+    # check too, hence the second assertion: C v is the Coriolis torque of rnea.)
     model: RobotModel = request.getfixturevalue(fixture)
-    pm, h = model.pinocchio_model, 1e-5
+    pm, h = model.pinocchio_model, 3e-4
     for _ in range(3):
         q0, v, _, _ = _state(model, rng)
-        Hdot = (
-            model.mass_matrix(pin.integrate(pm, q0, v * h))
-            - model.mass_matrix(pin.integrate(pm, q0, -v * h))
-        ) / (2 * h)
+
+        def D(step, q0=q0, v=v):
+            return (
+                model.mass_matrix(pin.integrate(pm, q0, v * step))
+                - model.mass_matrix(pin.integrate(pm, q0, -v * step))
+            ) / (2 * step)
+
+        Hdot = (4 * D(h) - D(2 * h)) / 3
         N = Hdot - 2 * model.coriolis_matrix(q0, v)
         scale = np.abs(Hdot).max() + np.abs(model.mass_matrix(q0)).max() * np.abs(v).max()
-        assert np.abs(N + N.T).max() / scale < 1e-8
+        assert np.abs(N + N.T).max() / scale < 1e-10
         # and C v is the Coriolis/centrifugal torque of rnea
         nle = pin.nonLinearEffects(pm, pm.createData(), q0, v) - model.gravity(q0)
         assert _close(model.coriolis_matrix(q0, v) @ v, nle, np.abs(nle).max()) < RTOL

@@ -35,6 +35,7 @@ __all__ = [
     "COULOMB_EPS",
     "EXTRA_COLUMN_KINDS",
     "coulomb_phi",
+    "extra_parameter_names",
     "normalize_extra_columns",
 ]
 
