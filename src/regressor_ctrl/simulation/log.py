@@ -136,8 +136,8 @@ class SimulationLog:
         mask = (self.t >= t_start) & (self.t <= t_end)
         if not mask.any():
             raise InvalidInputError(
-                f"no sample in the window [{t_start}, {t_end}] s; the log covers "
-                f"[{self.t[0]}, {self.t[-1]}] s"
+                f"no sample in the window [{t_start:g}, {t_end:g}] s; the log covers "
+                f"[{self.t[0]:g}, {self.t[-1]:g}] s"
             )
         return mask
 

@@ -13,24 +13,35 @@ own time ``sigma``). The path is never changed, only the speed along it.
 The rate law
 ------------
 At each control step the simulator reports the commanded torque through
-:meth:`TimeScaledTrajectory.observe`. With ``rho = max_i |tau_i| / tau_max,i``:
+:meth:`TimeScaledTrajectory.observe`. With ``rho = max_i |tau_i| / tau_max,i`` and the
+saturation margin ``u = clip((rho - threshold) / (1 - threshold), 0, 1)``:
 
-- target rate ``r* = 1`` if ``rho <= threshold``, ``r* = r_min`` if ``rho >= 1``, linear in
-  between: ``r* = 1 - (1 - r_min) (rho - threshold) / (1 - threshold)``;
-- the rate then moves linearly towards ``r*`` over ``slowdown_time`` (if ``r* < r``) or
-  ``recovery_time`` (if ``r* > r``): ``dr/dt = (r* - r) / T``, and stays at ``r*`` once it
-  gets there.
+- ``u > 0`` and ``tau . p'(sigma) >= 0`` (the torque pushes along the path: the motion is
+  speeding up): slow down, ``dr/dt = -rate_slope u``;
+- ``u > 0`` and ``tau . p'(sigma) < 0`` (the torque brakes): hold the rate,
+  ``dr/dt = 0``, since slowing down now would add the braking term ``p' dr/dt`` to the
+  torque; the rate lowered while speeding up already scales the braking torques by
+  about ``r^2``;
+- ``u = 0``: recover, ``dr/dt = min(rate_slope, (1 - r) / recovery_time)``;
 
-Observed every control period ``dt < T``, this is a first-order filter of time constant
-``T`` on the target rate. Between observations ``r(t)`` is piecewise linear and ``sigma(t)``
-piecewise quadratic, both kept (as knots) so that the trajectory remains an exact function
-of time that can be re-evaluated afterwards (e.g. for plots). ``dr/dt`` jumps at the knots,
-so ``a_d`` is piecewise continuous: the desired acceleration changes at control instants,
-where the controller samples it anyway.
+and ``r`` stops at ``min_rate`` and 1. The slope is bounded because the slowing itself asks
+for the acceleration ``p' dr/dt``; ``rate_slope`` (1/s) trades how fast the torque is
+relieved against that extra demand. (For a Cartesian base trajectory, whose ``p'`` is a
+task-space vector, the braking test is skipped: it always slows down near saturation.)
+
+Between observations ``r(t)`` is piecewise linear and ``sigma(t)`` piecewise quadratic, both
+kept (as knots) so that the trajectory remains an exact function of time that can be
+re-evaluated afterwards (e.g. for plots). ``dr/dt`` jumps at the knots, so ``a_d`` is
+piecewise continuous: the desired acceleration changes at control instants, where the
+controller samples it anyway.
 
 Without observations (or with torques below ``threshold``), ``r = 1`` and the trajectory is
 the base trajectory exactly. Slowing down shifts the end of a point-to-point motion later;
 the base trajectory's holding phase then absorbs the delay.
+
+This is a reactive law (it sees the torque only once it is high): it lowers the peak
+torque and the tracking error of a too-fast motion (see the tests for measured numbers)
+but does not guarantee the limit; a planner that knows the model would be needed for that.
 """
 
 from __future__ import annotations
@@ -41,6 +52,7 @@ import numpy as np
 
 from ..exceptions import InvalidInputError, ShapeError
 from .base import Trajectory, TrajectoryBase, _time
+from .cartesian import is_cartesian
 
 __all__ = ["TimeScaledTrajectory"]
 
@@ -52,15 +64,17 @@ class TimeScaledTrajectory(TrajectoryBase):
     ----------
     base : Trajectory
         The trajectory to play (its path is kept exactly).
-    torque_limit : float or array_like, shape (dim,)
-        ``tau_max`` per joint (N.m), ``> 0``; usually the plant's saturation.
+    torque_limit : float or array_like, shape (n_joints,)
+        ``tau_max`` per joint (N.m), ``> 0``; usually the plant's saturation. A scalar
+        applies to every joint.
     threshold : float, optional
         Fraction of ``tau_max`` above which slowing starts, in ``(0, 1)``; default 0.8.
     min_rate : float, optional
         Slowest rate ``r_min`` in ``(0, 1]``; default 0.2.
-    slowdown_time, recovery_time : float, optional
-        Time constants (s) of the rate when slowing down / speeding up again; defaults
-        0.02 s and 0.2 s (slow fast, recover gently to avoid oscillating).
+    rate_slope : float, optional
+        Largest ``|dr/dt|`` (1/s); default 10.
+    recovery_time : float, optional
+        Time constant (s) of the return to ``r = 1`` once the torque is low; default 0.2.
     t0 : float, optional
         Time (s) from which the clock may run slow; ``sigma(t) = t`` before it.
 
@@ -77,17 +91,19 @@ class TimeScaledTrajectory(TrajectoryBase):
         *,
         threshold: float = 0.8,
         min_rate: float = 0.2,
-        slowdown_time: float = 0.02,
+        rate_slope: float = 10.0,
         recovery_time: float = 0.2,
         t0: float = 0.0,
     ) -> None:
         self.base = base
         self.dim = int(base.dim)
-        lim = np.asarray(torque_limit, dtype=np.float64)
-        try:
-            lim = np.broadcast_to(lim, (self.dim,)).copy()
-        except ValueError:
-            raise ShapeError("torque_limit", (self.dim,), lim.shape) from None
+        if is_cartesian(base):
+            #: frame of a Cartesian base trajectory (so the simulator treats this one alike)
+            self.frame = base.frame  # type: ignore[attr-defined]
+        self._power_test = not is_cartesian(base)
+        lim = np.atleast_1d(np.asarray(torque_limit, dtype=np.float64))
+        if lim.ndim != 1:
+            raise ShapeError("torque_limit", ("n_joints",), lim.shape)
         if not np.all(np.isfinite(lim) & (lim > 0)):
             raise InvalidInputError(
                 f"torque_limit must be positive (N.m), got {torque_limit!r}"
@@ -98,12 +114,12 @@ class TimeScaledTrajectory(TrajectoryBase):
             raise InvalidInputError(f"threshold must be in (0, 1), got {threshold!r}")
         if not 0.0 < min_rate <= 1.0:
             raise InvalidInputError(f"min_rate must be in (0, 1], got {min_rate!r}")
-        for name, val in (("slowdown_time", slowdown_time), ("recovery_time", recovery_time)):
+        for name, val in (("rate_slope", rate_slope), ("recovery_time", recovery_time)):
             if not (np.isfinite(val) and val > 0):
-                raise InvalidInputError(f"{name} must be positive (s), got {val!r}")
+                raise InvalidInputError(f"{name} must be positive, got {val!r}")
         self.threshold = float(threshold)
         self.min_rate = float(min_rate)
-        self.slowdown_time = float(slowdown_time)
+        self.rate_slope = float(rate_slope)
         self.recovery_time = float(recovery_time)
         self.t0 = _time(t0)
         self.reset()
@@ -111,20 +127,19 @@ class TimeScaledTrajectory(TrajectoryBase):
     # --- state ----------------------------------------------------------------------
     def reset(self) -> None:
         """Forget all observations: the clock runs at rate 1 again."""
-        # knot k: time, sigma, rate, rate slope, target rate, time the ramp reaches it
+        # knot k: sigma, rate, rate slope, bound the ramp stops at, time it takes to reach it
+        self._t_observed = -np.inf
         self._kt: list[float] = [self.t0]
         self._knots: list[tuple[float, float, float, float, float]] = [
             (self.t0, 1.0, 0.0, 1.0, np.inf)
         ]
 
-    def target_rate(self, tau: np.ndarray) -> float:
-        """Target rate ``r*`` for commanded torque ``tau`` (shape ``(dim,)``); see module."""
+    def saturation_margin(self, tau: np.ndarray) -> float:
+        """``u = clip((rho - threshold) / (1 - threshold), 0, 1)`` for torque ``tau`` (N.m)."""
         rho = float(np.max(np.abs(tau) * self._inv_limit))
-        if rho <= self.threshold:
+        if rho != rho:
             return 1.0
-        if rho >= 1.0 or rho != rho:
-            return self.min_rate
-        return 1.0 - (1.0 - self.min_rate) * (rho - self.threshold) / (1.0 - self.threshold)
+        return min(1.0, max(0.0, (rho - self.threshold) / (1.0 - self.threshold)))
 
     def _state(self, t: float) -> tuple[float, float, float]:
         """``(sigma, r, dr/dt)`` at time ``t``."""
@@ -139,7 +154,7 @@ class TimeScaledTrajectory(TrajectoryBase):
         return sk + rk * ramp + 0.5 * rd * ramp * ramp + rt * (tau - ramp), rt, 0.0
 
     def observe(self, t: float, tau: np.ndarray) -> None:
-        """Report the torque ``tau`` (N.m, shape ``(dim,)``) commanded at time ``t`` (s).
+        """Report the torque ``tau`` (N.m, shape ``(n_joints,)``) commanded at time ``t`` (s).
 
         Sets the rate's slope from ``t`` on (see the module docstring).
 
@@ -149,20 +164,35 @@ class TimeScaledTrajectory(TrajectoryBase):
             If ``t`` is earlier than the previous observation.
         """
         t = _time(t)
-        if t < self._kt[-1]:
+        if t < self._t_observed:
             raise InvalidInputError(
-                f"observe(t={t}) is earlier than the last observation t={self._kt[-1]}; "
+                f"observe(t={t}) is earlier than the last observation t={self._t_observed}; "
                 "call reset() before replaying the trajectory"
             )
+        self._t_observed = t
+        if t < self.t0:
+            return  # the clock runs at rate 1 before t0
         sigma, r, _ = self._state(t)
-        target = self.target_rate(np.asarray(tau, dtype=np.float64))
-        if target == r:
-            knot = (sigma, r, 0.0, target, np.inf)
+        tau = np.asarray(tau, dtype=np.float64)
+        if tau.shape != self.torque_limit.shape and self.torque_limit.size != 1:
+            raise ShapeError("tau", self.torque_limit.shape, tau.shape)
+        u = self.saturation_margin(tau)
+        if u > 0.0:
+            braking = False
+            if self._power_test and tau.shape == (self.dim,):
+                braking = float(tau @ self.base(sigma)[1]) < 0.0
+            slope = 0.0 if braking else -self.rate_slope * u
         else:
-            T = self.slowdown_time if target < r else self.recovery_time
-            knot = (sigma, r, (target - r) / T, target, T)
+            slope = min(self.rate_slope, (1.0 - r) / self.recovery_time)
+        bound = self.min_rate if slope < 0 else 1.0
+        if slope == 0.0 or (slope < 0 and r <= self.min_rate) or (slope > 0 and r >= 1.0):
+            knot = (sigma, r, 0.0, r, np.inf)
+        else:
+            knot = (sigma, r, slope, bound, (bound - r) / slope)
         if t == self._kt[-1]:
             self._knots[-1] = knot
+        elif knot[2] == 0.0 and self._state(t)[2] == 0.0 and self._state(t)[1] == r:
+            pass  # the clock keeps running as it was: no new knot needed
         else:
             self._kt.append(t)
             self._knots.append(knot)

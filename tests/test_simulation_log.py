@@ -1,0 +1,102 @@
+import numpy as np
+import pytest
+
+from h4_support import PlanarTwoLink, ToyAdaptive
+from regressor_ctrl.exceptions import InvalidInputError
+from regressor_ctrl.simulation import Imperfections, SimulationLog, simulate
+from regressor_ctrl.trajectories import QuinticTrajectory, TimeScaledTrajectory
+
+
+def hand_log(errors_rad, t=None):
+    """A joint-space log with q_d = 0 and q = the given errors (N, nv)."""
+    e = np.asarray(errors_rad, float)
+    n, nv = e.shape
+    t = np.arange(n) * 0.1 if t is None else np.asarray(t, float)
+    z = np.zeros((n, nv))
+    return SimulationLog(t=t, q=e, v=z, q_d=z, v_d=z, a_d=z, tau_cmd=z, tau_applied=z)
+
+
+def test_error_metrics_in_degrees_over_windows():
+    e = np.deg2rad([[0.0, 1.0], [-3.0, 2.0], [1.0, -4.0], [0.5, 0.0]])  # t = 0, .1, .2, .3
+    log = hand_log(e)
+    np.testing.assert_allclose(log.max_error_deg(), [3.0, 4.0], rtol=1e-14)
+    np.testing.assert_allclose(log.max_error_deg(0.15), [1.0, 4.0], rtol=1e-14)
+    np.testing.assert_allclose(log.max_error_deg(0.0, 0.1), [3.0, 2.0], rtol=1e-14)
+    np.testing.assert_allclose(
+        log.rms_error_deg(), np.sqrt([(9 + 1 + 0.25) / 4, (1 + 4 + 16) / 4]), rtol=1e-14
+    )
+    np.testing.assert_allclose(log.final_error_deg(), [0.5, 0.0], rtol=1e-14)
+    with pytest.raises(InvalidInputError, match=r"no sample in the window \[5, 6\] s"):
+        log.max_error_deg(5.0, 6.0)
+    with pytest.raises(InvalidInputError, match="joint space; use max_error_deg"):
+        log.max_error_mm()
+
+
+def run_adaptive_scaled():
+    plant = PlanarTwoLink()
+    base = QuinticTrajectory([0.2, 1.0], [1.2, 2.0], 0.4)
+    traj = TimeScaledTrajectory(base, 1.0)
+    ctrl = ToyAdaptive(plant, lam=10.0, kd=2.0, gamma=0.5, a0=0.8 * plant.parameters)
+    imp = Imperfections(torque_limit=2.0, velocity_noise_std=0.01)
+    return simulate(plant, ctrl, traj, 0.6, imperfections=imp)
+
+
+def test_save_load_round_trip(tmp_path):
+    log = run_adaptive_scaled()
+    assert "time_scale_rate" in log.extras and log.a_hat is not None
+    path = tmp_path / "run.npz"
+    log.save(path)
+    back = SimulationLog.load(path)
+    for name in ("t", "q", "v", "q_d", "v_d", "a_d", "tau_cmd", "tau_applied", "a_hat", "s",
+                 "a_true", "q_meas", "v_meas"):  # fmt: skip
+        np.testing.assert_array_equal(getattr(back, name), getattr(log, name), err_msg=name)
+    assert back.x is None and back.frame is None
+    assert back.parameter_names == log.parameter_names == ["a1", "a2", "a3"]
+    assert back.control_rate == 200.0 and back.plant_rate == 2000.0
+    assert back.metadata == log.metadata
+    np.testing.assert_array_equal(
+        back.extras["time_scale_rate"], log.extras["time_scale_rate"]
+    )
+    np.testing.assert_array_equal(back.max_error_deg(0.2), log.max_error_deg(0.2))
+    back.check()
+
+
+def test_load_rejects_foreign_files(tmp_path):
+    path = tmp_path / "other.npz"
+    np.savez(path, t=np.zeros(3))
+    with pytest.raises(InvalidInputError, match="is not a saved SimulationLog"):
+        SimulationLog.load(path)
+
+
+def test_check_names_the_inconsistent_field():
+    log = hand_log(np.zeros((3, 2)))
+    assert log.check() is log
+    log.tau_cmd = np.zeros((2, 2))
+    with pytest.raises(InvalidInputError, match=r"tau_cmd must have shape \(3, ...\)"):
+        log.check()
+    log = hand_log(np.zeros((3, 2)), t=[0.0, 0.2, 0.1])
+    with pytest.raises(InvalidInputError, match="strictly increasing"):
+        log.check()
+    log = hand_log(np.zeros((3, 2)))
+    log.q[1, 0] = np.nan
+    with pytest.raises(InvalidInputError, match="q holds NaN"):
+        log.check()
+    log = hand_log(np.zeros((3, 2)))
+    log.a_hat, log.parameter_names = np.zeros((3, 2)), ["a"]
+    with pytest.raises(InvalidInputError, match="1 parameter_names for 2 columns"):
+        log.check()
+
+
+def test_summary_reports_errors_torques_and_estimates():
+    log = run_adaptive_scaled()
+    text = log.summary()
+    assert "tracking error (deg)" in text and "peak |tau_cmd|" in text
+    assert "final estimates (true)" in text and "a3" in text
+    assert f"{log.max_error_deg()[0]:8.4f}" in text
+
+
+def test_parameter_error_needs_estimates_and_truth():
+    log = run_adaptive_scaled()
+    np.testing.assert_allclose(log.parameter_error()[0], log.a_hat[0] - log.a_true)
+    with pytest.raises(InvalidInputError, match="needs both a_hat"):
+        hand_log(np.zeros((2, 2))).parameter_error()
