@@ -428,3 +428,20 @@ def test_from_pinocchio_rejects_other_objects():
 
     with pytest.raises(ModelError, match=r"expected a pinocchio\.Model, got str"):
         RobotModel.from_pinocchio("panda")
+
+
+def test_robot_model_satisfies_the_library_protocols(panda):
+    from regressor_ctrl.protocol import DynamicsModel, KinematicModel
+
+    assert isinstance(panda, DynamicsModel) and isinstance(panda, KinematicModel)
+
+
+def test_continuous_joints_use_cos_sin_configurations(rng):
+    model = RobotModel.from_example_robot_data("double_pendulum_continuous")
+    assert (model.nq, model.nv, model.regressor_path) == (4, 2, "fast")
+    for _ in range(5):
+        q = model.random_configuration(rng)
+        v, vr, ar = rng.normal(size=(3, 2))
+        rhs = model.mass_matrix(q) @ ar + model.coriolis_matrix(q, v) @ vr + model.gravity(q)
+        Y = model.regressor(q, v, vr, ar)
+        assert _close(Y @ model.parameters, rhs, np.abs(rhs).max()) < RTOL
