@@ -267,3 +267,19 @@ def test_other_bad_arguments():
         simulate(plant, ctrl, traj, 1.0, imperfections={"torque_limit": 9})
     with pytest.raises(InvalidInputError, match="control_rate must be a positive"):
         simulate(plant, ctrl, traj, 1.0, control_rate=0.0)
+
+
+def test_closed_chain_plant_on_constraint_dynamics_matches_the_reduced_model():
+    from regressor_ctrl import MIT_ARM_URDF, RobotModel
+
+    arm = RobotModel.from_urdf(MIT_ARM_URDF)  # closed four-bar, reduced to 2 coordinates
+    traj = QuinticTrajectory(Q_S, Q_E, 0.5)
+    kw = dict(duration=0.2, plant_rate=1000.0)
+    reduced = simulate(arm, PD([40, 30], [2, 2]), traj, **kw)
+    constraint = simulate(arm, PD([40, 30], [2, 2]), traj, dynamics="constraint", **kw)
+    assert constraint.metadata["dynamics"] == "constraint"
+    assert "ConstraintDynamicsPlant" in constraint.metadata["plant"]
+    # two computations of the same motion (reduced H, C vs Pinocchio's constraintDynamics
+    # with proximal mu = 1e-8): measured max |dq| ~ 1e-16 rad over 0.2 s
+    np.testing.assert_allclose(constraint.q, reduced.q, rtol=0, atol=1e-9)
+    assert np.abs(reduced.q[-1] - reduced.q[0]).max() > 0.1  # and the arm did move

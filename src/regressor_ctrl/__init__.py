@@ -26,6 +26,19 @@ from .parameterization import (
     payload_parameters,
 )
 from .protocol import DynamicsModel, KinematicModel
+from .simulation import Imperfections, SimulationLog, simulate
+from .trajectories import (
+    CartesianCircle,
+    CartesianQuintic,
+    CartesianSinusoid,
+    CartesianTrajectory,
+    CartesianWaypoints,
+    MultiSegment,
+    QuinticTrajectory,
+    SinusoidTrajectory,
+    TimeScaledTrajectory,
+    Trajectory,
+)
 
 __version__ = "0.1.0"
 
@@ -35,17 +48,29 @@ __all__ = [
     "AdaptationOptions",
     "AdaptiveController",
     "CartesianAdaptiveController",
+    "CartesianCircle",
+    "CartesianQuintic",
+    "CartesianSinusoid",
+    "CartesianTrajectory",
+    "CartesianWaypoints",
     "ComputedTorqueController",
     "Controller",
     "DynamicsModel",
+    "Imperfections",
     "KinematicModel",
+    "MultiSegment",
     "PDController",
     "PaperArmModel",
     "Parameterization",
     "Payload",
+    "QuinticTrajectory",
     "RegressorCtrlError",
     "RobotModel",
+    "SimulationLog",
+    "SinusoidTrajectory",
     "SlidingModeTerm",
+    "TimeScaledTrajectory",
+    "Trajectory",
     "__version__",
     "add_payload",
     "all_parameters",
@@ -53,4 +78,5 @@ __all__ = [
     "exceptions",
     "paper_parameters",
     "payload_parameters",
+    "simulate",
 ]

@@ -4,7 +4,8 @@
 - :class:`Imperfections` (saturation, gain error, friction, quantization, noise, delay),
   with the preset :meth:`Imperfections.mit_arm`;
 - :func:`rk4_step`, the fixed-step integrator;
-- :class:`ConstraintPlant`: a closed-chain plant on Pinocchio's constraint dynamics.
+- ``simulate(..., dynamics="constraint")`` runs a closed-chain plant on Pinocchio's
+  constraint dynamics of the closed tree.
 """
 
 from __future__ import annotations
@@ -12,12 +13,10 @@ from __future__ import annotations
 from .imperfections import MIT_ARM_ENCODER_RESOLUTION, Imperfections
 from .integrator import rk4_step
 from .log import SimulationLog
-from .plants import ConstraintPlant
 from .simulator import simulate
 
 __all__ = [
     "MIT_ARM_ENCODER_RESOLUTION",
-    "ConstraintPlant",
     "Imperfections",
     "SimulationLog",
     "rk4_step",

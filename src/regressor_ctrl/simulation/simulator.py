@@ -18,8 +18,9 @@ The plant is any :class:`~regressor_ctrl.protocol.DynamicsModel` with its own TR
 parameters (a plant carrying a payload the controller does not know is simply another
 model, e.g. from :func:`regressor_ctrl.dynamics.add_payload`). A closed-chain plant runs on
 its reduced model by default (``dynamics="reduced"``) or on Pinocchio's constraint
-dynamics of the closed tree (``dynamics="constraint"``, see
-:class:`~regressor_ctrl.simulation.ConstraintPlant`).
+dynamics of the closed tree (``dynamics="constraint"``: the plant is replaced by
+``plant.constraint_plant()``, see
+:meth:`regressor_ctrl.closed_chain.ClosedChainModel.constraint_plant`).
 
 After every RK4 step the state is checked: a non-finite value or a speed above
 ``max_velocity`` stops the run with :class:`~regressor_ctrl.exceptions.SimulationDivergedError`
@@ -48,7 +49,6 @@ from ..trajectories.cartesian import is_cartesian
 from .imperfections import Imperfections
 from .integrator import rk4_step
 from .log import SimulationLog
-from .plants import ConstraintPlant
 
 __all__ = ["simulate"]
 
@@ -139,8 +139,8 @@ def simulate(
         true state, the desired joint position (``None`` for a Cartesian trajectory, which
         passes ``x_d=...`` too) and the applied torque. Its return value is ignored.
     dynamics : {"reduced", "constraint"}, optional
-        Integrate ``plant.forward_dynamics`` (default) or the closed tree's constraint
-        dynamics (wraps the plant in :class:`ConstraintPlant`).
+        Integrate ``plant.forward_dynamics`` (default) or, for a closed-chain model, the
+        closed tree's constraint dynamics (``plant.constraint_plant()``).
     a_true : array_like, "auto" or None, optional
         True value of the controller's estimated vector, stored in the log. ``"auto"``
         (default) computes it as ``controller.parameterization.coordinates_of(
@@ -175,8 +175,15 @@ def simulate(
                 "regressor_ctrl.protocol.DynamicsModel"
             )
     if dynamics == "constraint":
-        if not isinstance(plant, ConstraintPlant):
-            plant = ConstraintPlant(plant)
+        make_plant = getattr(plant, "constraint_plant", None)
+        if make_plant is None:
+            raise ModelError(
+                f"{type(plant).__name__} has no constraint-dynamics path (constraint_plant); "
+                "dynamics='constraint' needs a closed-chain model loaded from a URDF with "
+                "<loop_closure> elements (e.g. RobotModel.from_urdf(MIT_ARM_URDF)); use "
+                "dynamics='reduced' for other models"
+            )
+        plant = make_plant()
     elif dynamics != "reduced":
         raise InvalidInputError(
             f"dynamics must be 'reduced' or 'constraint', got {dynamics!r}"
