@@ -21,7 +21,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from .._validation import as_vector
+from .._validation import as_vector, check_finite
 from ..exceptions import InvalidInputError, NonFiniteError
 
 __all__ = ["Controller"]
@@ -77,10 +77,21 @@ def check_step_inputs(
     offending argument.
     """
     m = n if m is None else m
-    return (
-        as_vector("q (measured)", q, n),
-        as_vector("v (measured)", v, n),
-        as_vector(desired[0], q_d, m),
-        as_vector(desired[1], v_d, m),
-        as_vector(desired[2], a_d, m),
-    )
+    names = ("q (measured)", "v (measured)", *desired)
+    values = (q, v, q_d, v_d, a_d)
+    sizes = (n, n, m, m, m)
+    out = []
+    for name, x, size in zip(names, values, sizes, strict=True):
+        try:
+            arr = np.asarray(x, dtype=np.float64)
+        except (TypeError, ValueError):
+            arr = None
+        if arr is None or arr.shape != (size,):
+            arr = as_vector(name, x, size)  # raises the specific error (or reshapes a scalar)
+        out.append(arr)
+    # One finiteness check for all five on the hot path; only if it fails, find which
+    # argument is at fault.
+    if not np.isfinite(np.concatenate(out)).all():
+        for name, arr in zip(names, out, strict=True):
+            check_finite(name, arr)
+    return out[0], out[1], out[2], out[3], out[4]

@@ -67,7 +67,7 @@ class SingularJacobianError(ModelError):
         self.q = q
         super().__init__(
             f"the Jacobian of frame {frame!r} is singular at q = {q.tolist()} "
-            f"(condition number {cond:.3g}); keep the Cartesian trajectory away "
+            f"(condition number of J {cond:.3g}); keep the Cartesian trajectory away "
             "from singular configurations"
         )
 
@@ -204,11 +204,11 @@ class CartesianAdaptiveController(AdaptiveController):
         eye = np.eye(self.nv)
         return np.column_stack([self._jdot_times(q, v, eye[k]) for k in range(self.nv)])
 
-    def _solve(self, A: np.ndarray, b: np.ndarray, q: np.ndarray) -> np.ndarray:
-        cond = np.linalg.cond(A)
-        if not np.isfinite(cond) or cond > 1e12:
+    def _check_rank(self, J: np.ndarray, q: np.ndarray) -> None:
+        sv = np.linalg.svd(J, compute_uv=False)
+        if not sv[-1] > 1e-12 * sv[0]:
+            cond = sv[0] / sv[-1] if sv[-1] > 0 else np.inf
             raise SingularJacobianError(q, self.frame, float(cond))
-        return np.linalg.solve(A, b)
 
     def task_position(self, q: Any) -> np.ndarray:
         """Return the controlled components ``x = p(q)[axes]`` of the frame position (m)."""
@@ -225,7 +225,7 @@ class CartesianAdaptiveController(AdaptiveController):
         Raises
         ------
         SingularJacobianError
-            ``J`` (square) or ``J J^T`` has a condition number above 1e12 at ``q``.
+            ``J`` has a condition number above 1e12 at ``q``.
         """
         q, v, x_d, xd_dot, xd_ddot = self._check(q, v, x_d, xd_dot, xd_ddot)
         return self._reference(q, v, x_d, xd_dot, xd_ddot)
@@ -244,8 +244,9 @@ class CartesianAdaptiveController(AdaptiveController):
         Lx = self.Lambda_x
         w = xd_dot - Lx @ (x - x_d)
         w_dot = xd_ddot - Lx @ (J @ v - xd_dot)
+        self._check_rank(J, q)
         if self.r == self.nv:
-            qr_dot = self._solve(J, w, q)
+            qr_dot = np.linalg.solve(J, w)
             qr_ddot = np.linalg.solve(J, w_dot - self._jdot_times(q, v, qr_dot))
             return qr_dot, qr_ddot
         if self.K0 is None:
@@ -254,7 +255,7 @@ class CartesianAdaptiveController(AdaptiveController):
             z = -(self.K0 @ (q - self.q_null))
             z_dot = -(self.K0 @ v)
         M = J @ J.T
-        mu = self._solve(M, w - J @ z, q)
+        mu = np.linalg.solve(M, w - J @ z)
         Jdot = self._jdot(q, v)
         Jt_mu = J.T @ mu
         Jdot_t_mu = Jdot.T @ mu
