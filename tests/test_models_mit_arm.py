@@ -5,7 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from regressor_ctrl.exceptions import InvalidInputError, ShapeError, UnknownNameError
+from regressor_ctrl.exceptions import (
+    InvalidInputError,
+    NonFiniteError,
+    ShapeError,
+    UnknownNameError,
+)
 from regressor_ctrl.models.mit_arm import (
     DRAWING_PARAMETERS,
     PaperArmModel,
@@ -223,6 +228,14 @@ def test_bad_input_raises_clear_errors():
         PaperArmModel(np.zeros(5))
     with pytest.raises(InvalidInputError, match="finite"):
         paper_parameters(np.nan, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0)
+    with pytest.raises(NonFiniteError, match=r"vr contains NaN or inf at index \[1\]"):
+        model.regressor(np.zeros(2), np.zeros(2), np.array([0.0, np.inf]), np.zeros(2))
+    with pytest.raises(ShapeError, match=r"ar must have shape \(2,\)"):
+        model.regressor(np.zeros(2), np.zeros(2), np.zeros(2), [1.0, 2.0, 3.0])
+    # lists are accepted like arrays
+    np.testing.assert_array_equal(
+        model.regressor([0.0, 1.0], [0.0, 0.0], [0.0, 0.0], [1.0, 0.0])[:, 0], [1.0, 0.0]
+    )
 
 
 # --- the URDF's reduced model against the closed form -------------------------------------

@@ -373,8 +373,12 @@ class LoopReduction:
             )
         N = Vt[r:].T
         Ni = N[self.independent, :]
-        sv = np.linalg.svd(Ni, compute_uv=False)
-        cond = sv[0] / sv[-1] if sv[-1] > 0 else np.inf
+        try:
+            Ni_inv = np.linalg.inv(Ni)
+            # Frobenius-norm condition number: >= the 2-norm one, at the price of an inverse
+            cond = float(np.linalg.norm(Ni) * np.linalg.norm(Ni_inv))
+        except np.linalg.LinAlgError:
+            cond = np.inf
         if not cond < _COND_MAX:
             raise ConfigurationOutOfRangeError(
                 q,
@@ -382,7 +386,7 @@ class LoopReduction:
                 f"independent joints {self.independent_names} do not determine it "
                 f"(cond(E_i N) = {cond:.2e})",
             )
-        G = N @ np.linalg.inv(Ni)
+        G = N @ Ni_inv
         G[self.independent, :] = np.eye(self.k)
         # Dependent solve operator K (n - k, 3m): for b in range(J), x = K b is the unique
         # x with J_d x = b. From y = J^+ b minus its null-space part G y_i.

@@ -29,13 +29,14 @@ The printed C(1,2) and C(2,1) agree with the derivation.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from .._validation import as_vector
-from ..exceptions import InvalidInputError, ModelError, UnknownNameError
+from ..exceptions import InvalidInputError, ModelError, NonFiniteError, UnknownNameError
 
 __all__ = [
     "DRAWING_PARAMETERS",
@@ -66,6 +67,21 @@ ELBOW_RANGE_DEG: tuple[float, float] = (39.0, 139.0)
 SHOULDER_RANGE_DEG: tuple[float, float] = (-90.0, 180.0)
 
 _PARAMETER_NAMES = ["a1", "a2", "a3", "a4"]
+
+
+def _pair(name: str, x: Any) -> tuple[float, float]:
+    """Validate a shape-(2,) input and return its two entries as floats (hot path)."""
+    if type(x) is np.ndarray and x.shape == (2,) and x.dtype.kind == "f":
+        a, b = float(x[0]), float(x[1])
+        if not (math.isfinite(a) and math.isfinite(b)):
+            raise NonFiniteError(
+                name, [i for i, y in enumerate((a, b)) if not math.isfinite(y)]
+            )
+        return a, b
+    arr = as_vector(name, x, 2)
+    return float(arr[0]), float(arr[1])
+
+
 _FRAMES = ("end_effector", "elbow")
 
 
@@ -286,9 +302,9 @@ class PaperArmModel:
         return as_vector("q", q, 2)
 
     @staticmethod
-    def _cs(q: np.ndarray) -> tuple[float, float]:
-        d = q[1] - q[0]
-        return float(np.cos(d)), float(np.sin(d))
+    def _cs(q: Any) -> tuple[float, float]:
+        q1, q2 = _pair("q", q)
+        return math.cos(q2 - q1), math.sin(q2 - q1)
 
     def regressor(
         self, q: np.ndarray, v: np.ndarray, vr: np.ndarray, ar: np.ndarray
@@ -297,11 +313,10 @@ class PaperArmModel:
 
         ``Y @ a == H(q) ar + C(q, v) vr`` (derived signs; see the module docstring).
         """
-        q = self._q(q)
-        v1, v2 = as_vector("v", v, 2)
-        vr1, vr2 = as_vector("vr", vr, 2)
-        ar1, ar2 = as_vector("ar", ar, 2)
         c, s = self._cs(q)
+        v1, v2 = _pair("v", v)
+        vr1, vr2 = _pair("vr", vr)
+        ar1, ar2 = _pair("ar", ar)
         # Printed paper: Y14 = s ar2 - c v2 vr2 and Y23 = c ar1 - s v1 vr1 (wrong signs).
         return np.array(
             [
@@ -312,18 +327,18 @@ class PaperArmModel:
 
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """``H(q) = [[a1, h], [h, a2]]``, ``h = a3 cos(q2-q1) + a4 sin(q2-q1)``; (2, 2)."""
-        c, s = self._cs(self._q(q))
+        c, s = self._cs(q)
         a1, a2, a3, a4 = self._a
         h = a3 * c + a4 * s
         return np.array([[a1, h], [h, a2]])
 
     def coriolis_matrix(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Christoffel ``C(q, v) = [[0, h' v2], [-h' v1, 0]]``, shape ``(2, 2)``."""
-        c, s = self._cs(self._q(q))
-        v = as_vector("v", v, 2)
+        c, s = self._cs(q)
+        v1, v2 = _pair("v", v)
         _, _, a3, a4 = self._a
         hp = -a3 * s + a4 * c
-        return np.array([[0.0, hp * v[1]], [-hp * v[0], 0.0]])
+        return np.array([[0.0, hp * v2], [-hp * v1, 0.0]])
 
     def gravity(self, q: np.ndarray) -> np.ndarray:
         """Zero: the arm moves in the horizontal plane. Shape ``(2,)``."""
