@@ -109,10 +109,12 @@ def test_reduced_forward_dynamics_equal_pinocchio_constraint_dynamics(name, mu):
         np.testing.assert_allclose(
             at_c, model.tree_acceleration(q, v, a), atol=1e-8 * _scale(a)
         )
-    # The proximal solver iterates to its 1e-12 accuracy, so mu only slows convergence;
-    # measured worst relative difference ~1e-12 (mit_arm, crank_rocker, skewed_arm). The
-    # 1e-9 bound leaves room for the conditioning of H_r (|G| up to 6 on skewed_arm).
-    assert worst < 1e-9
+    # The proximal solver iterates to its 1e-12 accuracy (the loop constraints are
+    # consistent, so mu only slows convergence, it does not bias the answer): measured
+    # worst relative differences 4e-14 / 7e-14 (mit_arm), 5e-15 (crank_rocker), 2e-14
+    # (skewed_arm) for mu = 1e-8 / 1e-6. The 1e-11 bound leaves a factor ~100 for other
+    # seeds and the conditioning of H_r (|G| up to 6 on skewed_arm).
+    assert worst < 1e-11
 
 
 @pytest.mark.parametrize("name", ALL)

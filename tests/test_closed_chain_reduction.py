@@ -41,6 +41,15 @@ def test_solve_closes_the_loop_and_keeps_the_independent_joints(name):
         np.testing.assert_array_equal(kin.qt[red.independent], q)
 
 
+def test_planar_loops_have_a_redundant_closure_row():
+    # CONTACT_3D-style point closures in a plane: 3 equations, rank 2 (the out-of-plane
+    # row is identically zero); the SVD null space handles it.
+    for name in ALL:
+        red = load(name).reduction
+        assert red.m == 3 and red.rank == 2
+        assert red.k == red.n - red.rank
+
+
 def test_mit_arm_is_on_the_parallelogram_branch_with_constant_g():
     red = load("mit_arm").reduction
     names = red.joint_names

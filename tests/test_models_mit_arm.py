@@ -407,3 +407,30 @@ def test_rotor_inertia_keeps_four_base_parameters(reduced):
     # a rotor turning with the relative angle, which the real arm does not have.
     assert base_parameters(with_armature).n_params == 5
     assert len(names) == 40 and len(an) == 44
+
+
+def test_payload_on_the_end_effector_maps_to_the_closed_form(reduced):
+    """A load off link 2's axis changes m2, h2 and delta: a1..a4 all move, a4 != 0."""
+    from regressor_ctrl.dynamics import add_payload
+    from regressor_ctrl.models.mit_arm import paper_parameters_of
+
+    loaded = add_payload(reduced, "end_effector", mass=1.5, com=(0.01, 0.02, 0.0))
+    a0, a = paper_parameters_of(reduced), paper_parameters_of(loaded)
+    l1, l2 = 0.37, 0.34
+    # point-mass algebra: a1 += m l1^2, a2 += m |(l2 + 0.01, 0.02)|^2,
+    # a3 += m l1 (l2 + 0.01), a4 -= m l1 0.02 (delta measured clockwise)
+    expected = a0 + 1.5 * np.array(
+        [l1**2, (l2 + 0.01) ** 2 + 0.02**2, l1 * (l2 + 0.01), -l1 * 0.02]
+    )
+    np.testing.assert_allclose(a, expected, rtol=1e-12, atol=1e-15)
+    closed = PaperArmModel(a)
+    rng = np.random.default_rng(24)
+    for _ in range(5):
+        q = loaded.random_configuration(rng)
+        v, vr, ar = rng.normal(size=(3, 2))
+        np.testing.assert_allclose(
+            loaded.regressor(q, v, vr, ar) @ loaded.parameters,
+            closed.regressor(q, v, vr, ar) @ a,
+            rtol=1e-11,
+            atol=1e-13,
+        )
