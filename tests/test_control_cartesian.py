@@ -250,3 +250,22 @@ def test_cartesian_controller_is_an_adaptive_controller_with_the_same_law():
     s = v - qr_dot
     np.testing.assert_allclose(ctrl.s, s, rtol=1e-14)
     np.testing.assert_allclose(tau, -2.0 * s, rtol=1e-13)  # a_hat(0) = 0: only -K_D s
+
+
+def test_runs_in_the_simulator_with_a_3d_cartesian_trajectory():
+    # The simulator's Cartesian trajectories are 3-D; a planar task uses their x, y.
+    from regressor_ctrl import simulate
+    from regressor_ctrl.trajectories import CartesianCircle
+
+    plant = PaperArmModel(A_TRUE)
+    q0 = np.array([D(45.0), D(134.0)])
+    x0 = plant.frame_position(q0, "end_effector")
+    circ = CartesianCircle(x0 - [0.05, 0.0, 0.0], 0.05, 6.0, "end_effector", turns=3)
+    ctrl = CartesianAdaptiveController(
+        PaperArmModel(), "end_effector", 20.0, 2.0, 0.5, axes=(0, 1)
+    )
+    log = simulate(plant, ctrl, circ, 6.0, control_rate=200.0, q0=q0)
+    err = np.linalg.norm(log.x - np.array([circ(t)[0] for t in log.t]), axis=1)
+    # Measured: 0.17 mm over the last 2 s (1.9 mm peak); plant at 2 kHz RK4.
+    assert err[log.t >= 4.0].max() < 1e-3
+    np.testing.assert_allclose(log.a_true, A_TRUE)  # the simulator read the parameterisation

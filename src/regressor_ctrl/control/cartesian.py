@@ -104,7 +104,9 @@ class CartesianAdaptiveController(AdaptiveController):
     Notes
     -----
     ``__call__(t, q, v, x_d, xd_dot, xd_ddot)`` takes the desired frame position (m),
-    velocity (m/s) and acceleration (m/s^2), each of shape ``(r,)``, in world axes.
+    velocity (m/s) and acceleration (m/s^2) in world axes, each of shape ``(r,)`` (the
+    ``axes`` components) or ``(3,)`` (all three, of which ``axes`` are used: a 3-D
+    Cartesian trajectory drives a planar task directly).
 
     Raises
     ------
@@ -188,6 +190,10 @@ class CartesianAdaptiveController(AdaptiveController):
 
     # --- the Cartesian reference -----------------------------------------------------
     def _check(self, q: Any, v: Any, x_d: Any, xd_dot: Any, xd_ddot: Any) -> tuple:
+        if self.r < 3 and np.shape(x_d) == np.shape(xd_dot) == np.shape(xd_ddot) == (3,):
+            # full world-axis vectors (e.g. a 3-D Cartesian trajectory): use ``axes``
+            ax = self.axes
+            x_d, xd_dot, xd_ddot = (np.asarray(x)[ax] for x in (x_d, xd_dot, xd_ddot))
         return check_step_inputs(
             self.nv, q, v, x_d, xd_dot, xd_ddot, desired=_DESIRED, m=self.r
         )
