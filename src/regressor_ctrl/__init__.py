@@ -6,6 +6,7 @@ The public API is re-exported here; see ``__all__``.
 from __future__ import annotations
 
 from . import exceptions
+from .closed_chain import ClosedChainModel, LoopClosure, parse_loop_closures
 from .control import (
     AdaptationOptions,
     AdaptiveController,
@@ -18,7 +19,14 @@ from .control import (
 from .dynamics import RobotModel
 from .dynamics.payload import Payload, add_payload
 from .exceptions import RegressorCtrlError
-from .models.mit_arm import DRAWING_PARAMETERS, MIT_ARM_URDF, PaperArmModel, paper_parameters
+from .models.mit_arm import (
+    DRAWING_PARAMETERS,
+    MIT_ARM_URDF,
+    PaperArmModel,
+    paper_parameter_map,
+    paper_parameters,
+    paper_parameters_of,
+)
 from .parameterization import (
     Parameterization,
     all_parameters,
@@ -53,11 +61,13 @@ __all__ = [
     "CartesianSinusoid",
     "CartesianTrajectory",
     "CartesianWaypoints",
+    "ClosedChainModel",
     "ComputedTorqueController",
     "Controller",
     "DynamicsModel",
     "Imperfections",
     "KinematicModel",
+    "LoopClosure",
     "MultiSegment",
     "PDController",
     "PaperArmModel",
@@ -76,7 +86,10 @@ __all__ = [
     "all_parameters",
     "base_parameters",
     "exceptions",
+    "paper_parameter_map",
     "paper_parameters",
+    "paper_parameters_of",
+    "parse_loop_closures",
     "payload_parameters",
     "simulate",
 ]
