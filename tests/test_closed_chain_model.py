@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from closed_chain_cases import CASES, fresh, load, random_states, rk4_step
@@ -257,3 +258,67 @@ def test_bad_shapes_and_parameters_raise():
         model.constraint_forward_dynamics(q, np.zeros(2), np.zeros(2), mu=0.0)
     with pytest.raises(InvalidInputError, match="needs q"):
         model.friction(np.zeros(2))
+
+
+def _reduced_standard_regressor(model, q, x, a):
+    """G^T Y_pin(qt, G x, G a + Gdot(x) x): Pinocchio's raw regressor (same x in both
+    velocity slots) of the tree, with the velocity-product term in the acceleration slot.
+    Y @ pi == H_r a + C_r(q, x) x + g_r. (The MIT-like fixtures have no extra columns.)"""
+    pm, pd = model.tree.pinocchio_model, model.tree.pinocchio_model.createData()
+    G, qt = model.velocity_map(q), model.tree_configuration(q)
+    at = G @ a + model.velocity_product(q, x)
+    return G.T @ pin.computeJointTorqueRegressor(pm, pd, qt, G @ x, at)
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_polarization_identities_extend_to_the_reduced_regressor(name):
+    """C_r(q, x) y = G^T (H_t Gdot(x) y + C_t(G x) G y) is symmetric in (x, y): Gdot(x) y
+    = -K Jdot(G x) G y with Jdot a Hessian (symmetric), and the tree's Christoffel C_t(x) y
+    is symmetric. Hence REFERENCE.md's identities hold for the reduced system, built from
+    raw Pinocchio regressors with the velocity product in the acceleration slot:
+        Y_SL = Y(q, 0, ar) + 1/4 [Y(q, v + vr, 0) - Y(q, v - vr, 0)]
+        Y_SL = 4/3 Y(q, v + 3/16 vr, ar) - 1/3 Y(q, 2 v - 3/8 vr, ar)."""
+    model = load(name)
+    zero = np.zeros(model.nv)
+    for q, v, vr, ar in random_states(model, 5, seed=19):
+        Y = model.regressor(q, v, vr, ar)
+        Y3 = _reduced_standard_regressor(model, q, zero, ar) + 0.25 * (
+            _reduced_standard_regressor(model, q, v + vr, zero)
+            - _reduced_standard_regressor(model, q, v - vr, zero)
+        )
+        Y2 = 4 / 3 * _reduced_standard_regressor(
+            model, q, v + 3 / 16 * vr, ar
+        ) - 1 / 3 * _reduced_standard_regressor(model, q, 2 * v - 3 / 8 * vr, ar)
+        scale = max(1.0, np.abs(Y).max())
+        np.testing.assert_allclose(Y3, Y, atol=1e-12 * scale)
+        np.testing.assert_allclose(Y2, Y, atol=1e-12 * scale)
+        # and the symmetry itself
+        np.testing.assert_allclose(
+            model.coriolis_matrix(q, v) @ vr, model.coriolis_matrix(q, vr) @ v, atol=1e-13
+        )
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_reduced_coriolis_matrix_is_the_christoffel_form_of_reduced_h(name):
+    """Symmetric in (x, y) and skew-consistent, C_r is the Christoffel matrix of H_r."""
+    model = fresh(name)
+    eps = 1e-6
+    for q, v, *_ in random_states(model, 3, seed=20, scale=1.0):
+        k = model.nv
+        dH = [
+            (model.mass_matrix(q + eps * e) - model.mass_matrix(q - eps * e)) / (2 * eps)
+            for e in np.eye(k)
+        ]
+        C = np.array(
+            [
+                [
+                    sum(
+                        0.5 * (dH[m][i, j] + dH[j][i, m] - dH[i][j, m]) * v[m]
+                        for m in range(k)
+                    )
+                    for j in range(k)
+                ]
+                for i in range(k)
+            ]
+        )
+        np.testing.assert_allclose(model.coriolis_matrix(q, v), C, atol=1e-8)
