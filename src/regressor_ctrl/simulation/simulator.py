@@ -213,6 +213,7 @@ def simulate(
         )
     n_rows = n_periods + 1
     max_velocity = _positive("max_velocity", max_velocity)
+    vmax2 = max_velocity * max_velocity
 
     # --- trajectory -----------------------------------------------------------------
     cartesian = is_cartesian(trajectory)
@@ -368,8 +369,12 @@ def simulate(
                         float(t + j * h), list(range(nv)),
                         f"the plant left its feasible range ({type(exc).__name__}: {exc})",
                     ) from exc  # fmt: skip
-                if not (np.abs(v).max() < max_velocity and math.isfinite(q.sum())):
+                # fast test: |v_i| <= ||v|| < max_velocity, and NaN fails the comparison
+                # (q's update is a combination of the velocities v_next is built from)
+                if not (v @ v < vmax2 and math.isfinite(q.sum())):
                     bad = ~np.isfinite(q) | ~np.isfinite(v) | (np.abs(v) >= max_velocity)
+                    if not bad.any():
+                        continue  # the norm is large but every joint is within the bound
                     joints = np.flatnonzero(bad).tolist()
                     what = (
                         "non-finite state"
