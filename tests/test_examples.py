@@ -1,0 +1,77 @@
+"""The example scripts run as scripts (short durations) and print what they promise."""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def run_example(name: str, *args: str, timeout: float = 180) -> str:
+    result = subprocess.run(
+        [sys.executable, str(EXAMPLES / name), *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+    assert result.returncode == 0, result.stdout + result.stderr
+    return result.stdout
+
+
+def numbers_after(label: str, text: str) -> list[float]:
+    line = next(ln for ln in text.splitlines() if label in ln)
+    return [
+        float(x) for x in re.findall(r"-?\d+\.?\d*(?:e[-+]?\d+)?", line.split(label, 1)[1])
+    ]
+
+
+def test_every_example_has_a_test():
+    scripts = {p.name for p in EXAMPLES.glob("*.py")}
+    assert scripts == {
+        "mit_arm_case_study.py",
+        "panda_payload_adaptation.py",
+        "cartesian_tracking.py",
+    }
+
+
+def test_mit_arm_case_study_example_reproduces_the_findings(tmp_path):
+    # exit status 0 means every finding of the paper holds (see the script)
+    out = run_example("mit_arm_case_study.py", "--fast", "--out", str(tmp_path))
+    assert "paper findings" in out
+    data = json.loads((tmp_path / "results.json").read_text())
+    assert all(data["paper_findings"].values())
+
+
+def test_panda_payload_example_adapts_the_payload(tmp_path):
+    out = run_example("panda_payload_adaptation.py", "--duration", "2", "--out", str(tmp_path))
+    # measured with 2 s: 21.9x smaller RMS error in the second second, mass 2.033 kg
+    (ratio,) = numbers_after("the adaptive error is", out)
+    assert ratio > 5.0  # the issue's requirement
+    mass = numbers_after("estimated mass", out)[0]
+    assert mass == pytest.approx(2.0, rel=0.1)
+    assert (tmp_path / "panda_payload_estimates.png").is_file()
+
+
+def test_cartesian_example_tracks_a_circle_on_the_mit_arm():
+    out = run_example("cartesian_tracking.py", "--duration", "1")
+    # measured: max error [4.17, 4.71] mm on a 6 cm circle drawn in 1 s from a_hat = 0
+    max_mm = numbers_after("max |x - x_d| per axis (mm):", out)
+    assert max(max_mm) < 8.0
+    final_mm = numbers_after("final |x - x_d| per axis (mm):", out)
+    assert max(final_mm) < 0.5
+
+
+def test_cartesian_example_tracks_a_circle_with_the_panda():
+    out = run_example("cartesian_tracking.py", "--robot", "panda", "--duration", "1.5")
+    # measured: max [1.45, 2.79, 15.1] mm (the unknown 2 kg payload sags the hand at
+    # first), final [0.04, 0.001, 0.27] mm
+    max_mm = numbers_after("max |x - x_d| per axis (mm):", out)
+    assert max(max_mm) < 25.0
+    final_mm = numbers_after("final |x - x_d| per axis (mm):", out)
+    assert max(final_mm) < 1.0
