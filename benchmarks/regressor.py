@@ -2,8 +2,9 @@
 
 For the vertical 2-DoF planar arm, UR5 and Panda (fingers locked) this prints the median
 time of ``model.regressor`` (validated inputs, automatic path), of one raw
-``pinocchio.computeJointTorqueRegressor`` call, their ratio, and the general path's time,
-all measured in this process. Target: fast path <= 3x one raw call on UR5 and Panda (the
+``pinocchio.computeJointTorqueRegressor`` call, their ratio, the ratio of two raw calls
+(the floor of the exact fast path), and the general path's time, all measured in this
+process in interleaved rounds. Target: fast path <= 3x one raw call on UR5 and Panda (the
 exact polarisation needs 2 raw calls; the rest is Python overhead).
 
 Run: ``.venv/bin/python benchmarks/regressor.py``
@@ -24,10 +25,25 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from conftest import PLANAR_ARM_URDF
 
 
-def median_us(fn, number: int = 2000, repeat: int = 15) -> float:
-    """Median over ``repeat`` runs of the mean time of ``number`` calls, in microseconds."""
-    times = timeit.repeat(fn, number=number, repeat=repeat)
-    return float(np.median(times)) / number * 1e6
+def _per_call_us(fn, number: int) -> float:
+    return timeit.timeit(fn, number=number) / number * 1e6
+
+
+def interleaved(fns: dict, number: int = 2000, rounds: int = 15) -> dict:
+    """Median per-call time (us) of each function, timed in interleaved rounds.
+
+    Each round times every function once, so a load change on the shared machine hits
+    all of them alike; ratios are medians of the per-round ratios to ``fns["raw"]``.
+    """
+    times = {k: [] for k in fns}
+    for _ in range(rounds):
+        for k, fn in fns.items():
+            times[k].append(_per_call_us(fn, number))
+    out = {k: float(np.median(t)) for k, t in times.items()}
+    raw = np.asarray(times["raw"])
+    for k in fns:
+        out[f"{k}/raw"] = float(np.median(np.asarray(times[k]) / raw))
+    return out
 
 
 def main() -> None:
@@ -38,7 +54,8 @@ def main() -> None:
         "panda": RobotModel.from_example_robot_data("panda"),
     }
     header = (
-        f"{'model':<14}{'regressor us':>14}{'raw call us':>13}{'ratio':>8}{'general us':>12}"
+        f"{'model':<14}{'regressor us':>14}{'raw call us':>13}{'ratio':>8}"
+        f"{'2 raw calls':>13}{'general us':>12}{'general/raw':>13}"
     )
     print(header)
     print("-" * len(header))
@@ -46,14 +63,33 @@ def main() -> None:
         q = model.random_configuration(rng)
         v, vr, ar = rng.normal(size=(3, model.nv))
         pm, pd = model.pinocchio_model, model.pinocchio_model.createData()
-        t_model = median_us(lambda: model.regressor(q, v, vr, ar))  # noqa: B023
-        t_raw = median_us(lambda: pin.computeJointTorqueRegressor(pm, pd, q, v, ar))  # noqa: B023
-        t_gen = median_us(
-            lambda: model.regressor(q, v, vr, ar, path="general"),  # noqa: B023
-            number=200,
+        jtr = pin.computeJointTorqueRegressor
+        fast = interleaved(
+            {
+                "model": lambda: model.regressor(q, v, vr, ar),  # noqa: B023
+                "raw": lambda: jtr(pm, pd, q, v, ar),  # noqa: B023
+                "two": lambda: (jtr(pm, pd, q, v, ar), jtr(pm, pd, q, vr, ar)),  # noqa: B023
+            }
         )
-        print(f"{name:<14}{t_model:>14.2f}{t_raw:>13.2f}{t_model / t_raw:>8.2f}{t_gen:>12.1f}")
+        general = interleaved(
+            {
+                "general": lambda: model.regressor(q, v, vr, ar, path="general"),  # noqa: B023
+                "raw": lambda: jtr(pm, pd, q, v, ar),  # noqa: B023
+            },
+            number=200,
+            rounds=7,
+        )
+        print(
+            f"{name:<14}{fast['model']:>14.2f}{fast['raw']:>13.2f}{fast['model/raw']:>8.2f}"
+            f"{fast['two/raw']:>12.2f}x{general['general']:>12.1f}"
+            f"{general['general/raw']:>12.1f}x"
+        )
     print(f"\n(path: {', '.join(f'{n}={m.regressor_path}' for n, m in models.items())})")
+    print(
+        "ratio = model.regressor / one raw pinocchio.computeJointTorqueRegressor call "
+        "(median of interleaved rounds).\nThe exact fast path needs 2 raw calls (floor 2x) "
+        "plus 3 vector ops, 1 matrix op and input validation."
+    )
 
 
 if __name__ == "__main__":

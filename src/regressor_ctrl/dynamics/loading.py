@@ -109,7 +109,7 @@ def lock_joints(
     UnknownNameError
         If a name is not a joint of ``model``.
     """
-    names = list(names)
+    names = [names] if isinstance(names, str) else list(names)
     if not names:
         return model
     available = [model.names[i] for i in range(1, model.njoints)]
