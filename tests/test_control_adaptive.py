@@ -137,6 +137,28 @@ def test_paper_arm_at_200_hz_tracks_and_estimates_within_sampling_bias():
     assert err_deg[late].max() < 0.1 * err_deg[log["t"] < 1.0].max()
 
 
+def test_urdf_mit_arm_base_parameters_converge_on_the_reduced_closed_chain():
+    # The same controller on the URDF arm (four-bar reduced to two coordinates) adapting its
+    # 4 base parameters from a_hat(0) = 0; the plant carries a 0.5 kg load at the tip.
+    from regressor_ctrl import MIT_ARM_URDF, RobotModel, add_payload, base_parameters
+
+    model = RobotModel.from_urdf(MIT_ARM_URDF)
+    base = base_parameters(model)
+    plant = add_payload(model, "link2", 0.5, com=(0.34, 0.0, 0.0))
+    a_true = base.coordinates_of(plant.parameters)
+    # The 2nd and 3rd base coordinates are first moments (kg.m) whose regressor columns
+    # are ~20x smaller than the inertias' (they enter multiplied by lengths ~0.05 m), so
+    # their gains are 400x larger for comparable convergence rates.
+    ctrl = AdaptiveController(base, Lambda=[20.0, 15.0], Kd=2.0, Gamma=[0.2, 80.0, 80.0, 0.2])
+    log = run_continuous(plant, ctrl, PE_REF, 8.0, 4e-3, np.zeros(4))
+    q_d = np.array([PE_REF(t)[0] for t in log["t"]])
+    err_deg = np.rad2deg(np.abs(log["q"] - q_d))
+    # Measured: 4.1e-4 deg over the last second, relative base-parameter error 2.3e-4.
+    assert err_deg[log["t"] >= 7.0].max() < 2e-3
+    rel = np.linalg.norm(log["a_hat"][-1] - a_true) / np.linalg.norm(a_true)
+    assert rel < 2e-3
+
+
 def test_hand_written_gravity_model_adaptation_beats_frozen_estimates():
     # A user's model (not from this library) with gravity: the same controller code works.
     nominal = TwoLinkGravityArm()
