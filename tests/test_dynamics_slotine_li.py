@@ -212,3 +212,36 @@ def test_motion_action_matrix_matches_pinocchio(rng):
         )
         # force cross product x x* = -A(x)^T = pinocchio's dualAction
         assert np.allclose(-motion_action_matrix(x).T, mx.dualAction, rtol=0, atol=1e-15)
+
+
+def test_fast_path_matches_the_reference_polarisation_formulas(ur5, rng):
+    # Two other exact forms (REFERENCE.md), from the raw regressor Y_P(q, w, a):
+    #   3 calls: Y_P(q, 0, ar) + 1/4 [Y_P(q, v + vr, 0) - Y_P(q, v - vr, 0)]
+    #   2 calls: 4/3 Y_P(q, v + 3/16 vr, ar) - 1/3 Y_P(q, 2 v - 3/8 vr, ar)
+    # (in the 3-call bracket the gravity columns cancel: g - g = 0).
+    pm, pd = ur5.pinocchio_model, ur5.pinocchio_model.createData()
+    q = ur5.random_configuration(rng)
+
+    def raw(w, a):
+        return pin.computeJointTorqueRegressor(pm, pd, q, w, a)
+
+    v, vr, ar = rng.normal(size=(3, ur5.nv))
+    z = np.zeros(ur5.nv)
+    three = raw(z, ar) + 0.25 * (raw(v + vr, z) - raw(v - vr, z))
+    two = 4 / 3 * raw(v + 3 / 16 * vr, ar) - 1 / 3 * raw(2 * v - 3 / 8 * vr, ar)
+    Y = ur5.regressor(q, v, vr, ar)
+    scale = np.abs(Y).max()
+    assert np.abs(Y - three).max() / scale < 1e-13
+    assert np.abs(Y - two).max() / scale < 1e-13
+
+
+def test_general_path_handles_any_gravity_direction(planar_arm_urdf, rng):
+    model = RobotModel.from_urdf(
+        planar_arm_urdf, floating_base=True, gravity=[1.0, -2.0, -9.0]
+    )
+    assert np.array_equal(model.pinocchio_model.gravity.linear, [1.0, -2.0, -9.0])
+    q = model.random_configuration(rng)
+    v, vr, ar = rng.normal(size=(3, model.nv))
+    rhs = model.mass_matrix(q) @ ar + model.coriolis_matrix(q, v) @ vr + model.gravity(q)
+    Y = model.regressor(q, v, vr, ar)
+    assert np.abs(Y @ model.parameters - rhs).max() / np.abs(rhs).max() < 1e-12
