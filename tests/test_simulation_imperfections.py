@@ -148,3 +148,9 @@ def test_bad_values_raise_clear_errors():
     with pytest.raises(ShapeError, match="gain_error"):
         simulate(UnitInertia(3), Constant([0.0] * 3), hold(3), 0.1,
                  imperfections=Imperfections.mit_arm())  # fmt: skip
+
+
+def test_equality_compares_values_including_arrays():
+    assert Imperfections.mit_arm() == Imperfections.mit_arm()
+    assert Imperfections.mit_arm() != Imperfections.mit_arm(delay_steps=1)
+    assert Imperfections() == Imperfections.ideal()

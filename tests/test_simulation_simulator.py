@@ -283,3 +283,29 @@ def test_closed_chain_plant_on_constraint_dynamics_matches_the_reduced_model():
     # with proximal mu = 1e-8): measured max |dq| ~ 1e-16 rad over 0.2 s
     np.testing.assert_allclose(constraint.q, reduced.q, rtol=0, atol=1e-9)
     assert np.abs(reduced.q[-1] - reduced.q[0]).max() > 0.1  # and the arm did move
+
+
+def test_closed_chain_driven_out_of_its_range_stops_with_time():
+    from regressor_ctrl import MIT_ARM_URDF, RobotModel
+    from regressor_ctrl.exceptions import ConfigurationOutOfRangeError
+
+    arm = RobotModel.from_urdf(MIT_ARM_URDF)
+    traj = QuinticTrajectory(Q_S, Q_S, 0.5)  # hold q_s = [20, 100] deg: elbow at 80 deg
+    with pytest.raises(SimulationDivergedError, match="outside the linkage's range") as info:
+        # 2 N.m open loop on the crank opens the elbow beyond its 139 deg stop
+        simulate(arm, Constant([0.0, 2.0]), traj, 1.0, plant_rate=1000.0)
+    assert isinstance(info.value.__cause__, ConfigurationOutOfRangeError)
+    assert 0.1 < info.value.time < 0.3  # measured 0.177 s
+
+
+class _SingularPlant(UnitInertia):
+    def forward_dynamics(self, q, v, tau):
+        if q[0] > 0.1:
+            return np.linalg.solve(np.zeros((2, 2)), tau)
+        return super().forward_dynamics(q, v, tau)
+
+
+def test_plant_failure_is_reported_with_its_time():
+    with pytest.raises(SimulationDivergedError, match="LinAlgError") as info:
+        simulate(_SingularPlant(2), Constant([1.0, 0.0]), _args()[2], 1.0)
+    assert 0.44 < info.value.time < 0.46  # q = t^2 / 2 passes 0.1 at t = 0.447 s

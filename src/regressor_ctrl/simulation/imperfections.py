@@ -67,7 +67,7 @@ def _per_joint(name: str, value: Any, nv: int, *, positive: bool = False) -> np.
     return arr
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Imperfections:
     """Configurable, seeded plant and sensor imperfections (see the module docstring).
 
@@ -146,6 +146,18 @@ class Imperfections:
                 f"Imperfections: per-joint fields have different lengths {sizes}"
             )
         return sizes[0]
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Imperfections):
+            return NotImplemented
+        return all(
+            np.array_equal(np.asarray(getattr(self, f.name), dtype=object),
+                           np.asarray(getattr(other, f.name), dtype=object))
+            if f.init else True
+            for f in dataclasses.fields(self)
+        )  # fmt: skip
+
+    __hash__ = None  # type: ignore[assignment]  # fields may be arrays
 
     # --- presets ------------------------------------------------------------------
     @classmethod

@@ -39,7 +39,6 @@ import numpy as np
 
 from .._validation import as_vector
 from ..exceptions import (
-    ClosureError,
     InvalidInputError,
     ModelError,
     ShapeError,
@@ -234,7 +233,11 @@ def simulate(
                 f"a Cartesian trajectory for frame {frame!r} needs a plant with "
                 "frame_position (regressor_ctrl.protocol.KinematicModel)"
             )
-        plant.frame_position(np.zeros(nv) if q0 is None else as_vector("q0", q0, nv), frame)
+        if q0 is None:
+            raise InvalidInputError(
+                "a Cartesian trajectory does not define the joint configuration: pass q0"
+            )
+        plant.frame_position(as_vector("q0", q0, nv), frame)  # checks the frame name
     elif dim != nv:
         raise ShapeError(
             "trajectory.dim", (nv,), (dim,),
@@ -254,14 +257,7 @@ def simulate(
     rate_of = getattr(trajectory, "rate", None) if observe is not None else None
 
     # --- initial state --------------------------------------------------------------
-    if q0 is None:
-        if cartesian:
-            raise InvalidInputError(
-                "a Cartesian trajectory does not define the joint configuration: pass q0"
-            )
-        q = np.array(first[0], dtype=np.float64)
-    else:
-        q = as_vector("q0", q0, nv).copy()
+    q = np.array(first[0], dtype=np.float64) if q0 is None else as_vector("q0", q0, nv).copy()
     if v0 is None:
         v = np.zeros(nv) if cartesian else np.array(first[1], dtype=np.float64)
     else:
@@ -364,10 +360,11 @@ def simulate(
             for j in range(substeps):
                 try:
                     q, v = rk4_step(f, q, v, h)
-                except ClosureError as exc:
+                except (ModelError, np.linalg.LinAlgError) as exc:
+                    # e.g. a closed chain driven out of its range, a singular inertia
                     raise SimulationDivergedError(
                         float(t + j * h), list(range(nv)),
-                        f"the plant left its feasible range ({type(exc).__name__}: {exc})",
+                        f"the plant's dynamics failed ({type(exc).__name__}: {exc})",
                     ) from exc  # fmt: skip
                 # fast test: |v_i| <= ||v|| < max_velocity, and NaN fails the comparison
                 # (q's update is a combination of the velocities v_next is built from)

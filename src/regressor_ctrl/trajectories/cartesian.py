@@ -182,6 +182,12 @@ class _CircleProfile(TrajectoryBase):
         self.center, self.radius, self.u, self.w, self.theta = center, radius, u, w, theta
         self.dim = 3
 
+    def __repr__(self) -> str:
+        return (
+            f"circle(center={self.center.tolist()}, radius={self.radius}, "
+            f"theta={self.theta!r})"
+        )
+
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         th, thd, thdd = self.theta(t)
         c, s = float(np.cos(th[0])), float(np.sin(th[0]))

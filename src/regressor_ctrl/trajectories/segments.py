@@ -102,6 +102,12 @@ class MultiSegment(TrajectoryBase):
                         "make them meet or pass check_continuity=False"
                     )
 
+    def __repr__(self) -> str:
+        return (
+            f"MultiSegment({len(self.segments)} segments, dim={self.dim}, "
+            f"switch_times={self.switch_times.tolist()})"
+        )
+
     @property
     def t_end(self) -> float:
         """End of the last segment's slot (s)."""

@@ -124,6 +124,12 @@ class TimeScaledTrajectory(TrajectoryBase):
         self.t0 = _time(t0)
         self.reset()
 
+    def __repr__(self) -> str:
+        return (
+            f"TimeScaledTrajectory({self.base!r}, torque_limit={self.torque_limit.tolist()}, "
+            f"threshold={self.threshold}, min_rate={self.min_rate})"
+        )
+
     # --- state ----------------------------------------------------------------------
     def reset(self) -> None:
         """Forget all observations: the clock runs at rate 1 again."""
