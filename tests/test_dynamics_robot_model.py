@@ -445,3 +445,26 @@ def test_continuous_joints_use_cos_sin_configurations(rng):
         rhs = model.mass_matrix(q) @ ar + model.coriolis_matrix(q, v) @ vr + model.gravity(q)
         Y = model.regressor(q, v, vr, ar)
         assert _close(Y @ model.parameters, rhs, np.abs(rhs).max()) < RTOL
+
+
+def test_frame_kinematics_on_a_floating_base_model(multi_dof_tree, rng):
+    # velocity of the frame origin = J v, and dJ/dt v, by central differences along
+    # q(t) = integrate(q, v t) with h = 1e-6: truncation h^2 |v|^3 ~ 1e-11, rounding
+    # eps |p| / h ~ 1e-9 dominates (measured worst over 50 states: 1.3e-9 and 2.8e-9).
+    m, pm = multi_dof_tree, multi_dof_tree.pinocchio_model
+    q = m.random_configuration(rng)
+    v = rng.normal(size=m.nv)
+    h = 1e-6
+    p_plus = m.frame_position(pin.integrate(pm, q, v * h), "body7")
+    p_minus = m.frame_position(pin.integrate(pm, q, -v * h), "body7")
+    J = m.frame_jacobian(q, "body7")
+    assert np.allclose(J @ v, (p_plus - p_minus) / (2 * h), rtol=0, atol=1e-8)
+    Jd_v = (
+        (
+            m.frame_jacobian(pin.integrate(pm, q, v * h), "body7")
+            - m.frame_jacobian(pin.integrate(pm, q, -v * h), "body7")
+        )
+        @ v
+        / (2 * h)
+    )
+    assert np.allclose(m.frame_jacobian_dot_v(q, v, "body7"), Jd_v, rtol=0, atol=1e-7)

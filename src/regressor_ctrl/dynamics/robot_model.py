@@ -63,8 +63,9 @@ _REAL_KINDS = frozenset("fiu")
 
 def _vector(name: str, x: Any, size: int) -> np.ndarray:
     """Return ``x`` as a finite float64 vector of shape ``(size,)`` (else raise)."""
-    if type(x) is np.ndarray and x.dtype is _F64 and x.shape == (size,):
-        return check_finite(name, x)
+    if type(x) is _NDARRAY and x.dtype is _F64 and x.shape == (size,):
+        # cheap probe (see RobotModel.regressor); the exact check runs only if it fails
+        return x if _isfinite(sum(x.tolist())) else check_finite(name, x)
     try:
         arr = np.asarray(x)
     except (TypeError, ValueError) as exc:
@@ -535,8 +536,9 @@ class RobotModel:
         """Draw a random configuration within the joint limits, shape ``(nq,)``.
 
         Bounded coordinates are uniform between their URDF limits (limits beyond 1e10
-        count as none, Pinocchio's default for hand-built models); unbounded 1-DoF
-        coordinates and continuous joints uniform in ``[-pi, pi]``; rotations of
+        count as none, Pinocchio's default for hand-built models); unbounded coordinates
+        of 1-DoF or translation joints uniform in ``[-pi, pi]`` (rad or m), continuous
+        joints uniform in angle; rotations of
         spherical/free-flyer/planar joints are ``exp`` of a rotation vector uniform in
         ``[-pi, pi]^3``; their unbounded translations uniform in ``[-1, 1]`` m.
 
