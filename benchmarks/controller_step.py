@@ -20,11 +20,14 @@ from regressor_ctrl import (
 )
 
 
-def median_us(fn, number: int = 2000, repeat: int = 7) -> float:
-    """Median over ``repeat`` runs of the mean time of ``fn()`` in microseconds."""
+def best_us(fn, number: int = 2000, repeat: int = 7) -> float:
+    """Best over ``repeat`` runs of the mean time of ``fn()`` in microseconds.
+
+    The minimum is the least disturbed by other processes on a shared machine.
+    """
     fn()
     times = timeit.repeat(fn, number=number, repeat=repeat)
-    return float(np.median(times)) / number * 1e6
+    return float(np.min(times)) / number * 1e6
 
 
 def bench(label: str, model, controller, q, v, desired) -> None:
@@ -36,8 +39,8 @@ def bench(label: str, model, controller, q, v, desired) -> None:
         t[0] += 1e-3
         controller(t[0], q, v, *desired)
 
-    t_reg = median_us(lambda: model.regressor(q, v, vr, ar))
-    t_step = median_us(step)
+    t_reg = best_us(lambda: model.regressor(q, v, vr, ar))
+    t_step = best_us(step)
     print(
         f"{label:<44s} regressor {t_reg:8.1f} us   step {t_step:8.1f} us   "
         f"ratio {t_step / t_reg:5.2f}"
@@ -45,7 +48,7 @@ def bench(label: str, model, controller, q, v, desired) -> None:
 
 
 def main() -> None:
-    print("adaptive controller step vs regressor (median of 7 x 2000 calls)")
+    print("adaptive controller step vs regressor (best of 7 x 2000 calls)")
     mit = PaperArmModel()
     q, v = np.deg2rad([45.0, 134.0]), np.array([0.5, -0.3])
     joint_des = (q + 0.01, np.zeros(2), np.ones(2))

@@ -256,6 +256,8 @@ def test_time_going_backwards_is_an_error():
         ({"variant": "remark3", "Kd": [1.0, 2.0]}, GainError, "Kd.*scalar"),
         ({"variant": "remark3", "Kd": -1.0}, GainError, "Kd.*positive"),
         ({"robust": SlidingModeTerm([1, 1, 1])}, ShapeError, "eta"),
+        ({"robust": 0.5}, InvalidInputError, "SlidingModeTerm"),
+        ({"options": {"dead_zone": 0.1}}, InvalidInputError, "AdaptationOptions"),
     ],
 )
 def test_bad_construction_arguments_raise_clear_errors(kwargs, exc, match):

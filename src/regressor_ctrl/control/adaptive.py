@@ -55,6 +55,12 @@ def positive_scalar(name: str, x: Any) -> float:
     return val
 
 
+def _diagonal_or_matrix(G: np.ndarray) -> np.ndarray:
+    """Return the diagonal of ``G`` if it is diagonal (as a vector), else ``G``."""
+    d = np.diag(G).copy()
+    return d if np.array_equal(G, np.diag(d)) else G
+
+
 class AdaptiveController:
     """Slotine-Li adaptive controller on any model or parameterisation.
 
@@ -132,6 +138,10 @@ class AdaptiveController:
                 raise InvalidInputError("robust must be a SlidingModeTerm or None")
             robust.check_size(n)
         self.robust = robust
+        if options is not None and not isinstance(options, AdaptationOptions):
+            raise InvalidInputError(
+                f"options must be an AdaptationOptions, got {type(options).__name__}"
+            )
         self.options = AdaptationOptions() if options is None else options
         a0 = np.zeros(m) if a_hat0 is None else as_vector("a_hat0", a_hat0, m)
         self.law = AdaptationLaw(Gamma, a0, self.options)
@@ -140,6 +150,8 @@ class AdaptiveController:
         offset = getattr(param, "offset", None)
         self._offset = None if offset is None or not np.any(offset) else np.asarray(offset)
         self.s = np.zeros(n)
+        self._L = _diagonal_or_matrix(self.Lambda)
+        self._Kd = None if self.Kd is None else _diagonal_or_matrix(self.Kd)
 
     # --- state ------------------------------------------------------------------------
     @property
@@ -174,12 +186,13 @@ class AdaptiveController:
         self, q: np.ndarray, v: np.ndarray, q_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return ``(Y_full, Y, s)`` for validated inputs (one regressor call)."""
-        L = self.Lambda
+        L = self._L
         e = q - q_d
         e_dot = v - v_d
-        qr_dot = v_d - L @ e
-        qr_ddot = a_d - L @ e_dot
-        s = e_dot + L @ e
+        Le = L * e if L.ndim == 1 else L @ e  # diagonal gains as vectors (hot path)
+        qr_dot = v_d - Le
+        qr_ddot = a_d - (L * e_dot if L.ndim == 1 else L @ e_dot)
+        s = e_dot + Le
         if self.lam:
             qr_ddot = qr_ddot - self.lam * s
         Y_full = self.model.regressor(q, v, qr_dot, qr_ddot)
@@ -191,8 +204,9 @@ class AdaptiveController:
         tau = Y @ a_hat
         if self._offset is not None:
             tau = tau + Y_full @ self._offset
-        if self.Kd is not None:
-            tau = tau - self.Kd @ s
+        Kd = self._Kd
+        if Kd is not None:
+            tau = tau - (Kd * s if Kd.ndim == 1 else Kd @ s)
         if self.robust is not None:
             tau = tau + self.robust(s)
         return tau
