@@ -209,3 +209,61 @@ def test_options_that_do_not_fit_the_parameters_raise(kwargs, exc, match):
 def test_gamma_must_be_spd():
     with pytest.raises(GainError, match=r"Gamma.*symmetric"):
         AdaptationLaw([[1.0, 0.5], [0.0, 1.0]], [0.0, 0.0], AdaptationOptions())
+
+
+class _NoisyVelocity:
+    """Wrap a controller: add white noise to the measured velocity (a tachometer)."""
+
+    def __init__(self, ctrl, std, seed=0):
+        self.ctrl, self.std, self.rng = ctrl, std, np.random.default_rng(seed)
+
+    def __call__(self, t, q, v, *desired):
+        return self.ctrl(t, q, v + self.rng.normal(0.0, self.std, v.size), *desired)
+
+    @property
+    def a_hat(self):
+        return self.ctrl.a_hat
+
+    @property
+    def s(self):
+        return self.ctrl.s
+
+
+def test_dead_zone_prevents_noise_driven_drift_in_closed_loop():
+    # Holding a set point with exact estimates and 0.02 rad/s velocity noise: the noise
+    # enters both Y (through qr_ddot = -Lambda e_dot) and s, so Y^T s has a non-zero mean
+    # (~ lambda noise^2) and the plain law drifts. A dead zone above the noise level of |s|
+    # stops it.
+    from _control_helpers import run_sampled
+
+    a_true = np.array([0.12, 0.03, 0.035, 0.006])
+    q_goal = np.deg2rad([45.0, 134.0])
+
+    def hold(t):
+        return q_goal, np.zeros(2), np.zeros(2)
+
+    drift, s_max = {}, {}
+    for dz in (0.0, 0.1):
+        ctrl = AdaptiveController(
+            PaperArmModel(),
+            [20.0, 15.0],
+            2.0,
+            0.2,
+            a_hat0=a_true,
+            options=AdaptationOptions(dead_zone=dz),
+        )
+        log = run_sampled(
+            PaperArmModel(a_true),
+            _NoisyVelocity(ctrl, 0.02),
+            hold,
+            10.0,
+            control_rate=200.0,
+            substeps=2,
+        )
+        drift[dz] = np.abs(log["a_hat"][-1] - a_true).max()
+        s_max[dz] = np.linalg.norm(log["s"], axis=1).max()
+    # Measured after 10 s: the plain law moved a1 by 0.017 kg.m^2 (14 %) and a2 by 0.015
+    # (50 %); with the dead zone (0.1 rad/s, above the noise's max |s| = 0.091) nothing moved.
+    assert drift[0.0] > 0.01
+    assert drift[0.1] == 0.0
+    assert s_max[0.1] < 0.1
