@@ -100,3 +100,28 @@ def test_parameter_error_needs_estimates_and_truth():
     np.testing.assert_allclose(log.parameter_error()[0], log.a_hat[0] - log.a_true)
     with pytest.raises(InvalidInputError, match="needs both a_hat"):
         hand_log(np.zeros((2, 2))).parameter_error()
+
+
+def test_cartesian_log_round_trip(tmp_path):
+    from h4_support import PD
+    from regressor_ctrl.trajectories import CartesianQuintic
+
+    plant = PlanarTwoLink()
+    q0 = np.array([0.3, 1.2])
+    x0 = plant.frame_position(q0)
+    traj = CartesianQuintic(x0, x0 + np.array([0.02, 0.01, 0.0]), 0.3, "tip")
+
+    class JointPD(PD):  # holds q0 (the log records the frame error against x_d anyway)
+        def __call__(self, t, q, v, x_d, xd_dot, xd_ddot):
+            return -self.kd * v - self.kp * (q - q0)
+
+    log = simulate(plant, JointPD([5.0, 5.0], [1.0, 1.0]), traj, 0.4, q0=q0)
+    assert log.a_hat is None and log.s is None
+    log.save(tmp_path / "cart.npz")
+    back = SimulationLog.load(tmp_path / "cart.npz").check()
+    assert back.frame == "tip" and back.space == "cartesian"
+    np.testing.assert_array_equal(back.x, log.x)
+    # the frame stays at x0 while x_d moves 20 mm in x, 10 mm in y
+    np.testing.assert_allclose(back.final_error_mm()[:2], [20.0, 10.0], rtol=1e-6)
+    assert back.a_hat is None and back.parameter_names is None
+    assert "tip position error (mm)" in back.summary()

@@ -178,7 +178,14 @@ class CartesianSinusoid(CartesianTrajectory):
 class _CircleProfile(TrajectoryBase):
     """x = c + r (cos th u + sin th w), th(t) a quintic from th0 to th0 + 2 pi turns."""
 
-    def __init__(self, center, radius, u, w, theta: QuinticTrajectory) -> None:
+    def __init__(
+        self,
+        center: np.ndarray,
+        radius: float,
+        u: np.ndarray,
+        w: np.ndarray,
+        theta: QuinticTrajectory,
+    ) -> None:
         self.center, self.radius, self.u, self.w, self.theta = center, radius, u, w, theta
         self.dim = 3
 
