@@ -261,3 +261,17 @@ def test_solve_checks_the_shape_of_q():
 def test_no_closure_raises_closure_error():
     with pytest.raises(ClosureError, match="no loop closure given"):
         LoopReduction(pin.buildModelFromXML(MIT_TEXT), [])
+
+
+def test_continuous_joint_is_rejected_with_unsupported_joint_error():
+    from regressor_ctrl.exceptions import UnsupportedJointError
+
+    text = Path(CASES["crank_rocker"]).read_text()
+    text = text.replace(
+        '<joint name="crank_joint" type="revolute">',
+        '<joint name="crank_joint" type="continuous">',
+    )
+    with pytest.raises(
+        UnsupportedJointError, match=r"'crank_joint'.*1-DoF joints with nq == nv == 1"
+    ):
+        RobotModel.from_urdf(text)

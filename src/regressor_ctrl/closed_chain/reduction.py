@@ -419,8 +419,10 @@ class LoopReduction:
             r = self.closure_residual(qt)
         return qt, float(np.linalg.norm(r))
 
-    def _continue(self, start: ReducedKinematics, q: np.ndarray) -> ReducedKinematics | None:
-        """Follow the branch from ``start`` to ``q``; None if the loop stops closing."""
+    def _continue(
+        self, start: ReducedKinematics, q: np.ndarray
+    ) -> tuple[ReducedKinematics | None, str]:
+        """Follow the branch from ``start`` to ``q``; ``(None, reason)`` if it fails."""
         dq = q - start.q
         n_steps = max(1, math.ceil(np.abs(dq).max() / self.max_step))
         state = start
@@ -430,12 +432,16 @@ class LoopReduction:
             guess[self.independent] = target
             qt, res = self._newton(guess)
             if res > self.tol:
-                return None
+                where = "" if i == n_steps else f" on the way, at {target.tolist()}"
+                return None, (
+                    f"the loop cannot close there{where} (Newton on the closure stopped at "
+                    f"residual {res:.2e} m > {self.tol:.1e} m)"
+                )
             try:
                 state = self._kinematics(target.copy(), qt)
-            except ConfigurationOutOfRangeError:
-                return None
-        return state
+            except ConfigurationOutOfRangeError as exc:
+                return None, str(exc).split("linkage's range: ", 1)[-1]
+        return state, ""
 
     def solve(self, q: np.ndarray) -> ReducedKinematics:
         """Assemble the loop at independent coordinates ``q`` (shape ``(k,)``).
@@ -464,16 +470,16 @@ class LoopReduction:
         starts = (
             [self.reference_kinematics] if last is None else [last, self.reference_kinematics]
         )
+        reason = ""
         for start in starts:
-            state = self._continue(start, q)
+            state, reason = self._continue(start, q)
             if state is not None:
                 break
         if state is None:
             raise ConfigurationOutOfRangeError(
                 q.copy(),
-                f"the loop cannot close there (Newton on the closure did not converge to "
-                f"{self.tol:.1e} m; independent joints {self.independent_names} = "
-                f"{np.round(np.rad2deg(q), 3).tolist()} deg if revolute)",
+                f"{reason}; independent joints {self.independent_names} = "
+                f"{np.round(np.rad2deg(q), 3).tolist()} deg if revolute",
             )
         if self.check_limits:
             self._check_dependent_limits(q, state.qt)
