@@ -267,3 +267,39 @@ def test_dead_zone_prevents_noise_driven_drift_in_closed_loop():
     assert drift[0.0] > 0.01
     assert drift[0.1] == 0.0
     assert s_max[0.1] < 0.1
+
+
+def test_sigma_modification_bounds_noise_driven_drift_in_closed_loop():
+    # The set-point-with-noise loop of the dead-zone test: the plain law drifts linearly,
+    # sigma-modification (Gamma sigma = 1/s) holds the estimates near a_hat0.
+    from _control_helpers import run_sampled
+
+    a_true = np.array([0.12, 0.03, 0.035, 0.006])
+    q_goal = np.deg2rad([45.0, 134.0])
+
+    def hold(t):
+        return q_goal, np.zeros(2), np.zeros(2)
+
+    dev = {}
+    for sigma in (0.0, 5.0):
+        ctrl = AdaptiveController(
+            PaperArmModel(),
+            [20.0, 15.0],
+            2.0,
+            0.2,
+            a_hat0=a_true,
+            options=AdaptationOptions(sigma=sigma),
+        )
+        log = run_sampled(
+            PaperArmModel(a_true),
+            _NoisyVelocity(ctrl, 0.02),
+            hold,
+            10.0,
+            control_rate=200.0,
+            substeps=2,
+        )
+        dev[sigma] = np.abs(log["a_hat"] - a_true).max(axis=1)
+    # Measured: plain 0.0175 after 10 s (still growing: about twice its 5 s value); sigma:
+    # 0.0017 after 10 s and at most 0.0020 over the last 5 s (a bounded bias).
+    assert dev[0.0][-1] > 1.6 * dev[0.0][1000]
+    assert dev[5.0][1000:].max() < 0.15 * dev[0.0][-1]
