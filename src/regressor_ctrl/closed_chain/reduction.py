@@ -124,6 +124,13 @@ class LoopReduction:
         singular at the reference configuration).
     ClosureError
         More independent joints than the loop's degrees of freedom, or no closure at all.
+
+    Notes
+    -----
+    Branch following is by continuation along the straight segment, in the independent
+    coordinates, from the most recent solution (then from the reference assembly) to the
+    requested ``q``. A target that is reachable only around a region where the loop cannot
+    close (e.g. a non-Grashof linkage) is reported as out of range; approach it in steps.
     """
 
     def __init__(
