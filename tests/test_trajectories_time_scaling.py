@@ -133,3 +133,24 @@ def test_observations_before_t0_are_ignored():
     assert traj.rate(0.4) == 1.0 and traj.rate(0.9) == 1.0
     traj.observe(0.6, [5.0])
     assert traj.rate(0.61) < 1.0 and traj.path_time(0.5) == 0.5
+
+
+def test_prevents_adaptation_windup_under_saturation_with_the_papers_imperfections():
+    # The paper's adaptive controller (lambda = [20, 15], K_D = 2, gains 0.2, a_hat(0) = 0)
+    # on an arm carrying a load (a2 x 2.5, a3 x 2.2), the paper's motion in 0.3 s, the MIT
+    # arm's imperfections (9 N.m saturation, gain error, friction, encoder, noise).
+    from regressor_ctrl import AdaptiveController
+    from regressor_ctrl.models import DRAWING_PARAMETERS
+
+    plant = PaperArmModel(DRAWING_PARAMETERS * np.array([1.6, 2.5, 2.2, 1.0]))
+    base = QuinticTrajectory(Q_S, Q_E, 0.3)
+    logs = {}
+    for name, traj in (("plain", base), ("scaled", TimeScaledTrajectory(base, LIMIT))):
+        ctrl = AdaptiveController(PaperArmModel(), Lambda=[20.0, 15.0], Kd=2.0, Gamma=0.2)
+        logs[name] = simulate(plant, ctrl, traj, 1.0, imperfections=Imperfections.mit_arm())
+    # measured: saturated, the estimates wind up and the commands reach 434 N.m with
+    # 16.2 deg of error; slowed down (r >= 0.62), the peak command is 11.2 N.m and the
+    # error 1.7 deg
+    assert np.abs(logs["plain"].tau_cmd).max() > 100.0
+    assert np.abs(logs["scaled"].tau_cmd).max() < 20.0
+    assert logs["scaled"].max_error_deg().max() < 0.25 * logs["plain"].max_error_deg().max()
