@@ -14,19 +14,19 @@ from regressor_ctrl.exceptions import ModelError, UnsupportedJointError
 G = 9.81  # Pinocchio's default gravity, along -z
 
 
-def hand_regressor(q, v, vr, ar):
+def hand_regressor(q, v, vr, ar, l1=PLANAR_ARM["l1"]):
     """Closed-form Slotine-Li regressor of the vertical planar arm, from its Lagrangian.
 
     Angles q1 (link 1 from +x towards +z) and q2 (relative); link i's centre of mass at
-    (cx_i, cz_i) in its frame, h_i = m_i c_i; J_i the inertia about joint i's axis (y).
-    With phi(q2) = h2x cos q2 - h2z sin q2 the kinetic energy is
+    (cx_i, cz_i) in its frame, h_i = m_i c_i; J_i the inertia about joint i's axis (y)
+    at the joint. With phi(q2) = h2x cos q2 - h2z sin q2 the kinetic energy is
         T = 1/2 (J1 + m2 l1^2) q1d^2 + 1/2 J2 (q1d + q2d)^2 + l1 phi(q2) q1d (q1d + q2d),
     and the potential V = g [(h1x + m2 l1) sin q1 + h1z cos q1 + h2x sin q12 + h2z cos q12].
     H = [[J1 + m2 l1^2 + J2 + 2 l1 phi, J2 + l1 phi], [J2 + l1 phi, J2]],
     Christoffel C = [[-k q2d, -k (q1d + q2d)], [k q1d, 0]] with k = -l1 phi'(q2),
-    g = dV/dq. In the 8 parameters
-        a = [J1 + m2 l1^2, J2, l1 h2x, l1 h2z, h1x + m2 l1, h1z, h2x, h2z]
-    H ar + C vr + g = Y_hand a with the rows below.
+    g = dV/dq. Everything is linear in the 6 parameters
+        b = [J1 + m2 l1^2, J2, h1x + m2 l1, h1z, h2x, h2z]
+    (the hand count of identifiable parameters), and H ar + C vr + g = Y_hand b.
     """
     q1, q2 = q
     q1d, q2d = v
@@ -34,49 +34,43 @@ def hand_regressor(q, v, vr, ar):
     c1, s1 = np.cos(q1), np.sin(q1)
     c12, s12 = np.cos(q1 + q2), np.sin(q1 + q2)
     cor1 = q2d * vr[0] + (q1d + q2d) * vr[1]  # row 1 of C / k
-    cor2 = q1d * vr[0]
+    cor2 = q1d * vr[0]  # row 2 of C / k
     A1 = 2 * ar[0] + ar[1]
     return np.array(
         [
             [
                 ar[0],
                 ar[0] + ar[1],
-                c2 * A1 - s2 * cor1,
-                -s2 * A1 - c2 * cor1,
                 G * c1,
                 -G * s1,
-                G * c12,
-                -G * s12,
+                l1 * (c2 * A1 - s2 * cor1) + G * c12,
+                l1 * (-s2 * A1 - c2 * cor1) - G * s12,
             ],
             [
                 0.0,
                 ar[0] + ar[1],
-                c2 * ar[0] + s2 * cor2,
-                -s2 * ar[0] + c2 * cor2,
                 0.0,
                 0.0,
-                G * c12,
-                -G * s12,
+                l1 * (c2 * ar[0] + s2 * cor2) + G * c12,
+                l1 * (-s2 * ar[0] + c2 * cor2) - G * s12,
             ],
         ]
     )
 
 
 def hand_parameter_map(l1: float) -> np.ndarray:
-    """Linear map T (8 x 20): a = T pi from the generic 10-vectors of the two links.
+    """Linear map T (6 x 20): b = T pi from the generic 10-vectors of the two links.
 
     pi_i about joint i's origin: index 10 (i-1) + [m, mcx, mcy, mcz, Ixx, Ixy, Iyy, ...];
     Iyy about the origin is J_i.
     """
-    T = np.zeros((8, 20))
+    T = np.zeros((6, 20))
     T[0, 6], T[0, 10] = 1.0, l1**2  # J1 + m2 l1^2
     T[1, 16] = 1.0  # J2
-    T[2, 11] = l1  # l1 h2x
-    T[3, 13] = l1  # l1 h2z
-    T[4, 1], T[4, 10] = 1.0, l1  # h1x + m2 l1
-    T[5, 3] = 1.0  # h1z
-    T[6, 11] = 1.0  # h2x
-    T[7, 13] = 1.0  # h2z
+    T[2, 1], T[2, 10] = 1.0, l1  # h1x + m2 l1
+    T[3, 3] = 1.0  # h1z
+    T[4, 11] = 1.0  # h2x
+    T[5, 13] = 1.0  # h2z
     return T
 
 
@@ -97,18 +91,30 @@ def test_generic_regressor_equals_the_hand_derived_one_up_to_the_parameter_map(
 
 def test_hand_model_parameters_reproduce_the_urdf_arm_torque(planar_arm, rng):
     # An independent check of the map: the URDF's own values through the hand formulas.
-    a = hand_parameter_map(PLANAR_ARM["l1"]) @ planar_arm.parameters
-    m2, c2, l1 = PLANAR_ARM["m2"], PLANAR_ARM["c2"], PLANAR_ARM["l1"]
-    assert np.isclose(a[2], l1 * m2 * c2[0], rtol=1e-14)
-    assert np.isclose(a[3], l1 * m2 * c2[2], rtol=1e-14)
+    b = hand_parameter_map(PLANAR_ARM["l1"]) @ planar_arm.parameters
+    m1, c1, m2, c2, l1 = (PLANAR_ARM[k] for k in ("m1", "c1", "m2", "c2", "l1"))
+    assert np.allclose(b[2:], [m1 * c1[0] + m2 * l1, m1 * c1[2], m2 * c2[0], m2 * c2[2]])
+    assert np.isclose(b[1], PLANAR_ARM["I2"][1][1] + m2 * (c2[0] ** 2 + c2[2] ** 2))
     q, v, vr, ar = rng.normal(size=(4, 2))
-    tau = hand_regressor(q, v, vr, ar) @ a
+    tau = hand_regressor(q, v, vr, ar) @ b
     H, C, g = (
         planar_arm.mass_matrix(q),
         planar_arm.coriolis_matrix(q, v),
         planar_arm.gravity(q),
     )
     assert np.allclose(tau, H @ ar + C @ vr + g, rtol=0, atol=1e-12)
+
+
+def test_rank_of_the_sampled_regressor_is_the_hand_count(planar_arm, rng):
+    # 6 identifiable combinations (hand_regressor); the 14 other directions of pi do not
+    # affect the torque, so the regressor stacked over states has rank 6.
+    rows = []
+    for _ in range(30):
+        q = rng.uniform(-np.pi, np.pi, 2)
+        v, vr, ar = rng.normal(size=(3, 2))
+        rows.append(planar_arm.regressor(q, v, vr, ar))
+    s = np.linalg.svd(np.vstack(rows), compute_uv=False)
+    assert s[5] / s[0] > 1e-3 and s[6] / s[0] < 1e-13
 
 
 def test_gravity_columns_are_exercised_in_the_vertical_plane(planar_arm):

@@ -132,9 +132,9 @@ class RobotModel:
             self._dof_names += [jn] if nvj == 1 else [f"{jn}[{k}]" for k in range(nvj)]
         self._link_names = body_names(model)
         extra_values = {
-            "armature": np.asarray(model.armature, dtype=np.float64),
-            "viscous": np.asarray(model.damping, dtype=np.float64),
-            "coulomb": np.asarray(model.friction, dtype=np.float64),
+            "armature": np.array(model.armature, dtype=np.float64),
+            "viscous": np.array(model.damping, dtype=np.float64),
+            "coulomb": np.array(model.friction, dtype=np.float64),
         }
         self._parameters = np.concatenate(
             [model_inertial_parameters(model)] + [extra_values[k] for k in self.extra_columns]
