@@ -303,3 +303,36 @@ def test_sigma_modification_bounds_noise_driven_drift_in_closed_loop():
     # 0.0017 after 10 s and at most 0.0020 over the last 5 s (a bounded bias).
     assert dev[0.0][-1] > 1.6 * dev[0.0][1000]
     assert dev[5.0][1000:].max() < 0.15 * dev[0.0][-1]
+
+
+@pytest.mark.parametrize("stop_on_sign_change", [False, True])
+def test_bounds_hold_in_closed_loop_and_adaptation_still_converges(stop_on_sign_change):
+    # MIT arm, 200 Hz, a_hat(0) = 0, Gamma = 1: the plain law's transient takes a2, a3
+    # negative (min -0.004, -0.0013 kg.m^2: non-physical for a2) and a4 out to
+    # -0.077 / +0.068. With the box a1..a3 in [0, 0.5], a4 in [-0.05, 0.05] the estimates
+    # stay inside and still converge (true value inside the box).
+    from _control_helpers import run_sampled
+    from test_control_adaptive import A_TRUE, PE_REF
+
+    lo, hi = np.array([0.0, 0.0, 0.0, -0.05]), np.array([0.5, 0.5, 0.5, 0.05])
+    runs = {}
+    for bounds in (None, (lo, hi)):
+        ctrl = AdaptiveController(
+            PaperArmModel(),
+            [20.0, 15.0],
+            2.0,
+            1.0,
+            options=AdaptationOptions(
+                bounds=bounds, stop_on_sign_change=stop_on_sign_change and bounds is not None
+            ),
+        )
+        runs[bounds is not None] = run_sampled(
+            PaperArmModel(A_TRUE), ctrl, PE_REF, 10.0, control_rate=200.0, substeps=5
+        )
+    plain, boxed = runs[False]["a_hat"], runs[True]["a_hat"]
+    assert plain[:, 1].min() < 0 and plain[:, 3].min() < lo[3]  # what the bounds prevent
+    assert np.all(boxed >= lo) and np.all(boxed <= hi)
+    # Measured: relative parameter error after 10 s 2.0 % with or without bounds (the
+    # 200 Hz sampling bias), tracking error 0.022 deg over the last 2 s.
+    rel = np.linalg.norm(boxed[-1] - A_TRUE) / np.linalg.norm(A_TRUE)
+    assert rel < 0.05
