@@ -227,14 +227,15 @@ def test_mit_arm_end_effector_is_the_paper_forward_kinematics():
 def test_with_parameters_returns_an_independent_model():
     model = load("skewed_arm")
     pi = model.parameters.copy()
-    pi[0] *= 2.0  # the crank's mass
+    assert model.parameter_names[1] == "crank_link.mcx"
+    pi[1] += 0.01  # kg.m: the crank's first moment (its gravity torque)
     other = model.with_parameters(pi)
-    assert other.parameters[0] == 2 * model.parameters[0]
+    assert other.parameters[1] == model.parameters[1] + 0.01
     np.testing.assert_array_equal(model.parameters, model.tree.parameters)
     q, v, vr, ar = random_states(model, 1, seed=18)[0]
     rhs = other.mass_matrix(q) @ ar + other.coriolis_matrix(q, v) @ vr + other.gravity(q)
     np.testing.assert_allclose(other.regressor(q, v, vr, ar) @ pi, rhs, rtol=1e-10)
-    # the heavier crank changes the dynamics (gravity acts on it) but not the regressor
+    # the crank's centre of mass moved: the gravity torque changes, the regressor does not
     assert np.abs(other.gravity(q) - model.gravity(q)).max() > 1e-3
     np.testing.assert_allclose(model.regressor(q, v, vr, ar), other.regressor(q, v, vr, ar))
 
