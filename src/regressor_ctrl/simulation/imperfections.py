@@ -263,7 +263,7 @@ class _Resolved:
         """Plant friction torque opposing the motion (N.m)."""
         out = 0.0 if self.viscous is None else self.viscous * v
         if self.coulomb is not None:
-            out = out + self.coulomb * np.tanh(v / self.coulomb_velocity)
+            out = out + self.coulomb * np.tanh(v * (1.0 / self.coulomb_velocity))
         return out
 
     def measure(

@@ -44,13 +44,19 @@ def rk4_step(
     q_next, v_next : numpy.ndarray
         State after the step.
     """
+    # Same classical RK4 with fewer vector operations: the position stages and update use
+    # q + h/2 v2 = q + h/2 v + h^2/4 a1, q + h v3 = q + h v + h^2/2 a2, and
+    # h/6 (v + 2 v2 + 2 v3 + v4) = h v + h^2/6 (a1 + a2 + a3).
     h2 = 0.5 * h
     a1 = accel(q, v)
-    v2 = v + h2 * a1
-    a2 = accel(q + h2 * v, v2)
-    v3 = v + h2 * a2
-    a3 = accel(q + h2 * v2, v3)
-    v4 = v + h * a3
-    a4 = accel(q + h * v3, v4)
-    h6 = h / 6.0
-    return q + h6 * (v + 2.0 * (v2 + v3) + v4), v + h6 * (a1 + 2.0 * (a2 + a3) + a4)
+    hv2 = h2 * v
+    q_mid = q + hv2
+    a2 = accel(q_mid, v + h2 * a1)
+    a3 = accel(q_mid + (h2 * h2) * a1, v + h2 * a2)
+    q_full = q_mid + hv2
+    a4 = accel(q_full + (h * h2) * a2, v + h * a3)
+    s23 = a2 + a3
+    return (
+        q_full + (h * h / 6.0) * (a1 + s23),
+        v + (h / 6.0) * (a1 + a4 + 2.0 * s23),
+    )
