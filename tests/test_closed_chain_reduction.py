@@ -275,3 +275,20 @@ def test_continuous_joint_is_rejected_with_unsupported_joint_error():
         UnsupportedJointError, match=r"'crank_joint'.*1-DoF joints with nq == nv == 1"
     ):
         RobotModel.from_urdf(text)
+
+
+def test_rocker_driven_four_bar_cannot_pass_its_dead_centre():
+    """Driven by the rocker, the crank-rocker only reaches rocker angles 83.1..132.8 deg;
+    beyond them the loop cannot close (the crank would have to pass a dead centre)."""
+    from regressor_ctrl.closed_chain import ClosedChainModel
+
+    base = load("crank_rocker")
+    model = ClosedChainModel.from_tree(
+        base.tree, base.closures, independent_joints=["rocker_joint"], check_limits=False
+    )
+    assert model.joint_names == ["rocker_joint"]
+    assert model.is_admissible(np.deg2rad([110.0]))
+    with pytest.raises(ConfigurationOutOfRangeError, match="the loop cannot close"):
+        model.tree_configuration(np.deg2rad([80.0]))
+    with pytest.raises(ConfigurationOutOfRangeError, match="the loop cannot close"):
+        model.tree_configuration(np.deg2rad([136.0]))
