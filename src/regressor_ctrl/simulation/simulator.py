@@ -304,59 +304,59 @@ def simulate(
 
     f = accel if friction is None else accel_friction
 
-    with np.errstate(over="ignore", invalid="ignore"):
-        for k in range(n_rows):
-            t = T[k]
-            qm, vm = res.measure(q, v, rng)
-            qd, vd, ad = first if k == 0 else trajectory(t)
-            tau = np.asarray(controller(t, qm, vm, qd, vd, ad), dtype=np.float64)
-            if tau.shape != (nv,):
-                raise ShapeError(
-                    f"{type(controller).__name__}(...) torque", (nv,), tau.shape,
-                    hint="a controller returns one torque per joint",
-                )  # fmt: skip
-            if not np.all(np.isfinite(tau)):
-                raise SimulationDivergedError(
-                    float(t), np.flatnonzero(~np.isfinite(tau)).tolist(),
-                    "the controller returned a non-finite torque",
-                )  # fmt: skip
-            if observe is not None:
-                observe(t, tau)
-            if delay:
-                pending.append(tau)
-                tau_eff = pending.popleft() if len(pending) > delay else zero_tau
+    for k in range(n_rows):
+        t = T[k]
+        qm, vm = res.measure(q, v, rng)
+        qd, vd, ad = first if k == 0 else trajectory(t)
+        tau = np.asarray(controller(t, qm, vm, qd, vd, ad), dtype=np.float64)
+        if tau.shape != (nv,):
+            raise ShapeError(
+                f"{type(controller).__name__}(...) torque", (nv,), tau.shape,
+                hint="a controller returns one torque per joint",
+            )  # fmt: skip
+        if not np.all(np.isfinite(tau)):
+            raise SimulationDivergedError(
+                float(t), np.flatnonzero(~np.isfinite(tau)).tolist(),
+                "the controller returned a non-finite torque",
+            )  # fmt: skip
+        if observe is not None:
+            observe(t, tau)
+        if delay:
+            pending.append(tau)
+            tau_eff = pending.popleft() if len(pending) > delay else zero_tau
+        else:
+            tau_eff = tau
+        tau_app = res.actuate(tau_eff)
+
+        Q[k], V[k], QM[k], VM[k] = q, v, qm, vm
+        QD[k], VD[k], AD[k] = qd, vd, ad
+        TC[k], TA[k] = tau, tau_app
+        if X is not None:
+            X[k] = plant.frame_position(q, frame)
+        if has_a_hat:
+            a = np.asarray(controller.a_hat, dtype=np.float64)  # type: ignore[attr-defined]
+            if A_hat is None:
+                A_hat = np.empty((n_rows, a.size))
+            A_hat[k] = a
+        if has_s:
+            if S is None:
+                S = np.empty((n_rows, nv))
+            S[k] = controller.s  # type: ignore[attr-defined]
+        if rates is not None:
+            rates[k] = rate_of(t)  # type: ignore[misc]
+        if callback is not None:
+            if cartesian:
+                callback(float(t), q, v, q_d=None, x_d=qd, tau=tau_app)
             else:
-                tau_eff = tau
-            tau_app = res.actuate(tau_eff)
+                callback(float(t), q, v, q_d=qd, tau=tau_app)
+        if progress and k >= next_report * (n_rows - 1):
+            print(f"simulate: {100 * k / (n_rows - 1):3.0f}% (t = {t:.3f} s of "
+                  f"{T[-1]:.3f} s)", file=sys.stderr)  # fmt: skip
+            next_report += 0.1
+        if k == n_rows - 1:
+            break
 
-            Q[k], V[k], QM[k], VM[k] = q, v, qm, vm
-            QD[k], VD[k], AD[k] = qd, vd, ad
-            TC[k], TA[k] = tau, tau_app
-            if X is not None:
-                X[k] = plant.frame_position(q, frame)
-            if has_a_hat:
-                a = np.asarray(controller.a_hat, dtype=np.float64)  # type: ignore[attr-defined]
-                if A_hat is None:
-                    A_hat = np.empty((n_rows, a.size))
-                A_hat[k] = a
-            if has_s:
-                if S is None:
-                    S = np.empty((n_rows, nv))
-                S[k] = controller.s  # type: ignore[attr-defined]
-            if rates is not None:
-                rates[k] = rate_of(t)  # type: ignore[misc]
-            if callback is not None:
-                if cartesian:
-                    callback(float(t), q, v, q_d=None, x_d=qd, tau=tau_app)
-                else:
-                    callback(float(t), q, v, q_d=qd, tau=tau_app)
-            if progress and k >= next_report * (n_rows - 1):
-                print(f"simulate: {100 * k / (n_rows - 1):3.0f}% (t = {t:.3f} s of "
-                      f"{T[-1]:.3f} s)", file=sys.stderr)  # fmt: skip
-                next_report += 0.1
-            if k == n_rows - 1:
-                break
-
+        with np.errstate(over="ignore", invalid="ignore"):  # the state is checked below
             for j in range(substeps):
                 try:
                     q, v = rk4_step(f, q, v, h)
