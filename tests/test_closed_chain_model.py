@@ -321,3 +321,25 @@ def test_reduced_coriolis_matrix_is_the_christoffel_form_of_reduced_h(name):
             ]
         )
         np.testing.assert_allclose(model.coriolis_matrix(q, v), C, atol=1e-8)
+
+
+def test_constraint_plant_delegates_and_follows_new_parameters():
+    model = load("skewed_arm")
+    plant = model.constraint_plant(mu=1e-7)
+    assert plant.joint_names == model.joint_names and plant.n_params == model.n_params
+    pi = model.parameters.copy()
+    pi[1] += 0.01  # crank first moment
+    heavier = plant.with_parameters(pi)
+    assert isinstance(heavier, ConstraintDynamicsPlant) and heavier.mu == 1e-7
+    q, v, *_ = random_states(model, 1, seed=21)[0]
+    tau = np.array([0.5, -0.2])
+    np.testing.assert_allclose(
+        heavier.forward_dynamics(q, v, tau),
+        model.with_parameters(pi).forward_dynamics(q, v, tau),
+        rtol=1e-10,
+    )
+    assert not np.allclose(
+        heavier.forward_dynamics(q, v, tau), plant.forward_dynamics(q, v, tau)
+    )
+    with pytest.raises(InvalidInputError, match="mu must be positive"):
+        model.constraint_plant(mu=-1.0)
