@@ -194,3 +194,16 @@ def run_continuous(plant, controller, reference: Callable, duration: float, h: f
         ts.append(t + h)
     X = np.array(xs)
     return {"t": np.array(ts), "q": X[:, :nv], "v": X[:, nv : 2 * nv], "a_hat": X[:, 2 * nv :]}
+
+
+# The MIT-arm test plant: the drawing parameters plus a load (a4 != 0 so every parameter
+# is exercised), [a1, a2, a3, a4] in kg.m^2.
+MIT_A_TRUE = np.array([0.12, 0.03, 0.035, 0.006])
+# A persistently exciting reference for the MIT arm: two sinusoids on both joints plus a
+# third on q2 only, so that the relative angle q2 - q1 = 89 +- 35 deg stays inside the
+# linkage's 39..139 deg and sweeps cos/sin(q2 - q1) (needed to separate a3 from a4).
+MIT_PE_REF = sinusoid_reference(
+    np.deg2rad([45.0, 134.0]),
+    np.deg2rad([[30.0, 15.0, 0.0], [30.0, 15.0, 35.0]]),
+    np.array([[2.1, 5.3, 1.0], [2.1, 5.3, 3.7]]),
+)

@@ -53,8 +53,9 @@ def test_trapezoid_sampling_is_closer_to_continuous_adaptation_in_closed_loop():
     # The MIT-arm loop at the paper's 200 Hz, a_hat(0) = 0, Gamma = 1: the estimate after
     # 1 s compared with the continuous-time closed loop (controller and adaptation
     # evaluated at every RK4 stage, h = 0.5 ms).
+    from _control_helpers import MIT_A_TRUE as A_TRUE
+    from _control_helpers import MIT_PE_REF as PE_REF
     from _control_helpers import run_continuous, run_sampled
-    from test_control_adaptive import A_TRUE, PE_REF
 
     plant = PaperArmModel(A_TRUE)
 
@@ -311,8 +312,9 @@ def test_bounds_hold_in_closed_loop_and_adaptation_still_converges(stop_on_sign_
     # negative (min -0.004, -0.0013 kg.m^2: non-physical for a2) and a4 out to
     # -0.077 / +0.068. With the box a1..a3 in [0, 0.5], a4 in [-0.05, 0.05] the estimates
     # stay inside and still converge (true value inside the box).
+    from _control_helpers import MIT_A_TRUE as A_TRUE
+    from _control_helpers import MIT_PE_REF as PE_REF
     from _control_helpers import run_sampled
-    from test_control_adaptive import A_TRUE, PE_REF
 
     lo, hi = np.array([0.0, 0.0, 0.0, -0.05]), np.array([0.5, 0.5, 0.5, 0.05])
     runs = {}

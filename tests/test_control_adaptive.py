@@ -5,22 +5,19 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from _control_helpers import TwoLinkGravityArm, run_continuous, run_sampled, sinusoid_reference
+from _control_helpers import MIT_A_TRUE as A_TRUE
+from _control_helpers import MIT_PE_REF as PE_REF
+from _control_helpers import (
+    TwoLinkGravityArm,
+    run_continuous,
+    run_sampled,
+    sinusoid_reference,
+)
 from regressor_ctrl.control import AdaptationOptions, AdaptiveController, SlidingModeTerm
 from regressor_ctrl.exceptions import GainError, InvalidInputError, NonFiniteError, ShapeError
 from regressor_ctrl.models.mit_arm import PaperArmModel
 
 D = np.deg2rad
-# True plant: the drawing parameters plus a load (a4 != 0 so every parameter is exercised).
-A_TRUE = np.array([0.12, 0.03, 0.035, 0.006])
-# A persistently exciting reference for the MIT arm: two sinusoids on both joints plus a
-# third on q2 only, so that the relative angle q2 - q1 = 89 +- 35 deg stays inside the
-# linkage's 39..139 deg and sweeps cos/sin(q2 - q1) (needed to separate a3 from a4).
-PE_REF = sinusoid_reference(
-    D(np.array([45.0, 134.0])),
-    D(np.array([[30.0, 15.0, 0.0], [30.0, 15.0, 35.0]])),
-    np.array([[2.1, 5.3, 1.0], [2.1, 5.3, 3.7]]),
-)
 PAPER_GAINS = {"Lambda": [20.0, 15.0], "Kd": 2.0, "Gamma": 0.2}
 
 
