@@ -195,9 +195,9 @@ def test_headless_chromium_render_shows_the_arm_where_it_is(two_link_model, tmp_
         rgb = render_png(html, tmp_path)
     r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
     red = (r > 150) & (g < 90) & (b < 90)  # the robot (Phong-lit pure red)
-    # A blank canvas (the blue gradient background) has no red pixel at all; the arm,
-    # 0.7 m long and 4 cm wide, seen from 1.2 m covers about 1-2 % of the picture.
-    assert red.mean() > 0.003, f"only {red.mean():.4%} red pixels: the arm is not drawn"
+    # A blank canvas (the blue gradient background) has no red pixel at all; the arm
+    # covers 2.0 % of the picture (measured).
+    assert red.mean() > 0.005, f"only {red.mean():.4%} red pixels: the arm is not drawn"
     # The arm is where its kinematics put it: with the top camera the base is at the
     # picture's centre, x to the right, y up. Compare the direction of the red pixels'
     # centroid with the direction of the arm's centroid (points along both links).
@@ -212,3 +212,54 @@ def test_headless_chromium_render_shows_the_arm_where_it_is(two_link_model, tmp_
     # 10 degrees: the perspective of a slightly tilted top view and the boxes' width shift
     # the centroid a little; a wrong configuration (or a mirrored axis) is off by >> 10.
     assert abs(np.rad2deg(expected - measured)) < 10
+
+
+@pytest.fixture(scope="module")
+def mit_arm():
+    from regressor_ctrl.dynamics import RobotModel
+    from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
+
+    return RobotModel.from_urdf(MIT_ARM_URDF), MIT_ARM_URDF
+
+
+def test_closed_chain_is_displayed_closed_with_its_whole_tree(mit_arm):
+    arm, urdf = mit_arm
+    q = np.deg2rad([20.0, 100.0])
+    with time_limit(30), MeshcatViewer(arm, urdf=urdf) as viewer:
+        assert viewer.camera == "top"  # every joint turns about the world z axis
+        viewer.display(q, np.deg2rad([70.0, 160.0]))
+        q_tree = viewer.last_tree_q
+    # all four tree joints (shoulder, elbow, crank, coupler) are placed, and the loop is
+    # closed in what is drawn (closure residual in m)
+    assert q_tree.shape == (arm.pinocchio_model.nq,) == (4,)
+    np.testing.assert_allclose(q_tree, arm.tree_configuration(q))
+    assert np.linalg.norm(arm.closure_residual(q_tree)) < 1e-9
+    # the URDF's own shapes are used (not the stick figure): base, links, rotors, linkage
+    assert viewer.visual_model.ngeoms >= 6
+
+
+@pytest.mark.skipif(
+    _find_chromium() is None, reason="chromium not installed (.ci/run installs it)"
+)
+def test_headless_chromium_render_shows_the_mit_arm(mit_arm, tmp_path):
+    arm, urdf = mit_arm
+    q = np.deg2rad([20.0, 100.0])
+    with time_limit(120):
+        with MeshcatViewer(arm, urdf=urdf, color=(1.0, 0.0, 0.0, 1.0), ghost=False) as viewer:
+            viewer.display(q)
+            html = viewer.static_html()
+        rgb = render_png(html, tmp_path)
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    red = (r > 150) & (g < 90) & (b < 90)
+    # measured: 1.0 % of the 640x480 pixels are the arm (links, linkage, motors); none on
+    # a blank canvas (blue gradient, grey grid)
+    assert red.mean() > 0.004, f"only {red.mean():.4%} red pixels: the arm is not drawn"
+    # the tip is at l1 e(q1) + l2 e(q2) (paper frame, top view: x right, y up); the red
+    # pixel farthest from the base (the picture's centre) points that way
+    tip = arm.frame_position(q, "end_effector")[:2]
+    rows, cols = np.nonzero(red)
+    height, width = red.shape
+    dx, dy = cols - width / 2, -(rows - height / 2)
+    k = int(np.argmax(dx**2 + dy**2))
+    measured = np.arctan2(dy[k], dx[k])
+    assert abs(np.rad2deg(measured - np.arctan2(tip[1], tip[0]))) < 8

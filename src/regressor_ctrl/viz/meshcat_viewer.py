@@ -128,6 +128,10 @@ class MeshcatViewer:
     ----------
     url : str
         Web address of the viewer page.
+    camera : str or None
+        The camera preset in use ("top" or "oblique" once "auto" is resolved).
+    last_tree_q : numpy.ndarray or None
+        Tree configuration of the last :meth:`display` (for a closed chain, all its joints).
     """
 
     def __init__(
@@ -145,6 +149,7 @@ class MeshcatViewer:
         camera: str | None = "auto",
     ) -> None:
         meshcat, PinMeshcatVisualizer = _import_meshcat()
+
         self._tree = _TreeView(model)
         if color is not None:
             color = as_vector("color", color, 4).tolist()
@@ -177,8 +182,17 @@ class MeshcatViewer:
             self._robot.loadViewerModel(rootNodeName=f"{_ROOT}/robot", visual_color=color)
             self._ghost = None
             if ghost:
+                # COLLADA files keep their own materials in Meshcat; the ghost's copy of
+                # the shapes sends such meshes as plain triangles (already loaded by
+                # coal), so that every shape is drawn in the translucent ghost colour.
+                ghost_model = visual_model.copy()
+                for obj in ghost_model.geometryObjects:
+                    if obj.meshPath.lower().endswith(".dae") and hasattr(
+                        obj.geometry, "num_vertices"
+                    ):
+                        obj.meshPath = ""
                 self._ghost = PinMeshcatVisualizer(
-                    pin_model, None, visual_model, copy_models=False
+                    pin_model, None, ghost_model, copy_models=False
                 )
                 self._ghost.initViewer(viewer=self._vis)
                 self._ghost.loadViewerModel(
@@ -190,7 +204,9 @@ class MeshcatViewer:
         except BaseException:
             self.close()
             raise
-        self._last_q: np.ndarray | None = None
+        #: Tree configuration last displayed for the robot (``(tree nq,)``), e.g. to
+        #: check that a closed chain is drawn closed.
+        self.last_tree_q: np.ndarray | None = None
 
     # --- life cycle ---------------------------------------------------------------
     @property
@@ -216,20 +232,33 @@ class MeshcatViewer:
 
     # --- drawing ------------------------------------------------------------------
     def _set_camera(self, camera: str | None) -> None:
+        self.camera = camera
         if camera is None:
             return
+        import pinocchio as pin
+
         model = self._tree.pin_model
-        reach = max(robot_reach(model), 0.3)
+        data = model.createData()
+        q0 = pin.neutral(model)
+        pin.framesForwardKinematics(model, data, q0)
+        # size of the robot: farthest frame from the origin at the neutral configuration,
+        # plus the longest end body (a tip frame may be missing)
+        reach = max(float(np.linalg.norm(f.translation)) for f in data.oMf)
+        reach = max(reach, 0.5 * robot_reach(model), 0.3)
         if camera == "auto":
-            planar = all(
-                model.joints[j].shortname() == "JointModelRZ" for j in range(1, model.njoints)
+            # "top" when every joint axis is the world z axis (a horizontal planar arm)
+            planar = model.njoints > 1 and all(
+                model.joints[j].shortname() in ("JointModelRZ", "JointModelRevoluteUnaligned")
+                and abs(abs(float(_joint_axis_world(model, data, j)[2])) - 1.0) < 1e-9
+                for j in range(1, model.njoints)
             )
             camera = "top" if planar else "oblique"
+        self.camera = camera
         # Meshcat's camera node is Y-up ("rotated"): [x, height, -y].
         if camera == "top":
-            position = [0.0, 1.7 * reach, 1e-3]
+            position = [0.0, 1.6 * reach, 1e-3]
         else:
-            position = [1.3 * reach, 0.9 * reach, 1.3 * reach]
+            position = [1.4 * reach, 1.0 * reach, 1.4 * reach]
         self._vis["/Cameras/default/rotated/<object>"].set_property("position", position)
 
     def _tree_q(self, name: str, q: Any) -> np.ndarray:
@@ -245,7 +274,9 @@ class MeshcatViewer:
             Configurations of the model (rad or m; for a closed chain its independent
             coordinates, the whole linkage is drawn).
         """
-        self._robot.display(self._tree_q("q", q))
+        q_tree = self._tree_q("q", q)
+        self._robot.display(q_tree)
+        self.last_tree_q = q_tree
         if q_desired is not None:
             self.display_ghost(q_desired)
 
@@ -342,6 +373,15 @@ class MeshcatViewer:
             self.display(q, q_d)
 
         return callback
+
+
+def _joint_axis_world(model: Any, data: Any, j: int) -> np.ndarray:
+    """World direction of revolute joint ``j``'s axis (after ``forwardKinematics``)."""
+    joint = model.joints[j]
+    axis = np.array([0.0, 0.0, 1.0]) if joint.shortname() == "JointModelRZ" else None
+    if axis is None:
+        axis = np.asarray(joint.extract().axis, dtype=float)
+    return data.oMi[j].rotation @ axis
 
 
 def _stop_server(window: Any) -> None:
