@@ -71,3 +71,28 @@ def test_robust_term_reduces_the_error_caused_by_a_bounded_disturbance():
     # stays inside the layer (0.034 < 0.05), against 0.15 without. (Pure sgn: 0.033 deg.)
     assert errors["robust"] < 0.5 * errors["none"], errors
     assert s_max["robust"] < 0.05 < s_max["none"]
+
+
+def test_lyapunov_rate_with_the_robust_term_is_minus_s_kd_s_minus_eta_abs_s():
+    # Vdot = -s^T K_D s - sum_i eta_i |s_i| (sgn, no disturbance): an exact identity.
+    rng = np.random.default_rng(8)
+    plant = PaperArmModel([0.12, 0.03, 0.035, 0.006])
+    eta = np.array([0.4, 0.3])
+    Gamma = np.diag([0.5, 1.0, 2.0, 0.7])
+    ctrl = AdaptiveController(
+        PaperArmModel(), [20.0, 15.0], 2.0, Gamma, robust=SlidingModeTerm(eta)
+    )
+    L = np.diag([20.0, 15.0])
+    for _ in range(10):
+        q = np.array([0.4, 1.9]) + rng.normal(0, 0.3, 2)
+        v, q_d, v_d, a_d = (rng.normal(0, 1.0, 2) for _ in range(4))
+        a_hat = rng.normal(0, 0.1, 4)
+        s = (v - v_d) + L @ (q - q_d)
+        tau, a_dot = ctrl.continuous_law(q, v, q_d, v_d, a_d, a_hat)
+        acc = plant.forward_dynamics(q, v, tau)
+        H, C = plant.mass_matrix(q), plant.coriolis_matrix(q, v)
+        a_t = a_hat - plant.parameters
+        vdot = s @ H @ (acc - (a_d - L @ (v - v_d))) + s @ C @ s
+        vdot += a_t @ np.linalg.solve(Gamma, a_dot)
+        expected = -2.0 * (s @ s) - eta @ np.abs(s)
+        assert abs(vdot - expected) < 1e-11 * max(1.0, abs(expected))
