@@ -1,6 +1,7 @@
 """Simulated seconds per wall-clock second of the closed-loop simulator, same process.
 
-Cases (each a full :func:`regressor_ctrl.simulate` run with logging; median of 3 runs):
+Cases (each a full :func:`regressor_ctrl.simulate` run with logging; best of 3 runs, and
+best of 5 for the micro-timings, since other processes' load can only add time):
 
 - the MIT-arm case study: Slotine-Li adaptive controller (paper gains, a_hat(0) = 0) on
   the closed-form plant with the paper's imperfections, 200 Hz control, plant at 2 kHz;
@@ -43,10 +44,10 @@ Q_S, Q_E = np.deg2rad([20.0, 100.0]), np.deg2rad([70.0, 160.0])
 PANDA_Q0 = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 
 
-def median_us(fn, number: int = 300, repeat: int = 5) -> float:
-    """Median over ``repeat`` runs of the mean time of ``fn()`` in microseconds."""
+def best_us(fn, number: int = 300, repeat: int = 5) -> float:
+    """Best over ``repeat`` runs of the mean time of ``fn()`` in microseconds."""
     fn()
-    return float(np.median(timeit.repeat(fn, number=number, repeat=repeat))) / number * 1e6
+    return float(np.min(timeit.repeat(fn, number=number, repeat=repeat))) / number * 1e6
 
 
 def bench(label, plant, make_controller, traj, duration, control_rate, plant_rate, **kw):
@@ -61,12 +62,12 @@ def bench(label, plant, make_controller, traj, duration, control_rate, plant_rat
         **kw,
     )  # fmt: skip  (warm-up: caches, imports)
     walls = []
-    for _ in range(3):  # median of 3 runs: the machine is shared
+    for _ in range(3):  # best of 3 runs: the machine is shared, others' load only adds
         t0 = time.perf_counter()
         log = simulate(plant, ctrl, traj, duration, control_rate=control_rate,
                        plant_rate=plant_rate, **kw)  # fmt: skip
         walls.append(time.perf_counter() - t0)
-    wall = float(np.median(walls))
+    wall = float(np.min(walls))
     # bare cost at a mid-motion state
     k = log.n_samples // 3
     q, v, tau = log.q[k], log.v[k], log.tau_applied[k]
@@ -75,10 +76,10 @@ def bench(label, plant, make_controller, traj, duration, control_rate, plant_rat
         if kw.get("dynamics") == "constraint"
         else (plant.forward_dynamics)
     )
-    t_fd = median_us(lambda: fd(q, v, tau))
+    t_fd = best_us(lambda: fd(q, v, tau))
     probe = make_controller()
     qd, vd, ad = log.q_d[k], log.v_d[k], log.a_d[k]
-    t_ctrl = median_us(lambda: probe(0.1, q, v, qd, vd, ad))
+    t_ctrl = best_us(lambda: probe(0.1, q, v, qd, vd, ad))
     periods = log.n_samples - 1
     substeps = round(plant_rate / control_rate)
     bare = periods * (4 * substeps * t_fd + t_ctrl) * 1e-6
