@@ -269,3 +269,34 @@ def test_runs_in_the_simulator_with_a_3d_cartesian_trajectory():
     # Measured: 0.17 mm over the last 2 s (1.9 mm peak); plant at 2 kHz RK4.
     assert err[log.t >= 4.0].max() < 1e-3
     np.testing.assert_allclose(log.a_true, A_TRUE)  # the simulator read the parameterisation
+
+
+def test_ur5_reference_is_exact_and_tracks_a_circle_with_an_unknown_payload():
+    from regressor_ctrl import RobotModel, add_payload, payload_parameters
+    from regressor_ctrl.control import AdaptationOptions
+
+    nominal = RobotModel.from_example_robot_data("ur5")
+    plant = add_payload(nominal, "wrist_3_link", 3.0, com=(0.0, 0.05, 0.05))
+    param = payload_parameters(nominal, "wrist_3_link")
+    q0 = np.array([0.0, -1.2, 1.5, -1.9, -1.57, 0.0])
+    worst = {}
+    for frozen in (False, True):
+        ctrl = CartesianAdaptiveController(
+            param,
+            "tool0",
+            10.0,
+            20.0,
+            [20, 2, 2, 2, 0.2, 0.2, 0.2, 0.2, 0.2, 0.2],
+            options=AdaptationOptions(frozen=frozen),
+            null_space_gain=2.0,
+            q_null=q0,
+        )
+        x0 = ctrl.task_position(q0)
+        desired = circle(x0 - np.array([0.1, 0.0, 0.0]), 0.1, np.pi, axes=(0, 2))
+        if not frozen:
+            assert_reference_is_exact_derivative(ctrl, q0, np.random.default_rng(1), desired)
+        log, err = cartesian_errors(ctrl, plant, desired, q0, 4.0, 1000.0, 2)
+        worst[frozen] = err[log["t"] >= 3.0].max()
+    # Measured over the last second: 0.25 mm adapting the 3 kg payload, 88 mm ignoring it.
+    assert worst[False] < 1e-3
+    assert worst[False] < 0.05 * worst[True]
