@@ -9,7 +9,7 @@ import pinocchio as pin
 import pytest
 
 from closed_chain_cases import CASES, NON_PARALLELOGRAM, fresh, load, random_states
-from regressor_ctrl.closed_chain import LoopReduction, parse_loop_closures
+from regressor_ctrl.closed_chain import ClosedChainModel, LoopReduction, parse_loop_closures
 from regressor_ctrl.dynamics import RobotModel
 from regressor_ctrl.exceptions import (
     ClosureError,
@@ -217,8 +217,8 @@ def test_configuration_where_the_loop_cannot_close_raises():
     # crank 0.21 m: the loop closes only for crank angles away from 0 and pi
     text = Path(CASES["crank_rocker"]).read_text()
     text = text.replace('<origin xyz="0.08 0 0"/>', '<origin xyz="0.21 0 0"/>')
-    model = RobotModel.from_urdf(text)
-    model.reduction.check_limits = False
+    tree = RobotModel.from_pinocchio(pin.buildModelFromXML(text))
+    model = ClosedChainModel.from_tree(tree, parse_loop_closures(text), check_limits=False)
     with pytest.raises(
         ConfigurationOutOfRangeError, match="the loop cannot close there"
     ) as info:
@@ -280,8 +280,6 @@ def test_continuous_joint_is_rejected_with_unsupported_joint_error():
 def test_rocker_driven_four_bar_cannot_pass_its_dead_centre():
     """Driven by the rocker, the crank-rocker only reaches rocker angles 83.1..132.8 deg;
     beyond them the loop cannot close (the crank would have to pass a dead centre)."""
-    from regressor_ctrl.closed_chain import ClosedChainModel
-
     base = load("crank_rocker")
     model = ClosedChainModel.from_tree(
         base.tree, base.closures, independent_joints=["rocker_joint"], check_limits=False
@@ -292,3 +290,13 @@ def test_rocker_driven_four_bar_cannot_pass_its_dead_centre():
         model.tree_configuration(np.deg2rad([80.0]))
     with pytest.raises(ConfigurationOutOfRangeError, match="the loop cannot close"):
         model.tree_configuration(np.deg2rad([136.0]))
+
+
+def test_reference_assembly_outside_the_joint_limits_is_reported():
+    # with a 0.21 m crank the assembly nearest mid-limits puts the rocker outside 75..140
+    text = Path(CASES["crank_rocker"]).read_text()
+    text = text.replace('<origin xyz="0.08 0 0"/>', '<origin xyz="0.21 0 0"/>')
+    with pytest.raises(
+        ClosureNotSatisfiableError, match="closes near the reference configuration only with"
+    ):
+        RobotModel.from_urdf(text)

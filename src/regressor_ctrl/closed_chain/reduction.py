@@ -189,6 +189,11 @@ class LoopReduction:
         s = np.linalg.svd(J0, compute_uv=False)
         self.rank = int(np.sum(s > _RANK_RTOL * max(s.max(initial=0.0), 1e-300)))
         dof = self.n - self.rank
+        if dof == 0:
+            raise ClosureError(
+                f"the closures leave the tree no degree of freedom ({self.n} joints, "
+                f"{self.rank} independent closure equations): the structure is rigid"
+            )
         if self.k < dof:
             raise UnderdeterminedClosureError(
                 f"the closed chain has {dof} degrees of freedom but {self.k} independent "
@@ -209,6 +214,17 @@ class LoopReduction:
                 f"reference configuration (cond(E_i N) = {cond:.2e}); choose joints whose "
                 "motion changes the loop's shape, e.g. the actuated ones"
             )
+        if self.check_limits:
+            try:
+                self._check_dependent_limits(qt0[self.independent], qt0)
+            except ConfigurationOutOfRangeError as exc:
+                raise ClosureNotSatisfiableError(
+                    0.0,
+                    "the loop closes near the reference configuration only with "
+                    + str(exc).split("linkage's range: ", 1)[-1]
+                    + "; pass a reference tree configuration on the intended branch, or "
+                    "check the joint limits",
+                ) from None
         self.reference_tree = qt0
         self.reference_tree.setflags(write=False)
         ref = self._kinematics(qt0[self.independent].copy(), qt0)
