@@ -156,3 +156,45 @@ def test_case_study_command_prints_table_and_writes_results_json(capsys, tmp_pat
     assert len(data["scenarios"]["no_load"]["adaptive"]["a_hat_final"]) == 4
     assert all(data["paper_findings"].values())
     assert len(list(tmp_path.glob("*.png"))) == 9
+
+
+def _meshcat_children() -> list[int]:
+    """Pids of live meshcat servers started by this process."""
+    import os
+
+    pids = []
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            cmd = (entry / "cmdline").read_bytes().replace(b"\0", b" ")
+            stat = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        mine = int(stat[1]) == os.getpid() and stat[0] != "Z"
+        if mine and b"meshcat.servers.zmqserver" in cmd:
+            pids.append(int(entry.name))
+    return pids
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to list processes")
+def test_simulate_viz_shows_the_run_and_stops_the_viewer(capsys):
+    pytest.importorskip("meshcat")
+    argv = ["simulate", str(MIT_ARM_URDF), "--controller", "pd", "--kp", "40", "--kd", "2",
+            "--duration", "0.3", "--control-rate", "200", "--viz"]  # fmt: skip
+    assert main(argv) == 0
+    err = capsys.readouterr().err
+    assert "Meshcat viewer: http://" in err
+    assert _meshcat_children() == []  # the server was stopped (stdin is not a tty)
+    # and the check above does see a running server:
+    from regressor_ctrl.viz import MeshcatViewer
+
+    with MeshcatViewer(mit_arm_model()) as viewer:
+        assert _meshcat_children() == [viewer._server_proc.pid]
+    assert _meshcat_children() == []
+
+
+def mit_arm_model():
+    from regressor_ctrl.dynamics import RobotModel
+
+    return RobotModel.from_urdf(MIT_ARM_URDF)
