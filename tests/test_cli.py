@@ -198,3 +198,17 @@ def mit_arm_model():
     from regressor_ctrl.dynamics import RobotModel
 
     return RobotModel.from_urdf(MIT_ARM_URDF)
+
+
+def test_progress_bar_appears_only_for_runs_longer_than_its_delay(capsys):
+    from regressor_ctrl.cli import _ProgressBar
+
+    quick = _ProgressBar(2.0, delay=60.0)
+    quick.update(1.0)
+    quick.finish()
+    assert capsys.readouterr().err == ""
+    slow = _ProgressBar(2.0, delay=0.0)
+    slow.update(1.0)
+    slow.finish()
+    err = capsys.readouterr().err
+    assert "50.0%" in err and "100.0%" in err and err.endswith("\n")
