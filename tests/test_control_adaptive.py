@@ -351,3 +351,21 @@ def test_panda_payload_adaptation_cuts_tracking_error_at_least_5x(panda):
     # The payload mass is well excited (gravity on every pitch joint): within 1 %
     # (measured 2.004 kg vs 2.0 kg).
     assert abs(a_hat[0] - a_true[0]) < 0.01 * a_true[0]
+
+
+def test_bare_model_means_all_parameters(panda):
+    from regressor_ctrl.parameterization import all_parameters
+
+    nominal, _ = panda
+    rng = np.random.default_rng(11)
+    a0 = nominal.parameters * rng.uniform(0.8, 1.2, 70)
+    bare = AdaptiveController(nominal, 10.0, 20.0, 0.5, a_hat0=a0)
+    explicit = AdaptiveController(all_parameters(nominal), 10.0, 20.0, 0.5, a_hat0=a0)
+    assert bare.parameter_names == explicit.parameter_names == list(nominal.parameter_names)
+    for k in range(3):
+        q = PANDA_Q0 + rng.normal(0, 0.2, 7)
+        args = (q, rng.normal(0, 1, 7), q + 0.01, rng.normal(0, 1, 7), rng.normal(0, 1, 7))
+        np.testing.assert_allclose(
+            bare(0.01 * k, *args), explicit(0.01 * k, *args), rtol=1e-12
+        )
+        np.testing.assert_allclose(bare.a_hat, explicit.a_hat, rtol=1e-12)
