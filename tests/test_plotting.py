@@ -118,3 +118,16 @@ def test_cartesian_log_errors_are_plotted_in_millimetres():
     assert len(axes) == 3
     np.testing.assert_allclose(axes[2].get_lines()[0].get_ydata(), 2.0)
     assert "(mm)" in axes[0].get_ylabel()
+
+
+def test_many_parameters_show_the_error_norm_instead_of_a_legend():
+    log = fake_log(0.01)
+    rng = np.random.default_rng(0)
+    log.a_true = rng.normal(size=40)
+    log.a_hat = np.outer(1 - np.exp(-5 * log.t), log.a_true)  # converges to a_true
+    log.parameter_names = [f"p{i}" for i in range(40)]
+    (ax,) = plot_parameter_estimates(log).get_axes()
+    norm_line = next(ln for ln in ax.get_lines() if ln.get_label() == "|a_hat - a_true|")
+    expected = np.exp(-5 * log.t) * np.linalg.norm(log.a_true)
+    np.testing.assert_allclose(norm_line.get_ydata(), expected, rtol=1e-12, atol=1e-12)
+    assert len(ax.get_legend().get_texts()) == 1

@@ -144,6 +144,7 @@ def plot_parameter_estimates(
     title: str | None = None,
     mark_times: Sequence[float] = (),
     ylabel: str = "parameter value (SI units)",
+    max_legend: int = 12,
 ):
     """Parameter estimates ``a_hat(t)`` vs time, with the true values as dashed lines.
 
@@ -163,6 +164,10 @@ def plot_parameter_estimates(
         Times (s) marked by dotted vertical lines.
     ylabel : str
         Label of the vertical axis (say the unit).
+    max_legend : int
+        With more parameters than this, the lines are not named: the figure shows the
+        estimation errors ``a_hat_i - a_true_i`` and their norm (when ``a_true`` is known),
+        or the bare estimates.
 
     Returns
     -------
@@ -189,18 +194,32 @@ def plot_parameter_estimates(
         else [f"a{i + 1}" for i in range(m)]
     )
     fig, (ax,) = _new_figure(1, row_height=3.2)
-    colors = [f"C{i % 10}" for i in range(m)]
-    for i in range(m):
-        ax.plot(log.t, a_hat[:, i], color=colors[i], label=f"{names[i]} estimate")
+    if m > max_legend:
+        # Too many lines to name: draw the estimation errors a_hat_i - a_true_i (or the
+        # estimates) unlabelled, and the error norm in bold.
         if a_true is not None:
-            ax.axhline(float(a_true[i]), color=colors[i], linestyle="--", linewidth=1)
-    if a_true is not None:
-        ax.plot([], [], color="k", linestyle="--", linewidth=1, label="true values")
+            err = a_hat - np.asarray(a_true, dtype=float)
+            ax.plot(log.t, err, linewidth=0.7, alpha=0.6)
+            ax.plot(log.t, np.linalg.norm(err, axis=1), color="k", linewidth=2.0,
+                    label="|a_hat - a_true|")  # fmt: skip
+            ax.set_ylabel(f"estimate - true ({m} parameters)")
+            ax.legend(loc="best", fontsize="small")
+        else:
+            ax.plot(log.t, a_hat, linewidth=0.7)
+            ax.set_ylabel(f"{ylabel} ({m} parameters)")
+    else:
+        colors = [f"C{i % 10}" for i in range(m)]
+        for i in range(m):
+            ax.plot(log.t, a_hat[:, i], color=colors[i], label=f"{names[i]} estimate")
+            if a_true is not None:
+                ax.axhline(float(a_true[i]), color=colors[i], linestyle="--", linewidth=1)
+        if a_true is not None:
+            ax.plot([], [], color="k", linestyle="--", linewidth=1, label="true values")
+        ax.set_ylabel(ylabel)
+        ax.legend(loc="best", fontsize="small", ncol=2)
     _mark_times(ax, mark_times)
     ax.set_xlabel("time (s)")
-    ax.set_ylabel(ylabel)
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="best", fontsize="small", ncol=2)
     if title:
         fig.suptitle(title)
     if path is not None:
