@@ -148,6 +148,10 @@ def test_divergence_stops_with_time_and_joint():
     # 0.370 s; the zero-order hold lags a little (measured 0.384 s)
     assert 0.36 < err.time < 0.40
     assert "joint(s) [0]" in str(err) and "max_velocity" in str(err)
+    # the log up to the last control instant before it is attached, finite
+    log = err.log.check()
+    assert log.t[-1] <= err.time < log.t[-1] + 1 / 200
+    assert np.abs(log.v[-1, 0]) < 1e3
 
 
 class _NaNPlant(UnitInertia):
@@ -167,8 +171,9 @@ def test_non_finite_state_is_reported_not_logged():
 
 
 def test_non_finite_controller_output_raises():
-    with pytest.raises(SimulationDivergedError, match="controller returned a non-finite"):
+    with pytest.raises(SimulationDivergedError, match="controller returned a non-finite") as e:
         simulate(UnitInertia(2), Constant([np.nan, 0.0]), _args()[2], 1.0)
+    assert e.value.log is None  # it failed at the first step
 
 
 def test_cartesian_trajectory_logs_frame_error_in_mm():
@@ -295,6 +300,7 @@ def test_closed_chain_driven_out_of_its_range_stops_with_time():
         # 2 N.m open loop on the crank opens the elbow beyond its 139 deg stop
         simulate(arm, Constant([0.0, 2.0]), traj, 1.0, plant_rate=1000.0)
     assert isinstance(info.value.__cause__, ConfigurationOutOfRangeError)
+    assert info.value.log.t[-1] <= info.value.time
     assert 0.1 < info.value.time < 0.3  # measured 0.177 s
 
 

@@ -164,7 +164,10 @@ def simulate(
     ModelError
         The plant is not a model the simulator can integrate.
     SimulationDivergedError
-        Non-finite state or torque, or a speed above ``max_velocity``, with time and joints.
+        Non-finite state or torque, a speed above ``max_velocity`` or a failure of the
+        plant's dynamics, with ``time`` and ``joints``; its attribute ``log`` holds the
+        (finite) :class:`SimulationLog` of the control instants before it, for
+        inspection (``None`` if it failed at the first one).
     """
     # --- plant ----------------------------------------------------------------------
     for attr in ("nv", "forward_dynamics"):
@@ -304,6 +307,34 @@ def simulate(
 
     f = accel if friction is None else accel_friction
 
+    def build(n: int) -> SimulationLog:
+        """Return the log of the first ``n`` rows."""
+        names = None
+        if A_hat is not None:
+            pn = getattr(controller, "parameter_names", None)
+            names = None if pn is None else [str(x) for x in pn]
+        joint_names = getattr(plant, "joint_names", None)
+        extras = {} if rates is None else {"time_scale_rate": rates[:n]}
+        return SimulationLog(
+            t=T[:n], q=Q[:n], v=V[:n], q_d=QD[:n], v_d=VD[:n], a_d=AD[:n],
+            tau_cmd=TC[:n], tau_applied=TA[:n],
+            a_hat=None if A_hat is None else A_hat[:n], s=None if S is None else S[:n],
+            parameter_names=names, a_true=a_true_value if A_hat is not None else None,
+            q_meas=QM[:n], v_meas=VM[:n], x=None if X is None else X[:n], frame=frame,
+            joint_names=None if joint_names is None else [str(x) for x in joint_names],
+            control_rate=control_rate, plant_rate=plant_rate, extras=extras,
+            metadata={
+                "plant": _describe(plant), "controller": _describe(controller),
+                "trajectory": _describe(trajectory), "imperfections": _describe(imp),
+                "dynamics": dynamics,
+            },
+        )  # fmt: skip
+
+    def diverged(error: SimulationDivergedError, n: int) -> SimulationDivergedError:
+        """Attach the log of the ``n`` rows recorded before the divergence."""
+        error.log = build(n) if n > 0 else None  # type: ignore[attr-defined]
+        return error
+
     for k in range(n_rows):
         t = T[k]
         qm, vm = res.measure(q, v, rng)
@@ -315,10 +346,10 @@ def simulate(
                 hint="a controller returns one torque per joint",
             )  # fmt: skip
         if not np.all(np.isfinite(tau)):
-            raise SimulationDivergedError(
+            raise diverged(SimulationDivergedError(
                 float(t), np.flatnonzero(~np.isfinite(tau)).tolist(),
                 "the controller returned a non-finite torque",
-            )  # fmt: skip
+            ), k)  # fmt: skip
         if observe is not None:
             observe(t, tau)
         if delay:
@@ -362,10 +393,10 @@ def simulate(
                     q, v = rk4_step(f, q, v, h)
                 except (ModelError, np.linalg.LinAlgError) as exc:
                     # e.g. a closed chain driven out of its range, a singular inertia
-                    raise SimulationDivergedError(
+                    raise diverged(SimulationDivergedError(
                         float(t + j * h), list(range(nv)),
                         f"the plant's dynamics failed ({type(exc).__name__}: {exc})",
-                    ) from exc  # fmt: skip
+                    ), k + 1) from exc  # fmt: skip
                 # fast test: |v_i| <= ||v|| < max_velocity, and NaN fails the comparison
                 # (q's update is a combination of the velocities v_next is built from)
                 if not (v @ v < vmax2 and math.isfinite(q.sum())):
@@ -378,27 +409,11 @@ def simulate(
                         if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v)))
                         else f"speed above max_velocity = {max_velocity:g}"
                     )
-                    raise SimulationDivergedError(float(t + (j + 1) * h), joints, what)
+                    raise diverged(
+                        SimulationDivergedError(float(t + (j + 1) * h), joints, what), k + 1
+                    )
 
-    names = None
-    if A_hat is not None:
-        pn = getattr(controller, "parameter_names", None)
-        names = None if pn is None else [str(x) for x in pn]
-    joint_names = getattr(plant, "joint_names", None)
-    extras = {} if rates is None else {"time_scale_rate": rates}
-    return SimulationLog(
-        t=T, q=Q, v=V, q_d=QD, v_d=VD, a_d=AD, tau_cmd=TC, tau_applied=TA,
-        a_hat=A_hat, s=S, parameter_names=names,
-        a_true=a_true_value if A_hat is not None else None,
-        q_meas=QM, v_meas=VM, x=X, frame=frame,
-        joint_names=None if joint_names is None else [str(x) for x in joint_names],
-        control_rate=control_rate, plant_rate=plant_rate, extras=extras,
-        metadata={
-            "plant": _describe(plant), "controller": _describe(controller),
-            "trajectory": _describe(trajectory), "imperfections": _describe(imp),
-            "dynamics": dynamics,
-        },
-    )  # fmt: skip
+    return build(n_rows)
 
 
 def _resolve_a_true(a_true: Any, controller: Any, plant: Any) -> np.ndarray | None:
