@@ -236,6 +236,15 @@ def test_closed_chain_is_displayed_closed_with_its_whole_tree(mit_arm):
     assert np.linalg.norm(arm.closure_residual(q_tree)) < 1e-9
     # the URDF's own shapes are used (not the stick figure): base, links, rotors, linkage
     assert viewer.visual_model.ngeoms >= 6
+    assert not any(g.name.startswith("joint_") for g in viewer.visual_model.geometryObjects)
+
+
+def test_the_mit_arm_finds_its_own_urdf_shapes_without_being_told(mit_arm):
+    arm, urdf = mit_arm
+    with time_limit(30), MeshcatViewer(arm, ghost=False) as viewer:
+        names = sorted(g.name for g in viewer.visual_model.geometryObjects)
+    with time_limit(30), MeshcatViewer(arm, urdf=urdf, ghost=False) as viewer:
+        assert names == sorted(g.name for g in viewer.visual_model.geometryObjects)
 
 
 @pytest.mark.skipif(

@@ -26,6 +26,7 @@ import os
 import time
 import weakref
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -94,6 +95,23 @@ class _TreeView:
             if isinstance(path, (str, os.PathLike)) and os.path.isfile(path):
                 self.urdf_path = os.fspath(path)
                 break
+        if self.xml_text is None and self.urdf_path is None:
+            self.urdf_path = _known_urdf(pin_model)
+
+
+def _known_urdf(pin_model: Any) -> str | None:
+    """Return the library's own URDF for a model built from it (robot, joint names match).
+
+    Models do not remember their file; the MIT arm's shapes are found here so that
+    ``MeshcatViewer(RobotModel.from_urdf(MIT_ARM_URDF))`` shows them without ``urdf=``.
+    """
+    from ..models.mit_arm import MIT_ARM_URDF
+
+    if pin_model.name != "mit_arm" or not os.path.isfile(MIT_ARM_URDF):
+        return None
+    text = Path(MIT_ARM_URDF).read_text(encoding="utf-8")
+    names = [pin_model.names[j] for j in range(1, pin_model.njoints)]
+    return os.fspath(MIT_ARM_URDF) if all(f'name="{n}"' in text for n in names) else None
 
 
 class MeshcatViewer:
