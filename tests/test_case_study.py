@@ -143,6 +143,27 @@ def test_reduced_and_closed_form_plants_give_the_same_run(results):
         np.testing.assert_allclose(q_fast, q_reduced, rtol=0, atol=1e-8)
 
 
+def test_constraint_dynamics_plant_gives_the_same_no_load_runs(results):
+    # Pinocchio's constraintDynamics on the closed tree: an independent dynamics path.
+    # Measured agreement with the reduced model: 1e-15 rad (the parallelogram's proximal
+    # solve converges exactly); 1e-9 rad allows for other Pinocchio builds.
+    other = run_case_study(CaseStudyConfig(plant="constraint"), scenarios=["no_load"])
+    assert list(other.runs) == ["no_load"]
+    assert set(other.findings()) == {"adaptive_beats_pd_no_load"}
+    assert other.plant.startswith("constraint dynamics")
+    for name, run in other["no_load"].items():
+        np.testing.assert_allclose(
+            run.log.q, results["no_load"][name].log.q, rtol=0, atol=1e-9, err_msg=name
+        )
+
+
+def test_scenario_subsets_run_what_they_need():
+    with pytest.raises(InvalidInputError, match="subset"):
+        run_case_study(scenarios=["heavy"])
+    with pytest.raises(InvalidInputError, match="subset"):
+        run_case_study(scenarios=[])
+
+
 def test_true_paper_parameters_rejects_a_model_of_another_form():
     class NotTheArm(PaperArmModel):
         def regressor(self, q, v, vr, ar):  # adds a gravity-like term in cos(q1)

@@ -50,7 +50,7 @@ from __future__ import annotations
 import json
 import os
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -85,6 +85,13 @@ CONTROLLERS: tuple[str, ...] = ("pd", "computed_torque", "adaptive")
 #: joint 1; 1.0 kg drives PD and the adaptive controller into saturation on joint 1).
 LARGE_LOAD_MASS: float = 0.6
 
+#: Simulated plants and their descriptions.
+_PLANTS: dict[str, str] = {
+    "reduced": "reduced closed-chain model of urdf/mit_arm.urdf",
+    "closed_form": "closed-form paper model with the URDF's parameters",
+    "constraint": "constraint dynamics (Pinocchio) of the closed tree of urdf/mit_arm.urdf",
+}
+
 _LOAD_LINK = "end_effector"
 
 
@@ -111,9 +118,11 @@ class CaseStudyConfig:
     imperfections : Imperfections or None
         Plant and sensor imperfections; ``None`` gives the MIT-arm preset, use
         ``Imperfections.ideal()`` for a perfect plant.
-    plant : {"reduced", "closed_form"}
+    plant : {"reduced", "closed_form", "constraint"}
         ``"reduced"``: the URDF's closed chain reduced to ``(q1, q2)``; ``"closed_form"``:
-        the paper's model with the reduced model's true parameters (faster).
+        the paper's model with the reduced model's true parameters (faster);
+        ``"constraint"``: the URDF's closed tree integrated with Pinocchio's
+        ``constraintDynamics`` (an independent dynamics path).
     seed : int
         Seed of the sensor noise.
     """
@@ -135,9 +144,9 @@ class CaseStudyConfig:
     seed: int = 0
 
     def __post_init__(self) -> None:
-        if self.plant not in ("reduced", "closed_form"):
+        if self.plant not in _PLANTS:
             raise InvalidInputError(
-                f"plant must be 'reduced' or 'closed_form', got {self.plant!r}"
+                f"plant must be one of {sorted(_PLANTS)}, got {self.plant!r}"
             )
         for name in ("motion_time", "duration", "control_rate", "plant_rate", "gamma", "kd"):
             value = float(getattr(self, name))
@@ -422,38 +431,50 @@ class CaseStudyResults:
           maximum error (over the whole run) of the three on both joints;
         - ``warm_adaptive_within_1deg``: warm-started, the adaptive errors stay within
           1 deg on both joints over the whole run.
+
+        Findings whose scenarios were not run are left out.
         """
         r = self.runs
+        out: dict[str, bool] = {}
 
         def whole(run: RunResult) -> np.ndarray:
             return np.maximum(run.max_error_deg, run.max_error_deg_after)
 
-        nl, ll = r["no_load"], r["large_load"]
-        ct_increase = ll["computed_torque"].max_error_deg - nl["computed_torque"].max_error_deg
-        return {
-            "adaptive_beats_pd_no_load": bool(
+        if "no_load" in r:
+            nl = r["no_load"]
+            out["adaptive_beats_pd_no_load"] = bool(
                 np.all(
                     nl["adaptive"].error_end_of_motion_deg < nl["pd"].error_end_of_motion_deg
                 )
-            ),
-            "pd_does_not_settle_large_load": bool(
+            )
+        if "large_load" in r:
+            ll = r["large_load"]
+            out["pd_does_not_settle_large_load"] = bool(
                 np.all(ll["pd"].max_error_deg_after > 1.0)
                 and np.all(
                     ll["pd"].max_error_deg_after > 10 * ll["adaptive"].max_error_deg_after
                 )
                 and ll["pd"].settling_time.max() > self.config.motion_time + 0.2
-            ),
-            "computed_torque_degrades_most_on_joint_2": bool(
+            )
+        if "no_load" in r and "large_load" in r:
+            ct_increase = (
+                r["large_load"]["computed_torque"].max_error_deg
+                - r["no_load"]["computed_torque"].max_error_deg
+            )
+            out["computed_torque_degrades_most_on_joint_2"] = bool(
                 np.all(ct_increase > 0) and ct_increase[1] > ct_increase[0]
-            ),
-            "adaptive_best_large_load": bool(
+            )
+        if "large_load" in r:
+            ll = r["large_load"]
+            out["adaptive_best_large_load"] = bool(
                 np.all(whole(ll["adaptive"]) < whole(ll["pd"]))
                 and np.all(whole(ll["adaptive"]) < whole(ll["computed_torque"]))
-            ),
-            "warm_adaptive_within_1deg": bool(
+            )
+        if "large_load_warm" in r:
+            out["warm_adaptive_within_1deg"] = bool(
                 np.all(whole(r["large_load_warm"]["adaptive"]) < 1.0)
-            ),
-        }
+            )
+        return out
 
     # --- output -----------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
@@ -617,6 +638,7 @@ def _simulate(
         v0=np.zeros(2),
         seed=config.seed,
         callback=callback,
+        dynamics="constraint" if config.plant == "constraint" else "reduced",
     )
 
 
@@ -625,6 +647,7 @@ def run_case_study(
     *,
     callback_factory: Callable[[str, str, Any], Callable[..., Any] | None] | None = None,
     on_run: Callable[[RunResult], None] | None = None,
+    scenarios: Sequence[str] | None = None,
 ) -> CaseStudyResults:
     """Run the nine simulations of the case study.
 
@@ -632,6 +655,9 @@ def run_case_study(
     ----------
     config : CaseStudyConfig, optional
         Settings (default: the paper's).
+    scenarios : sequence of str, optional
+        A subset of :data:`SCENARIOS` (default all); ``"large_load_warm"`` also runs
+        ``"large_load"``, whose estimates it starts from.
     callback_factory : callable, optional
         ``callback_factory(scenario, controller, plant) -> callback or None``, passed as
         ``simulate(..., callback=...)`` (e.g. a Meshcat live view).
@@ -652,13 +678,23 @@ def run_case_study(
     controller_model = PaperArmModel()  # the controller's model: the paper's closed form
     started = time.perf_counter()
 
-    plants = {
-        "no_load": build_plant(config, load_mass=0.0),
-        "large_load": build_plant(config, load_mass=config.load_mass),
-    }
-    plants["large_load_warm"] = plants["large_load"]
+    wanted = set(SCENARIOS if scenarios is None else scenarios)
+    unknown = wanted - set(SCENARIOS)
+    if unknown or not wanted:
+        raise InvalidInputError(
+            f"scenarios must be a non-empty subset of {list(SCENARIOS)}, got {scenarios!r}"
+        )
+    if "large_load_warm" in wanted:
+        wanted.add("large_load")
+    plants = {}
+    if "no_load" in wanted:
+        plants["no_load"] = build_plant(config, load_mass=0.0)
+    if "large_load" in wanted:
+        plants["large_load"] = plants["large_load_warm"] = build_plant(
+            config, load_mass=config.load_mass
+        )
     runs: dict[str, dict[str, RunResult]] = {}
-    for scenario in SCENARIOS:
+    for scenario in (s for s in SCENARIOS if s in wanted):
         plant, a_true = plants[scenario]
         runs[scenario] = {}
         if scenario == "large_load_warm":
@@ -699,10 +735,9 @@ def run_case_study(
             runs[scenario][name] = run
             if on_run is not None:
                 on_run(run)
-    if config.plant == "reduced":
-        plant_text = "reduced closed-chain model of urdf/mit_arm.urdf"
-    else:
-        plant_text = "closed-form paper model with the URDF's parameters"
     return CaseStudyResults(
-        config=config, runs=runs, plant=plant_text, wall_time=time.perf_counter() - started
+        config=config,
+        runs=runs,
+        plant=_PLANTS[config.plant],
+        wall_time=time.perf_counter() - started,
     )

@@ -121,10 +121,11 @@ def build_parser() -> argparse.ArgumentParser:
     )
     cs.add_argument(
         "--plant",
-        choices=("reduced", "closed-form"),
+        choices=("reduced", "closed-form", "constraint"),
         default="reduced",
-        help="simulated plant: the URDF's reduced closed chain, or the paper's closed "
-        "form with the same parameters (5x faster)",
+        help="simulated plant: the URDF's reduced closed chain; the paper's closed form "
+        "with the same parameters (5x faster); or the URDF's closed tree on Pinocchio's "
+        "constraint dynamics (an independent path)",
     )
     cs.add_argument(
         "--ideal",
@@ -346,7 +347,7 @@ def _cmd_case_study(args: argparse.Namespace) -> int:
     out = _prepare_out(args.out)
     kwargs: dict[str, Any] = {
         "seed": args.seed,
-        "plant": "reduced" if args.plant == "reduced" else "closed_form",
+        "plant": args.plant.replace("-", "_"),
     }
     if args.load_mass is not None:
         kwargs["load_mass"] = args.load_mass
