@@ -125,6 +125,11 @@ def test_replay_shows_every_frame_of_a_log_and_live_callback_throttles(two_link_
         assert len(calls) in (10, 11)
         with pytest.raises(InvalidInputError):
             viewer.replay(log, speed=0.0)
+        # a Cartesian log (q_d holds x_d, 3 columns) is replayed without the ghost
+        calls.clear()
+        cartesian = SimpleNamespace(t=t, q=q, q_d=np.zeros((t.size, 3)), frame="tip")
+        assert viewer.replay(cartesian, realtime=False, fps=10) == 11
+        assert all(q_d is None for _, q_d in calls)
 
 
 def test_stick_figure_draws_models_without_visuals(two_link_model):

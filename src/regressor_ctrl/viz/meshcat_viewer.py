@@ -331,7 +331,8 @@ class MeshcatViewer:
         Parameters
         ----------
         log : SimulationLog
-            Needs ``t`` (N,), ``q`` (N, nq) and, for the ghost, ``q_d`` (N, nq).
+            Needs ``t`` (N,), ``q`` (N, nq) and, for the ghost, ``q_d`` (N, nq) (a
+            Cartesian log, with ``frame`` set, is replayed without the ghost).
         realtime : bool
             Pace the frames by the wall clock (``speed`` times real time); if False, send
             them as fast as possible.
@@ -349,7 +350,8 @@ class MeshcatViewer:
             raise InvalidInputError(f"speed and fps must be positive, got {speed}, {fps}")
         t = np.asarray(log.t, dtype=np.float64)
         q = np.asarray(log.q, dtype=np.float64)
-        q_d = getattr(log, "q_d", None)
+        # a Cartesian log's q_d holds x_d (m): no joint-space ghost then
+        q_d = None if getattr(log, "frame", None) is not None else getattr(log, "q_d", None)
         if t.size == 0:
             return 0
         frame_times = np.arange(t[0], t[-1] + 1e-12, speed / fps)
