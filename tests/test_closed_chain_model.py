@@ -213,6 +213,33 @@ def test_frame_kinematics_match_finite_differences(name):
     np.testing.assert_allclose(model.frame_jacobian_dot_v(q, v, frame), Jdot_fd @ v, atol=1e-8)
 
 
+@pytest.mark.parametrize("name", ALL)
+def test_frame_jacobian_dot_is_the_time_derivative_of_the_reduced_jacobian(name):
+    # d/dt (J_t G) = Jdot_t(G v) G + J_t Gdot(v), against Richardson-extrapolated central
+    # differences of frame_jacobian along q + t v, h = 1e-4: truncation O(h^4) (the
+    # skewed arm's high derivatives make h = 1e-3 too coarse: 5e-7), rounding ~ the
+    # position solve's ~1e-15 smoothness / h ~ 1e-11; measured <= 5e-11 relative over
+    # 10 states, asserted 1e-9. Plus the exact identity with frame_jacobian_dot_v
+    # (rounding only: measured <= 1e-15, asserted 1e-12). The crank-rocker's coupler
+    # moves (its rocker frame sits on the fixed rocker axis, J = 0 there).
+    model = fresh(name)
+    frame = {"mit_arm": "end_effector", "crank_rocker": "coupler", "skewed_arm": "tool"}[name]
+    h = 1e-4
+    for q, v, *_ in random_states(model, 3, seed=23, scale=1.0):
+        dJ = model.frame_jacobian_dot(q, v, frame)
+        assert dJ.shape == (3, model.nv)
+
+        def rate(k, q=q, v=v):
+            Jp, Jm = (model.frame_jacobian(q + s * k * v, frame) for s in (1.0, -1.0))
+            return (Jp - Jm) / (2 * k)
+
+        fd = (4 * rate(h) - rate(2 * h)) / 3
+        scale = _scale(dJ)
+        assert np.abs(dJ - fd).max() / scale < 1e-9
+        jdv = model.frame_jacobian_dot_v(q, v, frame)
+        assert np.abs(dJ @ v - jdv).max() / _scale(jdv) < 1e-12
+
+
 def test_mit_arm_end_effector_is_the_paper_forward_kinematics():
     model = load("mit_arm")
     for q, *_ in random_states(model, 5, seed=17):

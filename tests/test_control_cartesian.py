@@ -98,6 +98,34 @@ def test_redundant_jacobian_reference_acceleration_is_exact_on_panda(panda, null
         )
 
 
+def test_jdot_matrix_of_the_model_gives_the_same_reference_as_polarisation(panda):
+    # RobotModel / ClosedChainModel.frame_jacobian_dot (one call) against the fallback
+    # that builds Jdot from frame_jacobian_dot_v by polarisation (2 nv calls): the same
+    # qr_ddot up to rounding (measured <= 1e-14 relative; asserted 1e-11).
+    from regressor_ctrl import RobotModel
+    from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
+
+    nominal, _ = panda
+    mit = RobotModel.from_urdf(MIT_ARM_URDF)
+    rng = np.random.default_rng(9)
+    cases = [
+        (nominal, "panda_hand", {"null_space_gain": 3.0, "q_null": PANDA_Q0}, PANDA_Q0),
+        (mit, "end_effector", {"axes": (0, 1)}, np.array([D(45.0), D(134.0)])),
+    ]
+    for model, frame, kwargs, q0 in cases:
+        ctrl = CartesianAdaptiveController(model, frame, 10.0, 5.0, 1.0, **kwargs)
+        assert ctrl._jdot_matrix is not None  # the model's own Jdot is found
+        q, v = q0 + rng.normal(0, 0.05, q0.size), rng.normal(0, 1.0, q0.size)
+        desired = (ctrl.task_position(q) + 0.01, np.full(ctrl.r, 0.1), np.full(ctrl.r, -0.2))
+        qr_dot, qr_ddot = ctrl.reference(q, v, *desired)
+        ctrl._jdot_matrix = None  # force the polarisation fallback
+        qr_dot_p, qr_ddot_p = ctrl.reference(q, v, *desired)
+        np.testing.assert_array_equal(qr_dot, qr_dot_p)
+        np.testing.assert_allclose(
+            qr_ddot, qr_ddot_p, rtol=0, atol=1e-11 * np.abs(qr_ddot).max()
+        )
+
+
 def test_reference_velocity_maps_to_the_desired_task_velocity(panda):
     nominal, _ = panda
     ctrl = CartesianAdaptiveController(

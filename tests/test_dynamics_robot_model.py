@@ -206,6 +206,61 @@ def test_frame_jacobian_dot_v_on_panda(panda, rng):
     assert np.allclose(panda.frame_jacobian_dot_v(q, v, "panda_hand"), Jd_v, rtol=0, atol=1e-8)
 
 
+def _jacobian_rate_by_finite_differences(model, q, v, frame, h=1e-3):
+    """d/dt J(q(t)) at t = 0 along q(t) = integrate(q, t v) (constant velocity v).
+
+    Richardson-extrapolated central differences: truncation O(h^4 |v|^5) ~ 1e-12 and
+    rounding ~ eps |J| / h ~ 1e-13 for h = 1e-3 (measured <= 2.3e-11 relative on UR5).
+    """
+    pm = model.pinocchio_model
+
+    def rate(k):
+        Jp = model.frame_jacobian(pin.integrate(pm, q, k * v), frame)
+        Jm = model.frame_jacobian(pin.integrate(pm, q, -k * v), frame)
+        return (Jp - Jm) / (2 * k)
+
+    return (4 * rate(h) - rate(2 * h)) / 3
+
+
+@pytest.mark.parametrize("fixture", MODEL_FIXTURES)
+def test_frame_jacobian_dot_is_the_time_derivative_of_the_frame_jacobian(
+    fixture, request, rng
+):
+    # Pinocchio's LOCAL_WORLD_ALIGNED time variation, linear rows, against (a) finite
+    # differences of frame_jacobian along the motion (tolerance 1e-9 relative: 40x the
+    # worst FD error measured, see the helper) and (b) the exact identity
+    # Jdot v == frame_jacobian_dot_v (rounding only: measured <= 1e-14, asserted 1e-12).
+    model = request.getfixturevalue(fixture)
+    frame = model.frame_names[-1]
+    for _ in range(5):
+        q, v, _, _ = _state(model, rng)
+        dJ = model.frame_jacobian_dot(q, v, frame)
+        assert dJ.shape == (3, model.nv)
+        scale = max(1.0, float(np.abs(dJ).max()))
+        fd = _jacobian_rate_by_finite_differences(model, q, v, frame)
+        assert _close(dJ, fd, scale) < 1e-9
+        jdv = model.frame_jacobian_dot_v(q, v, frame)
+        assert _close(dJ @ v, jdv, max(1.0, float(np.abs(jdv).max()))) < 1e-12
+
+
+def test_frame_jacobian_dot_of_the_planar_arm_is_the_closed_form(planar_arm):
+    # J columns: d/dq of tip = l1 e(q1) + l2 e(q1 + q2); dJ/dt differentiates once more.
+    q, v = np.array([0.3, -0.7]), np.array([0.8, -1.3])
+    l1, l2 = 0.37, 0.34
+    c1, s1, c12, s12 = np.cos(q[0]), np.sin(q[0]), np.cos(q.sum()), np.sin(q.sum())
+    w1, w12 = v[0], v.sum()
+    expected = np.array(
+        [
+            [-l1 * c1 * w1 - l2 * c12 * w12, -l2 * c12 * w12],
+            [0.0, 0.0],
+            [-l1 * s1 * w1 - l2 * s12 * w12, -l2 * s12 * w12],
+        ]
+    )
+    assert np.allclose(
+        planar_arm.frame_jacobian_dot(q, v, "tip"), expected, rtol=0, atol=1e-15
+    )
+
+
 def test_random_configuration_respects_joint_limits_and_is_seeded(panda):
     pm = panda.pinocchio_model
     qs = np.array([panda.random_configuration(np.random.default_rng(s)) for s in range(50)])
@@ -374,6 +429,7 @@ def test_every_dynamics_method_validates_its_inputs(panda):
         "frame_position": lambda x: panda.frame_position(x, "panda_hand"),
         "frame_jacobian": lambda x: panda.frame_jacobian(x, "panda_hand"),
         "frame_jacobian_dot_v": lambda x: panda.frame_jacobian_dot_v(x, v, "panda_hand"),
+        "frame_jacobian_dot": lambda x: panda.frame_jacobian_dot(x, v, "panda_hand"),
     }
     for name, call in calls.items():
         with pytest.raises(NonFiniteError, match=r"^q contains NaN"):

@@ -422,6 +422,21 @@ class ClosedChainModel:
             kin.qt, frame
         ) @ self.reduction.velocity_product(kin, v, v)
 
+    def frame_jacobian_dot(self, q: Any, v: Any, frame: str) -> np.ndarray:
+        """``d/dt (J_t G) = Jdot_t(vt) G + J_t Gdot(v)``, shape ``(3, k)`` (m/s per rad).
+
+        ``vt = G v``; ``Jdot_t`` is the tree's :meth:`RobotModel.frame_jacobian_dot` and
+        ``Gdot(v) = dG/dt`` (:meth:`LoopReduction.velocity_map_derivative`, whose columns
+        are ``velocity_product(kin, v, e_j)``). ``frame_jacobian_dot(q, v) @ v ==
+        frame_jacobian_dot_v(q, v)``.
+        """
+        kin = self._kin(q)
+        v = self._v("v", v)
+        G, qt = kin.G, kin.qt
+        Gdot = self.reduction.velocity_map_derivative(kin, v)
+        Jdot_t = self.tree.frame_jacobian_dot(qt, G @ v, frame)
+        return Jdot_t @ G + self.tree.frame_jacobian(qt, frame) @ Gdot
+
     # --- configurations ---------------------------------------------------------------
     def neutral_configuration(self) -> np.ndarray:
         """Independent coordinates of the reference assembly, shape ``(k,)``."""

@@ -28,8 +28,9 @@ reduces to ``qr_ddot = J^-1 (w_dot - Jdot qr_dot)`` (i.e. ``d(J^-1)/dt = -J^-1 J
 (``= Jdot(q, v) v = h(v, v)`` with ``h`` the symmetric bilinear form of the second
 derivatives of ``p``) by polarisation: ``Jdot(q, v) u = h(v, u) =
 [h(v + u, v + u) - h(v - u, v - u)] / 4``: two calls. The redundant case also needs
-``Jdot^T mu``, i.e. the whole ``Jdot``, built column by column (``2 nv`` calls); a model
-that offers ``frame_jacobian_dot(q, v, frame)`` (shape ``(3, nv)``) is used directly.
+``Jdot^T mu``, i.e. the whole ``Jdot``, built column by column (``2 nv`` calls). A model
+that offers ``frame_jacobian_dot(q, v, frame)`` (shape ``(3, nv)``; ``RobotModel`` and
+``ClosedChainModel`` do) gives ``Jdot`` in one call, used in both cases.
 
 Only the frame's position is controlled (no orientation); ``J`` must keep full row rank
 along the motion (away from singularities), otherwise :class:`SingularJacobianError`.
@@ -253,7 +254,11 @@ class CartesianAdaptiveController(AdaptiveController):
         self._check_rank(J, q)
         if self.r == self.nv:
             qr_dot = np.linalg.solve(J, w)
-            qr_ddot = np.linalg.solve(J, w_dot - self._jdot_times(q, v, qr_dot))
+            if self._jdot_matrix is not None:
+                jdot_qr = self._jdot(q, v) @ qr_dot
+            else:
+                jdot_qr = self._jdot_times(q, v, qr_dot)
+            qr_ddot = np.linalg.solve(J, w_dot - jdot_qr)
             return qr_dot, qr_ddot
         if self.K0 is None:
             z = z_dot = np.zeros(self.nv)

@@ -525,6 +525,28 @@ class RobotModel:
         )
         return np.array(acc.linear)
 
+    def frame_jacobian_dot(self, q: Any, v: Any, frame: str) -> np.ndarray:
+        r"""Time derivative :math:`\dot J(q, v)` of :meth:`frame_jacobian`, shape ``(3, nv)``.
+
+        ``dJ/dt`` along a motion through ``q`` with velocity ``v`` (1/s times the units of
+        ``J``), from Pinocchio's ``computeJointJacobiansTimeVariation`` and
+        ``getFrameJacobianTimeVariation`` in ``LOCAL_WORLD_ALIGNED`` axes (linear rows).
+        Then ``frame_jacobian_dot(q, v, frame) @ v == frame_jacobian_dot_v(q, v, frame)``
+        (the classical acceleration of the frame origin at zero joint acceleration), and
+        for a path ``q(t)`` with velocity ``v``, ``d/dt frame_jacobian(q(t)) ==
+        frame_jacobian_dot(q, v)`` (both checked in the tests, the latter by finite
+        differences).
+        """
+        fid = self.frame_id(frame)
+        q, v = self._q(q), self._v("v", v)
+        model, data = self.pinocchio_model, self.pinocchio_data
+        pin.computeJointJacobiansTimeVariation(model, data, q, v)
+        pin.updateFramePlacement(model, data, fid)
+        dJ = pin.getFrameJacobianTimeVariation(
+            model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+        )
+        return np.array(dJ[:3])
+
     def neutral_configuration(self) -> np.ndarray:
         """Pinocchio's neutral configuration (zero angles, identity quaternions), ``(nq,)``.
 
