@@ -30,24 +30,6 @@ from regressor_ctrl.trajectories import CartesianCircle
 PANDA_READY = np.array([0.0, -0.4, 0.0, -2.0, 0.0, 1.6, 0.8])
 
 
-class PlanarReference:
-    """Give a planar controller (``axes=(0, 1)``) the x, y part of a 3-D Cartesian reference.
-
-    The simulator passes Cartesian references as 3-vectors; the planar MIT arm controls
-    only the two components in its plane.
-    """
-
-    def __init__(self, controller, axes=(0, 1)):
-        self.controller, self.axes = controller, list(axes)
-
-    def __call__(self, t, q, v, x_d, xd_dot, xd_ddot):
-        i = self.axes
-        return self.controller(t, q, v, x_d[i], xd_dot[i], xd_ddot[i])
-
-    def __getattr__(self, name):  # reset, a_hat, s, parameter_names, parameterization
-        return getattr(self.controller, name)
-
-
 def mit_arm(duration: float):
     """Plant, controller, trajectory, q0 for the MIT arm drawing a 6 cm radius circle."""
     plant = RobotModel.from_urdf(MIT_ARM_URDF)
@@ -59,9 +41,10 @@ def mit_arm(duration: float):
         PaperArmModel(), "end_effector", Lambda_x=15.0, Kd=2.0, Gamma=0.2, axes=(0, 1),
         a_hat0=np.zeros(4),
     )  # fmt: skip
-    # true value of the adapted a = [a1..a4], for the estimates figure
+    # The simulator passes the circle's 3-D references; with axes=(0, 1) the controller
+    # uses their x, y components. True value of the adapted a = [a1..a4], for the figure:
     controller.a_true = true_paper_parameters(plant)
-    return plant, PlanarReference(controller), circle, q0
+    return plant, controller, circle, q0
 
 
 def panda(duration: float):

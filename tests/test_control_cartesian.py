@@ -299,6 +299,35 @@ def test_runs_in_the_simulator_with_a_3d_cartesian_trajectory():
     np.testing.assert_allclose(log.a_true, A_TRUE)  # the simulator read the parameterisation
 
 
+def test_simulated_mit_arm_urdf_tracks_a_3d_circle_with_a_planar_controller_unwrapped():
+    # The reduced closed-chain MIT arm of urdf/mit_arm.urdf as the plant; the simulator
+    # hands the planar (axes=(0, 1)) controller the circle's 3-D references directly.
+    from regressor_ctrl import AdaptationOptions, RobotModel, simulate
+    from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
+    from regressor_ctrl.trajectories import CartesianCircle
+
+    plant = RobotModel.from_urdf(MIT_ARM_URDF)
+    q0 = D(np.array([30.0, 120.0]))
+    x0 = plant.frame_position(q0, "end_effector")
+    circ = CartesianCircle(x0 - [0.05, 0.0, 0.0], 0.05, 2.0, "end_effector")
+    late = {}
+    for frozen in (False, True):
+        ctrl = CartesianAdaptiveController(
+            PaperArmModel(), "end_effector", 15.0, 2.0, 0.2, axes=(0, 1), a_hat0=np.zeros(4),
+            options=AdaptationOptions(frozen=frozen),
+        )  # fmt: skip
+        log = simulate(plant, ctrl, circ, 2.0, control_rate=200.0, plant_rate=1000.0, q0=q0)
+        assert log.q_d.shape == (log.t.size, 3)  # 3-D references went in
+        err = np.linalg.norm(log.x - log.q_d, axis=1)
+        late[frozen] = err[log.t >= 1.5].max()
+        if not frozen:
+            assert err.max() < 6e-3
+    # Measured over the last 0.5 s: 1.40 mm adapting from a_hat = 0 (4.2 mm peak),
+    # 3.20 mm with the estimates frozen at 0 (PD-like).
+    assert late[False] < 2e-3
+    assert late[False] < 0.6 * late[True]
+
+
 def test_ur5_reference_is_exact_and_tracks_a_circle_with_an_unknown_payload():
     from regressor_ctrl import RobotModel, add_payload, payload_parameters
     from regressor_ctrl.control import AdaptationOptions

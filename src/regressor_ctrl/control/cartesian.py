@@ -105,9 +105,11 @@ class CartesianAdaptiveController(AdaptiveController):
     Notes
     -----
     ``__call__(t, q, v, x_d, xd_dot, xd_ddot)`` takes the desired frame position (m),
-    velocity (m/s) and acceleration (m/s^2) in world axes, each of shape ``(r,)`` (the
-    ``axes`` components) or ``(3,)`` (all three, of which ``axes`` are used: a 3-D
-    Cartesian trajectory drives a planar task directly).
+    velocity (m/s) and acceleration (m/s^2) in world axes, each of shape ``(3,)`` (the
+    full world vector, whatever ``axes``: the controller selects the ``axes`` components
+    itself, so :func:`regressor_ctrl.simulation.simulate` with a 3-D Cartesian trajectory
+    drives a planar task directly) or all three of shape ``(r,)`` (the ``axes``
+    components only). The same holds for :meth:`reference`.
 
     Raises
     ------
@@ -192,7 +194,8 @@ class CartesianAdaptiveController(AdaptiveController):
     # --- the Cartesian reference -----------------------------------------------------
     def _check(self, q: Any, v: Any, x_d: Any, xd_dot: Any, xd_ddot: Any) -> tuple:
         if self.r < 3 and np.shape(x_d) == np.shape(xd_dot) == np.shape(xd_ddot) == (3,):
-            # full world-axis vectors (e.g. a 3-D Cartesian trajectory): use ``axes``
+            # full world-axis vectors (e.g. the simulator's 3-D Cartesian trajectories):
+            # use their ``axes`` components. Mixed (3,)/(r,) shapes are an error.
             ax = self.axes
             x_d, xd_dot, xd_ddot = (np.asarray(x)[ax] for x in (x_d, xd_dot, xd_ddot))
         return check_step_inputs(
