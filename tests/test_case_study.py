@@ -23,7 +23,12 @@ from regressor_ctrl.case_study import (
     true_paper_parameters,
 )
 from regressor_ctrl.exceptions import InvalidInputError, ModelError
-from regressor_ctrl.models.mit_arm import DRAWING_PARAMETERS, LINK_LENGTHS, PaperArmModel
+from regressor_ctrl.models.mit_arm import (
+    DRAWING_PARAMETERS,
+    LINK_LENGTHS,
+    PaperArmModel,
+    paper_parameters_of,
+)
 
 
 @pytest.fixture(scope="module")
@@ -126,7 +131,7 @@ def test_true_parameters_of_the_urdf_plant_match_the_drawing_and_the_load_formul
     np.testing.assert_allclose(a_no_load, DRAWING_PARAMETERS, rtol=0, atol=0.01 * 0.11)
     # A point mass m at the tip of link 2 (delta = 0) adds m [l1^2, l2^2, l1 l2, 0]
     # (paper's formulas with J = 0): an independent check of the payload on the reduced
-    # closed chain and of the least-squares fit.
+    # closed chain and of the parameter map.
     _, a_load = build_plant(config, load_mass=LARGE_LOAD_MASS)
     l1, l2 = LINK_LENGTHS
     expected = a_no_load + LARGE_LOAD_MASS * np.array([l1**2, l2**2, l1 * l2, 0.0])
@@ -162,6 +167,42 @@ def test_scenario_subsets_run_what_they_need():
         run_case_study(scenarios=["heavy"])
     with pytest.raises(InvalidInputError, match="subset"):
         run_case_study(scenarios=[])
+
+
+def least_squares_paper_parameters(plant, n_samples: int = 24, seed: int = 0):
+    """Fit a with Y_paper(x) a = tau_plant(x) over random admissible states (lstsq)."""
+    paper, rng = PaperArmModel(), np.random.default_rng(seed)
+    rows, rhs = [], []
+    for _ in range(n_samples):
+        q1 = rng.uniform(np.deg2rad(-30.0), np.deg2rad(120.0))
+        q = np.array([q1, q1 + rng.uniform(np.deg2rad(45.0), np.deg2rad(130.0))])
+        v, vr, ar = (rng.uniform(-3.0, 3.0, 2) for _ in range(3))
+        rows.append(paper.regressor(q, v, vr, ar))
+        rhs.append(plant.regressor(q, v, vr, ar) @ np.asarray(plant.parameters))
+    A, b = np.vstack(rows), np.concatenate(rhs)
+    a, *_ = np.linalg.lstsq(A, b, rcond=None)
+    return a, float(np.linalg.norm(A @ a - b) / np.linalg.norm(b))
+
+
+@pytest.mark.parametrize("load_mass", [0.0, LARGE_LOAD_MASS])
+def test_true_paper_parameters_equal_a_least_squares_fit_of_the_plant_dynamics(load_mass):
+    # The exact parameter map (paper_parameters_of) against the fit of the paper's
+    # regressor to the reduced closed chain's torques: they agree to round-off (measured
+    # <= 4e-15 relative) and the fit is exact (residual 1.2e-14): the URDF model really has
+    # the paper's 4-parameter structure. 1e-10 leaves room for other BLAS builds.
+    plant, a_true = build_plant(CaseStudyConfig(), load_mass=load_mass)
+    a_fit, residual = least_squares_paper_parameters(plant)
+    assert residual < 1e-10
+    np.testing.assert_allclose(a_true, a_fit, rtol=0, atol=1e-10 * np.linalg.norm(a_fit))
+    np.testing.assert_allclose(true_paper_parameters(plant), paper_parameters_of(plant))
+
+
+def test_true_paper_parameters_rejects_a_model_that_is_not_the_mit_arm(planar_arm, panda):
+    with pytest.raises(ModelError, match="2-DoF"):
+        true_paper_parameters(panda)
+    # a 2-DoF arm of other bodies (and with gravity in its plane of motion)
+    with pytest.raises(ModelError, match=r"link1, link2, crank, coupler.*coupler"):
+        true_paper_parameters(planar_arm)
 
 
 def test_true_paper_parameters_rejects_a_model_of_another_form():

@@ -434,3 +434,11 @@ def test_payload_on_the_end_effector_maps_to_the_closed_form(reduced):
             rtol=1e-11,
             atol=1e-13,
         )
+
+
+def test_parameter_map_names_what_a_model_of_another_arm_lacks(planar_arm):
+    from regressor_ctrl.models.mit_arm import paper_parameter_map
+
+    # the planar arm has a shoulder and an elbow but no four-bar
+    with pytest.raises(UnknownNameError, match="coupler"):
+        paper_parameter_map(planar_arm)

@@ -36,7 +36,8 @@ joints, so all four parameters are excited.)
 
 The plant is the reduced closed-chain model of ``urdf/mit_arm.urdf`` (the four-bar closed
 by constraint reduction); its true ``a`` (the values the adaptive estimates should reach)
-is computed from the plant's own dynamics by :func:`true_paper_parameters`.
+is the exact linear map of the plant's parameters, checked against the plant's own
+dynamics, by :func:`true_paper_parameters`.
 
 Usage::
 
@@ -57,7 +58,7 @@ from typing import Any
 
 import numpy as np
 
-from .exceptions import InvalidInputError, ModelError
+from .exceptions import InvalidInputError, ModelError, UnknownNameError
 
 __all__ = [
     "CONTROLLERS",
@@ -288,26 +289,32 @@ def summarize_run(
 
 # --- plant -------------------------------------------------------------------------------
 def true_paper_parameters(
-    plant: Any, *, n_samples: int = 24, seed: int = 0, tol: float = 1e-8
+    plant: Any, *, n_checks: int = 8, seed: int = 0, tol: float = 1e-10
 ) -> np.ndarray:
-    """Compute the paper's ``a = [a1, a2, a3, a4]`` of a 2-DoF MIT-arm model from its dynamics.
+    """Return the paper's ``a = [a1, a2, a3, a4]`` (kg.m^2) of a 2-DoF MIT-arm model.
 
-    Solves ``Y_paper(x) a = tau_plant(x)`` in least squares over random admissible states
-    ``x = (q, v, vr, ar)`` (``q2 - q1`` in 39..139 deg), with
-    ``tau_plant = H ar + C(q, v) vr + g`` from the plant's own regressor and parameters, and
-    checks that the fit is exact: that the plant really has the paper's 4-parameter
-    structure.
+    Exact, with no fit: a :class:`~regressor_ctrl.models.mit_arm.PaperArmModel` gives its
+    own parameters; a model built from ``urdf/mit_arm.urdf`` (the reduced closed chain,
+    possibly with other inertias or a payload on ``link2``) gives
+    :func:`~regressor_ctrl.models.mit_arm.paper_parameters_of` (the linear map of its
+    parameter vector). The result is then checked against the plant's own dynamics:
+    ``Y_paper(x) a == tau_plant(x) = H ar + C(q, v) vr + g`` at ``n_checks`` random
+    admissible states ``x = (q, v, vr, ar)`` (``q2 - q1`` in 45..130 deg), which fails
+    for a model without the paper's 4-parameter structure (gravity in the plane of motion,
+    joint axes not parallel, ...).
 
     Parameters
     ----------
     plant : DynamicsModel
-        Any 2-DoF model of the MIT arm (reduced closed chain, closed form, ...).
-    n_samples : int
-        Number of random states.
+        A 2-DoF model of the MIT arm (reduced closed chain, closed form, ...).
+    n_checks : int
+        Number of random states of the check.
     seed : int
-        Seed of the states.
+        Seed of those states.
     tol : float
-        Largest relative residual accepted.
+        Largest relative residual ``|Y_paper a - tau| / |tau|`` (2-norms over all the
+        states) accepted. Measured on the reduced URDF model, with or without the large
+        load, and on its constraint-dynamics plant: at most 4e-14.
 
     Returns
     -------
@@ -317,24 +324,37 @@ def true_paper_parameters(
     Raises
     ------
     ModelError
-        If the plant's torques are not of the paper's form (relative residual > ``tol``).
+        The plant is not a 2-DoF model of the MIT arm, or its torques are not of the
+        paper's form (relative residual > ``tol``).
     """
-    from .models.mit_arm import PaperArmModel
+    from .models.mit_arm import PaperArmModel, paper_parameters_of
 
-    paper = PaperArmModel()
+    if getattr(plant, "nv", None) != 2:
+        raise ModelError(
+            f"true_paper_parameters needs a 2-DoF model of the MIT arm, got "
+            f"{type(plant).__name__} with nv={getattr(plant, 'nv', None)!r}"
+        )
+    if isinstance(plant, PaperArmModel):
+        a = np.array(plant.parameters, dtype=float)
+    else:
+        try:
+            a = paper_parameters_of(plant)
+        except UnknownNameError as err:
+            raise ModelError(
+                "true_paper_parameters needs a PaperArmModel or a model of "
+                f"urdf/mit_arm.urdf (bodies link1, link2, crank, coupler): {err}"
+            ) from err
+    paper = PaperArmModel(a)
     rng = np.random.default_rng(seed)
-    rows, rhs = [], []
     pi = np.asarray(plant.parameters)
-    for _ in range(n_samples):
-        q = paper.random_configuration(rng)
-        q[0] = rng.uniform(np.deg2rad(-30.0), np.deg2rad(120.0))
-        q[1] = q[0] + rng.uniform(np.deg2rad(45.0), np.deg2rad(130.0))
+    gaps, taus = [], []
+    for _ in range(n_checks):
+        q1 = rng.uniform(np.deg2rad(-30.0), np.deg2rad(120.0))
+        q = np.array([q1, q1 + rng.uniform(np.deg2rad(45.0), np.deg2rad(130.0))])
         v, vr, ar = (rng.uniform(-3.0, 3.0, 2) for _ in range(3))
-        rows.append(paper.regressor(q, v, vr, ar))
-        rhs.append(plant.regressor(q, v, vr, ar) @ pi)
-    A, b = np.vstack(rows), np.concatenate(rhs)
-    a, *_ = np.linalg.lstsq(A, b, rcond=None)
-    residual = float(np.linalg.norm(A @ a - b) / max(np.linalg.norm(b), 1e-300))
+        taus.append(plant.regressor(q, v, vr, ar) @ pi)
+        gaps.append(paper.regressor(q, v, vr, ar) @ a - taus[-1])
+    residual = float(np.linalg.norm(gaps) / max(np.linalg.norm(taus), 1e-300))
     if residual > tol:
         raise ModelError(
             f"the plant's dynamics are not of the paper's 4-parameter form (relative "

@@ -196,7 +196,7 @@ def paper_parameter_map(model: Any) -> np.ndarray:
     Raises
     ------
     UnknownNameError
-        A required body parameter is missing.
+        A required joint (elbow, coupler) or body parameter is missing.
     ModelError
         Armature on a passive joint (elbow, coupler): a rotor turning with a relative
         angle is not of the paper's 4-parameter form.
@@ -204,8 +204,14 @@ def paper_parameter_map(model: Any) -> np.ndarray:
     names = list(model.parameter_names)
     index = {n: i for i, n in enumerate(names)}
     pm = model.pinocchio_model
-    l1 = float(np.linalg.norm(pm.jointPlacements[pm.getJointId("elbow")].translation))
-    r = float(np.linalg.norm(pm.jointPlacements[pm.getJointId("coupler")].translation))
+    offsets = {}
+    for joint in ("elbow", "coupler"):
+        if not pm.existJointName(joint):
+            raise UnknownNameError("joint", joint, list(pm.names)[1:])
+        offsets[joint] = float(
+            np.linalg.norm(pm.jointPlacements[pm.getJointId(joint)].translation)
+        )
+    l1, r = offsets["elbow"], offsets["coupler"]
     A = np.zeros((4, len(names)))
     rows = {
         0: {"link1.Izz": 1.0, "link2.m": l1**2, "coupler.Izz": 1.0},
