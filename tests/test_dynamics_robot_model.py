@@ -261,6 +261,37 @@ def test_frame_jacobian_dot_of_the_planar_arm_is_the_closed_form(planar_arm):
     )
 
 
+def test_models_keep_the_urdf_they_were_loaded_from(planar_arm_urdf, tmp_path, monkeypatch):
+    from pathlib import Path
+
+    from regressor_ctrl.dynamics import add_payload
+    from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
+
+    (tmp_path / "arm.urdf").write_text(planar_arm_urdf, encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    from_file = RobotModel.from_urdf("arm.urdf")  # relative path: stored absolute
+    assert from_file.urdf_path == tmp_path / "arm.urdf" and from_file.urdf_path.is_absolute()
+    assert from_file.urdf_xml == planar_arm_urdf
+    from_text = RobotModel.from_urdf(planar_arm_urdf)
+    assert from_text.urdf_path is None and from_text.urdf_xml == planar_arm_urdf
+    ur5 = RobotModel.from_example_robot_data("ur5")
+    assert ur5.urdf_path.name == "ur5_robot.urdf" and ur5.urdf_path.is_file()
+    assert ur5.urdf_xml == ur5.urdf_path.read_text(encoding="utf-8")
+    # copies keep it (their inertias differ from the file's; kinematics and shapes do not)
+    for copy in (
+        ur5.with_parameters(1.1 * ur5.parameters),
+        add_payload(ur5, "wrist_3_link", 1.0),
+    ):
+        assert (copy.urdf_path, copy.urdf_xml) == (ur5.urdf_path, ur5.urdf_xml)
+    # a closed chain through its tree, also after with_parameters
+    mit = RobotModel.from_urdf(MIT_ARM_URDF)
+    for tree in (mit.tree, mit.with_parameters(mit.parameters).tree):
+        assert tree.urdf_path == Path(MIT_ARM_URDF).resolve()
+        assert "<loop_closure" in tree.urdf_xml
+    wrapped = RobotModel.from_pinocchio(ur5.pinocchio_model)
+    assert wrapped.urdf_path is None and wrapped.urdf_xml is None
+
+
 def test_random_configuration_respects_joint_limits_and_is_seeded(panda):
     pm = panda.pinocchio_model
     qs = np.array([panda.random_configuration(np.random.default_rng(s)) for s in range(50)])

@@ -277,3 +277,16 @@ def test_headless_chromium_render_shows_the_mit_arm(mit_arm, tmp_path):
     k = int(np.argmax(dx**2 + dy**2))
     measured = np.arctan2(dy[k], dx[k])
     assert abs(np.rad2deg(measured - np.arctan2(tip[1], tip[0]))) < 8
+
+
+def test_a_loaded_robot_is_drawn_from_its_own_urdf_meshes_without_urdf_argument():
+    # RobotModel keeps urdf_path / urdf_xml (kept by add_payload): the viewer finds the
+    # UR5's mesh files (package:// URIs resolved next to the file), not the stick figure.
+    from regressor_ctrl.dynamics import RobotModel, add_payload
+
+    ur5 = add_payload(RobotModel.from_example_robot_data("ur5"), "wrist_3_link", 1.0)
+    with time_limit(30), MeshcatViewer(ur5, ghost=False) as viewer:
+        geoms = list(viewer.visual_model.geometryObjects)
+    assert len(geoms) == 7  # one mesh per link: base, shoulder, upper arm, ..., wrist 3
+    assert all(g.meshPath.endswith((".dae", ".stl", ".obj")) for g in geoms)
+    assert not any(g.name.startswith("joint_") for g in geoms)

@@ -12,6 +12,7 @@ import os
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -53,6 +54,14 @@ class LoadedUrdf:
     xml_text: str
     source: str
 
+    @property
+    def path(self) -> Path | None:
+        """The URDF file as an absolute path, or ``None`` for an XML string."""
+        return None if self.source == _XML_SOURCE else Path(os.path.abspath(self.source))
+
+
+_XML_SOURCE = "<xml string>"
+
 
 def _looks_like_xml(text: str) -> bool:
     return text.lstrip().startswith("<")
@@ -74,7 +83,7 @@ def _read_source(urdf: str | os.PathLike) -> tuple[str, str]:
         except (OSError, UnicodeDecodeError) as exc:
             raise UrdfError(path, f"cannot read the file ({exc})") from None
     if isinstance(urdf, str):
-        return urdf, "<xml string>"
+        return urdf, _XML_SOURCE
     raise UrdfError(
         repr(urdf)[:60], "expected a path (str or os.PathLike) or a URDF XML string"
     )

@@ -28,6 +28,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Iterable, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -49,7 +50,7 @@ from .inertial import (
     model_inertial_parameters,
     set_model_inertial_parameters,
 )
-from .loading import load_example_robot_data, load_urdf
+from .loading import LoadedUrdf, load_example_robot_data, load_urdf
 from .slotine_li import SlotineLiRegressor
 
 __all__ = ["RobotModel"]
@@ -97,6 +98,15 @@ class RobotModel:
         Robot name.
     extra_columns : tuple of str
         The extra parameter kinds, subset of ``("armature", "viscous", "coulomb")``.
+    urdf_path : pathlib.Path or None
+        The URDF file the model was loaded from (:meth:`from_urdf` with a path,
+        :meth:`from_example_robot_data`); ``None`` for an XML string or a Pinocchio model.
+    urdf_xml : str or None
+        The text of that URDF (also for an XML string); ``None`` for
+        :meth:`from_pinocchio`. Kept by :meth:`with_parameters` and
+        :func:`~regressor_ctrl.dynamics.add_payload` (then the file's ``<inertial>`` values
+        are no longer the model's, its kinematics and shapes still are); read by the
+        viewer for the ``<visual>`` shapes.
     """
 
     def __init__(
@@ -105,9 +115,13 @@ class RobotModel:
         *,
         extra_columns: Iterable[str] = (),
         name: str | None = None,
+        urdf_path: str | os.PathLike | None = None,
+        urdf_xml: str | None = None,
     ):
         if not isinstance(model, pin.Model):
             raise ModelError(f"expected a pinocchio.Model, got {type(model).__name__}")
+        self.urdf_path: Path | None = None if urdf_path is None else Path(urdf_path)
+        self.urdf_xml: str | None = urdf_xml
         self.pinocchio_model = model
         self.pinocchio_data = model.createData()
         self.name = name if name is not None else (model.name or "robot")
@@ -206,7 +220,7 @@ class RobotModel:
             floating_base=floating_base,
             package_dirs=package_dirs,
         )
-        tree = cls._build(loaded.model, extra_columns, gravity, None)
+        tree = cls._build(loaded, extra_columns, gravity, None)
         if "<loop_closure" in loaded.xml_text:
             from regressor_ctrl.closed_chain import ClosedChainModel, parse_loop_closures
 
@@ -236,7 +250,7 @@ class RobotModel:
         loaded = load_example_robot_data(
             name, locked_joints=locked_joints, floating_base=floating_base
         )
-        return cls._build(loaded.model, extra_columns, gravity, name)
+        return cls._build(loaded, extra_columns, gravity, name)
 
     @classmethod
     def from_pinocchio(
@@ -249,11 +263,18 @@ class RobotModel:
 
     @classmethod
     def _build(
-        cls, model: pin.Model, extra_columns: Iterable[str], gravity: Any, name: str | None
+        cls, loaded: LoadedUrdf, extra_columns: Iterable[str], gravity: Any, name: str | None
     ) -> RobotModel:
+        model = loaded.model
         if gravity is not None:
             model.gravity = pin.Motion(as_vector("gravity", gravity, 3), np.zeros(3))
-        return cls(model, extra_columns=extra_columns, name=name)
+        return cls(
+            model,
+            extra_columns=extra_columns,
+            name=name,
+            urdf_path=loaded.path,
+            urdf_xml=loaded.xml_text,
+        )
 
     # ------------------------------------------------------------------ descriptions
     @property
@@ -481,7 +502,13 @@ class RobotModel:
             if kind in self._col:
                 c = self._col[kind]
                 setattr(model, attr, pi[c : c + self._nv].copy())
-        return RobotModel(model, extra_columns=self.extra_columns, name=self.name)
+        return RobotModel(
+            model,
+            extra_columns=self.extra_columns,
+            name=self.name,
+            urdf_path=self.urdf_path,
+            urdf_xml=self.urdf_xml,
+        )
 
     # ------------------------------------------------------------------ kinematics
     def frame_id(self, frame: str) -> int:

@@ -26,7 +26,6 @@ import os
 import time
 import weakref
 from collections.abc import Callable, Sequence
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -85,33 +84,15 @@ class _TreeView:
             )
         self.pin_model = pin_model
         self.nq = int(model.nq)
-        for attr in ("xml_text", "urdf_xml"):
-            text = getattr(source, attr, None)
-            if isinstance(text, str):
-                self.xml_text = text
-                break
-        for attr in ("urdf_path", "source", "path"):
-            path = getattr(source, attr, None)
-            if isinstance(path, (str, os.PathLike)) and os.path.isfile(path):
-                self.urdf_path = os.fspath(path)
-                break
-        if self.xml_text is None and self.urdf_path is None:
-            self.urdf_path = _known_urdf(pin_model)
-
-
-def _known_urdf(pin_model: Any) -> str | None:
-    """Return the library's own URDF for a model built from it (robot, joint names match).
-
-    Models do not remember their file; the MIT arm's shapes are found here so that
-    ``MeshcatViewer(RobotModel.from_urdf(MIT_ARM_URDF))`` shows them without ``urdf=``.
-    """
-    from ..models.mit_arm import MIT_ARM_URDF
-
-    if pin_model.name != "mit_arm" or not os.path.isfile(MIT_ARM_URDF):
-        return None
-    text = Path(MIT_ARM_URDF).read_text(encoding="utf-8")
-    names = [pin_model.names[j] for j in range(1, pin_model.njoints)]
-    return os.fspath(MIT_ARM_URDF) if all(f'name="{n}"' in text for n in names) else None
+        # RobotModel keeps its source (``urdf_xml``, ``urdf_path``: from_urdf,
+        # from_example_robot_data, with_parameters, add_payload); a closed chain's tree
+        # does. The file also gives the folders for ``package://`` meshes.
+        text = getattr(source, "urdf_xml", None)
+        if isinstance(text, str):
+            self.xml_text = text
+        path = getattr(source, "urdf_path", None)
+        if isinstance(path, (str, os.PathLike)) and os.path.isfile(path):
+            self.urdf_path = os.fspath(path)
 
 
 class MeshcatViewer:
