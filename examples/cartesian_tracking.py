@@ -83,8 +83,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.viz:
         from regressor_ctrl.viz import MeshcatViewer
 
-        urdf = MIT_ARM_URDF if args.robot == "mit_arm" else None
-        viewer = MeshcatViewer(plant, urdf=urdf, ghost=False)
+        viewer = MeshcatViewer(plant, ghost=False)  # shapes from the plant's own URDF
         callback = viewer.live_callback(realtime=True)
         print(f"open {viewer.url} to watch", file=sys.stderr)
     try:
