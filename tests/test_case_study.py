@@ -16,6 +16,7 @@ import pytest
 from regressor_ctrl.case_study import (
     LARGE_LOAD_MASS,
     CaseStudyConfig,
+    admissible_states,
     build_plant,
     computed_torque_gains,
     run_case_study,
@@ -171,14 +172,11 @@ def test_scenario_subsets_run_what_they_need():
 
 def least_squares_paper_parameters(plant, n_samples: int = 24, seed: int = 0):
     """Fit a with Y_paper(x) a = tau_plant(x) over random admissible states (lstsq)."""
-    paper, rng = PaperArmModel(), np.random.default_rng(seed)
+    paper, pi = PaperArmModel(), np.asarray(plant.parameters)
     rows, rhs = [], []
-    for _ in range(n_samples):
-        q1 = rng.uniform(np.deg2rad(-30.0), np.deg2rad(120.0))
-        q = np.array([q1, q1 + rng.uniform(np.deg2rad(45.0), np.deg2rad(130.0))])
-        v, vr, ar = (rng.uniform(-3.0, 3.0, 2) for _ in range(3))
-        rows.append(paper.regressor(q, v, vr, ar))
-        rhs.append(plant.regressor(q, v, vr, ar) @ np.asarray(plant.parameters))
+    for x in admissible_states(n_samples, seed):
+        rows.append(paper.regressor(*x))
+        rhs.append(plant.regressor(*x) @ pi)
     A, b = np.vstack(rows), np.concatenate(rhs)
     a, *_ = np.linalg.lstsq(A, b, rcond=None)
     return a, float(np.linalg.norm(A @ a - b) / np.linalg.norm(b))

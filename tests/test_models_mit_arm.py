@@ -442,3 +442,13 @@ def test_parameter_map_names_what_a_model_of_another_arm_lacks(planar_arm):
     # the planar arm has a shoulder and an elbow but no four-bar
     with pytest.raises(UnknownNameError, match="coupler"):
         paper_parameter_map(planar_arm)
+
+
+def test_models_package_reexports_the_public_names_of_mit_arm():
+    import regressor_ctrl.models as models
+    from regressor_ctrl.models import mit_arm
+
+    assert models.__all__ == mit_arm.__all__
+    assert "PaperArmModel" in models.__all__ and "paper_parameters_of" in models.__all__
+    for name in mit_arm.__all__:
+        assert getattr(models, name) is getattr(mit_arm, name), name

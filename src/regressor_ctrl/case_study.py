@@ -48,6 +48,7 @@ Usage::
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import time
@@ -67,6 +68,7 @@ __all__ = [
     "CaseStudyConfig",
     "CaseStudyResults",
     "RunResult",
+    "admissible_states",
     "build_plant",
     "computed_torque_gains",
     "run_case_study",
@@ -288,6 +290,24 @@ def summarize_run(
 
 
 # --- plant -------------------------------------------------------------------------------
+def admissible_states(
+    n: int, seed: int = 0
+) -> list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]]:
+    """``n`` random states ``(q, v, vr, ar)`` of the MIT arm, each entry shape ``(2,)``.
+
+    ``q1`` in -30..120 deg and ``q2 - q1`` in 45..130 deg (inside the linkage's 39..139
+    deg with a margin), rates in -3..3 rad/s and rad/s^2; seeded.
+    """
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        q1 = rng.uniform(np.deg2rad(-30.0), np.deg2rad(120.0))
+        q = np.array([q1, q1 + rng.uniform(np.deg2rad(45.0), np.deg2rad(130.0))])
+        v, vr, ar = (rng.uniform(-3.0, 3.0, 2) for _ in range(3))
+        out.append((q, v, vr, ar))
+    return out
+
+
 def true_paper_parameters(
     plant: Any, *, n_checks: int = 8, seed: int = 0, tol: float = 1e-10
 ) -> np.ndarray:
@@ -299,7 +319,7 @@ def true_paper_parameters(
     :func:`~regressor_ctrl.models.mit_arm.paper_parameters_of` (the linear map of its
     parameter vector). The result is then checked against the plant's own dynamics:
     ``Y_paper(x) a == tau_plant(x) = H ar + C(q, v) vr + g`` at ``n_checks`` random
-    admissible states ``x = (q, v, vr, ar)`` (``q2 - q1`` in 45..130 deg), which fails
+    admissible states ``x = (q, v, vr, ar)`` (:func:`admissible_states`), which fails
     for a model without the paper's 4-parameter structure (gravity in the plane of motion,
     joint axes not parallel, ...).
 
@@ -345,15 +365,11 @@ def true_paper_parameters(
                 f"urdf/mit_arm.urdf (bodies link1, link2, crank, coupler): {err}"
             ) from err
     paper = PaperArmModel(a)
-    rng = np.random.default_rng(seed)
     pi = np.asarray(plant.parameters)
     gaps, taus = [], []
-    for _ in range(n_checks):
-        q1 = rng.uniform(np.deg2rad(-30.0), np.deg2rad(120.0))
-        q = np.array([q1, q1 + rng.uniform(np.deg2rad(45.0), np.deg2rad(130.0))])
-        v, vr, ar = (rng.uniform(-3.0, 3.0, 2) for _ in range(3))
-        taus.append(plant.regressor(q, v, vr, ar) @ pi)
-        gaps.append(paper.regressor(q, v, vr, ar) @ a - taus[-1])
+    for x in admissible_states(n_checks, seed):
+        taus.append(plant.regressor(*x) @ pi)
+        gaps.append(paper.regressor(*x) @ a - taus[-1])
     residual = float(np.linalg.norm(gaps) / max(np.linalg.norm(taus), 1e-300))
     if residual > tol:
         raise ModelError(
@@ -499,7 +515,10 @@ class CaseStudyResults:
     # --- output -----------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:
         """Return the ``results.json`` content (shape of issue 5, plus config and findings)."""
+        from .models.mit_arm import DRAWING_PARAMETERS
+
         c = self.config
+        k1, k2 = computed_torque_gains(c, DRAWING_PARAMETERS)
         return {
             "scenarios": {
                 s: {k: run.to_dict() for k, run in runs.items()}
@@ -517,9 +536,9 @@ class CaseStudyResults:
                 "plant_rate_hz": c.plant_rate,
                 "pd": {"kp": list(c.kp), "kd": c.kd},
                 "computed_torque": {
-                    "parameters": [0.11, 0.0285, 0.033, 0.0],
-                    "k1": computed_torque_gains(c, np.array([0.11, 0.0285]))[0].tolist(),
-                    "k2": computed_torque_gains(c, np.array([0.11, 0.0285]))[1].tolist(),
+                    "parameters": DRAWING_PARAMETERS.tolist(),
+                    "k1": k1.tolist(),
+                    "k2": k2.tolist(),
                 },
                 "adaptive": {"lambda": list(c.lambda_), "kd": c.adaptive_kd, "gamma": c.gamma},
                 "imperfections": _imperfections_dict(c.resolved_imperfections()),
@@ -618,21 +637,14 @@ class CaseStudyResults:
 
 
 def _imperfections_dict(imp: Any) -> dict[str, Any]:
-    out: dict[str, Any] = {}
-    for name in (
-        "torque_limit",
-        "gain_error",
-        "viscous",
-        "coulomb",
-        "coulomb_velocity",
-        "encoder_resolution",
-        "velocity_noise_std",
-        "delay_steps",
-        "seed",
-    ):
-        value = getattr(imp, name, None)
-        out[name] = None if value is None else np.asarray(value).tolist()
-    return out
+    """Return the settings of an ``Imperfections`` (its init fields) as JSON values."""
+    return {
+        f.name: None
+        if getattr(imp, f.name) is None
+        else np.asarray(getattr(imp, f.name)).tolist()
+        for f in dataclasses.fields(imp)
+        if f.init
+    }
 
 
 # --- the experiment ----------------------------------------------------------------------

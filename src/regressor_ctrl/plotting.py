@@ -14,7 +14,7 @@ Units at this edge: errors and angles in degrees, torques in N.m, time in s.
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -80,6 +80,43 @@ def _errors(log: Any) -> tuple[np.ndarray, str, list[str] | None]:
     return np.rad2deg(np.asarray(log.q) - np.asarray(log.q_d)), "deg", None
 
 
+def _per_joint_figure(
+    logs: Mapping[str, Any],
+    series: Callable[[Any], np.ndarray],
+    ylabels: Sequence[str],
+    *,
+    linewidth: float,
+    mark_times: Sequence[float],
+    decorate: Callable[[int, Any], None],
+):
+    """One panel per column of ``series(log)`` (N, n), one line per log, legend on top.
+
+    ``decorate(j, ax)`` draws panel ``j``'s reference lines; ``ylabels`` has ``n`` entries.
+    """
+    fig, axes = _new_figure(len(ylabels))
+    for name, log in logs.items():
+        y = series(log)
+        for j, ax in enumerate(axes):
+            ax.plot(log.t, y[:, j], label=name, linewidth=linewidth)
+    for j, ax in enumerate(axes):
+        decorate(j, ax)
+        _mark_times(ax, mark_times)
+        ax.set_ylabel(ylabels[j])
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(loc="upper right", fontsize="small")
+    axes[-1].set_xlabel("time (s)")
+    return fig
+
+
+def _finish(fig: Any, title: str | None, path: str | os.PathLike | None):
+    """Title ``fig``, save it to ``path`` if given, and return it."""
+    if title:
+        fig.suptitle(title)
+    if path is not None:
+        save_figure(fig, path)
+    return fig
+
+
 def plot_tracking_errors(
     logs: Mapping[str, Any],
     path: str | os.PathLike | None = None,
@@ -115,24 +152,16 @@ def plot_tracking_errors(
     _check_logs(logs)
     first_err, unit, axis_labels = _errors(next(iter(logs.values())))
     n = first_err.shape[1]
-    fig, axes = _new_figure(n)
     labels = axis_labels or _joint_labels(n, joint_names)
-    for name, log in logs.items():
-        err, _, _ = _errors(log)
-        for j, ax in enumerate(axes):
-            ax.plot(log.t, err[:, j], label=name, linewidth=1.2)
-    for j, ax in enumerate(axes):
-        ax.axhline(0.0, color="k", linewidth=0.6)
-        _mark_times(ax, mark_times)
-        ax.set_ylabel(f"{labels[j]} error ({unit})")
-        ax.grid(True, alpha=0.3)
-    axes[0].legend(loc="upper right", fontsize="small")
-    axes[-1].set_xlabel("time (s)")
-    if title:
-        fig.suptitle(title)
-    if path is not None:
-        save_figure(fig, path)
-    return fig
+    fig = _per_joint_figure(
+        logs,
+        lambda log: _errors(log)[0],
+        [f"{label} error ({unit})" for label in labels],
+        linewidth=1.2,
+        mark_times=mark_times,
+        decorate=lambda j, ax: ax.axhline(0.0, color="k", linewidth=0.6),
+    )
+    return _finish(fig, title, path)
 
 
 def plot_parameter_estimates(
@@ -220,11 +249,7 @@ def plot_parameter_estimates(
     _mark_times(ax, mark_times)
     ax.set_xlabel("time (s)")
     ax.grid(True, alpha=0.3)
-    if title:
-        fig.suptitle(title)
-    if path is not None:
-        save_figure(fig, path)
-    return fig
+    return _finish(fig, title, path)
 
 
 def plot_torques(
@@ -264,26 +289,21 @@ def plot_torques(
     _check_logs(logs)
     attr = "tau_applied" if applied else "tau_cmd"
     n = np.asarray(getattr(next(iter(logs.values())), attr)).shape[1]
-    fig, axes = _new_figure(n)
-    labels = _joint_labels(n, joint_names)
     limits = None
     if torque_limit is not None:
         limits = np.broadcast_to(np.asarray(torque_limit, dtype=float), (n,))
-    for name, log in logs.items():
-        tau = np.asarray(getattr(log, attr))
-        for j, ax in enumerate(axes):
-            ax.plot(log.t, tau[:, j], label=name, linewidth=1.0)
-    for j, ax in enumerate(axes):
+
+    def limit_lines(j: int, ax: Any) -> None:
         if limits is not None:
             for sign in (-1, 1):
                 ax.axhline(sign * limits[j], color="r", linestyle="--", linewidth=0.8)
-        _mark_times(ax, mark_times)
-        ax.set_ylabel(f"{labels[j]} torque (N.m)")
-        ax.grid(True, alpha=0.3)
-    axes[0].legend(loc="upper right", fontsize="small")
-    axes[-1].set_xlabel("time (s)")
-    if title:
-        fig.suptitle(title)
-    if path is not None:
-        save_figure(fig, path)
-    return fig
+
+    fig = _per_joint_figure(
+        logs,
+        lambda log: np.asarray(getattr(log, attr)),
+        [f"{label} torque (N.m)" for label in _joint_labels(n, joint_names)],
+        linewidth=1.0,
+        mark_times=mark_times,
+        decorate=limit_lines,
+    )
+    return _finish(fig, title, path)

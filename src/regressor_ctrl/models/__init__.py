@@ -1,29 +1,10 @@
-"""Ready-made models: the paper's MIT arm in closed form, and its URDF's parameter map."""
+"""Ready-made models: the paper's MIT arm in closed form, and its URDF's parameter map.
+
+The public names are those of :mod:`regressor_ctrl.models.mit_arm` (its ``__all__``),
+re-exported here: ``from regressor_ctrl.models import PaperArmModel, MIT_ARM_URDF``.
+"""
 
 from __future__ import annotations
 
-from .mit_arm import (
-    DRAWING_PARAMETERS,
-    ELBOW_RANGE_DEG,
-    LINK_LENGTHS,
-    MIT_ARM_URDF,
-    SHOULDER_RANGE_DEG,
-    PaperArmModel,
-    mit_arm_urdf_path,
-    paper_parameter_map,
-    paper_parameters,
-    paper_parameters_of,
-)
-
-__all__ = [
-    "DRAWING_PARAMETERS",
-    "ELBOW_RANGE_DEG",
-    "LINK_LENGTHS",
-    "MIT_ARM_URDF",
-    "SHOULDER_RANGE_DEG",
-    "PaperArmModel",
-    "mit_arm_urdf_path",
-    "paper_parameter_map",
-    "paper_parameters",
-    "paper_parameters_of",
-]
+from .mit_arm import *  # noqa: F403  (exactly mit_arm.__all__)
+from .mit_arm import __all__ as __all__
