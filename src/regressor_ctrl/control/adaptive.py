@@ -37,7 +37,7 @@ from .._validation import as_gain_matrix, as_vector
 from ..exceptions import GainError, InvalidInputError
 from ._parameters import as_parameterization
 from .adaptation import AdaptationLaw, AdaptationOptions
-from .base import check_step_inputs, check_time
+from .base import ControllerBase, StepInputs
 from .robust import SlidingModeTerm
 
 __all__ = ["AdaptiveController"]
@@ -61,7 +61,7 @@ def _diagonal_or_matrix(G: np.ndarray) -> np.ndarray:
     return d if np.array_equal(G, np.diag(d)) else G
 
 
-class AdaptiveController:
+class AdaptiveController(ControllerBase):
     """Slotine-Li adaptive controller on any model or parameterisation.
 
     Parameters
@@ -179,13 +179,9 @@ class AdaptiveController:
         self.law.set_frozen(False)
 
     # --- the law ----------------------------------------------------------------------
-    def _check(self, q: Any, v: Any, q_d: Any, v_d: Any, a_d: Any) -> tuple[np.ndarray, ...]:
-        return check_step_inputs(self.nv, q, v, q_d, v_d, a_d)
-
-    def _signals(
-        self, q: np.ndarray, v: np.ndarray, q_d: np.ndarray, v_d: np.ndarray, a_d: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _signals(self, x: StepInputs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return ``(Y_full, Y, s)`` for validated inputs (one regressor call)."""
+        q, v, q_d, v_d, a_d = x
         L = self._L
         e = q - q_d
         e_dot = v - v_d
@@ -211,31 +207,13 @@ class AdaptiveController:
             tau = tau + self.robust(s)
         return tau
 
-    def __call__(
-        self,
-        t: float,
-        q: np.ndarray,
-        v: np.ndarray,
-        q_d: np.ndarray,
-        v_d: np.ndarray,
-        a_d: np.ndarray,
-    ) -> np.ndarray:
-        """One control step at time ``t`` (s): torques, shape ``(nv,)`` (N.m).
+    def _step(self, t: float, x: StepInputs) -> np.ndarray:
+        """Return ``Y a_hat - K_D s`` (+ robust term), shape ``(nv,)`` (N.m).
 
-        Updates ``a_hat`` to this sample first (see
-        :class:`regressor_ctrl.control.adaptation.AdaptationLaw`), then returns
-        ``Y a_hat - K_D s`` (+ robust term).
-
-        Raises
-        ------
-        ShapeError, NonFiniteError
-            A measurement or desired vector has the wrong shape or holds NaN/inf.
-        InvalidInputError
-            ``t`` is earlier than the previous step's (call :meth:`reset`).
+        ``a_hat`` is first updated to this sample (see
+        :class:`regressor_ctrl.control.adaptation.AdaptationLaw`).
         """
-        t = check_time(t)
-        q, v, q_d, v_d, a_d = self._check(q, v, q_d, v_d, a_d)
-        Y_full, Y, s = self._signals(q, v, q_d, v_d, a_d)
+        Y_full, Y, s = self._signals(x)
         a_hat = self.law.step(t, Y.T @ s, s)
         self.s = s
         return self._torque(Y_full, Y, s, a_hat)
@@ -255,9 +233,9 @@ class AdaptiveController:
         closed loop with ``a_hat`` as a state, e.g. to check the Lyapunov function.
         Shapes ``(nv,)`` and ``(m,)``.
         """
-        q, v, q_d, v_d, a_d = self._check(q, v, q_d, v_d, a_d)
+        x = self._check(q, v, q_d, v_d, a_d)
         a_hat = as_vector("a_hat", a_hat, self.n_params)
-        Y_full, Y, s = self._signals(q, v, q_d, v_d, a_d)
+        Y_full, Y, s = self._signals(x)
         return self._torque(Y_full, Y, s, a_hat), self.law.rate(a_hat, Y.T @ s, s)
 
     def __repr__(self) -> str:

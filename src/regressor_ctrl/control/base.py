@@ -17,14 +17,15 @@ Optional attributes a simulator may read after each step:
 from __future__ import annotations
 
 import math
-from typing import Protocol, runtime_checkable
+from abc import ABC, abstractmethod
+from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
 from .._validation import as_vector, check_finite
 from ..exceptions import InvalidInputError, NonFiniteError
 
-__all__ = ["Controller"]
+__all__ = ["Controller", "ControllerBase", "StepInputs"]
 
 
 @runtime_checkable
@@ -59,6 +60,19 @@ def check_time(t: float) -> float:
     return t
 
 
+class StepInputs(NamedTuple):
+    """One step's validated vectors: float64, finite, shapes ``(nv,)`` then ``(m,)``.
+
+    For a Cartesian controller the desired fields hold ``x_d, xd_dot, xd_ddot``.
+    """
+
+    q: np.ndarray
+    v: np.ndarray
+    q_d: np.ndarray
+    v_d: np.ndarray
+    a_d: np.ndarray
+
+
 def check_step_inputs(
     n: int,
     q: np.ndarray,
@@ -69,7 +83,7 @@ def check_step_inputs(
     *,
     desired: tuple[str, str, str] = ("q_d", "v_d", "a_d"),
     m: int | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+) -> StepInputs:
     """Validate one step's measured and desired vectors (private helper).
 
     ``q`` and ``v`` must have shape ``(n,)``; the desired vectors shape ``(m,)``
@@ -94,4 +108,38 @@ def check_step_inputs(
     if not np.isfinite(np.concatenate(out)).all():
         for name, arr in zip(names, out, strict=True):
             check_finite(name, arr)
-    return out[0], out[1], out[2], out[3], out[4]
+    return StepInputs(out[0], out[1], out[2], out[3], out[4])
+
+
+class ControllerBase(ABC):
+    """The shared step of the library's controllers: validate, then apply the law.
+
+    ``__call__`` checks ``t`` (:func:`check_time`) and the five vectors (:meth:`_check`,
+    by default :func:`check_step_inputs` with ``nv``), then returns
+    ``_step(t, inputs)``. Subclasses set ``nv`` and implement :meth:`_step`.
+    """
+
+    nv: int
+
+    def reset(self) -> None:  # noqa: B027 - a deliberate default: stateless laws
+        """Nothing to reset: the law has no state (stateful controllers override this)."""
+
+    def _check(self, q: Any, v: Any, q_d: Any, v_d: Any, a_d: Any) -> StepInputs:
+        return check_step_inputs(self.nv, q, v, q_d, v_d, a_d)
+
+    def __call__(self, t: float, q: Any, v: Any, q_d: Any, v_d: Any, a_d: Any) -> np.ndarray:
+        """One control step at time ``t`` (s): torques ``tau``, shape ``(nv,)`` (N.m).
+
+        Raises
+        ------
+        ShapeError, NonFiniteError
+            A measurement or desired vector has the wrong shape or holds NaN/inf.
+        InvalidInputError
+            ``t`` is not a real number (or, for adaptive controllers, is earlier than the
+            previous step's: call ``reset()``).
+        """
+        return self._step(check_time(t), self._check(q, v, q_d, v_d, a_d))
+
+    @abstractmethod
+    def _step(self, t: float, x: StepInputs) -> np.ndarray:
+        """Return the control law's torques at validated inputs ``x``, shape ``(nv,)``."""

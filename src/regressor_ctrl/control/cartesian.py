@@ -47,7 +47,7 @@ from ..exceptions import InvalidInputError, ModelError, ShapeError
 from ..protocol import KinematicModel
 from .adaptation import AdaptationOptions
 from .adaptive import AdaptiveController
-from .base import check_step_inputs
+from .base import StepInputs, check_step_inputs
 from .robust import SlidingModeTerm
 
 __all__ = ["CartesianAdaptiveController", "SingularJacobianError"]
@@ -90,8 +90,6 @@ class CartesianAdaptiveController(AdaptiveController):
         ``lambda`` of ``K_D = lambda H_hat``.
     Gamma : float or array_like, shape (m,) or (m, m)
         Adaptation gain, symmetric positive definite.
-    a_hat0, options, robust, variant
-        As for :class:`AdaptiveController`.
     axes : sequence of int
         Which world components of the frame position are controlled (default all three;
         ``(0, 1)`` for a planar arm in the x-y plane). ``r = len(axes) <= nv``.
@@ -101,6 +99,9 @@ class CartesianAdaptiveController(AdaptiveController):
     q_null : array_like, shape (nv,), optional
         Posture the null-space term attracts to; default the model's
         ``neutral_configuration()`` if it has one, else zeros.
+    a_hat0, options, robust, variant
+        As for :class:`AdaptiveController`. All parameters after ``Gamma`` are
+        keyword-only.
 
     Notes
     -----
@@ -128,14 +129,14 @@ class CartesianAdaptiveController(AdaptiveController):
         Lambda_x: Any,
         Kd: Any,
         Gamma: Any,
-        a_hat0: Any = None,
-        options: AdaptationOptions | None = None,
-        robust: SlidingModeTerm | None = None,
-        variant: str = "joint",
         *,
         axes: Any = (0, 1, 2),
         null_space_gain: Any = None,
         q_null: Any = None,
+        a_hat0: Any = None,
+        options: AdaptationOptions | None = None,
+        robust: SlidingModeTerm | None = None,
+        variant: str = "joint",
     ) -> None:
         super().__init__(
             parameterization,
@@ -192,7 +193,7 @@ class CartesianAdaptiveController(AdaptiveController):
         self._jdot_matrix = jd if callable(jd) else None
 
     # --- the Cartesian reference -----------------------------------------------------
-    def _check(self, q: Any, v: Any, x_d: Any, xd_dot: Any, xd_ddot: Any) -> tuple:
+    def _check(self, q: Any, v: Any, x_d: Any, xd_dot: Any, xd_ddot: Any) -> StepInputs:
         if self.r < 3 and np.shape(x_d) == np.shape(xd_dot) == np.shape(xd_ddot) == (3,):
             # full world-axis vectors (e.g. the simulator's 3-D Cartesian trajectories):
             # use their ``axes`` components. Mixed (3,)/(r,) shapes are an error.
@@ -237,8 +238,7 @@ class CartesianAdaptiveController(AdaptiveController):
         SingularJacobianError
             ``J`` has a condition number above 1e12 at ``q``.
         """
-        q, v, x_d, xd_dot, xd_ddot = self._check(q, v, x_d, xd_dot, xd_ddot)
-        return self._reference(q, v, x_d, xd_dot, xd_ddot)
+        return self._reference(*self._check(q, v, x_d, xd_dot, xd_ddot))
 
     def _reference(
         self,
@@ -277,15 +277,10 @@ class CartesianAdaptiveController(AdaptiveController):
         mu_dot = np.linalg.solve(M, rhs)
         return z + Jt_mu, z_dot + Jdot_t_mu + J.T @ mu_dot
 
-    def _signals(
-        self,
-        q: np.ndarray,
-        v: np.ndarray,
-        x_d: np.ndarray,
-        xd_dot: np.ndarray,
-        xd_ddot: np.ndarray,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        qr_dot, qr_ddot = self._reference(q, v, x_d, xd_dot, xd_ddot)
+    def _signals(self, x: StepInputs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return ``(Y_full, Y, s)`` from the Cartesian ``qr_dot, qr_ddot`` (one regressor)."""
+        q, v = x.q, x.v
+        qr_dot, qr_ddot = self._reference(*x)
         s = v - qr_dot
         if self.lam:
             qr_ddot = qr_ddot - self.lam * s

@@ -17,13 +17,13 @@ import numpy as np
 
 from .._validation import as_gain_matrix, as_vector
 from ._parameters import as_parameterization
-from .base import check_step_inputs, check_time
+from .base import ControllerBase, StepInputs
 from .reference import tracking_error
 
 __all__ = ["ComputedTorqueController"]
 
 
-class ComputedTorqueController:
+class ComputedTorqueController(ControllerBase):
     """Computed torque ``tau = H_hat (a_d - k1 e_dot - k2 e) + C_hat v + g_hat``.
 
     Parameters
@@ -69,27 +69,8 @@ class ComputedTorqueController:
         self.parameters = np.array(param.full_parameters(a), dtype=np.float64)
         self.parameters.setflags(write=False)
 
-    def reset(self) -> None:
-        """Nothing to reset: the law has no state."""
-
-    def __call__(
-        self,
-        t: float,
-        q: np.ndarray,
-        v: np.ndarray,
-        q_d: np.ndarray,
-        v_d: np.ndarray,
-        a_d: np.ndarray,
-    ) -> np.ndarray:
-        """Return the computed torque, shape ``(nv,)`` (N.m).
-
-        Raises
-        ------
-        ShapeError, NonFiniteError
-            A measurement or desired vector has the wrong shape or holds NaN/inf.
-        """
-        check_time(t)
-        q, v, q_d, v_d, a_d = check_step_inputs(self.nv, q, v, q_d, v_d, a_d)
-        e, e_dot = tracking_error(q, v, q_d, v_d)
-        a_ref = a_d - self.k1 @ e_dot - self.k2 @ e
-        return self.model.regressor(q, v, v, a_ref) @ self.parameters
+    def _step(self, t: float, x: StepInputs) -> np.ndarray:
+        """Return the computed torque ``Y(q, v, v, a_ref) pi_hat``, shape ``(nv,)`` (N.m)."""
+        e, e_dot = tracking_error(x.q, x.v, x.q_d, x.v_d)
+        a_ref = x.a_d - self.k1 @ e_dot - self.k2 @ e
+        return self.model.regressor(x.q, x.v, x.v, a_ref) @ self.parameters

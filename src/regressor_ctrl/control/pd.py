@@ -8,13 +8,13 @@ import numpy as np
 
 from .._validation import as_gain_matrix
 from ._gains import infer_size
-from .base import check_step_inputs, check_time
+from .base import ControllerBase, StepInputs
 from .reference import tracking_error
 
 __all__ = ["PDController"]
 
 
-class PDController:
+class PDController(ControllerBase):
     """Proportional-derivative joint control, ``tau = -K_D (v - v_d) - K_P (q - q_d)``.
 
     Parameters
@@ -44,28 +44,9 @@ class PDController:
         self.Kp = as_gain_matrix("Kp", Kp, self.nv)
         self.Kd = as_gain_matrix("Kd", Kd, self.nv)
 
-    def reset(self) -> None:
-        """Nothing to reset: the PD law has no state."""
-
-    def __call__(
-        self,
-        t: float,
-        q: np.ndarray,
-        v: np.ndarray,
-        q_d: np.ndarray,
-        v_d: np.ndarray,
-        a_d: np.ndarray,
-    ) -> np.ndarray:
-        """Return ``tau = -K_D e_dot - K_P e``, shape ``(nv,)`` (N.m); ``a_d`` is unused.
-
-        Raises
-        ------
-        ShapeError, NonFiniteError
-            A measurement or desired vector has the wrong shape or holds NaN/inf.
-        """
-        check_time(t)
-        q, v, q_d, v_d, _ = check_step_inputs(self.nv, q, v, q_d, v_d, a_d)
-        e, e_dot = tracking_error(q, v, q_d, v_d)
+    def _step(self, t: float, x: StepInputs) -> np.ndarray:
+        """``tau = -K_D e_dot - K_P e``, shape ``(nv,)`` (N.m); ``a_d`` is unused."""
+        e, e_dot = tracking_error(x.q, x.v, x.q_d, x.v_d)
         return -(self.Kd @ e_dot) - self.Kp @ e
 
     def __repr__(self) -> str:
