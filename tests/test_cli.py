@@ -212,3 +212,105 @@ def test_progress_bar_appears_only_for_runs_longer_than_its_delay(capsys):
     slow.finish()
     err = capsys.readouterr().err
     assert "50.0%" in err and "100.0%" in err and err.endswith("\n")
+
+
+def test_simulate_panda_with_an_unknown_payload_estimates_its_mass(capsys, tmp_path):
+    # The command of the README: 1 kg on the hand, adaptive on its 10 parameters, 3 s.
+    # Measured: mass estimate 1.0028 kg at the end, max error 1.46 deg (joint 4), 1.07 deg
+    # over the second half, final error below 0.02 deg.
+    argv = ["simulate", "panda", "--payload-link", "panda_hand", "--duration", "3",
+            "--no-progress", "--out", str(tmp_path)]  # fmt: skip
+    assert main(argv) == 0
+    stdout = capsys.readouterr().out
+    assert "10 payload parameters of 'panda_hand'" in stdout
+    assert "parameter estimates at the end (true value):" in stdout
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["parameter_names"][0] == "payload@panda_hand.m"
+    assert summary["a_true"][0] == 1.0
+    assert summary["a_hat_final"][0] == pytest.approx(1.0, abs=0.05)
+    assert max(summary["max_error_deg"]) < 3.0
+    assert max(summary["max_error_deg_second_half"]) < 2.0
+    assert max(summary["final_error_deg"]) < 0.1
+    assert summary["error_units"] == ["deg"] * 7
+
+
+def test_unknown_names_suggest_the_closest_ones(capsys):
+    line = _one_line_error(capsys, ["simulate", "pandaa"], 1)
+    assert line.startswith(
+        "regressor-ctrl: error: unknown robot 'pandaa' (did you mean 'panda'"
+    )
+    argv = ["simulate", "panda", "--payload-link", "panda_hnd"]
+    line = _one_line_error(capsys, argv, 1)
+    assert "(did you mean 'panda_hand'" in line and "available links" in line
+    line = _one_line_error(capsys, ["simulate", "panda", "--locked-joints", "no_such"], 1)
+    assert "unknown joint 'no_such'; available joints" in line  # nothing close: no guess
+
+
+def test_folder_given_as_robot_and_file_given_as_out_are_one_line_errors(capsys, tmp_path):
+    line = _one_line_error(capsys, ["simulate", str(tmp_path)], 1)
+    assert "is a folder; pass a .urdf file" in line
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    line = _one_line_error(capsys, ["simulate", "panda", "--out", str(blocker)], 1)
+    assert "it is a file, not a folder" in line
+
+
+def test_a_diverging_run_is_a_one_line_error_that_says_what_to_change(capsys):
+    # 20 deg in 0.1 s on the Panda: the sampled adaptation (Gamma = 1) blows up within
+    # 10 ms (measured t = 0.0135 s); a smaller Gamma is the first thing to try.
+    line = _one_line_error(capsys, ["simulate", "panda", "--duration", "0.2"], 1)
+    assert "simulation diverged" in line and "try a smaller --gamma (now 1)" in line
+    argv = ["simulate", "panda", "--duration", "0.2", "--controller", "pd", "--kp", "1e6"]
+    line = _one_line_error(capsys, argv, 1)
+    assert "simulation diverged" in line and "--gamma" not in line
+    assert "a higher --control-rate (now 500 Hz)" in line
+
+
+SLIDER_URDF = """<?xml version="1.0"?>
+<robot name="slider">
+  <link name="base"/>
+  <link name="arm"><inertial><origin xyz="0.2 0 0"/><mass value="2.0"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.03" iyz="0" izz="0.03"/></inertial></link>
+  <link name="carriage"><inertial><origin xyz="0 0 0"/><mass value="1.0"/>
+    <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.002" iyz="0" izz="0.002"/></inertial></link>
+  <joint name="turn" type="revolute"><parent link="base"/><child link="arm"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="50" velocity="5"/></joint>
+  <joint name="slide" type="prismatic"><parent link="arm"/><child link="carriage"/>
+    <origin xyz="0.3 0 0"/><axis xyz="1 0 0"/>
+    <limit lower="-0.2" upper="0.2" effort="100" velocity="1"/></joint>
+</robot>
+"""
+
+
+def test_prismatic_joints_move_and_are_reported_in_mm(capsys, tmp_path):
+    urdf = tmp_path / "slider.urdf"
+    urdf.write_text(SLIDER_URDF)
+    out = tmp_path / "run"
+    argv = ["simulate", str(urdf), "--controller", "computed-torque", "--duration", "1",
+            "--amplitude", "30", "--no-progress", "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    stdout = capsys.readouterr().out
+    assert "joint(s) 2: mm and N (prismatic)" in stdout
+    assert "amplitude 30 deg (mm on prismatic joints)" in stdout
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["error_units"] == ["deg", "mm"]
+    with np.load(out / "log.npz") as data:
+        q_d, q = data["q_d"], data["q"]
+    # --amplitude 30: +30 deg on the revolute joint, -30 mm on the prismatic one
+    np.testing.assert_allclose(q_d[-1] - q_d[0], [np.deg2rad(30.0), -0.030], atol=1e-12)
+    err = q - q_d
+    np.testing.assert_allclose(
+        summary["max_error_deg"],
+        [np.rad2deg(np.abs(err[:, 0]).max()), 1e3 * np.abs(err[:, 1]).max()],
+        rtol=1e-12,
+    )
+
+
+def test_help_shows_only_defaults_that_say_something():
+    subs = _subparsers(build_parser())
+    for sub in subs.values():
+        text = " ".join(sub.format_help().split())
+        assert "(default: None)" not in text and "(default: False)" not in text
+    case_study = " ".join(subs["case-study"].format_help().split())
+    assert "(default: 0.6)" in case_study  # LARGE_LOAD_MASS
+    assert "(default: 2.0)" in " ".join(subs["simulate"].format_help().split())

@@ -131,3 +131,24 @@ def test_many_parameters_show_the_error_norm_instead_of_a_legend():
     expected = np.exp(-5 * log.t) * np.linalg.norm(log.a_true)
     np.testing.assert_allclose(norm_line.get_ydata(), expected, rtol=1e-12, atol=1e-12)
     assert len(ax.get_legend().get_texts()) == 1
+
+
+def test_prismatic_joints_are_shown_in_mm_and_newtons():
+    logs = {"PD": fake_log(0.02, False)}
+    fig = plot_tracking_errors(logs, prismatic=[False, True])
+    axes = fig.get_axes()
+    assert [ax.get_ylabel() for ax in axes] == ["joint 1 error (deg)", "joint 2 error (mm)"]
+    log = logs["PD"]
+    np.testing.assert_allclose(
+        axes[0].get_lines()[0].get_ydata(), np.rad2deg(log.q[:, 0] - log.q_d[:, 0]), rtol=1e-12
+    )
+    np.testing.assert_allclose(
+        axes[1].get_lines()[0].get_ydata(), 1e3 * (log.q[:, 1] - log.q_d[:, 1]), rtol=1e-12
+    )
+    fig = plot_torques(logs, prismatic=[False, True])
+    assert [ax.get_ylabel() for ax in fig.get_axes()] == [
+        "joint 1 torque (N.m)",
+        "joint 2 force (N)",
+    ]
+    with pytest.raises(InvalidInputError, match="one entry per joint"):
+        plot_tracking_errors(logs, prismatic=[True])

@@ -14,14 +14,16 @@ Subcommands:
 as it is simulated, with the desired motion as a translucent ghost.
 
 Errors of the user's making (unknown robot, link or file, bad numbers, an output folder
-that cannot be written) print one line ``regressor-ctrl: error: ...`` on stderr and exit
-with status 1 (2 for malformed arguments), without a traceback.
+that cannot be written, a run that diverges) print one line ``regressor-ctrl: error: ...``
+on stderr (with the closest names for a misspelt one, and what to change for a diverging
+run) and exit with status 1 (2 for malformed arguments), without a traceback.
 """
 
 from __future__ import annotations
 
 import argparse
 import contextlib
+import difflib
 import json
 import math
 import os
@@ -34,7 +36,12 @@ from typing import Any, NoReturn
 
 import numpy as np
 
-from .exceptions import InvalidInputError, RegressorCtrlError
+from .exceptions import (
+    InvalidInputError,
+    RegressorCtrlError,
+    SimulationDivergedError,
+    UnknownNameError,
+)
 
 __all__ = ["build_parser", "main"]
 
@@ -42,6 +49,15 @@ PROG = "regressor-ctrl"
 
 
 # --- argument parsing ----------------------------------------------------------------
+class _HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Append ``(default: X)`` to an option's help only where X says something."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        if action.default is None or action.default is False:
+            return action.help
+        return super()._get_help_string(action)
+
+
 class _Parser(argparse.ArgumentParser):
     """ArgumentParser whose errors are one line on stderr (exit status 2)."""
 
@@ -71,7 +87,9 @@ _finite_float = _float_option(lambda x: True, "a finite number")
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of ``regressor-ctrl`` (all options documented)."""
-    fmt = argparse.ArgumentDefaultsHelpFormatter
+    from .case_study import LARGE_LOAD_MASS
+
+    fmt = _HelpFormatter
     parser = _Parser(
         prog=PROG,
         description="Slotine-Li adaptive control of robot manipulators from any URDF.",
@@ -105,9 +123,10 @@ def build_parser() -> argparse.ArgumentParser:
     cs.add_argument(
         "--load-mass",
         type=_non_negative_float,
-        default=None,
+        default=LARGE_LOAD_MASS,
         metavar="KG",
-        help="large-load mass at the tip of link 2 (default: 0.6 kg, see the docs)",
+        help="large-load mass at the tip of link 2 (the paper gives none; the default "
+        "keeps every controller under the 9 N.m limit)",
     )
     cs.add_argument(
         "--plant",
@@ -133,8 +152,8 @@ def build_parser() -> argparse.ArgumentParser:
             "(a URDF file, or an example-robot-data name such as 'panda' or 'ur5'), "
             "optionally carrying a payload unknown to the controller. The adaptive "
             "controller estimates the payload's 10 inertial parameters when "
-            "--payload-link is given, else the robot's base parameters. Errors are "
-            "reported in degrees (rad for prismatic joints: m)."
+            "--payload-link is given, else the robot's base parameters. Angles and "
+            "errors are in degrees, torques in N.m; for prismatic joints, mm and N."
         ),
         formatter_class=fmt,
     )
@@ -181,7 +200,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=_positive_float,
         default=20.0,
         metavar="DEG",
-        help="motion amplitude per joint (deg)",
+        help="motion amplitude per joint (deg; mm for prismatic joints)",
     )
     sim.add_argument(
         "--duration", type=_positive_float, default=2.0, metavar="S", help="simulated time"
@@ -237,7 +256,8 @@ def build_parser() -> argparse.ArgumentParser:
         type=_non_negative_float,
         default=0.0,
         metavar="RAD_S",
-        help="standard deviation of the velocity-measurement noise (rad/s)",
+        help="standard deviation of the velocity-measurement noise (rad/s; m/s for "
+        "prismatic joints)",
     )
     sim.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
     sim.add_argument("--out", metavar="DIR", help="write log.npz, summary.json and figures")
@@ -255,6 +275,10 @@ def _prepare_out(folder: str | None) -> Path | None:
     if folder is None:
         return None
     path = Path(folder)
+    if path.exists() and not path.is_dir():
+        raise OSError(
+            f"cannot write to output folder {str(path)!r}: it is a file, not a folder"
+        )
     try:
         path.mkdir(parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=path, prefix=".write-test-"):
@@ -339,8 +363,7 @@ def _cmd_case_study(args: argparse.Namespace) -> int:
         "seed": args.seed,
         "plant": args.plant.replace("-", "_"),
     }
-    if args.load_mass is not None:
-        kwargs["load_mass"] = args.load_mass
+    kwargs["load_mass"] = args.load_mass
     if args.ideal:
         from .simulation import Imperfections
 
@@ -387,6 +410,8 @@ def _load_robot(name: str, locked: Sequence[str] | None) -> tuple[Any, str | Non
     """Return ``(model, urdf_path)`` for a URDF path or an example-robot-data name."""
     from .dynamics import RobotModel
 
+    if os.path.isdir(name):
+        raise InvalidInputError(f"{name!r} is a folder; pass a .urdf file or a robot name")
     looks_like_path = (
         name.endswith((".urdf", ".xml")) or os.sep in name or os.path.exists(name)
     )
@@ -404,6 +429,30 @@ def _load_robot(name: str, locked: Sequence[str] | None) -> tuple[Any, str | Non
     return model, urdf
 
 
+_PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
+
+
+def _prismatic_joints(model: Any) -> np.ndarray:
+    """Mask over ``v``, shape ``(nv,)``: True where the coordinate is a length (m)."""
+    mask = np.zeros(model.nv, dtype=bool)
+    pm = getattr(model, "pinocchio_model", None)
+    if pm is None:
+        return mask
+    names = list(model.joint_names)
+    for jid in range(1, pm.njoints):
+        joint = pm.joints[jid]
+        if (
+            joint.shortname() not in _PRISMATIC
+            and joint.shortname() != "JointModelTranslation"
+        ):
+            continue
+        if pm.nv == model.nv:  # a tree: v is the model's
+            mask[joint.idx_v : joint.idx_v + joint.nv] = True
+        elif pm.names[jid] in names:  # a closed chain: v holds its independent joints
+            mask[names.index(pm.names[jid])] = True
+    return mask
+
+
 def _start_configuration(model: Any) -> np.ndarray:
     """Middle of the joint limits (tree models) or the model's neutral configuration."""
     q0 = np.asarray(model.neutral_configuration(), dtype=float)
@@ -419,7 +468,8 @@ def _trajectory(args: argparse.Namespace, model: Any, q0: np.ndarray) -> Any:
     from .trajectories import QuinticTrajectory, SinusoidTrajectory
 
     n = model.nv
-    amp = np.deg2rad(args.amplitude) * np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
+    scale = np.where(_prismatic_joints(model), 1e-3, np.pi / 180.0)  # mm or deg -> SI
+    amp = args.amplitude * scale * np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
     if args.trajectory == "quintic":
         return QuinticTrajectory(q0, q0 + amp, 0.5 * args.duration)
     # Two harmonics per joint at incommensurate frequencies; the phases make v_d(0) = 0
@@ -511,8 +561,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             f"plant payload: {args.payload_mass:g} kg on {args.payload_link!r} at "
             f"{list(args.payload_com)} m (unknown to the controller)"
         )
+    prismatic = _prismatic_joints(nominal)
+    unit = "deg (mm on prismatic joints)" if prismatic.any() else "deg"
     print(
-        f"trajectory: {args.trajectory}, amplitude {args.amplitude:g} deg, "
+        f"trajectory: {args.trajectory}, amplitude {args.amplitude:g} {unit}, "
         f"{args.duration:g} s at {args.control_rate:g} Hz"
     )
     viewer = None
@@ -522,24 +574,28 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         if args.viz:
             viewer = _open_viewer(nominal, urdf)
             live = viewer.live_callback(fps=30, realtime=True)
-        log = simulate(
-            plant,
-            controller,
-            trajectory,
-            args.duration,
-            control_rate=args.control_rate,
-            plant_rate=plant_rate,
-            imperfections=imperfections,
-            q0=trajectory(0.0)[0],
-            v0=trajectory(0.0)[1],
-            seed=args.seed,
-            callback=_chain(lambda t, *a, **k: progress.update(t), live),
-        )
+        try:
+            log = simulate(
+                plant,
+                controller,
+                trajectory,
+                args.duration,
+                control_rate=args.control_rate,
+                plant_rate=plant_rate,
+                imperfections=imperfections,
+                q0=trajectory(0.0)[0],
+                v0=trajectory(0.0)[1],
+                seed=args.seed,
+                callback=_chain(lambda t, *a, **k: progress.update(t), live),
+            )
+        except SimulationDivergedError as err:
+            progress.finish()
+            raise RegressorCtrlError(f"{err}; {_divergence_hint(args)}") from err
         progress.finish()
-        summary = _summary(log, controller)
+        summary = _summary(log, prismatic)
         _print_summary(summary)
         if out is not None:
-            _write_outputs(out, log, summary, args)
+            _write_outputs(out, log, summary, args, prismatic)
         if viewer is not None:
             _wait_for_user(viewer)
     finally:
@@ -548,8 +604,26 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
-def _summary(log: Any, controller: Any) -> dict[str, Any]:
-    err = np.rad2deg(np.asarray(log.q) - np.asarray(log.q_d))
+def _divergence_hint(args: argparse.Namespace) -> str:
+    """Say what to change when a run diverges (its sampled loop is unstable)."""
+    slower = (
+        f"a longer --duration (now {args.duration:g} s), a smaller --amplitude "
+        f"(now {args.amplitude:g}) or a higher --control-rate (now {args.control_rate:g} Hz)"
+    )
+    if args.controller == "adaptive":
+        # The discrete adaptation a <- a - T Gamma Y^T s has a loop gain growing with
+        # Gamma |Y|^2 / H: fast motions (large Y) on light joints (small H) break it.
+        return (
+            "the sampled adaptation is too fast: try a smaller --gamma "
+            f"(now {args.gamma:g}), {slower}"
+        )
+    return f"try {slower}, or other gains"
+
+
+def _summary(log: Any, prismatic: np.ndarray) -> dict[str, Any]:
+    """Errors per joint in deg (mm for ``prismatic`` joints), peak torques, estimates."""
+    e = np.asarray(log.q) - np.asarray(log.q_d)
+    err = np.where(prismatic, 1e3 * e, np.rad2deg(e))
     half = len(log.t) // 2
     out: dict[str, Any] = {
         "max_error_deg": np.abs(err).max(axis=0).tolist(),
@@ -557,6 +631,7 @@ def _summary(log: Any, controller: Any) -> dict[str, Any]:
         "rms_error_deg": np.sqrt(np.mean(err**2, axis=0)).tolist(),
         "final_error_deg": np.abs(err[-1]).tolist(),
         "peak_torque": np.abs(np.asarray(log.tau_applied)).max(axis=0).tolist(),
+        "error_units": ["mm" if p else "deg" for p in prismatic],
     }
     a_hat = getattr(log, "a_hat", None)
     if a_hat is not None:
@@ -575,23 +650,33 @@ def _clean(x: Any) -> list[float]:
 
 
 def _print_summary(summary: dict[str, Any]) -> None:
+    mm = [i + 1 for i, unit in enumerate(summary["error_units"]) if unit == "mm"]
+    note = f"; joint(s) {', '.join(map(str, mm))}: mm and N" if mm else ""
+    if note:
+        print(f"units: deg and N.m{note} (prismatic)")
     print(f"max |e| (deg)             {_fmt(summary['max_error_deg'])}")
     print(f"max |e| 2nd half (deg)    {_fmt(summary['max_error_deg_second_half'])}")
     print(f"rms e (deg)               {_fmt(summary['rms_error_deg'])}")
     print(f"final |e| (deg)           {_fmt(summary['final_error_deg'])}")
     print(f"peak |tau| (N.m)          {_fmt(summary['peak_torque'], 2)}")
     if "a_hat_final" in summary:
-        names = summary["parameter_names"] or [
-            f"a{i}" for i in range(len(summary["a_hat_final"]))
-        ]
+        estimates = summary["a_hat_final"]
+        names = summary["parameter_names"] or [f"a{i + 1}" for i in range(len(estimates))]
         true = summary.get("a_true")
-        print("estimates at the end (true value in brackets):")
+        width = max(len(n) for n in names)
+        print("parameter estimates at the end" + (" (true value)" if true else "") + ":")
         for i, name in enumerate(names):
-            tail = "" if true is None else f"  ({true[i]: .5g})"
-            print(f"  {name:<28} {summary['a_hat_final'][i]: .5g}{tail}")
+            tail = "" if true is None else f"   ({true[i]:.5g})"
+            print(f"  {name:<{width}}  {estimates[i]:>12.5g}{tail}")
 
 
-def _write_outputs(out: Path, log: Any, summary: dict[str, Any], args: argparse.Namespace):
+def _write_outputs(
+    out: Path,
+    log: Any,
+    summary: dict[str, Any],
+    args: argparse.Namespace,
+    prismatic: np.ndarray,
+) -> None:
     from .plotting import plot_parameter_estimates, plot_torques, plot_tracking_errors
 
     log.save(out / "log.npz")
@@ -602,8 +687,16 @@ def _write_outputs(out: Path, log: Any, summary: dict[str, Any], args: argparse.
     label = {"pd": "PD", "computed-torque": "computed torque", "adaptive": "adaptive"}
     logs = {label[args.controller]: log}
     marks = [0.5 * args.duration] if args.trajectory == "quintic" else []
-    plot_tracking_errors(logs, out / "tracking_errors.png", mark_times=marks)
-    plot_torques(logs, out / "torques.png", torque_limit=args.torque_limit, mark_times=marks)
+    plot_tracking_errors(
+        logs, out / "tracking_errors.png", mark_times=marks, prismatic=prismatic
+    )
+    plot_torques(
+        logs,
+        out / "torques.png",
+        torque_limit=args.torque_limit,
+        mark_times=marks,
+        prismatic=prismatic,
+    )
     written = ["log.npz", "summary.json", "tracking_errors.png", "torques.png"]
     if getattr(log, "a_hat", None) is not None:
         plot_parameter_estimates(log, out / "parameter_estimates.png", mark_times=marks)
@@ -623,6 +716,12 @@ def vars_for_json(args: argparse.Namespace) -> dict[str, Any]:
 # --- entry point -----------------------------------------------------------------------
 def _one_line(exc: BaseException) -> str:
     text = " ".join(str(exc).split())
+    if isinstance(exc, UnknownNameError):
+        close = difflib.get_close_matches(str(exc.name), exc.available, n=2)
+        head = f"unknown {exc.kind} {exc.name!r}"
+        if close and text.startswith(head):
+            suggestion = f" (did you mean {' or '.join(map(repr, close))}?)"
+            text = head + suggestion + text[len(head) :]
     return text or type(exc).__name__
 
 

@@ -8,7 +8,8 @@ figure returned in a notebook is shown inline). Each takes
 attributes works) and, with ``path``, saves the figure (format from the suffix: .png,
 .pdf, .svg).
 
-Units at this edge: errors and angles in degrees, torques in N.m, time in s.
+Units at this edge: errors and angles in degrees (mm for prismatic joints and Cartesian
+errors), torques in N.m (forces in N), time in s.
 """
 
 from __future__ import annotations
@@ -71,13 +72,33 @@ def _mark_times(ax: Any, times: Sequence[float]) -> None:
         ax.axvline(t, color="0.5", linestyle=":", linewidth=1)
 
 
-def _errors(log: Any) -> tuple[np.ndarray, str, list[str] | None]:
-    """``(error, unit, axis labels)``: joint errors in deg, or Cartesian errors in mm."""
+def _prismatic_mask(prismatic: Sequence[bool] | None, n: int) -> np.ndarray:
+    if prismatic is None:
+        return np.zeros(n, dtype=bool)
+    mask = np.asarray(prismatic, dtype=bool)
+    if mask.shape != (n,):
+        raise InvalidInputError(
+            f"prismatic must have one entry per joint ({n}), got shape {mask.shape}"
+        )
+    return mask
+
+
+def _errors(
+    log: Any, prismatic: Sequence[bool] | None = None
+) -> tuple[np.ndarray, list[str], list[str] | None]:
+    """``(error, unit per column, axis labels)``.
+
+    Joint errors in deg (mm for the prismatic joints), or Cartesian errors in mm.
+    """
     frame = getattr(log, "frame", None)
     x = getattr(log, "x", None)
     if frame is not None and x is not None:
-        return 1e3 * (np.asarray(x) - np.asarray(log.q_d)), "mm", [f"{frame} x", "y", "z"]
-    return np.rad2deg(np.asarray(log.q) - np.asarray(log.q_d)), "deg", None
+        err = 1e3 * (np.asarray(x) - np.asarray(log.q_d))
+        return err, ["mm"] * err.shape[1], [f"{frame} x", "y", "z"]
+    e = np.asarray(log.q) - np.asarray(log.q_d)
+    mask = _prismatic_mask(prismatic, e.shape[1])
+    err = np.where(mask, 1e3 * e, np.rad2deg(e))
+    return err, ["mm" if m else "deg" for m in mask], None
 
 
 def _per_joint_figure(
@@ -124,11 +145,12 @@ def plot_tracking_errors(
     title: str | None = None,
     joint_names: Sequence[str] | None = None,
     mark_times: Sequence[float] = (),
+    prismatic: Sequence[bool] | None = None,
 ):
     """Tracking error ``q - q_d`` (deg) vs time, one panel per joint, one line per log.
 
     For a Cartesian log (``log.frame`` set) the error is ``x - x_d`` in mm, one panel per
-    world axis.
+    world axis. Prismatic joints (``prismatic``) have their error in mm.
 
     Parameters
     ----------
@@ -144,19 +166,22 @@ def plot_tracking_errors(
         Panel labels (default "joint 1", ...).
     mark_times : sequence of float
         Times (s) marked by dotted vertical lines (e.g. the end of the motion).
+    prismatic : sequence of bool, optional
+        One entry per joint, True for a prismatic joint (error in m, shown in mm);
+        default: all revolute.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
     _check_logs(logs)
-    first_err, unit, axis_labels = _errors(next(iter(logs.values())))
+    first_err, units, axis_labels = _errors(next(iter(logs.values())), prismatic)
     n = first_err.shape[1]
     labels = axis_labels or _joint_labels(n, joint_names)
     fig = _per_joint_figure(
         logs,
-        lambda log: _errors(log)[0],
-        [f"{label} error ({unit})" for label in labels],
+        lambda log: _errors(log, prismatic)[0],
+        [f"{label} error ({unit})" for label, unit in zip(labels, units, strict=True)],
         linewidth=1.2,
         mark_times=mark_times,
         decorate=lambda j, ax: ax.axhline(0.0, color="k", linewidth=0.6),
@@ -261,8 +286,11 @@ def plot_torques(
     title: str | None = None,
     joint_names: Sequence[str] | None = None,
     mark_times: Sequence[float] = (),
+    prismatic: Sequence[bool] | None = None,
 ):
     """Joint torques (N.m) vs time, one panel per joint, one line per log.
+
+    Prismatic joints (``prismatic``) are labelled as forces (N).
 
     Parameters
     ----------
@@ -281,6 +309,8 @@ def plot_torques(
         Panel labels.
     mark_times : sequence of float
         Times (s) marked by dotted vertical lines.
+    prismatic : sequence of bool, optional
+        One entry per joint, True for a prismatic joint (a force, N); default: none.
 
     Returns
     -------
@@ -289,6 +319,7 @@ def plot_torques(
     _check_logs(logs)
     attr = "tau_applied" if applied else "tau_cmd"
     n = np.asarray(getattr(next(iter(logs.values())), attr)).shape[1]
+    mask = _prismatic_mask(prismatic, n)
     limits = None
     if torque_limit is not None:
         limits = np.broadcast_to(np.asarray(torque_limit, dtype=float), (n,))
@@ -301,7 +332,10 @@ def plot_torques(
     fig = _per_joint_figure(
         logs,
         lambda log: np.asarray(getattr(log, attr)),
-        [f"{label} torque (N.m)" for label in _joint_labels(n, joint_names)],
+        [
+            f"{label} force (N)" if m else f"{label} torque (N.m)"
+            for label, m in zip(_joint_labels(n, joint_names), mask, strict=True)
+        ],
         linewidth=1.0,
         mark_times=mark_times,
         decorate=limit_lines,
