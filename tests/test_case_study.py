@@ -242,6 +242,23 @@ def test_config_rejects_bad_values():
         CaseStudyConfig(duration=0.2)  # shorter than the motion
     with pytest.raises(InvalidInputError):
         CaseStudyConfig(load_mass=-1.0)
+    # the paper's printed (garbled) end point: caught before any simulation
+    with pytest.raises(InvalidInputError, match=r"elbow angle q2 - q1 = 30 deg .* 39\.\.139"):
+        CaseStudyConfig(q_end_deg=(70.0, 100.0))
+    with pytest.raises(InvalidInputError, match="shoulder angle q1 = -100 deg"):
+        CaseStudyConfig(q_start_deg=(-100.0, -20.0))
+    for bad in (
+        {"kp": (-1.0, 30.0)},
+        {"lambda_": (20.0,)},
+        {"lambda_": (0.0, 15.0)},
+        {"adaptive_kd": -2.0},
+        {"motion_time": "a"},
+        {"load_mass": float("nan")},
+        {"seed": -1},
+        {"q_start_deg": (20.0, float("nan"))},
+    ):
+        with pytest.raises(InvalidInputError, match=next(iter(bad))):
+            CaseStudyConfig(**bad)
 
 
 def test_results_json_has_the_issue_shape(results, tmp_path):
@@ -258,3 +275,11 @@ def test_results_json_has_the_issue_shape(results, tmp_path):
     assert len(paths) == 10 and all(p.stat().st_size > 0 for p in paths)
     table = results.table()
     assert "large_load_warm" in table and "a_true" in table
+    assert "max|e| 0-0.5s" in table and "max|e| 0.5-1s" in table  # the config's windows
+
+
+def test_table_headers_follow_the_configured_windows():
+    config = CaseStudyConfig(plant="closed_form", motion_time=0.4, duration=0.8)
+    table = run_case_study(config, scenarios=["no_load"]).table()
+    assert "max|e| 0-0.4s" in table and "max|e| 0.4-0.8s" in table
+    assert "0.5" not in table.splitlines()[1]

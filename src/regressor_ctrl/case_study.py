@@ -98,6 +98,30 @@ _PLANTS: dict[str, str] = {
 _LOAD_LINK = "end_effector"
 
 
+def _number(name: str, value: Any) -> float:
+    """``float(value)``, finite, or an InvalidInputError naming ``name``."""
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"{name} must be a number, got {value!r}") from None
+    if not np.isfinite(out):
+        raise InvalidInputError(f"{name} must be a finite number, got {value!r}")
+    return out
+
+
+def _joint_pair(name: str, value: Any) -> np.ndarray:
+    """Two finite numbers (one per joint), shape ``(2,)``, or an InvalidInputError."""
+    try:
+        out = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        out = np.empty(0)
+    if out.shape != (2,) or not np.all(np.isfinite(out)):
+        raise InvalidInputError(
+            f"{name} must be two finite numbers (joint 1, joint 2), got {value!r}"
+        )
+    return out
+
+
 @dataclass(frozen=True)
 class CaseStudyConfig:
     """Settings of the case study (defaults: the paper's values; SI, degrees where named).
@@ -147,21 +171,46 @@ class CaseStudyConfig:
     seed: int = 0
 
     def __post_init__(self) -> None:
+        from .models.mit_arm import ELBOW_RANGE_DEG, SHOULDER_RANGE_DEG
+
         if self.plant not in _PLANTS:
             raise InvalidInputError(
                 f"plant must be one of {sorted(_PLANTS)}, got {self.plant!r}"
             )
-        for name in ("motion_time", "duration", "control_rate", "plant_rate", "gamma", "kd"):
-            value = float(getattr(self, name))
-            if not (np.isfinite(value) and value > 0):
+        scalars = ("motion_time", "duration", "control_rate", "plant_rate", "gamma", "kd")
+        for name in (*scalars, "adaptive_kd"):
+            value = _number(name, getattr(self, name))
+            if not value > 0:
                 raise InvalidInputError(f"{name} must be a positive number, got {value!r}")
-        if not self.load_mass >= 0:
+        if not _number("load_mass", self.load_mass) >= 0:
             raise InvalidInputError(f"load_mass must be >= 0 kg, got {self.load_mass!r}")
         if self.duration < self.motion_time:
             raise InvalidInputError(
                 f"duration ({self.duration} s) must be at least motion_time "
                 f"({self.motion_time} s)"
             )
+        for name in ("kp", "lambda_"):
+            if not np.all(_joint_pair(name, getattr(self, name)) > 0):
+                raise InvalidInputError(
+                    f"{name} must be positive (one value per joint), got "
+                    f"{getattr(self, name)!r}"
+                )
+        for name in ("q_start_deg", "q_end_deg"):
+            q1, q2 = _joint_pair(name, getattr(self, name))
+            (lo1, hi1), (lo, hi) = SHOULDER_RANGE_DEG, ELBOW_RANGE_DEG
+            if not lo1 <= q1 <= hi1:
+                raise InvalidInputError(
+                    f"{name} = {tuple(getattr(self, name))}: the shoulder angle q1 = {q1:g} "
+                    f"deg is outside its range {lo1:g}..{hi1:g} deg"
+                )
+            if not lo <= q2 - q1 <= hi:
+                raise InvalidInputError(
+                    f"{name} = {tuple(getattr(self, name))}: the elbow angle q2 - q1 = "
+                    f"{q2 - q1:g} deg is outside the linkage's range {lo:g}..{hi:g} deg "
+                    "(q2 is the ABSOLUTE angle of link 2)"
+                )
+        if not (isinstance(self.seed, (int, np.integer)) and self.seed >= 0):
+            raise InvalidInputError(f"seed must be a non-negative integer, got {self.seed!r}")
 
     def resolved_imperfections(self):
         """Return the imperfections used (the MIT-arm preset if ``imperfections`` is None)."""
@@ -602,9 +651,10 @@ class CaseStudyResults:
         def pair(x: np.ndarray, fmt: str = "{:6.3f}") -> str:
             return " ".join(fmt.format(v) for v in x)
 
+        mt, dur = self.config.motion_time, self.config.duration
         head = (
-            f"{'scenario':<16} {'controller':<16} {'max|e| 0-0.5s':>14} "
-            f"{'max|e| 0.5-1s':>14} {'|e| final':>14} {'peak |tau|':>12}"
+            f"{'scenario':<16} {'controller':<16} {f'max|e| 0-{mt:g}s':>14} "
+            f"{f'max|e| {mt:g}-{dur:g}s':>14} {'|e| final':>14} {'peak |tau|':>12}"
         )
         lines = [
             f"MIT arm case study ({self.plant}); errors in deg per joint [j1 j2], "
