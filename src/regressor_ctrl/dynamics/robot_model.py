@@ -58,6 +58,7 @@ __all__ = ["RobotModel"]
 _F64 = np.dtype(np.float64)
 _NDARRAY = np.ndarray
 _JTR = pin.computeJointTorqueRegressor
+_mul, _add, _sub = np.multiply, np.add, np.subtract
 _isfinite = math.isfinite
 _REAL_KINDS = frozenset("fiu")
 
@@ -165,11 +166,19 @@ class RobotModel:
         self._coulomb = extra_values["coulomb"] if "coulomb" in self.extra_columns else None
         self._dofs = np.arange(self._nv)
         self._frame_names = [f.name for f in model.frames]
-        # hot-path constants of regressor()
-        self._hot = self._sl.fast_valid and not self.extra_columns and self._nq == self._nv
+        # hot-path constants of regressor(), one attribute (None: no hot path): the two
+        # models, the data, zero acceleration, 1/4 as a vector (an array-array multiply
+        # is cheaper than array-scalar; the product is bit-identical) and two work
+        # vectors (Pinocchio copies its inputs, so they are free again after each call)
+        hot = self._sl.fast_valid and not self.extra_columns and self._nq == self._nv
         self._shape = (self._nv,)
-        self._pm, self._pd = model, self.pinocchio_data
-        self._pm0, self._zero = self._sl.model_no_gravity, np.zeros(self._nv)
+        nv = self._nv
+        self._fast = (
+            (model, self.pinocchio_data, self._sl.model_no_gravity, np.zeros(nv),
+             np.full(nv, 0.25), np.empty(nv), np.empty(nv))
+            if hot
+            else None
+        )  # fmt: skip
 
     # ------------------------------------------------------------------ constructors
     @classmethod
@@ -371,28 +380,24 @@ class RobotModel:
         """
         # Hot path (1-DoF tree, no extra columns, float64 arrays of the right shapes):
         # the exact 2-call polarisation of slotine_li.SlotineLiRegressor.fast, inlined.
-        # Finiteness probe: a NaN/inf entry makes the sum non-finite (inf - inf = nan);
-        # Python float sums never warn, and a finite overflow falls through to the exact
-        # per-argument checks. Cheaper than four isfinite().all() calls.
+        # Finiteness probe: a NaN/inf entry makes the sum of all 4 nv entries non-finite
+        # (inf - inf = nan); Python float sums never warn, and a finite overflow falls
+        # through to the exact per-argument checks. One sum over one list is cheaper than
+        # four sums, math.fsum, np.isfinite on a concatenation or dot products (measured:
+        # 0.64 vs 0.79, 0.75, 1.8, 1.3 us on UR5).
+        fast = self._fast
         if (
             path is None
-            and self._hot
-            and type(q) is _NDARRAY
-            and type(v) is _NDARRAY
-            and type(vr) is _NDARRAY
-            and type(ar) is _NDARRAY
-            and q.dtype is _F64
-            and v.dtype is _F64
-            and vr.dtype is _F64
-            and ar.dtype is _F64
+            and fast is not None
+            and type(q) is type(v) is type(vr) is type(ar) is _NDARRAY
+            and q.dtype is v.dtype is vr.dtype is ar.dtype is _F64
             and q.shape == v.shape == vr.shape == ar.shape == self._shape
-            and _isfinite(
-                sum(q.tolist()) + sum(v.tolist()) + sum(vr.tolist()) + sum(ar.tolist())
-            )
+            and _isfinite(sum(q.tolist() + v.tolist() + vr.tolist() + ar.tolist()))
         ):
-            t = vr * 0.25
-            Y = _JTR(self._pm, self._pd, q, v + t, ar)
-            Y -= _JTR(self._pm0, self._pd, q, v - t, self._zero)
+            pm, pd, pm0, zero, quarter, t, w = fast
+            _mul(vr, quarter, t)  # t = vr / 4, in place (positional out: the fastest)
+            Y = _JTR(pm, pd, q, _add(v, t, w), ar)
+            Y -= _JTR(pm0, pd, q, _sub(v, t, w), zero)
             return Y
         return self._regressor_checked(q, v, vr, ar, path)
 
