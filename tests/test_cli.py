@@ -223,7 +223,9 @@ def test_simulate_panda_with_an_unknown_payload_estimates_its_mass(capsys, tmp_p
     assert main(argv) == 0
     stdout = capsys.readouterr().out
     assert "10 payload parameters of 'panda_hand'" in stdout
-    assert "parameter estimates at the end (true value):" in stdout
+    assert "parameter estimates at the end:" in stdout
+    # estimate, true value, name (names last: base-parameter names can be long)
+    assert any(ln.split()[1:] == ["1", "payload@panda_hand.m"] for ln in stdout.splitlines())
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["parameter_names"][0] == "payload@panda_hand.m"
     assert summary["a_true"][0] == 1.0
@@ -314,3 +316,14 @@ def test_help_shows_only_defaults_that_say_something():
     case_study = " ".join(subs["case-study"].format_help().split())
     assert "(default: 0.6)" in case_study  # LARGE_LOAD_MASS
     assert "(default: 2.0)" in " ".join(subs["simulate"].format_help().split())
+
+
+def test_a_closed_output_pipe_ends_the_command_quietly():
+    # `regressor-ctrl simulate ... | head -1`: no traceback, no error line, status 141
+    argv = [str(SCRIPT), "simulate", str(MIT_ARM_URDF), "--controller", "pd", "--kp", "40",
+            "--kd", "2", "--duration", "0.1", "--control-rate", "200"]  # fmt: skip
+    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()  # the reader is gone before anything is written
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 141, err
+    assert b"Traceback" not in err and b"Broken pipe" not in err and b"error" not in err

@@ -663,11 +663,12 @@ def _print_summary(summary: dict[str, Any]) -> None:
         estimates = summary["a_hat_final"]
         names = summary["parameter_names"] or [f"a{i + 1}" for i in range(len(estimates))]
         true = summary.get("a_true")
-        width = max(len(n) for n in names)
-        print("parameter estimates at the end" + (" (true value)" if true else "") + ":")
+        # names last: a base parameter's name can be a long combination
+        print("parameter estimates at the end:")
+        print(f"  {'estimate':>12}  {'true' if true else '':>12}  parameter")
         for i, name in enumerate(names):
-            tail = "" if true is None else f"   ({true[i]:.5g})"
-            print(f"  {name:<{width}}  {estimates[i]:>12.5g}{tail}")
+            truth = "" if true is None else f"{true[i]:.5g}"
+            print(f"  {estimates[i]:>12.5g}  {truth:>12}  {name}")
 
 
 def _write_outputs(
@@ -730,7 +731,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args))
+        status = int(args.func(args))
+        sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
+        return status
+    except BrokenPipeError:
+        # the reader of stdout went away (e.g. `| head`): stop quietly, as cat does
+        with contextlib.suppress(OSError):
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141
     except (RegressorCtrlError, OSError) as exc:
         sys.stdout.flush()
         print(f"{PROG}: error: {_one_line(exc)}", file=sys.stderr)
