@@ -152,3 +152,17 @@ def test_prismatic_joints_are_shown_in_mm_and_newtons():
     ]
     with pytest.raises(InvalidInputError, match="one entry per joint"):
         plot_tracking_errors(logs, prismatic=[True])
+
+
+def test_unknown_figure_format_and_mismatched_logs_are_clear_errors(tmp_path):
+    logs = {"PD": fake_log(0.02, False)}
+    with pytest.raises(InvalidInputError, match=r"\.png, .*\.svg"):
+        plot_tracking_errors(logs, tmp_path / "errors.pgn")
+    assert not (tmp_path / "errors.pgn").exists()
+    other = fake_log(0.01, False)
+    other.q, other.q_d = other.q[:, :1], other.q_d[:, :1]  # a 1-joint robot
+    with pytest.raises(InvalidInputError, match="log 'one joint' has data of shape"):
+        plot_tracking_errors({**logs, "one joint": other})
+    other.tau_applied = other.tau_applied[:-1]  # one row short
+    with pytest.raises(InvalidInputError, match=r"\(200, 2\)"):
+        plot_torques({**logs, "short": other})

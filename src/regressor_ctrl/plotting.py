@@ -47,9 +47,18 @@ def save_figure(fig: Any, path: str | os.PathLike, *, dpi: int = 120) -> None:
 
     Raises
     ------
+    InvalidInputError
+        If the suffix is not a format matplotlib writes (the message lists them).
     OSError
         If the folder cannot be created or the file cannot be written.
     """
+    suffix = os.path.splitext(os.fspath(path))[1].lstrip(".").lower()
+    formats = sorted(fig.canvas.get_supported_filetypes())
+    if suffix not in formats:
+        raise InvalidInputError(
+            f"cannot save a figure as {os.fspath(path)!r}: give the file one of the "
+            f"suffixes {', '.join('.' + f for f in formats)}"
+        )
     folder = os.path.dirname(os.fspath(path))
     if folder:
         os.makedirs(folder, exist_ok=True)
@@ -117,6 +126,11 @@ def _per_joint_figure(
     fig, axes = _new_figure(len(ylabels))
     for name, log in logs.items():
         y = series(log)
+        if y.ndim != 2 or y.shape[1] != len(ylabels) or y.shape[0] != np.size(log.t):
+            raise InvalidInputError(
+                f"log {name!r} has data of shape {y.shape}; expected ({np.size(log.t)}, "
+                f"{len(ylabels)}) like the first log (same robot, one row per time)"
+            )
         for j, ax in enumerate(axes):
             ax.plot(log.t, y[:, j], label=name, linewidth=linewidth)
     for j, ax in enumerate(axes):
