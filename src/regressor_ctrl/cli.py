@@ -141,7 +141,11 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="switch the imperfections off (no friction, noise, quantization, saturation)",
     )
-    cs.add_argument("--quiet", action="store_true", help="print only the table")
+    cs.add_argument(
+        "--quiet",
+        action="store_true",
+        help="print only the table (and, with --viz, the viewer's address)",
+    )
     cs.set_defaults(func=_cmd_case_study)
 
     sim = sub.add_parser(
@@ -379,7 +383,8 @@ def _cmd_case_study(args: argparse.Namespace) -> int:
             viewer = _open_viewer(RobotModel.from_urdf(MIT_ARM_URDF), str(MIT_ARM_URDF))
 
             def callback_factory(scenario: str, controller: str, plant: Any) -> Any:
-                print(f"  showing {scenario} / {controller}", file=sys.stderr)
+                if not args.quiet:
+                    print(f"  showing {scenario} / {controller}", file=sys.stderr)
                 return viewer.live_callback(fps=30, realtime=True)
 
         def on_run(run: Any) -> None:
