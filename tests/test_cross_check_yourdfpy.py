@@ -37,6 +37,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from cross_check_support import CLOSED_CHAINS, EXAMPLE_ROBOTS, example_robot_urdf
 from regressor_ctrl.dynamics import RobotModel
 from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
@@ -45,13 +46,6 @@ yourdfpy = pytest.importorskip(
 )
 
 TOL = 1e-12  # see the module docstring
-DATA = Path(__file__).parent / "data"
-CLOSED_CHAINS = {
-    "mit_arm": MIT_ARM_URDF,
-    "skewed_arm": DATA / "skewed_arm.urdf",
-    "crank_rocker": DATA / "crank_rocker.urdf",
-}
-EXAMPLE_ROBOTS = ("panda", "ur5")
 
 
 def load_yourdfpy(path: str | os.PathLike):
@@ -63,15 +57,6 @@ def load_yourdfpy(path: str | os.PathLike):
         build_collision_scene_graph=False,
         load_collision_meshes=False,
     )
-
-
-def example_robot_urdf(name: str) -> Path:
-    import example_robot_data as erd
-    from example_robot_data.utils import getModelPath
-
-    loader = erd.ROBOTS[name]
-    rel = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
-    return Path(getModelPath(rel)) / rel
 
 
 def tree_of(model):
