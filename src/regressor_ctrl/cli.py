@@ -30,7 +30,7 @@ import os
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -354,6 +354,25 @@ def _wait_for_user(viewer: Any) -> None:
             input("Viewer still open; press Enter to close it. ")
 
 
+@contextlib.contextmanager
+def _viewer_session(
+    enabled: bool, model_and_urdf: Callable[[], tuple[Any, str | None]]
+) -> Iterator[Any]:
+    """Yield a Meshcat viewer (or None if not ``enabled``), closed however the block ends.
+
+    After a block that succeeds, an interactive user is asked to press Enter first.
+    """
+    if not enabled:
+        yield None
+        return
+    viewer = _open_viewer(*model_and_urdf())
+    try:
+        yield viewer
+        _wait_for_user(viewer)
+    finally:
+        viewer.close()
+
+
 def _fmt(x: Any, digits: int = 3) -> str:
     return "[" + ", ".join(f"{v:.{digits}f}" for v in np.asarray(x, dtype=float)) + "]"
 
@@ -363,37 +382,37 @@ def _cmd_case_study(args: argparse.Namespace) -> int:
     from .case_study import CaseStudyConfig, run_case_study
 
     out = _prepare_out(args.out)
-    kwargs: dict[str, Any] = {
-        "seed": args.seed,
-        "plant": args.plant.replace("-", "_"),
-    }
-    kwargs["load_mass"] = args.load_mass
+    extra: dict[str, Any] = {}
     if args.ideal:
         from .simulation import Imperfections
 
-        kwargs["imperfections"] = Imperfections.ideal()
-    config = CaseStudyConfig(**kwargs)
-    viewer = None
-    try:
-        callback_factory = None
-        if args.viz:
-            from .dynamics import RobotModel
-            from .models.mit_arm import MIT_ARM_URDF
+        extra["imperfections"] = Imperfections.ideal()
+    config = CaseStudyConfig(
+        seed=args.seed, plant=args.plant.replace("-", "_"), load_mass=args.load_mass, **extra
+    )
 
-            viewer = _open_viewer(RobotModel.from_urdf(MIT_ARM_URDF), str(MIT_ARM_URDF))
+    def mit_arm() -> tuple[Any, str]:
+        from .dynamics import RobotModel
+        from .models.mit_arm import MIT_ARM_URDF
+
+        return RobotModel.from_urdf(MIT_ARM_URDF), str(MIT_ARM_URDF)
+
+    def on_run(run: Any) -> None:
+        if not args.quiet:
+            print(
+                f"  {run.scenario:<16} {run.controller:<16} done "
+                f"(max |e| {_fmt(run.max_error_deg, 2)} deg)",
+                file=sys.stderr,
+            )
+
+    with _viewer_session(args.viz, mit_arm) as viewer:
+        callback_factory = None
+        if viewer is not None:
 
             def callback_factory(scenario: str, controller: str, plant: Any) -> Any:
                 if not args.quiet:
                     print(f"  showing {scenario} / {controller}", file=sys.stderr)
                 return viewer.live_callback(fps=30, realtime=True)
-
-        def on_run(run: Any) -> None:
-            if not args.quiet:
-                print(
-                    f"  {run.scenario:<16} {run.controller:<16} done "
-                    f"(max |e| {_fmt(run.max_error_deg, 2)} deg)",
-                    file=sys.stderr,
-                )
 
         results = run_case_study(config, callback_factory=callback_factory, on_run=on_run)
         print(results.table())
@@ -402,11 +421,6 @@ def _cmd_case_study(args: argparse.Namespace) -> int:
             print(f"\nwrote {len(paths)} files to {out}/ (results.json and figures)")
         if not args.quiet:
             print(f"({results.wall_time:.1f} s of computation)", file=sys.stderr)
-        if viewer is not None:
-            _wait_for_user(viewer)
-    finally:
-        if viewer is not None:
-            viewer.close()
     return 0
 
 
@@ -572,13 +586,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         f"trajectory: {args.trajectory}, amplitude {args.amplitude:g} {unit}, "
         f"{args.duration:g} s at {args.control_rate:g} Hz"
     )
-    viewer = None
     progress = _ProgressBar(args.duration, enabled=not args.no_progress)
-    try:
-        live = None
-        if args.viz:
-            viewer = _open_viewer(nominal, urdf)
-            live = viewer.live_callback(fps=30, realtime=True)
+    with _viewer_session(args.viz, lambda: (nominal, urdf)) as viewer:
+        live = None if viewer is None else viewer.live_callback(fps=30, realtime=True)
         try:
             log = simulate(
                 plant,
@@ -601,11 +611,6 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         _print_summary(summary)
         if out is not None:
             _write_outputs(out, log, summary, args, prismatic)
-        if viewer is not None:
-            _wait_for_user(viewer)
-    finally:
-        if viewer is not None:
-            viewer.close()
     return 0
 
 
