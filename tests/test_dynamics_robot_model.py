@@ -571,3 +571,21 @@ def test_identity_holds_on_every_example_robot(rng):
         rhs = model.mass_matrix(q) @ ar + model.coriolis_matrix(q, v) @ vr + model.gravity(q)
         Y = model.regressor(q, v, vr, ar)
         assert _close(Y @ model.parameters, rhs, np.abs(rhs).max()) < RTOL, name
+
+
+def test_a_name_shared_by_a_link_and_its_joint_resolves_to_the_link():
+    # urdf/mit_arm.urdf names both a joint and a link "coupler" (and "crank"): Pinocchio's
+    # getFrameId(name) raises on such names; the link's frame is at its joint's origin.
+    from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
+
+    arm = RobotModel.from_urdf(MIT_ARM_URDF)
+    q = np.deg2rad([20.0, 100.0])
+    tree, qt = arm.tree, arm.tree_configuration(q)
+    pm = tree.pinocchio_model
+    fid = tree.frame_id("coupler")
+    assert pm.frames[fid].type == pin.FrameType.BODY
+    # the coupler pivot is the crank tip, at 0.05 m along q2 + pi (parallelogram)
+    tip = 0.05 * np.array([np.cos(q[1] + np.pi), np.sin(q[1] + np.pi), 0.0])
+    np.testing.assert_allclose(tree.frame_position(qt, "coupler"), tip, atol=1e-15)
+    np.testing.assert_allclose(arm.frame_position(q, "coupler"), tip, atol=1e-15)
+    assert arm.frame_jacobian(q, "crank").shape == (3, 2)

@@ -56,6 +56,14 @@ from .slotine_li import SlotineLiRegressor
 __all__ = ["RobotModel"]
 
 _F64 = np.dtype(np.float64)
+# Frame types tried in order when a name is shared (see RobotModel.frame_id).
+_FRAME_PREFERENCE = (
+    pin.FrameType.BODY,
+    pin.FrameType.FIXED_JOINT,
+    pin.FrameType.JOINT,
+    pin.FrameType.OP_FRAME,
+    pin.FrameType.SENSOR,
+)
 _NDARRAY = np.ndarray
 _JTR = pin.computeJointTorqueRegressor
 _mul, _add, _sub = np.multiply, np.add, np.subtract
@@ -517,10 +525,25 @@ class RobotModel:
 
     # ------------------------------------------------------------------ kinematics
     def frame_id(self, frame: str) -> int:
-        """Pinocchio index of a frame (link, joint or other URDF frame)."""
-        if not isinstance(frame, str) or not self.pinocchio_model.existFrame(frame):
+        """Pinocchio index of a frame (link, joint or other URDF frame).
+
+        URDF lets a link and a joint share a name (the MIT arm's ``crank``); such a name
+        resolves to the link (Pinocchio BODY frame), then to a fixed joint, then to a
+        moving joint. A link's frame coincides with its parent joint's frame in URDF, so
+        positions and Jacobians do not depend on the choice.
+
+        Raises
+        ------
+        UnknownNameError
+            ``frame`` names no frame of the model (the message lists the frames).
+        """
+        model = self.pinocchio_model
+        if not isinstance(frame, str) or not model.existFrame(frame):
             raise UnknownNameError("frame", str(frame), self._frame_names)
-        return self.pinocchio_model.getFrameId(frame)
+        for frame_type in _FRAME_PREFERENCE:
+            if model.existFrame(frame, frame_type):
+                return model.getFrameId(frame, frame_type)
+        return model.getFrameId(frame)  # pragma: no cover (every frame has one of the types)
 
     def frame_position(self, q: Any, frame: str) -> np.ndarray:
         """World position of ``frame``'s origin, shape ``(3,)`` (m)."""
