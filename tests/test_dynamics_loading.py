@@ -81,3 +81,41 @@ def test_example_robot_names_include_the_documented_robots():
 def test_example_robots_load_with_the_expected_sizes(panda, ur5, double_pendulum):
     assert (panda.nv, ur5.nv, double_pendulum.nv) == (7, 6, 2)
     assert (panda.n_params, ur5.n_params, double_pendulum.n_params) == (70, 60, 20)
+
+
+MIMIC_URDF = """<robot name="mimic">
+  <link name="base"/>
+  <link name="a"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1"
+    iyz="0" izz="0.1"/></inertial></link>
+  <link name="b"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1"
+    iyz="0" izz="0.1"/></inertial></link>
+  <joint name="leader" type="revolute"><parent link="base"/><child link="a"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="follower" type="revolute"><parent link="a"/><child link="b"/>
+    <origin xyz="0.3 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/><mimic joint="leader"/></joint>
+</robot>"""
+
+
+def test_an_unlocked_mimic_joint_is_rejected_not_treated_as_independent():
+    from regressor_ctrl.exceptions import UnsupportedJointError
+
+    with pytest.raises(
+        UnsupportedJointError, match=r"'follower'.*mimic.*copies joint 'leader'"
+    ):
+        RobotModel.from_urdf(MIMIC_URDF)
+    with pytest.raises(UnsupportedJointError, match=r"locked_joints=\['follower'\]") as info:
+        RobotModel.from_urdf(MIMIC_URDF)
+    assert info.value.joint == "follower" and info.value.joint_type == "mimic"
+    # locking it is the supported way
+    assert RobotModel.from_urdf(MIMIC_URDF, locked_joints=["follower"]).nv == 1
+
+
+def test_panda_fingers_are_mimic_joints_so_keeping_them_is_an_error():
+    from regressor_ctrl.exceptions import UnsupportedJointError
+
+    with pytest.raises(UnsupportedJointError, match="panda_finger_joint2"):
+        RobotModel.from_example_robot_data("panda", locked_joints=())
+    # locking only the follower finger keeps the leader as a true degree of freedom
+    model = RobotModel.from_example_robot_data("panda", locked_joints=["panda_finger_joint2"])
+    assert model.nv == 8

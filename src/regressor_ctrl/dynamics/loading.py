@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import UnknownNameError, UnknownRobotError, UrdfError
+from ..exceptions import UnknownNameError, UnknownRobotError, UnsupportedJointError, UrdfError
 
 __all__ = [
     "DEFAULT_LOCKED_JOINTS",
@@ -98,6 +98,34 @@ def _check_xml(xml_text: str, source: str) -> None:
         raise UrdfError(source, f"root element is <{root.tag}>, a URDF needs <robot>")
 
 
+def mimic_joints(xml_text: str) -> dict[str, str]:
+    """Joints of a URDF that declare ``<mimic joint="leader"/>``: ``{name: leader}``."""
+    root = ET.fromstring(xml_text)
+    return {
+        joint.get("name", ""): mimic.get("joint", "")
+        for joint in root.iter("joint")
+        if (mimic := joint.find("mimic")) is not None
+    }
+
+
+def _reject_free_mimic_joints(model: pin.Model, xml_text: str) -> None:
+    """Raise if a mimic joint is still a degree of freedom of ``model``.
+
+    Pinocchio's URDF parser turns a ``<mimic>`` joint into an independent joint and its
+    regressors do not support mimic couplings, so keeping one would give dynamics that
+    are silently wrong. Locking it is the supported way.
+    """
+    for name, leader in mimic_joints(xml_text).items():
+        if model.existJointName(name):
+            raise UnsupportedJointError(
+                name,
+                "mimic",
+                f"it copies joint {leader!r}, a coupling the regressor cannot express "
+                f"(treated as independent it would give wrong dynamics); lock it with "
+                f"locked_joints=[{name!r}]",
+            )
+
+
 def lock_joints(
     model: pin.Model, names: Iterable[str], q_ref: np.ndarray | None = None
 ) -> pin.Model:
@@ -160,6 +188,8 @@ def load_urdf(
         Missing file, malformed XML, or a URDF that urdfdom rejects.
     UnknownNameError
         A locked joint that is not in the file.
+    UnsupportedJointError
+        A ``<mimic>`` joint that is not locked.
     """
     del package_dirs  # meshes are not needed for dynamics
     xml_text, source = _read_source(urdf)
@@ -176,6 +206,7 @@ def load_urdf(
             "<child> and, for revolute/prismatic joints, <limit>",
         ) from None
     model = lock_joints(model, locked_joints)
+    _reject_free_mimic_joints(model, xml_text)
     return LoadedUrdf(model, xml_text, source)
 
 

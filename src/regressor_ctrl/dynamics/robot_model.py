@@ -256,8 +256,10 @@ class RobotModel:
     ) -> RobotModel:
         """Load a robot of ``example-robot-data`` by name (e.g. "ur5", "panda").
 
-        ``"panda"`` has its two finger joints locked by default (7 DoF); pass
-        ``locked_joints=()`` to keep them. See :func:`.loading.load_example_robot_data`.
+        ``"panda"`` has its two finger joints locked by default (7 DoF); the second finger
+        mimics the first, so ``locked_joints=["panda_finger_joint2"]`` keeps one finger
+        (8 DoF) and ``locked_joints=()`` raises :class:`UnsupportedJointError`. See
+        :func:`.loading.load_example_robot_data`.
 
         Raises
         ------
