@@ -51,7 +51,7 @@ def test_pd_regulates_the_mit_arm_to_a_setpoint():
         ({"Kp": [40, 30], "Kd": [[1.0, 3.0], [3.0, 1.0]]}, GainError, "Kd.*positive definite"),
         ({"Kp": 1.0, "Kd": 2.0}, InvalidInputError, "nv="),
         ({"Kp": [1.0, 2.0], "Kd": [1.0, 2.0, 3.0]}, InvalidInputError, "disagree"),
-        ({"Kp": [1.0, np.nan], "Kd": 1.0}, NonFiniteError, "Kp"),
+        ({"Kp": [1.0, np.nan], "Kd": 1.0}, GainError, "gain Kp must be finite"),
     ],
 )
 def test_bad_gains_raise(kwargs, exc, match):

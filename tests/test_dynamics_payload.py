@@ -121,7 +121,7 @@ def test_payload_is_immutable() -> None:
             NonFiniteError,
             r"com contains NaN or inf at index \[1\]",
         ),
-        ({"com": "abc"}, ShapeError, "not a numeric array"),
+        ({"com": "abc"}, ShapeError, "com must be a real-valued"),
         ({"inertia": np.eye(2)}, ShapeError, r"inertia must have shape \(3, 3\)"),
         ({"inertia": np.full((3, 3), np.nan)}, NonFiniteError, "inertia contains NaN"),
         (

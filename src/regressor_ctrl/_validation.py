@@ -6,9 +6,9 @@ from typing import Any
 
 import numpy as np
 
-from .exceptions import GainError, NonFiniteError, ShapeError
+from .exceptions import DtypeError, GainError, NonFiniteError, ShapeError
 
-__all__ = ["as_gain_matrix", "as_vector", "check_finite"]
+__all__ = ["as_gain_matrix", "as_real_array", "as_vector", "check_finite"]
 
 
 def check_finite(name: str, x: np.ndarray) -> np.ndarray:
@@ -18,20 +18,41 @@ def check_finite(name: str, x: np.ndarray) -> np.ndarray:
     return x
 
 
+def as_real_array(name: str, x: Any, expected: tuple[int, ...]) -> np.ndarray:
+    """Return ``x`` as a float64 array; only real (float or integer) data is accepted.
+
+    Booleans, complex numbers, strings and objects are refused rather than cast: a complex
+    velocity would silently lose its imaginary part, a boolean become 0/1.
+
+    Raises
+    ------
+    DtypeError
+        Non-real dtype.
+    ShapeError
+        Ragged nested sequences (no array shape at all).
+    """
+    try:
+        arr = np.asarray(x)
+    except (TypeError, ValueError) as exc:
+        raise ShapeError(name, expected, (), hint=f"not an array ({exc})") from None
+    if arr.dtype.kind not in "fiu":
+        raise DtypeError(name, arr.dtype, expected)
+    return arr.astype(np.float64, copy=False)
+
+
 def as_vector(name: str, x: Any, size: int, *, finite: bool = True) -> np.ndarray:
     """Return ``x`` as a float64 vector of shape ``(size,)``.
 
     Raises
     ------
+    DtypeError
+        If ``x`` is not real-valued (bool, complex, string, object).
     ShapeError
-        If ``x`` is not numeric or has another shape.
+        If ``x`` has another shape.
     NonFiniteError
         If ``finite`` and ``x`` holds NaN or inf.
     """
-    try:
-        arr = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ShapeError(name, (size,), (), hint=f"not a numeric array ({exc})") from None
+    arr = as_real_array(name, x, (size,))
     if arr.ndim == 0 and size == 1:
         arr = arr.reshape(1)
     if arr.shape != (size,):
@@ -47,12 +68,12 @@ def as_gain_matrix(name: str, gain: Any, size: int, *, allow_zero: bool = False)
 
     Raises
     ------
-    ShapeError, NonFiniteError
-        Wrong shape or non-finite entries.
+    DtypeError, ShapeError
+        Not real-valued, or wrong shape.
     GainError
-        Not symmetric, or not positive (semi-)definite.
+        Non-finite entries, not symmetric, or not positive (semi-)definite.
     """
-    arr = np.asarray(gain, dtype=np.float64)
+    arr = as_real_array(name, gain, (size, size))
     if arr.ndim == 0:
         arr = arr * np.eye(size)
     elif arr.ndim == 1:
@@ -61,7 +82,8 @@ def as_gain_matrix(name: str, gain: Any, size: int, *, allow_zero: bool = False)
         arr = np.diag(arr)
     elif arr.shape != (size, size):
         raise ShapeError(name, (size, size), arr.shape)
-    check_finite(name, arr)
+    if not np.all(np.isfinite(arr)):
+        raise GainError(name, arr, "must be finite (it holds NaN or inf)")
     if not np.allclose(arr, arr.T, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(arr).max())):
         raise GainError(name, arr, "must be symmetric")
     eig_min = float(np.linalg.eigvalsh(arr).min()) if size else 1.0
