@@ -338,3 +338,60 @@ def test_bounds_hold_in_closed_loop_and_adaptation_still_converges(stop_on_sign_
     # 200 Hz sampling bias), tracking error 0.022 deg over the last 2 s.
     rel = np.linalg.norm(boxed[-1] - A_TRUE) / np.linalg.norm(A_TRUE)
     assert rel < 0.05
+
+
+def _random_spd(m, seed, cond=20.0):
+    """A random full symmetric positive-definite matrix with eigenvalues in [1, cond]."""
+    rng = np.random.default_rng(seed)
+    Q, _ = np.linalg.qr(rng.normal(size=(m, m)))
+    G = Q @ np.diag(np.geomspace(1.0, cond, m)) @ Q.T
+    return 0.5 * (G + G.T)
+
+
+def test_full_gamma_rate_is_the_matrix_product():
+    G = _random_spd(3, 0)
+    assert np.abs(G - np.diag(np.diag(G))).max() > 0.5  # really non-diagonal
+    g = np.array([0.3, -1.0, 2.0])
+    law = AdaptationLaw(G, np.zeros(3), AdaptationOptions(sigma=[0.5, 0.0, 2.0]))
+    a = np.array([0.1, 0.2, -0.3])
+    expected = -G @ (g + np.array([0.5, 0.0, 2.0]) * a)
+    np.testing.assert_allclose(law.rate(a, g, S_BIG), expected, rtol=1e-14)
+    law.step(0.0, g, S_BIG)
+    np.testing.assert_allclose(law.step(0.01, g, S_BIG), -0.01 * G @ g, rtol=1e-14)
+
+
+def test_freezing_with_a_full_gamma_uses_the_free_sub_block():
+    # With Gamma full, zeroing rows of -Gamma g would not be the law of any Lyapunov
+    # function; the free estimates F follow -Gamma_FF g_F instead.
+    G = _random_spd(4, 1)
+    g = np.array([1.0, -2.0, 0.5, 3.0])
+    law = AdaptationLaw(G, np.zeros(4), AdaptationOptions(frozen=[False, True, False, True]))
+    r = law.rate(np.zeros(4), g, S_BIG)
+    free = [0, 2]
+    np.testing.assert_array_equal(r[[1, 3]], 0.0)
+    np.testing.assert_allclose(r[free], -G[np.ix_(free, free)] @ g[free], rtol=1e-14)
+    assert np.abs(r[free] - (-G @ g)[free]).max() > 0.1  # differs from zeroing rows
+    law.set_frozen(False)
+    np.testing.assert_allclose(law.rate(np.zeros(4), g, S_BIG), -G @ g, rtol=1e-14)
+    law.set_frozen(True)
+    np.testing.assert_array_equal(law.rate(np.zeros(4), g, S_BIG), 0.0)
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        AdaptationOptions(bounds=(-1.0, 1.0)),
+        AdaptationOptions(bounds=(-1.0, 1.0), stop_on_sign_change=True),
+    ],
+)
+def test_bounds_with_a_non_diagonal_gamma_raise_gain_error(options):
+    with pytest.raises(GainError, match=r"Gamma must be diagonal when") as info:
+        AdaptationLaw(_random_spd(3, 2), np.zeros(3), options)
+    msg = str(info.value)
+    assert "use a diagonal Gamma" in msg
+    assert ("stop_on_sign_change" in msg) == options.stop_on_sign_change
+    # a diagonal Gamma, as a matrix or a vector, is accepted with the same options
+    AdaptationLaw(np.diag([1.0, 2.0, 3.0]), np.zeros(3), options)
+    AdaptationLaw([1.0, 2.0, 3.0], np.zeros(3), options)
+    with pytest.raises(GainError, match="diagonal"):  # and through the controller
+        AdaptiveController(PaperArmModel(), 20.0, 2.0, _random_spd(4, 3), options=options)

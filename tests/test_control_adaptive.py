@@ -47,22 +47,37 @@ def lyapunov_rate(plant, ctrl, q, v, q_d, v_d, a_d, a_hat):
     return vdot, predicted
 
 
+def random_spd(m, rng, cond=50.0, lo=0.1):
+    """A random full (non-diagonal) SPD matrix, eigenvalues spread over [lo, lo cond]."""
+    Q, _ = np.linalg.qr(rng.normal(size=(m, m)))
+    G = Q @ np.diag(lo * np.geomspace(1.0, cond, m)) @ Q.T
+    return 0.5 * (G + G.T)
+
+
+@pytest.mark.parametrize("full_gamma", [False, True], ids=["diagonal-Gamma", "full-Gamma"])
 @pytest.mark.parametrize("variant", ["joint", "remark3"])
 @pytest.mark.parametrize("model_cls", [PaperArmModel, TwoLinkGravityArm])
-def test_lyapunov_rate_equals_minus_s_kd_s_at_random_states(variant, model_cls):
+def test_lyapunov_rate_equals_minus_s_kd_s_at_random_states(variant, model_cls, full_gamma):
     rng = np.random.default_rng(3)
     nominal = model_cls()
     plant = nominal.with_parameters(
         nominal.parameters * rng.uniform(0.5, 1.5, nominal.n_params)
     )
     kd = 3.0 if variant == "remark3" else np.array([[2.0, 0.3], [0.3, 1.5]])
+    if full_gamma:  # V uses Gamma^-1: the cross terms cancel only with the full product
+        gamma = random_spd(nominal.n_params, rng)
+        off = gamma - np.diag(np.diag(gamma))
+        assert np.abs(off).max() > 0.2 * np.abs(np.diag(gamma)).max()
+    else:
+        gamma = np.diag(rng.uniform(0.1, 2, nominal.n_params))
     ctrl = AdaptiveController(
         nominal,
         Lambda=[[20.0, 2.0], [2.0, 15.0]],
         Kd=kd,
-        Gamma=np.diag(rng.uniform(0.1, 2, nominal.n_params)),
+        Gamma=gamma,
         variant=variant,
     )
+    np.testing.assert_array_equal(ctrl.Gamma, gamma)
     for _ in range(20):
         q = np.array([0.4, 1.9]) + rng.normal(0, 0.3, 2)
         v, q_d, v_d, a_d = (rng.normal(0, 1.0, 2) for _ in range(4))
@@ -116,6 +131,28 @@ def test_paper_arm_tracking_and_parameters_converge_in_continuous_time():
     assert rel < 2e-3
     # and the error was large at the start (a_hat(0) = 0 is far from the truth).
     assert err_deg[log["t"] < 1.0].max() > 0.3
+
+
+def test_full_gamma_estimates_converge_in_continuous_time():
+    # The MIT-arm closed form with a random full SPD Gamma (eigenvalues 0.05..0.5, the
+    # off-diagonal entries as large as the diagonal ones), the paper's Lambda and K_D,
+    # a_hat(0) = 0, continuous-time law, the persistently exciting reference.
+    rng = np.random.default_rng(11)
+    gamma = random_spd(4, rng, cond=10.0, lo=0.05)
+    plant = PaperArmModel(A_TRUE)
+    ctrl = AdaptiveController(PaperArmModel(), Lambda=[20.0, 15.0], Kd=2.0, Gamma=gamma)
+    assert not ctrl.law._diag  # the Gamma @ g branch of the law runs
+    log = run_continuous(plant, ctrl, PE_REF, 6.0, 2e-3, np.zeros(4))
+    rel = np.linalg.norm(log["a_hat"] - A_TRUE, axis=1) / np.linalg.norm(A_TRUE)
+    # Measured: relative parameter error 1 at t = 0, 0.039 at 3 s, 0.0044 at 6 s (the
+    # scalar Gamma = 0.2 of the paper: 0.087 and 0.0017); bounds 0.1 and 0.015.
+    assert rel[0] == pytest.approx(1.0)
+    assert rel[1500] < 0.1
+    assert rel[-1] < 0.015
+    # Tracking: measured max 0.75 deg (start), 0.0098 deg over the last second.
+    q_d = np.array([PE_REF(t)[0] for t in log["t"]])
+    err_deg = np.rad2deg(np.abs(log["q"] - q_d))
+    assert err_deg[log["t"] >= 5.0].max() < 0.05 * err_deg.max()
 
 
 def test_paper_arm_at_200_hz_tracks_and_estimates_within_sampling_bias():

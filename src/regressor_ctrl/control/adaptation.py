@@ -9,7 +9,7 @@ Continuous-time rate, before the bounds are applied::
 
     r(a_hat) = 0                                             if |s| <= dead_zone
     r(a_hat) = -Gamma (Y^T s + sigma (a_hat - a_hat0))       otherwise,
-    r_i = 0 for frozen parameters i.
+    r_i = 0 for frozen parameters i (the free ones F use the sub-block Gamma_FF).
 
 Sampling (``discrete=True``, the paper's implementation): explicit Euler with the control
 period, the estimate held between samples. The estimate used at sample ``k`` is
@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import as_gain_matrix, as_vector
-from ..exceptions import InvalidInputError, ShapeError
+from ..exceptions import GainError, InvalidInputError, ShapeError
 
 __all__ = ["AdaptationLaw", "AdaptationOptions"]
 
@@ -49,7 +49,10 @@ class AdaptationOptions:
         ``(lower, upper)``, each a scalar or shape ``(m,)`` (``-inf``/``inf`` allowed):
         the estimates are kept in this box. By default by projection: after each update
         the estimate is clipped to the box (in continuous time, a component at a bound
-        stops while its rate points outward). Exact for a diagonal ``Gamma``.
+        stops while its rate points outward). Needs a diagonal ``Gamma``: clipping
+        component by component is the projection onto the box in the metric
+        ``Gamma^-1`` of the Lyapunov function only when ``Gamma`` is diagonal, so a
+        non-diagonal ``Gamma`` with bounds raises :class:`GainError`.
     sigma : float or array_like, shape (m,)
         ``sigma >= 0`` (1/s scaled by ``Gamma^-1``): sigma-modification, the rate gets
         ``-Gamma sigma (a_hat - a_hat0)``, which pulls the estimates toward ``a_hat0``
@@ -62,11 +65,16 @@ class AdaptationOptions:
         clipped to the bound); it resumes at the first sample where the sign of its
         update has changed, i.e. points back into the box. Projection, by contrast,
         moves the estimate onto the bound and lets it leave as soon as the update points
-        inward.
+        inward. Like ``bounds``, needs a diagonal ``Gamma``.
     frozen : bool or array_like of bool, shape (m,)
-        Freeze all (``True``) or some estimates: their rate is zero. A controller started
-        with ``frozen=True`` and ``a_hat0`` set is a fixed-parameter controller with the
-        same structure.
+        Freeze all (``True``) or some estimates: their rate is zero. The free estimates
+        ``F`` follow the law of the reduced parameter vector, ``r_F = -Gamma_FF g_F``
+        with the sub-block ``Gamma_FF`` of ``Gamma`` (for a diagonal ``Gamma`` this is
+        zeroing the frozen rates; for a full ``Gamma`` it keeps
+        ``V = 1/2 s^T H s + 1/2 a_tilde_F^T Gamma_FF^-1 a_tilde_F`` a Lyapunov function
+        when the frozen estimates are exact, which zeroing rows of ``-Gamma g`` would not).
+        A controller started with ``frozen=True`` and ``a_hat0`` set is a
+        fixed-parameter controller with the same structure.
     discrete : bool
         ``True``: explicit Euler at the control rate (the paper's implementation);
         ``False``: trapezoidal integration of the continuous-time law (see the module
@@ -111,8 +119,12 @@ class AdaptationLaw:
 
     Raises
     ------
-    GainError, ShapeError, NonFiniteError, InvalidInputError
-        Bad gain, shapes, bounds with ``lower > upper``, or ``a_hat0`` outside the bounds.
+    GainError
+        ``Gamma`` not symmetric positive definite, or not diagonal while
+        ``options.bounds`` (or ``stop_on_sign_change``) is set: the component-wise box
+        is a projection only in a diagonal metric.
+    ShapeError, NonFiniteError, InvalidInputError
+        Bad shapes, bounds with ``lower > upper``, or ``a_hat0`` outside the bounds.
     """
 
     def __init__(self, Gamma: Any, a_hat0: Any, options: AdaptationOptions) -> None:
@@ -122,6 +134,16 @@ class AdaptationLaw:
         self.options = options
         self._diag = bool(np.count_nonzero(self.Gamma - np.diag(np.diag(self.Gamma))) == 0)
         self._gdiag = np.diag(self.Gamma).copy()
+        if options.bounds is not None and not self._diag:
+            what = "stop_on_sign_change" if options.stop_on_sign_change else "bounds"
+            raise GainError(
+                "Gamma",
+                self.Gamma,
+                f"must be diagonal when the adaptation has {what}: clipping each estimate "
+                "to its interval is the projection onto the box (in the metric Gamma^-1 "
+                "of the Lyapunov function) only for a diagonal Gamma; use a diagonal "
+                "Gamma (a vector, shape (m,)) or drop the bounds",
+            )
         self._sigma = self._per_parameter("sigma", options.sigma)
         self._has_sigma = bool(np.any(self._sigma > 0))
         self._frozen0 = self._per_parameter("frozen", options.frozen, dtype=bool)
@@ -163,6 +185,7 @@ class AdaptationLaw:
         """Back to ``a_hat0``, the options' frozen mask, no sample held."""
         self.a_hat = self.a_hat0.copy()
         self.frozen = self._frozen0.copy()
+        self._update_free_block()
         self.stopped = np.zeros(self.m, dtype=bool)
         self._stop_sign = np.zeros(self.m)
         self._t_prev: float | None = None
@@ -175,9 +198,23 @@ class AdaptationLaw:
         if not adapting:
             return np.zeros(self.m)
         g = Yts + self._sigma * (a - self.a_hat0) if self._has_sigma else Yts
-        r = -(self._gdiag * g) if self._diag else -(self.Gamma @ g)
-        r[self.frozen] = 0.0
+        if self._diag:
+            r = -(self._gdiag * g)
+            r[self.frozen] = 0.0
+        elif self._free is None:
+            r = -(self.Gamma @ g)
+        else:  # the reduced law on the free estimates: r_F = -Gamma_FF g_F
+            r = np.zeros(self.m)
+            r[self._free] = -(self._gamma_ff @ g[self._free])
         return r
+
+    def _update_free_block(self) -> None:
+        """Cache the free indices ``F`` and ``Gamma_FF`` (non-diagonal Gamma only)."""
+        if self._diag or not self.frozen.any():
+            self._free: np.ndarray | None = None
+            return
+        self._free = np.flatnonzero(~self.frozen)
+        self._gamma_ff = self.Gamma[np.ix_(self._free, self._free)]
 
     def adapting(self, s: np.ndarray) -> bool:
         """Return False inside the dead zone ``||s|| <= dead_zone``, else True."""
@@ -239,6 +276,7 @@ class AdaptationLaw:
         Takes effect at once: a pending update of a newly frozen estimate is dropped.
         """
         self.frozen = np.array(np.broadcast_to(np.asarray(mask, dtype=bool), (self.m,)))
+        self._update_free_block()
         self._rate_prev = np.where(self.frozen, 0.0, self._rate_prev)
 
     def _apply(self, inc: np.ndarray) -> None:
