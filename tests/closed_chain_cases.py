@@ -36,6 +36,47 @@ def fresh(name: str) -> ClosedChainModel:
     return RobotModel.from_urdf(CASES[name])
 
 
+def unlimited(name: str) -> ClosedChainModel:
+    """A new model that does not check the dependent joints' limits.
+
+    For finite differences: an admissible state within a step (<= 1e-3 rad) of a joint
+    limit stays evaluable; the loop still closes there on the same branch.
+    """
+    tree = fresh(name).tree
+    return ClosedChainModel.from_tree(tree, load(name).closures, check_limits=False)
+
+
+#: Finite-difference step (rad, along a direction of unit max-norm) for
+#: :func:`richardson_derivative`, and the relative tolerance it supports (see there).
+FD_STEP = 3e-4
+FD_RTOL = 1e-10
+
+
+def richardson_derivative(f, h: float = FD_STEP, levels: int = 3):
+    """``f'(0)`` from central differences at steps ``h, 2h, 4h`` and Richardson extrapolation.
+
+    ``D(s) = (f(s) - f(-s)) / 2s = f' + c1 s^2 + c2 s^4 + ...``; eliminating the first
+    ``levels - 1`` error terms leaves truncation ``O((2^(levels-1) h)^(2 levels))``. With
+    ``levels = 3`` the weights on ``D(h), D(2h), D(4h)`` are ``64/45, -20/45, 1/45``, so
+    rounding noise ``delta`` in ``f`` (relative) becomes ``~1.5 delta / h`` in ``f'``.
+
+    Error budget for the closed-chain models (``f`` = ``H_r`` or ``J_t G`` along a path
+    of speed max-norm 1): ``delta ~ 3e-15`` (measured: the scatter of ``H_r`` and of the
+    closure solution ``qt`` about a degree-6 fit over ``|t| <= 1e-3``; up to ~1e-14 where
+    ``J_d`` is poorly conditioned), so rounding ``1.5e-11..5e-11`` at ``h = 3e-4``.
+    Truncation grows with the ``(2 levels)``-th derivative, large near a dead centre
+    (skewed_arm, ``|G|`` up to 4 in the tests' states: two-level Richardson errs 1e-6 at
+    ``h = 1e-3``); three levels at ``h = 3e-4`` keep it below 1e-11 (h = 5e-4: 1e-10).
+    Measured worst over 60 states per case and check: 4.7e-11 (h = 1.5e-4: 7.2e-11,
+    rounding; h = 2e-4: 6.0e-11). Hence :data:`FD_RTOL` = 1e-10 relative to the
+    compared terms.
+    """
+    d = [(f(s) - f(-s)) / (2 * s) for s in (h * 2**i for i in range(levels))]
+    for j in range(1, levels):
+        d = [(4**j * d[i] - d[i + 1]) / (4**j - 1) for i in range(len(d) - 1)]
+    return d[0]
+
+
 def random_states(model, n: int, seed: int = 0, scale: float = 2.0):
     """``n`` tuples ``(q, v, vr, ar)`` at admissible configurations."""
     rng = np.random.default_rng(seed)

@@ -6,7 +6,16 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from closed_chain_cases import CASES, fresh, load, random_states, rk4_step
+from closed_chain_cases import (
+    CASES,
+    FD_RTOL,
+    fresh,
+    load,
+    random_states,
+    richardson_derivative,
+    rk4_step,
+    unlimited,
+)
 from regressor_ctrl.closed_chain import ClosedChainModel, ConstraintDynamicsPlant
 from regressor_ctrl.dynamics import RobotModel
 from regressor_ctrl.exceptions import InvalidInputError, ShapeError
@@ -14,6 +23,17 @@ from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 from regressor_ctrl.protocol import DynamicsModel, KinematicModel
 
 ALL = list(CASES)
+#: A moving frame per case (the crank-rocker's rocker frame sits on the fixed rocker axis,
+#: J = 0 there, so its coupler is used).
+FRAMES = {"mit_arm": "end_effector", "crank_rocker": "coupler", "skewed_arm": "tool"}
+
+# FD_MEASURED: worst relative errors of the richardson_derivative checks below
+# (closed_chain_cases.FD_STEP = 3e-4, three levels), over 60 states per case with the
+# tests' seeds (mit_arm / crank_rocker / skewed_arm): Hdot - 2C skew 6.1e-12 / 1.4e-11 /
+# 4.7e-11; Euler-Lagrange 1.1e-11 / 8.7e-13 / 2.2e-12; frame J and Jdot u 5.6e-12 /
+# 1.3e-12 / 1.6e-11; d/dt (J_t G) 2.5e-11 / 5.7e-13 / 4.5e-11; Christoffel 2.0e-12 /
+# 5.4e-12 / 7.5e-12. All asserted at FD_RTOL = 1e-10 (the plain eps = 1e-6 differences
+# these replace erred up to ~1e-8 relative near the skewed arm's dead centre).
 
 
 def _scale(x: np.ndarray) -> float:
@@ -54,24 +74,29 @@ def test_reduced_regressor_satisfies_the_slotine_li_identity(name):
 
 @pytest.mark.parametrize("name", ALL)
 def test_reduced_mass_matrix_is_spd_and_hdot_minus_2c_is_skew(name):
-    model = fresh(name)
-    eps = 1e-6
+    # Hdot along q + t u (u = v / |v|_max: a step of h in q, whatever |v|) by
+    # richardson_derivative (error budget there: 1e-10 relative to |Hdot| + |H|).
+    # Measured worst: see FD_MEASURED at the top of the module.
+    model, plain = fresh(name), unlimited(name)
     for q, v, *_ in random_states(model, 6, seed=12, scale=1.0):
         H = model.mass_matrix(q)
         np.testing.assert_array_equal(H, H.T)
         assert np.linalg.eigvalsh(H).min() > 0
-        C = model.coriolis_matrix(q, v)
-        Hdot = (model.mass_matrix(q + eps * v) - model.mass_matrix(q - eps * v)) / (2 * eps)
+        u = v / np.abs(v).max()
+        C = model.coriolis_matrix(q, u)
+        Hdot = richardson_derivative(lambda t, q=q, u=u: plain.mass_matrix(q + t * u))
         N = Hdot - 2 * C
-        # central difference error ~ eps^2 |H'''| + 1e-16 / eps: ~1e-10 on entries ~1e-2
-        np.testing.assert_allclose(N + N.T, 0.0, atol=1e-8)
-        np.testing.assert_allclose(Hdot, C + C.T, atol=1e-8)
+        scale = np.abs(Hdot).max() + np.abs(H).max()
+        assert np.abs(N + N.T).max() / scale < FD_RTOL
+        assert np.abs(Hdot - C - C.T).max() / scale < FD_RTOL
 
 
-def _lagrange_torque(model, q, v, a, eps=1e-5):
+def _lagrange_torque(model, q, v, a):
     """H a + C v + g from the reduced Lagrangian L = 1/2 v^T H_r(q) v - V(q), by FD.
 
-    Uses only H_r(q) = G^T H_t G and g_r: an independent check of C_r (hence of Gdot).
+    d/dt (H_r v) along q(t) = q + v t + a t^2 / 2 and dL/dq along the unit vectors, both
+    by richardson_derivative. Uses only H_r(q) = G^T H_t G and g_r: an independent check
+    of C_r (hence of Gdot).
     """
 
     def p(t):
@@ -79,20 +104,26 @@ def _lagrange_torque(model, q, v, a, eps=1e-5):
 
     dLdq = np.array(
         [
-            0.5 * v @ (model.mass_matrix(q + eps * e) - model.mass_matrix(q - eps * e)) @ v
+            richardson_derivative(lambda t, e=e: 0.5 * v @ model.mass_matrix(q + t * e) @ v)
             for e in np.eye(model.nv)
         ]
-    ) / (2 * eps)
-    return (p(eps) - p(-eps)) / (2 * eps) - dLdq + model.gravity(q)
+    )
+    return richardson_derivative(p) - dLdq + model.gravity(q)
 
 
 @pytest.mark.parametrize("name", ALL)
 def test_reduced_dynamics_match_the_euler_lagrange_equations_of_the_reduced_lagrangian(name):
-    model = fresh(name)
+    # v scaled to max-norm 1 so that the FD step moves q by ~h (a random v of 0.002 on
+    # the crank-rocker would leave rounding / (h |v|) ~ 1e-8); a (up to ~4 rad/s^2) adds
+    # a t^2 / 2 < 2e-6. Error budget (richardson_derivative): 1e-10 relative to the
+    # largest of |H a|, |C v|, |g|. Measured worst: FD_MEASURED.
+    model, plain = fresh(name), unlimited(name)
     for q, v, _, a in random_states(model, 5, seed=13, scale=1.5):
+        v = v / np.abs(v).max()
         tau = model.inverse_dynamics(q, v, a)
-        # FD with eps = 1e-5: truncation ~1e-10 |d3 H| |v|^3, rounding ~1e-11
-        np.testing.assert_allclose(tau, _lagrange_torque(model, q, v, a), atol=1e-7)
+        terms = (model.mass_matrix(q) @ a, model.coriolis_matrix(q, v) @ v, model.gravity(q))
+        scale = max(np.abs(t).max() for t in terms)
+        assert np.abs(tau - _lagrange_torque(plain, q, v, a)).max() / scale < FD_RTOL
 
 
 @pytest.mark.parametrize("name", ALL)
@@ -193,49 +224,47 @@ def test_constraint_dynamics_simulation_matches_the_reduced_one(name):
 @pytest.mark.parametrize("name", ALL)
 def test_frame_kinematics_match_finite_differences(name):
     model = fresh(name)
-    frame = {"mit_arm": "end_effector", "crank_rocker": "rocker", "skewed_arm": "tool"}[name]
-    q, v, *_ = random_states(model, 1, seed=16, scale=1.0)[0]
-    eps = 1e-6
-    J_fd = np.column_stack(
-        [
-            (
-                model.frame_position(q + eps * e, frame)
-                - model.frame_position(q - eps * e, frame)
-            )
-            / (2 * eps)
-            for e in np.eye(model.nv)
-        ]
-    )
-    np.testing.assert_allclose(model.frame_jacobian(q, frame), J_fd, atol=1e-9)
-    Jdot_fd = (
-        model.frame_jacobian(q + eps * v, frame) - model.frame_jacobian(q - eps * v, frame)
-    ) / (2 * eps)
-    np.testing.assert_allclose(model.frame_jacobian_dot_v(q, v, frame), Jdot_fd @ v, atol=1e-8)
+    frame = FRAMES[name]
+    # richardson_derivative along unit vectors and along u = v / |v|_max (budget there:
+    # 1e-10 relative to |J| (m), resp. |J| + |Jdot u|). Measured worst: FD_MEASURED.
+    plain = unlimited(name)
+    for q, v, *_ in random_states(model, 3, seed=16, scale=1.0):
+        J = model.frame_jacobian(q, frame)
+        J_fd = np.column_stack(
+            [
+                richardson_derivative(
+                    lambda t, e=e, q=q: plain.frame_position(q + t * e, frame)
+                )
+                for e in np.eye(model.nv)
+            ]
+        )
+        assert np.abs(J - J_fd).max() / np.abs(J).max() < FD_RTOL
+        u = v / np.abs(v).max()
+        Jdot_fd = richardson_derivative(
+            lambda t, q=q, u=u: plain.frame_jacobian(q + t * u, frame)
+        )
+        jdv = model.frame_jacobian_dot_v(q, u, frame)
+        scale = np.abs(J).max() + np.abs(jdv).max()
+        assert np.abs(jdv - Jdot_fd @ u).max() / scale < FD_RTOL
 
 
 @pytest.mark.parametrize("name", ALL)
 def test_frame_jacobian_dot_is_the_time_derivative_of_the_reduced_jacobian(name):
-    # d/dt (J_t G) = Jdot_t(G v) G + J_t Gdot(v), against Richardson-extrapolated central
-    # differences of frame_jacobian along q + t v, h = 1e-4: truncation O(h^4) (the
-    # skewed arm's high derivatives make h = 1e-3 too coarse: 5e-7), rounding ~ the
-    # position solve's ~1e-15 smoothness / h ~ 1e-11; measured <= 5e-11 relative over
-    # 10 states, asserted 1e-9. Plus the exact identity with frame_jacobian_dot_v
+    # d/dt (J_t G) = Jdot_t(G v) G + J_t Gdot(v), against richardson_derivative of
+    # frame_jacobian along q + t u, u = v / |v|_max (budget there: 1e-10 relative to
+    # |J| + |dJ|; two-level Richardson at h = 1e-3 erred 5e-7 on the skewed arm).
+    # Measured worst: FD_MEASURED. Plus the exact identity with frame_jacobian_dot_v
     # (rounding only: measured <= 1e-15, asserted 1e-12). The crank-rocker's coupler
     # moves (its rocker frame sits on the fixed rocker axis, J = 0 there).
-    model = fresh(name)
-    frame = {"mit_arm": "end_effector", "crank_rocker": "coupler", "skewed_arm": "tool"}[name]
-    h = 1e-4
+    model, plain = fresh(name), unlimited(name)
+    frame = FRAMES[name]
     for q, v, *_ in random_states(model, 3, seed=23, scale=1.0):
+        v = v / np.abs(v).max()
         dJ = model.frame_jacobian_dot(q, v, frame)
         assert dJ.shape == (3, model.nv)
-
-        def rate(k, q=q, v=v):
-            Jp, Jm = (model.frame_jacobian(q + s * k * v, frame) for s in (1.0, -1.0))
-            return (Jp - Jm) / (2 * k)
-
-        fd = (4 * rate(h) - rate(2 * h)) / 3
-        scale = _scale(dJ)
-        assert np.abs(dJ - fd).max() / scale < 1e-9
+        fd = richardson_derivative(lambda t, q=q, v=v: plain.frame_jacobian(q + t * v, frame))
+        scale = np.abs(model.frame_jacobian(q, frame)).max() + np.abs(dJ).max()
+        assert np.abs(dJ - fd).max() / scale < FD_RTOL
         jdv = model.frame_jacobian_dot_v(q, v, frame)
         assert np.abs(dJ @ v - jdv).max() / _scale(jdv) < 1e-12
 
@@ -326,13 +355,17 @@ def test_polarization_identities_extend_to_the_reduced_regressor(name):
 
 @pytest.mark.parametrize("name", ALL)
 def test_reduced_coriolis_matrix_is_the_christoffel_form_of_reduced_h(name):
-    """Symmetric in (x, y) and skew-consistent, C_r is the Christoffel matrix of H_r."""
-    model = fresh(name)
-    eps = 1e-6
+    """Symmetric in (x, y) and skew-consistent, C_r is the Christoffel matrix of H_r.
+
+    dH_r/dq_m by richardson_derivative (budget there: 1e-10 relative to |H| + |dH|, with v
+    scaled to max-norm 1). Measured worst: FD_MEASURED.
+    """
+    model, plain = fresh(name), unlimited(name)
     for q, v, *_ in random_states(model, 3, seed=20, scale=1.0):
         k = model.nv
+        v = v / np.abs(v).max()
         dH = [
-            (model.mass_matrix(q + eps * e) - model.mass_matrix(q - eps * e)) / (2 * eps)
+            richardson_derivative(lambda t, e=e, q=q: plain.mass_matrix(q + t * e))
             for e in np.eye(k)
         ]
         C = np.array(
@@ -347,7 +380,8 @@ def test_reduced_coriolis_matrix_is_the_christoffel_form_of_reduced_h(name):
                 for i in range(k)
             ]
         )
-        np.testing.assert_allclose(model.coriolis_matrix(q, v), C, atol=1e-8)
+        scale = np.abs(model.mass_matrix(q)).max() + max(np.abs(d).max() for d in dH)
+        assert np.abs(model.coriolis_matrix(q, v) - C).max() / scale < FD_RTOL
 
 
 def test_constraint_plant_delegates_and_follows_new_parameters():

@@ -116,8 +116,10 @@ def test_forward_dynamics_inverts_inverse_dynamics(fixture, request, rng):
     q, v, _, a = _state(model, rng)
     tau = model.inverse_dynamics(q, v, a)
     a_back = model.forward_dynamics(q, v, tau)
-    # cond(H) up to ~1e4 on these models: 1e-10 relative is 1e6 times rounding
-    assert _close(a_back, a, np.abs(a).max()) < 1e-9
+    # cond(H) up to 1e4 on these models (multi_dof_tree): a backward-stable solve errs
+    # <= cond(H) eps |a| ~ 2e-12 relative; measured worst over 200 states per model
+    # 2.8e-13 (multi_dof_tree), asserted 1e-11
+    assert _close(a_back, a, np.abs(a).max()) < 1e-11
 
 
 def test_parameters_are_the_urdf_inertias_with_readable_names(panda):
@@ -193,17 +195,15 @@ def test_frame_kinematics_match_finite_differences(planar_arm, rng):
 
 
 def test_frame_jacobian_dot_v_on_panda(panda, rng):
-    q, v, _, _ = _state(panda, rng)
-    h = 1e-6
-    Jd_v = (
-        (
-            panda.frame_jacobian(q + h * v, "panda_hand")
-            - panda.frame_jacobian(q - h * v, "panda_hand")
-        )
-        @ v
-        / (2 * h)
-    )
-    assert np.allclose(panda.frame_jacobian_dot_v(q, v, "panda_hand"), Jd_v, rtol=0, atol=1e-8)
+    # Richardson-extrapolated central differences (the helper below) at h = 3e-4:
+    # truncation O(h^4 |v|^5) and rounding ~ eps |J| / h ~ 3e-13; measured worst over 50
+    # states 9.1e-13 relative (plain central differences at h = 1e-6: 2.6e-10), asserted
+    # 1e-11.
+    for _ in range(5):
+        q, v, _, _ = _state(panda, rng)
+        jdv = panda.frame_jacobian_dot_v(q, v, "panda_hand")
+        fd = _jacobian_rate_by_finite_differences(panda, q, v, "panda_hand", h=3e-4) @ v
+        assert _close(jdv, fd, max(1.0, float(np.abs(jdv).max()))) < 1e-11
 
 
 def _jacobian_rate_by_finite_differences(model, q, v, frame, h=1e-3):
