@@ -15,13 +15,16 @@ DATA = Path(__file__).parent / "data"
 
 #: name -> URDF path. mit_arm: the paper's parallelogram (G constant); crank_rocker: a
 #: 1-DoF Grashof four-bar; skewed_arm: the MIT topology with a non-parallelogram loop;
-#: both non-parallelogram ones in a vertical plane (gravity acts).
+#: both non-parallelogram ones in a vertical plane (gravity acts); two_loop_arm: TWO
+#: closures (skewed_arm plus a crank-rocker wrist on link 2, 3 independent joints) and a
+#: loop-free roll joint appended to q (4 DoF, vertical plane, the roll leaves it).
 CASES = {
     "mit_arm": Path(MIT_ARM_URDF),
     "crank_rocker": DATA / "crank_rocker.urdf",
     "skewed_arm": DATA / "skewed_arm.urdf",
+    "two_loop_arm": DATA / "two_loop_arm.urdf",
 }
-NON_PARALLELOGRAM = ("crank_rocker", "skewed_arm")
+NON_PARALLELOGRAM = ("crank_rocker", "skewed_arm", "two_loop_arm")
 
 
 @cache
@@ -67,7 +70,7 @@ def richardson_derivative(f, h: float = FD_STEP, levels: int = 3):
     Truncation grows with the ``(2 levels)``-th derivative, large near a dead centre
     (skewed_arm, ``|G|`` up to 4 in the tests' states: two-level Richardson errs 1e-6 at
     ``h = 1e-3``); three levels at ``h = 3e-4`` keep it below 1e-11 (h = 5e-4: 1e-10).
-    Measured worst over 60 states per case and check: 4.7e-11 (h = 1.5e-4: 7.2e-11,
+    Measured worst over 60 states per case and check: 5.0e-11 (h = 1.5e-4: 7.2e-11,
     rounding; h = 2e-4: 6.0e-11). Hence :data:`FD_RTOL` = 1e-10 relative to the
     compared terms.
     """

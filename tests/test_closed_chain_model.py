@@ -25,14 +25,20 @@ from regressor_ctrl.protocol import DynamicsModel, KinematicModel
 ALL = list(CASES)
 #: A moving frame per case (the crank-rocker's rocker frame sits on the fixed rocker axis,
 #: J = 0 there, so its coupler is used).
-FRAMES = {"mit_arm": "end_effector", "crank_rocker": "coupler", "skewed_arm": "tool"}
+FRAMES = {
+    "mit_arm": "end_effector",
+    "crank_rocker": "coupler",
+    "skewed_arm": "tool",
+    "two_loop_arm": "gripper_tip",
+}
 
 # FD_MEASURED: worst relative errors of the richardson_derivative checks below
 # (closed_chain_cases.FD_STEP = 3e-4, three levels), over 60 states per case with the
-# tests' seeds (mit_arm / crank_rocker / skewed_arm): Hdot - 2C skew 6.1e-12 / 1.4e-11 /
-# 4.7e-11; Euler-Lagrange 1.1e-11 / 8.7e-13 / 2.2e-12; frame J and Jdot u 5.6e-12 /
-# 1.3e-12 / 1.6e-11; d/dt (J_t G) 2.5e-11 / 5.7e-13 / 4.5e-11; Christoffel 2.0e-12 /
-# 5.4e-12 / 7.5e-12. All asserted at FD_RTOL = 1e-10 (the plain eps = 1e-6 differences
+# tests' seeds (mit_arm / crank_rocker / skewed_arm / two_loop_arm): Hdot - 2C skew
+# 6.1e-12 / 1.4e-11 / 4.7e-11 / 5.0e-11; Euler-Lagrange 1.1e-11 / 8.7e-13 / 2.2e-12 /
+# 1.8e-11; frame J and Jdot u 5.6e-12 / 1.3e-12 / 1.6e-11 / 3.3e-11; d/dt (J_t G)
+# 2.5e-11 / 5.7e-13 / 4.5e-11 / 1.6e-11; Christoffel 2.0e-12 / 5.4e-12 / 7.5e-12 /
+# 1.1e-11. All asserted at FD_RTOL = 1e-10 (the plain eps = 1e-6 differences
 # these replace erred up to ~1e-8 relative near the skewed arm's dead centre).
 
 
@@ -51,6 +57,37 @@ def test_from_urdf_returns_the_reduced_mit_arm_in_paper_coordinates():
     np.testing.assert_array_equal(model.parameters, model.tree.parameters)
     # horizontal plane: no gravity torque on the reduced model
     np.testing.assert_allclose(model.gravity(model.neutral_configuration()), 0.0, atol=1e-15)
+
+
+def test_two_closures_give_the_union_of_independent_joints_then_the_loop_free_ones():
+    """two_loop_arm: closures skewed_fourbar (declares "shoulder crank") and wrist_fourbar
+    ("crank wrist"), plus the loop-free tool_roll declared nowhere. Documented order of
+    q (closure.py, urdf/README.md): the union of the lists in order of first appearance,
+    then the loop-free tree joints. The dynamics identities, Hdot - 2C skew, Euler-Lagrange,
+    constraintDynamics and the RK4 loop-closure tests run on this case through ALL."""
+    model = RobotModel.from_urdf(CASES["two_loop_arm"])
+    assert isinstance(model, ClosedChainModel)
+    assert [c.name for c in model.closures] == ["skewed_fourbar", "wrist_fourbar"]
+    # 8 tree joints, 2 x 2 independent planar closure equations: 4 DoF
+    assert len(model.tree_joint_names) == 8 and model.reduction.rank == 4
+    assert (model.nq, model.nv) == (4, 4)
+    assert model.joint_names == ["shoulder", "crank", "wrist", "tool_roll"]
+    # not the tree's (Pinocchio's depth-first) order, which starts with the crank branch
+    tree_order = [j for j in model.tree_joint_names if j in model.joint_names]
+    assert tree_order != model.joint_names
+    assert sorted(model.dependent_joint_names) == sorted(
+        ["coupler", "elbow", "wrist_coupler", "wrist_rocker"]
+    )
+    # the loop-free joint moves alone: its column of G is its unit vector, and no other
+    # independent coordinate moves it
+    roll = model.tree_joint_names.index("tool_roll")
+    for q, *_ in random_states(model, 3, seed=24):
+        G = model.velocity_map(q)
+        np.testing.assert_array_equal(G[:, 3], np.eye(8)[roll])
+        np.testing.assert_array_equal(G[roll], [0.0, 0.0, 0.0, 1.0])
+        # each loop is closed (both 3-vectors of the residual at round-off)
+        gap = model.closure_residual(model.tree_configuration(q)).reshape(2, 3)
+        assert np.abs(gap).max() < 1e-14
 
 
 @pytest.mark.parametrize("name", ALL)
@@ -144,8 +181,9 @@ def test_reduced_forward_dynamics_equal_pinocchio_constraint_dynamics(name, mu):
     # The proximal solver iterates to its 1e-12 accuracy (the loop constraints are
     # consistent, so mu only slows convergence, it does not bias the answer): measured
     # worst relative differences 4e-14 / 7e-14 (mit_arm), 5e-15 (crank_rocker), 2e-14
-    # (skewed_arm) for mu = 1e-8 / 1e-6. The 1e-11 bound leaves a factor ~100 for other
-    # seeds and the conditioning of H_r (|G| up to 6 on skewed_arm).
+    # (skewed_arm), 5e-15 (two_loop_arm) for mu = 1e-8 / 1e-6. The 1e-11 bound leaves
+    # a factor ~100 for other seeds and the conditioning of H_r (|G| up to 6 on
+    # skewed_arm).
     assert worst < 1e-11
 
 
@@ -171,10 +209,19 @@ def test_simulated_motion_keeps_the_loop_closed(name):
     """RK4 on the TREE state with the reduced model's tree accelerations, no projection.
 
     at = G a + Gdot(v) v must be tangent to the closure manifold to second order; a wrong G
-    or Gdot would open the loop at O(1) rate. Over 0.5 s at 1 ms steps the measured
-    closure gap stays below 1e-11 m, and it shrinks as h^4 with the step (RK4 error, not
-    a model error: 1.6e-8 / 1.0e-9 / 6.5e-11 m at h = 2 / 1 / 0.5 ms for a 8 rad/s motion).
+    or Gdot would open the loop at O(1) rate (a 1 % error in Gdot v v ~ 1 m/s^2 opens it
+    by ~1e-3 m in 0.5 s). What remains is RK4 error, which shrinks as h^4. Measured over
+    0.5 s at h = 2 / 1 / 0.5 ms, closure gap (m), |qt - phi(q)| (rad), |vt - G v| (rad/s):
+    mit_arm (G constant) ~1e-15 throughout; crank_rocker (peak 4 rad/s) gap 1.2e-10 /
+    7.6e-12 / 4.7e-13; skewed_arm (2.7 rad/s) gap 9.6e-12 / 6.1e-13 / 3.7e-14;
+    two_loop_arm (the light wrist and roll joints swing at up to 15 rad/s, its wrist
+    coupler at 19 rad/s) gap 1.5e-7 / 9.4e-9 / 5.9e-10, qt 1.8e-6 / 1.1e-7 / 7.2e-9, vt
+    6.9e-6 / 4.3e-7 / 2.7e-8: each a clean factor 16 per halving. Bounds at h = 1 ms:
+    the other cases' 1e-9 m / 1e-9 / 1e-8; two_loop_arm's ~2-3x its measured values.
     """
+    gap_bound, qt_bound, vt_bound = {"two_loop_arm": (2e-8, 3e-7, 1e-6)}.get(
+        name, (1e-9, 1e-9, 1e-8)
+    )
     model = fresh(name)
     red = model.reduction
     ind = red.independent
@@ -194,10 +241,10 @@ def test_simulated_motion_keeps_the_loop_closed(name):
     for _ in range(500):
         x = rk4_step(f, x, 1e-3)
         worst = max(worst, np.linalg.norm(model.closure_residual(x[:n])))
-    assert worst < 1e-9
+    assert worst < gap_bound
     # and the tree state stays the closure solution at its independent coordinates
-    np.testing.assert_allclose(x[:n], model.tree_configuration(x[:n][ind]), atol=1e-9)
-    np.testing.assert_allclose(x[n:], model.tree_velocity(x[:n][ind], x[n:][ind]), atol=1e-8)
+    assert np.abs(x[:n] - model.tree_configuration(x[:n][ind])).max() < qt_bound
+    assert np.abs(x[n:] - model.tree_velocity(x[:n][ind], x[n:][ind])).max() < vt_bound
 
 
 @pytest.mark.parametrize("name", ALL)

@@ -42,11 +42,12 @@ def test_solve_closes_the_loop_and_keeps_the_independent_joints(name):
 
 
 def test_planar_loops_have_a_redundant_closure_row():
-    # CONTACT_3D-style point closures in a plane: 3 equations, rank 2 (the out-of-plane
-    # row is identically zero); the SVD null space handles it.
+    # CONTACT_3D-style point closures in a plane: 3 equations each, rank 2 (the
+    # out-of-plane row is identically zero); the SVD null space handles it.
     for name in ALL:
         red = load(name).reduction
-        assert red.m == 3 and red.rank == 2
+        n_loops = len(red.closures)
+        assert red.m == 3 * n_loops and red.rank == 2 * n_loops
         assert red.k == red.n - red.rank
 
 
