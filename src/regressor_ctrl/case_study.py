@@ -465,7 +465,28 @@ def computed_torque_gains(
     """``(k1, k2)`` matching the adaptive loop's poles (see the module docstring).
 
     ``k1_i = lambda_i + K_D / a_hat_i``, ``k2_i = lambda_i K_D / a_hat_i`` (i = 1, 2), with
-    ``a_hat_1, a_hat_2`` the diagonal of ``H_hat``.
+    ``a_hat_1, a_hat_2`` the diagonal of ``H_hat``: the error dynamics
+    ``e_ddot + k1 e_dot + k2 e = 0`` have poles ``-lambda_i`` and ``-K_D / a_hat_i``.
+
+    Parameters
+    ----------
+    config : CaseStudyConfig
+        Supplies ``lambda_`` (shape ``(2,)``, 1/s) and ``adaptive_kd`` (``K_D``,
+        N.m.s/rad).
+    a_hat : array_like, shape (4,) (or at least (2,))
+        The paper's parameters ``[a1, a2, a3, a4]`` (kg.m^2); only ``a1, a2`` are used.
+
+    Returns
+    -------
+    k1 : numpy.ndarray, shape (2,)
+        Velocity gains (1/s).
+    k2 : numpy.ndarray, shape (2,)
+        Position gains (1/s^2).
+
+    Raises
+    ------
+    InvalidInputError
+        If ``a1 <= 0`` or ``a2 <= 0``.
     """
     lam = np.asarray(config.lambda_, dtype=float)
     diag = np.asarray(a_hat, dtype=float)[:2]

@@ -46,7 +46,19 @@ EXTRA_COLUMN_KINDS: tuple[str, ...] = ("armature", "viscous", "coulomb")
 
 
 def coulomb_phi(v: np.ndarray) -> np.ndarray:
-    """Smooth sign ``tanh(v / COULOMB_EPS)``, elementwise; ``phi(0) = 0``."""
+    """Smooth sign ``phi(v) = tanh(v / COULOMB_EPS)``, elementwise; ``phi(0) = 0``.
+
+    Parameters
+    ----------
+    v : array_like, any shape (typically ``(nv,)``)
+        Joint velocities (rad/s or m/s).
+
+    Returns
+    -------
+    numpy.ndarray, same shape as ``v``
+        Dimensionless values in ``(-1, 1)``; the Coulomb torque is ``fc * phi(v)`` (N.m
+        or N). ``|phi(v) - sign(v)| < 1e-8`` for ``|v| > 0.01`` (``COULOMB_EPS = 1e-3``).
+    """
     return np.tanh(np.asarray(v, dtype=np.float64) * (1.0 / COULOMB_EPS))
 
 

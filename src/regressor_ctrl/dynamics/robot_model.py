@@ -275,7 +275,39 @@ class RobotModel:
     def from_pinocchio(
         cls, model: pin.Model, *, extra_columns: Iterable[str] = (), name: str | None = None
     ) -> RobotModel:
-        """Wrap a copy of a Pinocchio model (built depth-first, as ``addJoint`` requires)."""
+        """Wrap a copy of a Pinocchio model (built depth-first, as ``addJoint`` requires).
+
+        Parameters
+        ----------
+        model : pinocchio.Model
+            The kinematic tree, SI units (m, kg, kg.m^2; ``model.gravity`` in m/s^2,
+            default ``(0, 0, -9.81)``). It is copied; later changes to it do not affect
+            the returned model. Nonzero ``model.armature`` requires
+            ``extra_columns=("armature",)``.
+        extra_columns : iterable of str
+            Subset of ``("armature", "viscous", "coulomb")``: per-DoF columns appended to
+            the regressor, valued from ``model.armature`` (kg.m^2 or kg),
+            ``model.damping`` (N.m.s/rad or N.s/m) and ``model.friction`` (N.m or N)
+            (see :mod:`.extra_terms`).
+        name : str, optional
+            Robot name (default: ``model.name``, else ``"robot"``).
+
+        Returns
+        -------
+        RobotModel
+            ``nq = model.nq``, ``nv = model.nv``, ``n_params = 10 (model.njoints - 1)``
+            plus ``nv`` per extra column kind.
+
+        Raises
+        ------
+        ModelError
+            ``model`` is not a ``pinocchio.Model``, or has nonzero armature without the
+            ``"armature"`` column.
+        UnsupportedJointError
+            A joint type the regressor does not support.
+        InvalidInputError
+            An unknown extra column kind.
+        """
         if not isinstance(model, pin.Model):
             raise ModelError(f"expected a pinocchio.Model, got {type(model).__name__}")
         return cls(model.copy(), extra_columns=extra_columns, name=name)

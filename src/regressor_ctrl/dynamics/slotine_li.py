@@ -242,7 +242,38 @@ class SlotineLiRegressor:
     def __call__(
         self, q: np.ndarray, v: np.ndarray, vr: np.ndarray, ar: np.ndarray
     ) -> np.ndarray:
-        """Fast path where valid, else the general path."""
+        r"""Slotine-Li regressor ``Y`` with ``Y @ pi == H(q) ar + C(q, v) vr + g(q)``.
+
+        Uses :meth:`fast` where valid (:attr:`fast_valid`), else :meth:`general`; both are
+        exact up to rounding.
+
+        Parameters
+        ----------
+        q : numpy.ndarray, shape (nq,)
+            Configuration (rad for revolute, m for prismatic coordinates; unit quaternions
+            for spherical and free-flyer joints, as Pinocchio stores them).
+        v : numpy.ndarray, shape (nv,)
+            Joint velocity :math:`\dot q` (rad/s or m/s; Pinocchio's tangent-space
+            convention, local-frame twists, for multi-DoF joints).
+        vr : numpy.ndarray, shape (nv,)
+            Reference velocity :math:`\dot q_r` (same units as ``v``).
+        ar : numpy.ndarray, shape (nv,)
+            Reference acceleration :math:`\ddot q_r` (rad/s^2 or m/s^2).
+
+        Returns
+        -------
+        numpy.ndarray, shape (nv, 10 N)
+            ``N = model.njoints - 1`` bodies, 10 columns each in Pinocchio's order
+            ``[m, mc_x, mc_y, mc_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz]`` (kg, kg.m,
+            kg.m^2; first moment and inertia about the joint frame origin, in its axes):
+            entry ``(i, j)`` is the generalised force on DoF ``i`` (N.m or N) per unit
+            of parameter ``j``.
+
+        Notes
+        -----
+        Inputs are not validated (float64 arrays of the right shapes are assumed);
+        :meth:`regressor_ctrl.dynamics.RobotModel.regressor` validates them.
+        """
         if self.fast_valid:
             return self.fast(q, v, vr, ar)
         return self.general(q, v, vr, ar)
