@@ -53,6 +53,10 @@ class ClosedChainModel:
     ``constraintDynamics`` (:meth:`constraint_forward_dynamics`,
     :meth:`constraint_plant`).
 
+    Shapes and units: ``k`` independent coordinates (:attr:`nv`), ``n`` tree joints, ``p``
+    parameters. ``q`` in rad (m for a prismatic joint), ``v, vr`` in rad/s (m/s),
+    ``a, ar`` in rad/s^2 (m/s^2), torques in N.m (N); frame positions in m, world axes.
+
     Attributes
     ----------
     tree : RobotModel
@@ -206,7 +210,9 @@ class ClosedChainModel:
         return as_vector(name, x, self._k)
 
     def tree_configuration(self, q: Any) -> np.ndarray:
-        """Tree configuration ``qt = phi(q)`` with the loops closed, shape ``(n,)``.
+        """Tree configuration ``qt = phi(q)`` (rad or m) with the loops closed, shape ``(n,)``.
+
+        ``q`` has shape ``(k,)``.
 
         Raises
         ------
@@ -216,36 +222,49 @@ class ClosedChainModel:
         return self._kin(q).qt.copy()
 
     def velocity_map(self, q: Any) -> np.ndarray:
-        """``G(q)`` with ``vt = G v``, shape ``(n, k)``."""
+        """``G(q) = dqt/dq`` with ``vt = G v``, shape ``(n, k)``; ``q`` shape ``(k,)``.
+
+        Dimensionless between revolute joints (rad/s per rad/s); ``E_i G = I``.
+        """
         return self._kin(q).G.copy()
 
     def tree_velocity(self, q: Any, v: Any) -> np.ndarray:
-        """``vt = G(q) v``, shape ``(n,)``."""
+        """Tree velocity ``vt = G(q) v`` (rad/s or m/s), shape ``(n,)``; ``q, v`` ``(k,)``."""
         return self._kin(q).G @ self._v("v", v)
 
     def velocity_product(self, q: Any, v: Any, w: Any | None = None) -> np.ndarray:
-        """``Gdot(v) w`` (default ``w = v``: the velocity-product term), shape ``(n,)``."""
+        """``Gdot(v) w`` (default ``w = v``: the velocity-product term), shape ``(n,)``.
+
+        ``q, v, w`` have shape ``(k,)``; with ``v, w`` in rad/s the result is in rad/s^2.
+        """
         kin = self._kin(q)
         v = self._v("v", v)
         w = v if w is None else self._v("w", w)
         return self.reduction.velocity_product(kin, v, w)
 
     def tree_acceleration(self, q: Any, v: Any, a: Any) -> np.ndarray:
-        """``at = G a + Gdot(v) v``, shape ``(n,)``."""
+        """Tree acceleration ``at = G a + Gdot(v) v`` (rad/s^2), shape ``(n,)``.
+
+        ``q, v, a`` have shape ``(k,)``.
+        """
         kin = self._kin(q)
         v, a = self._v("v", v), self._v("a", a)
         return kin.G @ a + self.reduction.velocity_product(kin, v, v)
 
     def closure_residual(self, q_tree: Any) -> np.ndarray:
-        """``Phi(qt)``: gap between the closure points (m), shape ``(3 * n_closures,)``."""
+        """``Phi(qt)``: gap between the closure points (m), shape ``(3 * n_closures,)``.
+
+        ``q_tree`` is a tree configuration, shape ``(n,)`` (rad or m).
+        """
         return self.reduction.closure_residual(as_vector("q_tree", q_tree, self.reduction.n))
 
     # --- dynamics ---------------------------------------------------------------------
     def regressor(self, q: Any, v: Any, vr: Any, ar: Any) -> np.ndarray:
-        """Reduced Slotine-Li regressor, shape ``(k, p)``.
+        """Reduced Slotine-Li regressor, shape ``(k, p)`` (N.m per unit parameter).
 
         ``Y_r = G^T Y_t(qt, G v, G vr, G ar + Gdot(v) vr)``, so that
-        ``Y_r @ pi == H_r ar + C_r(q, v) vr + g_r``.
+        ``Y_r @ pi == H_r ar + C_r(q, v) vr + g_r``. ``q, v, vr, ar`` have shape ``(k,)``
+        (rad, rad/s, rad/s, rad/s^2); columns in the order of :attr:`parameter_names`.
         """
         kin = self._kin(q)
         v, vr, ar = self._v("v", v), self._v("vr", vr), self._v("ar", ar)
@@ -255,13 +274,19 @@ class ClosedChainModel:
         return G.T @ Yt
 
     def mass_matrix(self, q: Any) -> np.ndarray:
-        """``H_r = G^T H_t G``, shape ``(k, k)``, symmetric positive definite."""
+        """``H_r = G^T H_t G`` (kg.m^2), shape ``(k, k)``, symmetric positive definite.
+
+        ``q`` has shape ``(k,)``.
+        """
         kin = self._kin(q)
         Hr = kin.G.T @ self.tree.mass_matrix(kin.qt) @ kin.G
         return 0.5 * (Hr + Hr.T)
 
     def coriolis_matrix(self, q: Any, v: Any) -> np.ndarray:
-        """``C_r = G^T (H_t Gdot(v) + C_t(G v) G)``, shape ``(k, k)``, skew-consistent."""
+        """``C_r = G^T (H_t Gdot(v) + C_t(G v) G)`` (kg.m^2/s), shape ``(k, k)``.
+
+        Skew-consistent (``dH_r/dt - 2 C_r`` skew-symmetric); ``q, v`` shape ``(k,)``.
+        """
         kin = self._kin(q)
         v = self._v("v", v)
         Gdot = self.reduction.velocity_map_derivative(kin, v)
@@ -270,12 +295,14 @@ class ClosedChainModel:
         return kin.G.T @ (Ht @ Gdot + Ct @ kin.G)
 
     def gravity(self, q: Any) -> np.ndarray:
-        """``g_r = G^T g_t``, shape ``(k,)``."""
+        """Gravity torque ``g_r = G^T g_t`` (N.m), shape ``(k,)``; ``q`` shape ``(k,)``."""
         kin = self._kin(q)
         return kin.G.T @ self.tree.gravity(kin.qt)
 
     def friction(self, v: Any, q: Any | None = None) -> np.ndarray:
-        """``G^T f_t(G v)`` (tree friction columns), shape ``(k,)``; needs ``q``.
+        """``G^T f_t(G v)`` (tree friction columns, N.m), shape ``(k,)``; needs ``q``.
+
+        ``v, q`` have shape ``(k,)``; zero when the tree has no friction columns.
 
         Raises
         ------
@@ -304,7 +331,10 @@ class ClosedChainModel:
         return kin.G.T @ self.tree.inverse_dynamics(kin.qt, kin.G @ v, at)
 
     def forward_dynamics(self, q: Any, v: Any, tau: Any) -> np.ndarray:
-        """Independent accelerations ``a = H_r^-1 (tau - C_r v - g_r)``, shape ``(k,)``."""
+        """Independent accelerations ``a = H_r^-1 (tau - C_r v - g_r)`` (rad/s^2).
+
+        ``q, v, tau`` have shape ``(k,)`` (rad, rad/s, N.m); returns shape ``(k,)``.
+        """
         kin = self._kin(q)
         v, tau = self._v("v", v), self._v("tau", tau)
         bias_t = self.tree.inverse_dynamics(
@@ -405,16 +435,25 @@ class ClosedChainModel:
 
     # --- kinematics -------------------------------------------------------------------
     def frame_position(self, q: Any, frame: str) -> np.ndarray:
-        """World position of a tree frame with the loops closed, shape ``(3,)`` (m)."""
+        """World position of a tree frame with the loops closed, shape ``(3,)`` (m).
+
+        ``q`` has shape ``(k,)``; ``frame`` is a name in :attr:`frame_names`.
+        """
         return self.tree.frame_position(self._kin(q).qt, frame)
 
     def frame_jacobian(self, q: Any, frame: str) -> np.ndarray:
-        """``J_t(qt) G(q)``: frame origin velocity in world axes, shape ``(3, k)``."""
+        """``J_t(qt) G(q)``: frame origin velocity in world axes, shape ``(3, k)``.
+
+        Linear rows, LOCAL_WORLD_ALIGNED (m/s per rad/s); ``q`` shape ``(k,)``.
+        """
         kin = self._kin(q)
         return self.tree.frame_jacobian(kin.qt, frame) @ kin.G
 
     def frame_jacobian_dot_v(self, q: Any, v: Any, frame: str) -> np.ndarray:
-        """``d/dt(J_t G) v = Jdot_t(vt) vt + J_t Gdot(v) v``, shape ``(3,)`` (m/s^2)."""
+        """``d/dt(J_t G) v = Jdot_t(vt) vt + J_t Gdot(v) v``, shape ``(3,)`` (m/s^2).
+
+        ``q, v`` have shape ``(k,)``; ``vt = G v``.
+        """
         kin = self._kin(q)
         v = self._v("v", v)
         vt = kin.G @ v
@@ -439,17 +478,17 @@ class ClosedChainModel:
 
     # --- configurations ---------------------------------------------------------------
     def neutral_configuration(self) -> np.ndarray:
-        """Independent coordinates of the reference assembly, shape ``(k,)``."""
+        """Independent coordinates of the reference assembly (rad or m), shape ``(k,)``."""
         return self.reduction.reference_kinematics.q.copy()
 
     def is_admissible(self, q: Any) -> bool:
-        """Whether the loop closes at ``q`` with the dependent joints within limits."""
+        """Whether the loop closes at ``q`` (shape ``(k,)``) within the joint limits."""
         return self.reduction.is_reachable(q)
 
     def random_configuration(
         self, rng: np.random.Generator | int | None = None, *, max_tries: int = 1000
     ) -> np.ndarray:
-        """Random admissible ``q``, shape ``(k,)``.
+        """Random admissible ``q`` (rad or m), shape ``(k,)``.
 
         The independent joints are drawn uniformly within their limits (``[-pi, pi]``
         when unlimited) until the loop closes with every dependent joint within limits.
@@ -523,7 +562,10 @@ class ConstraintDynamicsPlant:
         return self.model.parameter_names
 
     def forward_dynamics(self, q: Any, v: Any, tau: Any) -> np.ndarray:
-        """Independent accelerations from ``constraintDynamics``, shape ``(k,)``."""
+        """Independent accelerations from ``constraintDynamics`` (rad/s^2), shape ``(k,)``.
+
+        ``q, v, tau`` have shape ``(k,)`` (rad, rad/s, N.m).
+        """
         return self.model.constraint_forward_dynamics(q, v, tau, mu=self.mu)
 
     def with_parameters(self, pi: Any) -> ConstraintDynamicsPlant:

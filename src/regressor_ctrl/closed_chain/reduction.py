@@ -328,7 +328,10 @@ class LoopReduction:
 
     # --- kinematics of the closure --------------------------------------------------
     def closure_residual(self, qt: np.ndarray) -> np.ndarray:
-        """``Phi(qt) = [p_A - p_B]`` stacked over closures (m), shape ``(3m,)``."""
+        """``Phi(qt) = [p_A - p_B]`` stacked over closures (m), shape ``(3m,)``.
+
+        ``qt`` is a tree configuration, shape ``(n,)`` (rad or m).
+        """
         pin.framesForwardKinematics(self.model, self.data, qt)
         return np.concatenate(
             [
@@ -338,7 +341,10 @@ class LoopReduction:
         )
 
     def constraint_jacobian(self, qt: np.ndarray) -> np.ndarray:
-        """``J = dPhi/dqt`` (LOCAL_WORLD_ALIGNED linear rows), shape ``(3m, n)``."""
+        """``J = dPhi/dqt`` (LOCAL_WORLD_ALIGNED linear rows, m/rad), shape ``(3m, n)``.
+
+        ``qt`` has shape ``(n,)``.
+        """
         pin.computeJointJacobians(self.model, self.data, qt)
         pin.updateFramePlacements(self.model, self.data)
         return self._jacobian_from_data()
@@ -353,7 +359,10 @@ class LoopReduction:
         )
 
     def jacobian_time_variation(self, qt: np.ndarray, vt: np.ndarray) -> np.ndarray:
-        """``Jdot(vt) = d/dt J`` along ``vt``, shape ``(3m, n)``."""
+        """``Jdot(vt) = d/dt J`` along ``vt`` (m/(rad.s)), shape ``(3m, n)``.
+
+        ``qt, vt`` have shape ``(n,)`` (rad, rad/s).
+        """
         pin.computeJointJacobiansTimeVariation(self.model, self.data, qt, vt)
         pin.updateFramePlacements(self.model, self.data)
         return np.vstack(
@@ -365,7 +374,10 @@ class LoopReduction:
         )
 
     def drift(self, qt: np.ndarray, vt: np.ndarray) -> np.ndarray:
-        """``Jdot(vt) vt``: classical acceleration of ``p_A - p_B`` at zero ``at``; (3m,)."""
+        """``Jdot(vt) vt``: classical acceleration of ``p_A - p_B`` at zero ``at``.
+
+        ``qt, vt`` have shape ``(n,)`` (rad, rad/s); returns shape ``(3m,)`` (m/s^2).
+        """
         pin.forwardKinematics(self.model, self.data, qt, vt, np.zeros(self.n))
         return np.concatenate(
             [
@@ -376,7 +388,11 @@ class LoopReduction:
         )
 
     def hessian_product(self, qt: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """``Jdot(x) y = Phi''(qt)[x, y]`` by polarization of :meth:`drift`; (3m,)."""
+        """``Jdot(x) y = Phi''(qt)[x, y]`` by polarization of :meth:`drift`.
+
+        ``qt, x, y`` have shape ``(n,)``; returns shape ``(3m,)`` (m/s^2 for ``x, y`` in
+        rad/s).
+        """
         return 0.25 * (self.drift(qt, x + y) - self.drift(qt, x - y))
 
     def _null_space(self, J: np.ndarray) -> np.ndarray:
@@ -524,22 +540,31 @@ class LoopReduction:
             raise ConfigurationOutOfRangeError(q.copy(), "; ".join(bad))
 
     def is_reachable(self, q: np.ndarray) -> bool:
-        """Whether :meth:`solve` succeeds at ``q`` (does not raise)."""
+        """Whether :meth:`solve` succeeds at ``q`` (shape ``(k,)``; does not raise)."""
         try:
             self.solve(q)
         except ConfigurationOutOfRangeError:
             return False
         return True
 
-    def velocity_product(self, kin: ReducedKinematics, v: np.ndarray, w: np.ndarray):
-        """``Gdot(v) w`` (shape ``(n,)``), ``Gdot = dG/dt`` along ``vt = G v``."""
+    def velocity_product(
+        self, kin: ReducedKinematics, v: np.ndarray, w: np.ndarray
+    ) -> np.ndarray:
+        """``Gdot(v) w`` (shape ``(n,)``), ``Gdot = dG/dt`` along ``vt = G v``.
+
+        ``kin`` from :meth:`solve`; ``v, w`` have shape ``(k,)``; with both in rad/s the
+        result is in rad/s^2.
+        """
         Jdot = self.jacobian_time_variation(kin.qt, kin.G @ v)
         out = np.zeros(self.n)
         out[self.dependent] = -kin.Jd_pinv @ (Jdot @ (kin.G @ w))
         return out
 
     def velocity_map_derivative(self, kin: ReducedKinematics, v: np.ndarray) -> np.ndarray:
-        """``Gdot(v) = dG/dt`` along ``vt = G v``, shape ``(n, k)``."""
+        """``Gdot(v) = dG/dt`` along ``vt = G v`` (1/s), shape ``(n, k)``.
+
+        ``kin`` from :meth:`solve`; ``v`` has shape ``(k,)`` (rad/s).
+        """
         Jdot = self.jacobian_time_variation(kin.qt, kin.G @ v)
         out = np.zeros((self.n, self.k))
         out[self.dependent, :] = -kin.Jd_pinv @ (Jdot @ kin.G)
