@@ -29,6 +29,25 @@ def test_mit_arm_closure_is_parsed():
     )
 
 
+def test_several_closures_are_parsed_in_file_order():
+    text = (Path(__file__).parent / "data" / "two_loop_arm.urdf").read_text()
+    first, second = parse_loop_closures(text)
+    assert (first.name, first.link1, first.link2) == (
+        "skewed_fourbar",
+        "link2",
+        "coupler_link",
+    )
+    assert first.independent_joints == ("shoulder", "crank")
+    assert (second.name, second.link1, second.link2) == (
+        "wrist_fourbar",
+        "wrist_coupler_link",
+        "wrist_rocker_link",
+    )
+    assert second.point1 == (0.15, 0.0, 0.0) and second.point2 == (0.10, 0.0, 0.0)
+    # each closure keeps its own list; the union is formed by the reduction
+    assert second.independent_joints == ("crank", "wrist")
+
+
 def test_pinocchio_urdf_parser_ignores_the_loop_closure_element():
     stripped = re.sub(r"\n\s*<loop_closure name=.*?</loop_closure>", "", MIT_TEXT, flags=re.S)
     assert "<loop_closure name=" not in stripped
