@@ -12,6 +12,7 @@ from .adaptive import AdaptiveController
 from .base import Controller
 from .cartesian import CartesianAdaptiveController, SingularJacobianError
 from .computed_torque import ComputedTorqueController
+from .gain_design import excitation_matrix, rate_limited_gamma
 from .pd import PDController
 from .reference import (
     reference_acceleration,
@@ -31,6 +32,8 @@ __all__ = [
     "PDController",
     "SingularJacobianError",
     "SlidingModeTerm",
+    "excitation_matrix",
+    "rate_limited_gamma",
     "reference_acceleration",
     "reference_velocity",
     "sliding_variable",
