@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -128,11 +129,13 @@ def test_simulate_mit_arm_urdf_with_payload_writes_log_summary_and_figures(capsy
     summary = json.loads((out / "summary.json").read_text())
     assert summary["command"]["payload_link"] == "end_effector"
     # The payload's mass estimate moves from 0 towards the true 0.3 kg, and the closed-loop
-    # error stays small (measured: max error 0.61 deg, peak estimate 0.1 kg after 0.6 s on
-    # this short quintic; 2 deg leaves margin for the noise-free run's variations).
+    # error stays small. Measured with the default rate-limited Gamma (gain 1, cap
+    # 2 lambda = 30/s): mass 0.057 kg after 0.6 s on this short quintic (0.1 kg with the
+    # former plain Gamma = 1: the cap slows the mass, the most excited direction), max
+    # error 0.56 deg (0.61 before), 0.41 deg over the second half.
     assert summary["a_true"][0] == pytest.approx(0.3)
     assert 0.0 < summary["a_hat_final"][0] < 0.6
-    assert max(summary["max_error_deg"]) < 2.0
+    assert max(summary["max_error_deg"]) < 1.0
     with np.load(out / "log.npz") as data:
         assert data["q"].shape[1] == 2
 
@@ -216,8 +219,10 @@ def test_progress_bar_appears_only_for_runs_longer_than_its_delay(capsys):
 
 def test_simulate_panda_with_an_unknown_payload_estimates_its_mass(capsys, tmp_path):
     # The command of the README: 1 kg on the hand, adaptive on its 10 parameters, 3 s.
-    # Measured: mass estimate 1.0028 kg at the end, max error 1.46 deg (joint 4), 1.07 deg
-    # over the second half, final error below 0.02 deg.
+    # Measured with the default rate-limited Gamma: mass estimate 1.0015 kg at the end,
+    # max error 1.47 deg (joint 4), 1.19 deg over the second half, final error 0.043 deg
+    # (the former plain Gamma = 1: 1.0028 kg, 1.46 deg, 1.07 deg: the payload's
+    # directions are excited below the cap, so the gain there is nearly the same).
     argv = ["simulate", "panda", "--payload-link", "panda_hand", "--duration", "3",
             "--no-progress", "--out", str(tmp_path)]  # fmt: skip
     assert main(argv) == 0
@@ -229,9 +234,9 @@ def test_simulate_panda_with_an_unknown_payload_estimates_its_mass(capsys, tmp_p
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["parameter_names"][0] == "payload@panda_hand.m"
     assert summary["a_true"][0] == 1.0
-    assert summary["a_hat_final"][0] == pytest.approx(1.0, abs=0.05)
-    assert max(summary["max_error_deg"]) < 3.0
-    assert max(summary["max_error_deg_second_half"]) < 2.0
+    assert summary["a_hat_final"][0] == pytest.approx(1.0, abs=0.01)
+    assert max(summary["max_error_deg"]) < 2.0
+    assert max(summary["max_error_deg_second_half"]) < 1.5
     assert max(summary["final_error_deg"]) < 0.1
     assert summary["error_units"] == ["deg"] * 7
 
@@ -258,10 +263,13 @@ def test_folder_given_as_robot_and_file_given_as_out_are_one_line_errors(capsys,
 
 
 def test_a_diverging_run_is_a_one_line_error_that_says_what_to_change(capsys):
-    # 20 deg in 0.1 s on the Panda: the sampled adaptation (Gamma = 1) blows up within
-    # 10 ms (measured t = 0.0135 s); a smaller Gamma is the first thing to try.
-    line = _one_line_error(capsys, ["simulate", "panda", "--duration", "0.2"], 1)
-    assert "simulation diverged" in line and "try a smaller --gamma (now 1)" in line
+    # 20 deg in 0.1 s on the Panda with the adaptation-rate cap raised to 1000/s (the
+    # order of the 500 Hz control rate): the sampled adaptation blows up (measured
+    # t = 0.0625 s; the default cap 20/s runs); smaller gains are the first thing to try.
+    argv = ["simulate", "panda", "--duration", "0.2", "--gamma-max-rate", "1000"]
+    line = _one_line_error(capsys, argv, 1)
+    assert "simulation diverged" in line
+    assert "try a smaller --gamma (now 1) or --gamma-max-rate (now 1000/s)" in line
     argv = ["simulate", "panda", "--duration", "0.2", "--controller", "pd", "--kp", "1e6"]
     line = _one_line_error(capsys, argv, 1)
     assert "simulation diverged" in line and "--gamma" not in line
@@ -327,3 +335,115 @@ def test_a_closed_output_pipe_ends_the_command_quietly():
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 141, err
     assert b"Traceback" not in err and b"Broken pipe" not in err and b"error" not in err
+
+
+# Short fast motions that diverged with the former default (a plain scalar Gamma = 1 on
+# base parameters of very different scales, Euler update at 500 Hz) although the estimates
+# start at the exact nominal values: measured t = 0.045, 0.0085, 0.0485, 0.0105 s. The
+# gravity columns of the heavy links make M's largest eigenvalues ~100 (1/s with
+# Gamma = 1); the rate cap (2 lambda = 20/s) makes them run. Measured max error (deg);
+# the base parameters move from their exact start by 1.0, 1.9, 1.7, 5.0 % (relative
+# norm; the sampling bias the law adapts to: the zero-order hold's lag, which computed
+# torque with exact parameters leaves as tracking error).
+SHORT_RUNS = {
+    "panda 0.5 s": ["panda", "--duration", "0.5"],  # 0.43 deg
+    "ur5 0.1 s": ["ur5", "--duration", "0.1"],  # 0.56 deg
+    "double_pendulum 0.5 s": ["double_pendulum", "--duration", "0.5"],  # 0.12 deg
+    "mit_arm.urdf 0.1 s": [str(MIT_ARM_URDF), "--duration", "0.1"],  # 0.52 deg
+}
+
+
+@pytest.mark.parametrize("name", list(SHORT_RUNS))
+def test_short_fast_runs_with_the_default_gamma_do_not_diverge(capsys, tmp_path, name):
+    argv = ["simulate", *SHORT_RUNS[name], "--no-progress", "--out", str(tmp_path)]
+    assert main(argv) == 0
+    assert "Gamma = (M / 20 + I / 1)^-1" in capsys.readouterr().out
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert max(summary["max_error_deg"]) < 0.65  # a 20 deg move in 0.05..0.25 s
+    a, a0 = np.array(summary["a_hat_final"]), np.array(summary["a_true"])
+    assert np.abs(a - a0).max() > 0  # it adapts ...
+    assert np.linalg.norm(a - a0) < 0.1 * np.linalg.norm(a0)  # ... without drifting off
+
+
+def test_without_the_rate_cap_the_short_panda_run_diverges(capsys):
+    # The same command with the cap lifted is the former plain Gamma = 1: measured
+    # divergence at t = 0.045 s. This is what the cap fixes.
+    argv = ["simulate", "panda", "--duration", "0.5", "--gamma-max-rate", "1e9"]
+    line = _one_line_error(capsys, argv, 1)
+    assert "simulation diverged at t = 0.0" in line
+
+
+@pytest.mark.parametrize(("robot", "link"), [("panda", "panda_hand"), ("ur5", "wrist_3_link")])
+def test_four_second_payload_runs_estimate_the_mass(capsys, tmp_path, robot, link):
+    # 1 kg unknown payload, a_hat(0) = 0, default Gamma. Measured: mass 1.0007 kg (panda)
+    # and 0.9937 kg (ur5) at 4 s; max error 1.48 / 1.57 deg, second half 0.70 / 0.22
+    # deg, final 0.0019 / 0.017 deg.
+    argv = ["simulate", robot, "--payload-link", link, "--duration", "4", "--no-progress",
+            "--out", str(tmp_path)]  # fmt: skip
+    assert main(argv) == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert summary["a_hat_final"][0] == pytest.approx(1.0, abs=0.02)
+    assert max(summary["max_error_deg"]) < 2.0
+    assert max(summary["max_error_deg_second_half"]) < 1.0
+    assert max(summary["final_error_deg"]) < 0.1
+
+
+PD_QUICK = ["simulate", str(MIT_ARM_URDF), "--controller", "pd", "--kp", "40", "--kd",
+            "2", "--duration", "0.1", "--control-rate", "200"]  # fmt: skip
+
+
+def test_simulate_draws_the_progress_bar_only_past_its_delay(capsys):
+    # The same 0.1 s run (about 0.1 s of wall time): with the default delay (2 s of wall
+    # time) no bar; with --progress-after 0 the bar is drawn on stderr and completed.
+    assert main(PD_QUICK) == 0
+    captured = capsys.readouterr()
+    assert "%" not in captured.err and "[#" not in captured.err
+    assert "max |e|" in captured.out
+    assert main([*PD_QUICK, "--progress-after", "0"]) == 0
+    captured = capsys.readouterr()
+    assert "t = 0.00 / 0.10 s" in captured.err
+    assert captured.err.rstrip("\n").endswith("100.0%  t = 0.10 / 0.10 s")
+    assert "%" not in captured.out  # the bar stays off stdout
+    assert main([*PD_QUICK, "--progress-after", "0", "--no-progress"]) == 0
+    assert "%" not in capsys.readouterr().err
+
+
+class _Timeout(BaseException):
+    """Raised by SIGALRM in a test (a BaseException: main() does not catch it)."""
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to list processes")
+def test_case_study_viz_shows_every_run_and_stops_the_viewer(capsys):
+    # Through the real command: the viewer starts without a browser (its address on
+    # stderr), every run is drawn (no real-time pacing: 5 s instead of 9 s of motion),
+    # and the server is stopped at the end (stdin is not a tty: no prompt). SIGALRM
+    # bounds the test at 120 s; the viewer is stopped however main() ends.
+    pytest.importorskip("meshcat")
+    import signal
+
+    def on_alarm(signum, frame):
+        raise _Timeout
+
+    previous = signal.signal(signal.SIGALRM, on_alarm)
+    signal.alarm(120)
+    try:
+        argv = ["case-study", "--plant", "closed-form", "--viz", "--no-realtime"]
+        assert main(argv) == 0
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+        leftover = _meshcat_children()
+        for pid in leftover:  # never leave a server behind, even on failure
+            os.kill(pid, signal.SIGKILL)
+    captured = capsys.readouterr()
+    assert leftover == []
+    assert captured.err.count("Meshcat viewer: http://") == 1
+    lines = [ln.split() for ln in captured.err.splitlines()]
+    shown = [(w[1], w[3]) for w in lines if w[:1] == ["showing"]]
+    done = [(w[0], w[1]) for w in lines if w[2:3] == ["done"]]
+    # every simulated run was drawn: 8 of the 9 (the warm scenario reuses the large-load
+    # PD run, reported done but not simulated again)
+    assert len(done) == 9 and len(shown) == 8
+    assert shown == [run for run in done if run != ("large_load_warm", "pd")]
+    assert {sc for sc, _ in shown} == {"no_load", "large_load", "large_load_warm"}
+    assert "large_load_warm" in captured.out and "paper findings" in captured.out

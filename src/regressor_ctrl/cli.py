@@ -9,6 +9,11 @@ Subcommands:
     Simulate a controller on any URDF (a path, or an example-robot-data name such as
     ``panda``), optionally carrying a payload the controller does not know; print the
     summary; with ``--out DIR`` write the log (``log.npz``), ``summary.json`` and figures.
+    The adaptive controller's ``Gamma`` is
+    :func:`regressor_ctrl.control.gain_design.rate_limited_gamma` along the desired
+    trajectory: the scalar ``--gamma`` where the parameters are weakly excited, the rate
+    cap ``--gamma-max-rate`` (1/s, default ``2 lambda``) where a scalar gain on
+    parameters of very different scales would make the sampled loop diverge.
 
 ``--viz`` on both shows the robot in Meshcat (a browser page whose address is printed)
 as it is simulated, with the desired motion as a translucent ghost.
@@ -119,6 +124,12 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="show the runs live in Meshcat (real time; prints the viewer's address)",
     )
+    cs.add_argument(
+        "--no-realtime",
+        action="store_true",
+        help="with --viz, draw as fast as the simulation runs instead of pacing it to "
+        "the wall clock",
+    )
     cs.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
     cs.add_argument(
         "--load-mass",
@@ -156,7 +167,9 @@ def build_parser() -> argparse.ArgumentParser:
             "(a URDF file, or an example-robot-data name such as 'panda' or 'ur5'), "
             "optionally carrying a payload unknown to the controller. The adaptive "
             "controller estimates the payload's 10 inertial parameters when "
-            "--payload-link is given, else the robot's base parameters. Angles and "
+            "--payload-link is given, else the robot's base parameters, with a scalar "
+            "gain capped by the regressor's excitation along the desired trajectory "
+            "(see --gamma-max-rate). Angles and "
             "errors are in degrees, torques in N.m; for prismatic joints, mm and N."
         ),
         formatter_class=fmt,
@@ -246,7 +259,23 @@ def build_parser() -> argparse.ArgumentParser:
         "k2 = lambda^2)",
     )
     sim.add_argument(
-        "--gamma", type=_positive_float, default=1.0, help="adaptation gain (scalar Gamma)"
+        "--gamma",
+        type=_positive_float,
+        default=1.0,
+        help="adaptation gain Gamma_0 (scalar, in the parameters' SI units), used where "
+        "the trajectory excites the parameters weakly; see --gamma-max-rate",
+    )
+    sim.add_argument(
+        "--gamma-max-rate",
+        type=_positive_float,
+        default=None,
+        metavar="RATE",
+        help="cap on the adaptation rate (1/s, default 2 lambda): Gamma = (M / RATE + "
+        "I / gamma)^-1 with M = mean_k Y_k^T K_D^-1 Y_k, the regressor's excitation "
+        "along the desired trajectory (201 samples), so that no parameter direction "
+        "adapts faster than RATE (a plain scalar Gamma adapts the heavily excited "
+        "directions, e.g. link masses under gravity, at hundreds of 1/s and the "
+        "sampled update diverges); keep it well below the control rate",
     )
     sim.add_argument(
         "--torque-limit",
@@ -267,7 +296,19 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--out", metavar="DIR", help="write log.npz, summary.json and figures")
     sim.add_argument("--viz", action="store_true", help="show the run live in Meshcat")
     sim.add_argument(
-        "--no-progress", action="store_true", help="no progress bar (shown after 2 s)"
+        "--no-realtime",
+        action="store_true",
+        help="with --viz, draw as fast as the simulation runs instead of pacing it to "
+        "the wall clock",
+    )
+    sim.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sim.add_argument(
+        "--progress-after",
+        type=_non_negative_float,
+        default=2.0,
+        metavar="S",
+        help="draw the progress bar (on stderr) once the run has taken S seconds of wall "
+        "time; shorter runs print none",
     )
     sim.set_defaults(func=_cmd_simulate)
     return parser
@@ -412,7 +453,7 @@ def _cmd_case_study(args: argparse.Namespace) -> int:
             def callback_factory(scenario: str, controller: str, plant: Any) -> Any:
                 if not args.quiet:
                     print(f"  showing {scenario} / {controller}", file=sys.stderr)
-                return viewer.live_callback(fps=30, realtime=True)
+                return viewer.live_callback(fps=30, realtime=not args.no_realtime)
 
         results = run_case_study(config, callback_factory=callback_factory, on_run=on_run)
         print(results.table())
@@ -522,7 +563,7 @@ def _gain_text(args: argparse.Namespace) -> str:
     return f"Kp = {kp}, Kd = {kd}" if args.controller == "pd" else f"K_D = {kd}"
 
 
-def _controller(args: argparse.Namespace, nominal: Any) -> tuple[Any, str]:
+def _controller(args: argparse.Namespace, nominal: Any, trajectory: Any) -> tuple[Any, str]:
     from .control import AdaptiveController, ComputedTorqueController, PDController
 
     kp, kd = _feedback_gains(args, nominal)
@@ -533,6 +574,7 @@ def _controller(args: argparse.Namespace, nominal: Any) -> tuple[Any, str]:
         return ComputedTorqueController(nominal, 2 * lam, lam**2), (
             f"computed torque on the nominal model (k1 = {2 * lam:g}, k2 = {lam**2:g})"
         )
+    from .control.gain_design import rate_limited_gamma
     from .parameterization import base_parameters, payload_parameters
 
     if args.payload_link:
@@ -543,11 +585,24 @@ def _controller(args: argparse.Namespace, nominal: Any) -> tuple[Any, str]:
         param = base_parameters(nominal)
         a0 = param.coordinates_of(nominal.parameters)
         what = f"the {param.n_params} base parameters (from the nominal values)"
-    controller = AdaptiveController(param, Lambda=args.lam, Kd=kd, Gamma=args.gamma, a_hat0=a0)
+    rate = _gamma_max_rate(args)
+    times = np.linspace(0.0, args.duration, _GAMMA_SAMPLES)
+    Gamma = rate_limited_gamma(param, trajectory, kd, times, gain=args.gamma, max_rate=rate)
+    controller = AdaptiveController(param, Lambda=args.lam, Kd=kd, Gamma=Gamma, a_hat0=a0)
     return controller, (
         f"Slotine-Li adaptive on {what} (Lambda = {args.lam:g}, {_gain_text(args)}, "
-        f"Gamma = {args.gamma:g})"
+        f"Gamma = (M / {rate:g} + I / {args.gamma:g})^-1, M the excitation along the "
+        "trajectory)"
     )
+
+
+#: Samples of the desired trajectory for the excitation matrix M of Gamma.
+_GAMMA_SAMPLES = 201
+
+
+def _gamma_max_rate(args: argparse.Namespace) -> float:
+    """Cap on the adaptation rate (1/s): ``--gamma-max-rate``, or ``2 lambda``."""
+    return args.gamma_max_rate if args.gamma_max_rate is not None else 2.0 * args.lam
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -567,7 +622,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         plant = add_payload(nominal, args.payload_link, args.payload_mass, args.payload_com)
     q0 = _start_configuration(nominal)
     trajectory = _trajectory(args, nominal, q0)
-    controller, description = _controller(args, nominal)
+    controller, description = _controller(args, nominal, trajectory)
     plant_rate = args.plant_rate if args.plant_rate is not None else 4 * args.control_rate
     imperfections = Imperfections(
         torque_limit=args.torque_limit,
@@ -586,9 +641,15 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         f"trajectory: {args.trajectory}, amplitude {args.amplitude:g} {unit}, "
         f"{args.duration:g} s at {args.control_rate:g} Hz"
     )
-    progress = _ProgressBar(args.duration, enabled=not args.no_progress)
+    progress = _ProgressBar(
+        args.duration, delay=args.progress_after, enabled=not args.no_progress
+    )
     with _viewer_session(args.viz, lambda: (nominal, urdf)) as viewer:
-        live = None if viewer is None else viewer.live_callback(fps=30, realtime=True)
+        live = (
+            None
+            if viewer is None
+            else viewer.live_callback(fps=30, realtime=not args.no_realtime)
+        )
         try:
             log = simulate(
                 plant,
@@ -622,10 +683,12 @@ def _divergence_hint(args: argparse.Namespace) -> str:
     )
     if args.controller == "adaptive":
         # The discrete adaptation a <- a - T Gamma Y^T s has a loop gain growing with
-        # Gamma |Y|^2 / H: fast motions (large Y) on light joints (small H) break it.
+        # Gamma |Y|^2 / H; Gamma caps it along the desired trajectory, but large gains or
+        # a motion far off that trajectory can still break it.
         return (
             "the sampled adaptation is too fast: try a smaller --gamma "
-            f"(now {args.gamma:g}), {slower}"
+            f"(now {args.gamma:g}) or --gamma-max-rate (now {_gamma_max_rate(args):g}/s), "
+            f"{slower}"
         )
     return f"try {slower}, or other gains"
 
