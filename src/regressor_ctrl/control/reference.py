@@ -49,9 +49,24 @@ def reference_velocity(v_d: np.ndarray, e: np.ndarray, Lambda: np.ndarray) -> np
 def reference_acceleration(
     a_d: np.ndarray, e_dot: np.ndarray, Lambda: np.ndarray
 ) -> np.ndarray:
-    """Return the reference acceleration ``qr_ddot = a_d - Lambda e_dot`` (rad/s^2).
+    """Return the reference acceleration ``qr_ddot = a_d - Lambda e_dot``, shape (nv,).
 
-    The exact time derivative of :func:`reference_velocity` for a constant ``Lambda``.
+    The exact time derivative of :func:`reference_velocity` (eq. (5)) for a constant
+    ``Lambda``: ``d/dt (v_d - Lambda e) = a_d - Lambda e_dot``.
+
+    Parameters
+    ----------
+    a_d : numpy.ndarray, shape (nv,)
+        Desired acceleration (rad/s^2; m/s^2 for prismatic joints).
+    e_dot : numpy.ndarray, shape (nv,)
+        Velocity error ``v - v_d`` (rad/s; m/s).
+    Lambda : numpy.ndarray, shape (nv, nv)
+        Symmetric positive-definite gain (1/s).
+
+    Returns
+    -------
+    numpy.ndarray, shape (nv,)
+        ``qr_ddot`` (rad/s^2; m/s^2 for prismatic joints).
     """
     return a_d - Lambda @ e_dot
 

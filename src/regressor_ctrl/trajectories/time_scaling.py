@@ -141,7 +141,24 @@ class TimeScaledTrajectory(TrajectoryBase):
         ]
 
     def saturation_margin(self, tau: np.ndarray) -> float:
-        """``u = clip((rho - threshold) / (1 - threshold), 0, 1)`` for torque ``tau`` (N.m)."""
+        """Return the saturation margin ``u`` in ``[0, 1]`` of a commanded torque.
+
+        ``u = clip((rho - threshold) / (1 - threshold), 0, 1)`` with the torque ratio
+        ``rho = max_i |tau_i| / tau_max,i`` (dimensionless): 0 while every joint is below
+        ``threshold`` of its limit, 1 at or above the limit, linear in between.
+
+        Parameters
+        ----------
+        tau : numpy.ndarray, shape (n_joints,)
+            Commanded torque (N.m; N for prismatic joints). Any shape that broadcasts
+            against :attr:`torque_limit` (shape ``(n_joints,)`` or ``(1,)``) is accepted.
+
+        Returns
+        -------
+        float
+            ``u`` (dimensionless). A NaN torque gives 1 (treated as saturated, the safe
+            side: the clock slows down).
+        """
         rho = float(np.max(np.abs(tau) * self._inv_limit))
         if rho != rho:
             return 1.0
@@ -213,7 +230,24 @@ class TimeScaledTrajectory(TrajectoryBase):
         return self._state(_time(t))[1]
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Return ``(q_d, v_d, a_d)`` at ``t`` (s) by the chain rule (see the module)."""
+        """Return the desired ``(q_d, v_d, a_d)`` at time ``t`` by the chain rule.
+
+        ``q_d = p(sigma)``, ``v_d = p'(sigma) r``, ``a_d = p''(sigma) r^2 + p'(sigma)
+        dr/dt`` with ``sigma = sigma(t)`` and ``r = r(t)`` from the knots observed so far
+        (see the module docstring). Does not change the state.
+
+        Parameters
+        ----------
+        t : float
+            Time (s).
+
+        Returns
+        -------
+        q_d, v_d, a_d : numpy.ndarray, each shape (dim,)
+            Position (rad; m for prismatic joints), velocity (rad/s; m/s) and
+            acceleration (rad/s^2; m/s^2); for a Cartesian base trajectory, the frame's
+            position (m), velocity (m/s) and acceleration (m/s^2).
+        """
         sigma, r, rd = self._state(_time(t))
         p, dp, ddp = self.base(sigma)
         return np.asarray(p, dtype=np.float64), dp * r, ddp * (r * r) + dp * rd
