@@ -413,13 +413,17 @@ class _Timeout(BaseException):
 
 
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to list processes")
-def test_case_study_viz_shows_every_run_and_stops_the_viewer(capsys):
+def test_case_study_viz_shows_every_run_and_stops_the_viewer(capsys, monkeypatch):
     # Through the real command: the viewer starts without a browser (its address on
     # stderr), every run is drawn (no real-time pacing: 5 s instead of 9 s of motion),
     # and the server is stopped at the end (stdin is not a tty: no prompt). SIGALRM
     # bounds the test at 120 s; the viewer is stopped however main() ends.
     pytest.importorskip("meshcat")
     import signal
+    import webbrowser
+
+    opened = []
+    monkeypatch.setattr(webbrowser, "open", lambda *a, **k: opened.append(a) or True)
 
     def on_alarm(signum, frame):
         raise _Timeout
@@ -437,6 +441,7 @@ def test_case_study_viz_shows_every_run_and_stops_the_viewer(capsys):
             os.kill(pid, signal.SIGKILL)
     captured = capsys.readouterr()
     assert leftover == []
+    assert opened == []  # no browser: the address is printed instead
     assert captured.err.count("Meshcat viewer: http://") == 1
     lines = [ln.split() for ln in captured.err.splitlines()]
     shown = [(w[1], w[3]) for w in lines if w[:1] == ["showing"]]
