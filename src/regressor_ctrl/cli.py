@@ -292,6 +292,13 @@ def build_parser() -> argparse.ArgumentParser:
         help="standard deviation of the velocity-measurement noise (rad/s; m/s for "
         "prismatic joints)",
     )
+    sim.add_argument(
+        "--physical",
+        action="store_true",
+        help="with --payload-link (adaptive controller): keep the payload estimate "
+        "physically consistent (pseudo-inertia positive definite), projecting it after "
+        "each update in the metric Gamma^-1",
+    )
     sim.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
     sim.add_argument("--out", metavar="DIR", help="write log.npz, summary.json and figures")
     sim.add_argument("--viz", action="store_true", help="show the run live in Meshcat")
@@ -574,6 +581,7 @@ def _controller(args: argparse.Namespace, nominal: Any, trajectory: Any) -> tupl
         return ComputedTorqueController(nominal, 2 * lam, lam**2), (
             f"computed torque on the nominal model (k1 = {2 * lam:g}, k2 = {lam**2:g})"
         )
+    from .control.adaptation import AdaptationOptions
     from .control.gain_design import rate_limited_gamma
     from .parameterization import base_parameters, payload_parameters
 
@@ -588,11 +596,15 @@ def _controller(args: argparse.Namespace, nominal: Any, trajectory: Any) -> tupl
     rate = _gamma_max_rate(args)
     times = np.linspace(0.0, args.duration, _GAMMA_SAMPLES)
     Gamma = rate_limited_gamma(param, trajectory, kd, times, gain=args.gamma, max_rate=rate)
-    controller = AdaptiveController(param, Lambda=args.lam, Kd=kd, Gamma=Gamma, a_hat0=a0)
+    options = AdaptationOptions(physical_consistency=bool(args.physical))
+    controller = AdaptiveController(
+        param, Lambda=args.lam, Kd=kd, Gamma=Gamma, a_hat0=a0, options=options
+    )
+    projected = ", projected onto the physically consistent set" if args.physical else ""
     return controller, (
-        f"Slotine-Li adaptive on {what} (Lambda = {args.lam:g}, {_gain_text(args)}, "
-        f"Gamma = (M / {rate:g} + I / {args.gamma:g})^-1, M the excitation along the "
-        "trajectory)"
+        f"Slotine-Li adaptive on {what}{projected} (Lambda = {args.lam:g}, "
+        f"{_gain_text(args)}, Gamma = (M / {rate:g} + I / {args.gamma:g})^-1, M the "
+        "excitation along the trajectory)"
     )
 
 
@@ -607,6 +619,12 @@ def _gamma_max_rate(args: argparse.Namespace) -> float:
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from .simulation import Imperfections, simulate
+
+    if args.physical and not (args.payload_link and args.controller == "adaptive"):
+        raise InvalidInputError(
+            "--physical projects the adaptive controller's payload estimate: give "
+            "--payload-link LINK (and the adaptive controller)"
+        )
 
     out = _prepare_out(args.out)
     nominal, urdf = _load_robot(args.robot, args.locked_joints)

@@ -20,6 +20,12 @@ continuous-time law by the explicit trapezoidal rule (Heun): ``a_k = a_{k-1} +
 dt_k / 2 (r_{k-1} + r_k(a_{k-1} + dt_k r_{k-1}))``, which uses the current sample and is
 second-order accurate; :meth:`AdaptationLaw.rate` gives the continuous-time rate itself
 for integrating ``a_hat`` together with the plant.
+
+Physical consistency (``physical_consistency=True``): when ``a`` is made of 10-vectors of
+inertial parameters (a payload, or every body of a model), each block is projected after
+every update onto ``{phi : J(phi) >= eps 1}`` (``J`` the pseudo-inertia, Wensing, Kim &
+Slotine 2018), in the metric ``Gamma^-1`` of the Lyapunov function
+(:func:`regressor_ctrl.dynamics.inertial.project_physically_consistent`).
 """
 
 from __future__ import annotations
@@ -30,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import as_gain_matrix, as_vector
+from ..dynamics.inertial import N_INERTIAL, project_physically_consistent
 from ..exceptions import GainError, InvalidInputError, ShapeError
 
 __all__ = ["AdaptationLaw", "AdaptationOptions"]
@@ -79,6 +86,31 @@ class AdaptationOptions:
         ``True``: explicit Euler at the control rate (the paper's implementation);
         ``False``: trapezoidal integration of the continuous-time law (see the module
         docstring).
+    physical_consistency : bool
+        Keep every 10-vector block of the estimate physically consistent: after each
+        update (and on the initial estimate ``a_hat0``, which is replaced by its
+        projection, e.g. the default zeros of a payload by a tiny consistent body), each
+        block ``phi`` whose pseudo-inertia ``J`` has an eigenvalue below
+        ``consistency_margin`` is replaced by the nearest ``phi'`` with
+        ``J(phi') >= consistency_margin 1`` in the metric ``Gamma_bb^-1`` (``Gamma_bb``
+        the block's 10x10 block of ``Gamma``), which is the metric of the Lyapunov
+        function ``V = 1/2 s^T H s + 1/2 a_tilde^T Gamma^-1 a_tilde``: for a true payload
+        in the set, the projection never increases ``V`` (it is non-expansive toward
+        every point of the convex set). Solved iteratively
+        (:func:`~regressor_ctrl.dynamics.inertial.project_physically_consistent` with
+        ``metric``, about 60 iterations, ~1 ms, when the block is outside the set; no
+        cost otherwise). Only for an adapted vector made of 10-vector blocks: a payload
+        parameterisation, or all parameters of a model without extra (friction, rotor)
+        columns; the controller raises :class:`InvalidInputError` otherwise. With
+        several blocks ``Gamma`` must be block-diagonal (no gain coupling two bodies),
+        else :class:`GainError` (like ``bounds`` with a non-diagonal ``Gamma``: the
+        blockwise projection is the ``Gamma^-1`` one only then). Not with ``bounds``
+        (two successive projections are not the projection onto the intersection). A
+        block with a frozen estimate is not projected (frozen values never change).
+        :meth:`AdaptationLaw.rate` (the continuous-time rate) does not include it.
+    consistency_margin : float
+        ``eps > 0`` of ``J >= eps 1``, in the SI units of ``J`` (kg in the mass entry,
+        kg.m^2 in the second moments ``Sigma``); default ``1e-6``.
     """
 
     dead_zone: float = 0.0
@@ -87,6 +119,8 @@ class AdaptationOptions:
     stop_on_sign_change: bool = False
     frozen: Any = False
     discrete: bool = True
+    physical_consistency: bool = False
+    consistency_margin: float = 1e-6
 
     def __post_init__(self) -> None:
         dz = float(self.dead_zone)
@@ -103,6 +137,18 @@ class AdaptationOptions:
             raise InvalidInputError(
                 "stop_on_sign_change stops an estimate at its bounds: give bounds=(lo, hi)"
             )
+        eps = float(self.consistency_margin)
+        if not (np.isfinite(eps) and eps > 0):
+            raise InvalidInputError(
+                f"consistency_margin must be finite and > 0 (SI units of the pseudo-inertia), "
+                f"got {self.consistency_margin!r}"
+            )
+        if self.physical_consistency and self.bounds is not None:
+            raise InvalidInputError(
+                "physical_consistency and bounds cannot be combined (clipping to the box and "
+                "projecting onto the consistent set, one after the other, is not the "
+                "projection onto their intersection): drop one of them"
+            )
 
 
 class AdaptationLaw:
@@ -116,6 +162,9 @@ class AdaptationLaw:
         Initial estimate (SI units of the parameters).
     options : AdaptationOptions
         Modifications of the law.
+    inertial_blocks : int, optional
+        Number of 10-vector blocks of inertial parameters making up ``a`` (``m == 10 *
+        inertial_blocks``); required by ``options.physical_consistency``.
 
     Raises
     ------
@@ -124,12 +173,31 @@ class AdaptationLaw:
         ``options.bounds`` (or ``stop_on_sign_change``) is set: the component-wise box
         is a projection only in a diagonal metric.
     ShapeError, NonFiniteError, InvalidInputError
-        Bad shapes, bounds with ``lower > upper``, or ``a_hat0`` outside the bounds.
+        Bad shapes, bounds with ``lower > upper``, ``a_hat0`` outside the bounds, or
+        ``physical_consistency`` without ``inertial_blocks`` matching ``m``.
     """
 
-    def __init__(self, Gamma: Any, a_hat0: Any, options: AdaptationOptions) -> None:
+    def __init__(
+        self,
+        Gamma: Any,
+        a_hat0: Any,
+        options: AdaptationOptions,
+        *,
+        inertial_blocks: int | None = None,
+    ) -> None:
         self.a_hat0 = as_vector("a_hat0", a_hat0, np.size(a_hat0))
         m = self.m = self.a_hat0.size
+        self.options = options
+        self._n_blocks = 0
+        if options.physical_consistency:
+            if inertial_blocks is None or N_INERTIAL * int(inertial_blocks) != m:
+                raise InvalidInputError(
+                    "physical_consistency needs an estimate made of 10-vector blocks of "
+                    f"inertial parameters; got m = {m} parameters and inertial_blocks = "
+                    f"{inertial_blocks!r}: adapt a payload (payload_parameters) or all the "
+                    "parameters of a model without extra columns, or turn the option off"
+                )
+            self._n_blocks = int(inertial_blocks)
         self.Gamma = as_gain_matrix("Gamma", Gamma, m)
         self.options = options
         self._diag = bool(np.count_nonzero(self.Gamma - np.diag(np.diag(self.Gamma))) == 0)
@@ -166,6 +234,9 @@ class AdaptationLaw:
                     "start the estimates inside the box"
                 )
         self._bounded = options.bounds is not None
+        if self._n_blocks:
+            self._metrics = self._block_metrics()
+            self.a_hat0 = self._project(self.a_hat0, self._frozen0)
         self.reset()
 
     def _per_parameter(
@@ -279,8 +350,43 @@ class AdaptationLaw:
         self._update_free_block()
         self._rate_prev = np.where(self.frozen, 0.0, self._rate_prev)
 
+    def _block_metrics(self) -> list[np.ndarray]:
+        """``Gamma_bb^-1`` of each 10-vector block; Gamma must be block-diagonal."""
+        n = N_INERTIAL
+        off = self.Gamma.copy()
+        for b in range(self._n_blocks):
+            off[n * b : n * (b + 1), n * b : n * (b + 1)] = 0.0
+        if np.any(off != 0.0):
+            raise GainError(
+                "Gamma",
+                self.Gamma,
+                "must be block-diagonal in 10x10 blocks (one per body) with "
+                "physical_consistency: projecting each body's 10-vector separately is the "
+                "projection in the metric Gamma^-1 of the Lyapunov function only when no "
+                "gain couples two bodies",
+            )
+        metrics = []
+        for b in range(self._n_blocks):
+            G = self.Gamma[n * b : n * (b + 1), n * b : n * (b + 1)]
+            M = np.linalg.inv(G)
+            metrics.append(0.5 * (M + M.T))
+        return metrics
+
+    def _project(self, a: np.ndarray, frozen: np.ndarray) -> np.ndarray:
+        """Each 10-vector block without frozen entries projected onto ``J >= eps 1``."""
+        out = a.copy()
+        eps = float(self.options.consistency_margin)
+        for b in range(self._n_blocks):
+            sl = slice(N_INERTIAL * b, N_INERTIAL * (b + 1))
+            if not frozen[sl].any():
+                out[sl] = project_physically_consistent(a[sl], eps, metric=self._metrics[b])
+        return out
+
     def _apply(self, inc: np.ndarray) -> None:
         a_new = self.a_hat + inc
+        if self._n_blocks:
+            self.a_hat = self._project(a_new, self.frozen)
+            return
         if not self._bounded:
             self.a_hat = a_new
             return

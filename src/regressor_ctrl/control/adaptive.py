@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import as_gain_matrix, as_vector
+from ..dynamics.inertial import INERTIAL_SUFFIXES, N_INERTIAL
 from ..exceptions import GainError, InvalidInputError
 from ._parameters import as_parameterization
 from .adaptation import AdaptationLaw, AdaptationOptions
@@ -53,6 +54,30 @@ def positive_scalar(name: str, x: Any) -> float:
     if not np.isfinite(val) or val <= 0:
         raise GainError(name, x, "must be a positive finite scalar")
     return val
+
+
+def _inertial_blocks(param: Any) -> int | None:
+    """Return the number of 10-vector inertial blocks of the adapted vector, or None.
+
+    A payload parameterisation is one block; all the parameters of a model whose
+    parameter vector is the stacked bodies' 10-vectors (names ``<body>.m, ..., <body>.Izz``
+    and no extra columns) are one block per body. Anything else (base parameters, the
+    paper's closed-form ``a1..a4``, friction columns) is not made of 10-vectors.
+    """
+    kind = getattr(param, "kind", "custom")
+    m = int(param.n_params)
+    if kind == "payload" and m == N_INERTIAL:
+        return 1
+    if kind != "all" or m == 0 or m % N_INERTIAL:
+        return None
+    model = param.model
+    if not hasattr(model, "extra_columns") or tuple(model.extra_columns):
+        return None
+    names = list(param.names)
+    suffixes = [n.rsplit(".", 1)[-1] for n in names]
+    if suffixes != list(INERTIAL_SUFFIXES) * (m // N_INERTIAL):
+        return None
+    return m // N_INERTIAL
 
 
 def _diagonal_or_matrix(G: np.ndarray) -> np.ndarray:
@@ -80,7 +105,8 @@ class AdaptiveController(ControllerBase):
     a_hat0 : array_like, shape (m,), optional
         Initial estimate; default zeros (the paper's ``a_hat(0) = 0``).
     options : AdaptationOptions, optional
-        Dead zone, bounds, sigma-modification, stop-on-sign-change, freezing, sampling.
+        Dead zone, bounds, sigma-modification, stop-on-sign-change, freezing, sampling,
+        physical-consistency projection (payload or all-parameters only).
     robust : SlidingModeTerm, optional
         Robust term ``-eta_i sat(s_i / phi_i)`` added to the torque.
     variant : {"joint", "remark3"}
@@ -144,7 +170,18 @@ class AdaptiveController(ControllerBase):
             )
         self.options = AdaptationOptions() if options is None else options
         a0 = np.zeros(m) if a_hat0 is None else as_vector("a_hat0", a_hat0, m)
-        self.law = AdaptationLaw(Gamma, a0, self.options)
+        blocks = None
+        if self.options.physical_consistency:
+            blocks = _inertial_blocks(param)
+            if blocks is None:
+                raise InvalidInputError(
+                    "AdaptationOptions(physical_consistency=True) needs an adapted vector "
+                    "made of 10-vector inertial blocks [m, m c, I]: a payload "
+                    "parameterisation, or all the parameters of a RobotModel without extra "
+                    f"columns; got a {getattr(param, 'kind', 'custom')!r} parameterisation "
+                    f"with {m} parameters"
+                )
+        self.law = AdaptationLaw(Gamma, a0, self.options, inertial_blocks=blocks)
         self.Gamma = self.law.Gamma
         self.parameter_names = list(param.names)
         offset = getattr(param, "offset", None)

@@ -13,6 +13,7 @@ from .inertial import (
     INERTIAL_SUFFIXES,
     is_physically_consistent,
     model_inertial_parameters,
+    project_physically_consistent,
     pseudo_inertia,
 )
 from .loading import DEFAULT_LOCKED_JOINTS, example_robot_names, load_urdf, lock_joints
@@ -36,5 +37,6 @@ __all__ = [
     "load_urdf",
     "lock_joints",
     "model_inertial_parameters",
+    "project_physically_consistent",
     "pseudo_inertia",
 ]

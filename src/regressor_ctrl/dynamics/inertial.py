@@ -24,16 +24,18 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
-from .._validation import as_vector
-from ..exceptions import ModelError
+from .._validation import as_gain_matrix, as_vector
+from ..exceptions import InvalidInputError, ModelError
 
 __all__ = [
     "INERTIAL_SUFFIXES",
     "N_INERTIAL",
     "body_names",
     "inertial_parameter_names",
+    "inertial_parameters_of_pseudo_inertia",
     "is_physically_consistent",
     "model_inertial_parameters",
+    "project_physically_consistent",
     "pseudo_inertia",
     "set_model_inertial_parameters",
 ]
@@ -127,3 +129,124 @@ def pseudo_inertia(phi: np.ndarray) -> np.ndarray:
 def is_physically_consistent(phi: np.ndarray, *, tol: float = 0.0) -> bool:
     """Return whether the pseudo-inertia of ``phi`` is positive definite (eig > tol)."""
     return bool(np.linalg.eigvalsh(pseudo_inertia(phi)).min() > tol)
+
+
+def inertial_parameters_of_pseudo_inertia(J: np.ndarray) -> np.ndarray:
+    """Return the 10-vector ``phi`` of a symmetric 4x4 pseudo-inertia ``J``.
+
+    The inverse of :func:`pseudo_inertia`: ``m = J[3, 3]``, ``h = J[:3, 3]``,
+    ``I = tr(Sigma) 1 - Sigma`` with ``Sigma = J[:3, :3]``.
+    """
+    sigma = J[:3, :3]
+    inertia = np.trace(sigma) * np.eye(3) - sigma
+    return np.array(
+        [
+            J[3, 3],
+            J[0, 3],
+            J[1, 3],
+            J[2, 3],
+            inertia[0, 0],
+            inertia[0, 1],
+            inertia[1, 1],
+            inertia[0, 2],
+            inertia[1, 2],
+            inertia[2, 2],
+        ]
+    )
+
+
+#: ``dJ/dphi`` as a (16, 10) matrix: ``pseudo_inertia(phi).ravel() == _DJ @ phi``.
+_DJ = np.column_stack([pseudo_inertia(e).ravel() for e in np.eye(N_INERTIAL)])
+#: The Frobenius metric of ``J`` on the 10-vector, ``W = _DJ^T _DJ``.
+_W = _DJ.T @ _DJ
+
+
+def project_physically_consistent(
+    phi: np.ndarray,
+    eps: float = 1e-6,
+    *,
+    metric: np.ndarray | None = None,
+    tol: float = 1e-10,
+    max_iter: int = 2000,
+) -> np.ndarray:
+    """Nearest 10-vector whose pseudo-inertia satisfies ``J >= eps 1``, shape ``(10,)``.
+
+    The set ``{phi : J(phi) >= eps 1}`` is convex (``J`` is linear in ``phi``), so the
+    nearest point in a quadratic metric is unique.
+
+    ``metric=None``: the Frobenius norm of the pseudo-inertia, ``||J(phi') - J(phi)||_F``,
+    i.e. the fixed metric ``W = dJ/dphi^T dJ/dphi`` on ``phi`` (weight 1 on ``m``, 2 on
+    each ``h_i`` and each off-diagonal ``I_ij``, ``1/4 [[3, -1, -1], [-1, 3, -1],
+    [-1, -1, 3]]`` on ``(Ixx, Iyy, Izz)``). Closed form: eigenvalue clipping,
+    ``J = V diag(lambda) V^T -> V diag(max(lambda, eps')) V^T``, mapped back by
+    :func:`inertial_parameters_of_pseudo_inertia`.
+
+    ``metric=M`` (symmetric positive definite, (10, 10)): the nearest point in
+    ``(phi' - phi)^T M (phi' - phi)``, e.g. ``M = Gamma^-1`` of an adaptive law's
+    Lyapunov function. No closed form; solved by ADMM on ``min (x - phi)^T M (x - phi)``
+    subject to ``J(x) = Z``, ``Z >= eps' 1`` (the ``Z`` step is the eigenvalue clipping
+    above), stopped when the residuals ``||J(x) - Z||_F`` and ``||Z_k - Z_(k-1)||_F`` are
+    below ``tol (||J(phi)||_F + eps)``, or after ``max_iter`` iterations. The result is
+    built from ``Z``, so it is in the set even if the iteration stopped early; only its
+    optimality is to the tolerance.
+
+    ``eps'`` is ``eps`` plus a few rounding units of ``||J||`` so that the result passes
+    the membership test ``min eig J >= eps`` despite the rounding of the reconstruction;
+    a vector that already passes it is returned unchanged (an exact copy), which makes
+    the projection exactly idempotent.
+
+    Parameters
+    ----------
+    phi : array_like, shape (10,)
+        ``[m, m cx, m cy, m cz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz]`` (SI; inertia about the
+        frame origin).
+    eps : float
+        Margin ``> 0`` on the eigenvalues of ``J``, in the SI units of ``J`` (kg for the
+        mass entry, kg.m^2 for ``Sigma``). The default ``1e-6`` is far below any real
+        body's second moments and keeps the result strictly consistent.
+    metric : array_like, shape (10, 10), optional
+        ``M``; default the Frobenius metric of ``J`` (closed form).
+    tol, max_iter : float, int
+        Stopping rule of the iterative solver (``metric`` given only).
+
+    Raises
+    ------
+    ShapeError, NonFiniteError
+        ``phi`` not a finite vector of 10.
+    InvalidInputError
+        ``eps`` not a finite positive number.
+    GainError
+        ``metric`` not symmetric positive definite.
+    """
+    phi = as_vector("phi", phi, N_INERTIAL)
+    eps = float(eps)
+    if not (np.isfinite(eps) and eps > 0.0):
+        raise InvalidInputError(f"eps must be a finite positive number, got {eps!r}")
+    M = None if metric is None else as_gain_matrix("metric", metric, N_INERTIAL)
+    J = pseudo_inertia(phi)
+    lam = np.linalg.eigvalsh(J)
+    if lam[0] >= eps:
+        return phi.copy()
+    floor = eps + 64.0 * np.finfo(float).eps * max(float(np.abs(lam).max()), eps)
+
+    def clip(Z: np.ndarray) -> np.ndarray:
+        w, U = np.linalg.eigh(Z)
+        Zc = (U * np.maximum(w, floor)) @ U.T
+        return 0.5 * (Zc + Zc.T)
+
+    Z = clip(J)
+    if M is not None:
+        rho = float(np.linalg.eigvalsh(M)[-1] / np.linalg.eigvalsh(_W)[-1])
+        K = np.linalg.inv(2.0 * M + rho * _W)
+        b = 2.0 * (M @ phi)
+        U_dual = np.zeros((4, 4))
+        stop = tol * (float(np.linalg.norm(J)) + eps)
+        for _ in range(int(max_iter)):
+            x = K @ (b + rho * (_DJ.T @ (Z - U_dual).ravel()))
+            Jx = (_DJ @ x).reshape(4, 4)
+            Z_prev = Z
+            Z = clip(Jx + U_dual)
+            U_dual += Jx - Z
+            if np.linalg.norm(Jx - Z) <= stop and np.linalg.norm(Z - Z_prev) <= stop:
+                break
+    return inertial_parameters_of_pseudo_inertia(Z)
