@@ -106,7 +106,8 @@ class AdaptationOptions:
         else :class:`GainError` (like ``bounds`` with a non-diagonal ``Gamma``: the
         blockwise projection is the ``Gamma^-1`` one only then). Not with ``bounds``
         (two successive projections are not the projection onto the intersection). A
-        block with a frozen estimate is not projected (frozen values never change).
+        block with a frozen estimate is not projected, neither at the start nor after an
+        update (frozen values never change).
         :meth:`AdaptationLaw.rate` (the continuous-time rate) does not include it.
     consistency_margin : float
         ``eps > 0`` of ``J >= eps 1``, in the SI units of ``J`` (kg in the mass entry,
