@@ -1,6 +1,25 @@
 """regressor_ctrl: Slotine-Li adaptive control of robot manipulators from any URDF.
 
-The public API is re-exported here; see ``__all__``.
+The public API is re-exported here (see ``__all__``); the subpackages show the layers:
+
+- :mod:`regressor_ctrl.dynamics`: :class:`RobotModel` (any URDF through Pinocchio) and its
+  exact Slotine-Li regressor ``Y(q, v, vr, ar) @ pi == H(q) ar + C(q, v) vr + g(q)``;
+  payloads (:func:`add_payload`);
+- :mod:`regressor_ctrl.parameterization`: what is adapted, ``pi = pi_known + S a``
+  (:func:`all_parameters`, :func:`base_parameters`, :func:`payload_parameters`);
+- :mod:`regressor_ctrl.closed_chain`: loops declared in the URDF (``<loop_closure>``),
+  reduced to independent coordinates (:class:`ClosedChainModel`);
+- :mod:`regressor_ctrl.models`: the paper's closed-form MIT arm (:class:`PaperArmModel`);
+- :mod:`regressor_ctrl.control`: PD, computed torque, Slotine-Li adaptive (joint and
+  Cartesian), adaptation options, sliding-mode term;
+- :mod:`regressor_ctrl.trajectories` and :mod:`regressor_ctrl.simulation`: desired
+  motions, :func:`simulate` with the real arm's imperfections, :class:`SimulationLog`;
+- optional extras, imported lazily: :mod:`regressor_ctrl.viz` (Meshcat),
+  :mod:`regressor_ctrl.plotting` (matplotlib), :mod:`regressor_ctrl.case_study` and the
+  ``regressor-ctrl`` command line.
+
+Every model satisfies :class:`DynamicsModel`; every deliberate error derives from
+:class:`RegressorCtrlError`. SI units and radians throughout.
 """
 
 from __future__ import annotations
