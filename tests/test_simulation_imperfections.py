@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from h4_support import PD, Constant, UnitInertia
 from regressor_ctrl.exceptions import InvalidInputError, ShapeError
 from regressor_ctrl.simulation import MIT_ARM_ENCODER_RESOLUTION, Imperfections, simulate
 from regressor_ctrl.trajectories import QuinticTrajectory, SinusoidTrajectory
+from simulation_support import PD, Constant, UnitInertia
 
 
 def hold(n, q=0.0):

@@ -1,10 +1,10 @@
 import numpy as np
 import pytest
 
-from h4_support import PlanarTwoLink, ToyAdaptive
 from regressor_ctrl.exceptions import InvalidInputError
 from regressor_ctrl.simulation import Imperfections, SimulationLog, simulate
 from regressor_ctrl.trajectories import QuinticTrajectory, TimeScaledTrajectory
+from simulation_support import PlanarTwoLink, ToyAdaptive
 
 
 def hand_log(errors_rad, t=None):
@@ -103,8 +103,8 @@ def test_parameter_error_needs_estimates_and_truth():
 
 
 def test_cartesian_log_round_trip(tmp_path):
-    from h4_support import PD
     from regressor_ctrl.trajectories import CartesianQuintic
+    from simulation_support import PD
 
     plant = PlanarTwoLink()
     q0 = np.array([0.3, 1.2])

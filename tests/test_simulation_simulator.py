@@ -1,7 +1,6 @@
 import numpy as np
 import pytest
 
-from h4_support import PD, ComputedTorque, Constant, PlanarTwoLink, ToyAdaptive, UnitInertia
 from regressor_ctrl.exceptions import (
     InvalidInputError,
     ModelError,
@@ -14,6 +13,14 @@ from regressor_ctrl.trajectories import (
     CartesianCircle,
     QuinticTrajectory,
     SinusoidTrajectory,
+)
+from simulation_support import (
+    PD,
+    ComputedTorque,
+    Constant,
+    PlanarTwoLink,
+    ToyAdaptive,
+    UnitInertia,
 )
 
 Q_S, Q_E = np.deg2rad([20.0, 100.0]), np.deg2rad([70.0, 160.0])

@@ -1,7 +1,6 @@
 import numpy as np
 import pytest
 
-from h4_support import check_derivatives
 from regressor_ctrl.exceptions import InvalidInputError, ShapeError
 from regressor_ctrl.trajectories import (
     CartesianCircle,
@@ -12,6 +11,7 @@ from regressor_ctrl.trajectories import (
     QuinticTrajectory,
     is_cartesian,
 )
+from simulation_support import check_derivatives
 
 
 def test_quintic_line_goes_straight_with_quintic_timing():

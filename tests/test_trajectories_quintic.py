@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
-from h4_support import check_derivatives
 from regressor_ctrl.exceptions import InvalidInputError, ShapeError
 from regressor_ctrl.trajectories import QuinticTrajectory, quintic_coefficients
+from simulation_support import check_derivatives
 
 Q_S = np.deg2rad([20.0, 100.0])
 Q_E = np.deg2rad([70.0, 160.0])

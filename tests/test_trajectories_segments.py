@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
-from h4_support import check_derivatives
 from regressor_ctrl.exceptions import InvalidInputError, ShapeError
 from regressor_ctrl.trajectories import MultiSegment, QuinticTrajectory, SinusoidTrajectory
+from simulation_support import check_derivatives
 
 W = np.deg2rad([[20.0, 100.0], [70.0, 160.0], [40.0, 120.0], [60.0, 110.0]])
 D = [0.5, 0.3, 0.4]

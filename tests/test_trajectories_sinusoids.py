@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
-from h4_support import check_derivatives
 from regressor_ctrl.exceptions import InvalidInputError, ShapeError
 from regressor_ctrl.trajectories import SinusoidTrajectory
+from simulation_support import check_derivatives
 
 
 def make():

@@ -1,7 +1,6 @@
 import numpy as np
 import pytest
 
-from h4_support import ComputedTorque, check_derivatives
 from regressor_ctrl.exceptions import InvalidInputError, ShapeError
 from regressor_ctrl.models import PaperArmModel
 from regressor_ctrl.simulation import Imperfections, simulate
@@ -10,6 +9,7 @@ from regressor_ctrl.trajectories import (
     QuinticTrajectory,
     TimeScaledTrajectory,
 )
+from simulation_support import ComputedTorque, check_derivatives
 
 Q_S, Q_E = np.deg2rad([20.0, 100.0]), np.deg2rad([70.0, 160.0])
 LIMIT = 9.0  # N.m, the MIT arm's motors
