@@ -75,6 +75,17 @@ def panda() -> RobotModel:
 
 
 @pytest.fixture(scope="session")
+def panda_with_payload(panda: RobotModel) -> tuple[RobotModel, RobotModel]:
+    """(nominal Panda, the same Panda carrying a 2 kg payload on panda_link7)."""
+    from regressor_ctrl.dynamics import add_payload
+
+    plant = add_payload(
+        panda, "panda_link7", 2.0, com=(0.02, 0.0, 0.12), inertia=np.diag([0.01, 0.01, 0.005])
+    )
+    return panda, plant
+
+
+@pytest.fixture(scope="session")
 def ur5() -> RobotModel:
     """Universal Robots UR5 (6 DoF)."""
     return RobotModel.from_example_robot_data("ur5")

@@ -230,37 +230,40 @@ class _NoisyVelocity:
         return self.ctrl.s
 
 
-def test_dead_zone_prevents_noise_driven_drift_in_closed_loop():
-    # Holding a set point with exact estimates and 0.02 rad/s velocity noise: the noise
-    # enters both Y (through qr_ddot = -Lambda e_dot) and s, so Y^T s has a non-zero mean
-    # (~ lambda noise^2) and the plain law drifts. A dead zone above the noise level of |s|
-    # stops it.
+NOISY_HOLD_A_TRUE = np.array([0.12, 0.03, 0.035, 0.006])
+
+
+def noisy_hold_run(options: AdaptationOptions) -> dict:
+    """10 s holding a set point on the MIT arm, exact a_hat(0), 0.02 rad/s velocity noise."""
     from _control_helpers import run_sampled
 
-    a_true = np.array([0.12, 0.03, 0.035, 0.006])
     q_goal = np.deg2rad([45.0, 134.0])
 
     def hold(t):
         return q_goal, np.zeros(2), np.zeros(2)
 
+    ctrl = AdaptiveController(
+        PaperArmModel(), [20.0, 15.0], 2.0, 0.2, a_hat0=NOISY_HOLD_A_TRUE, options=options
+    )
+    return run_sampled(
+        PaperArmModel(NOISY_HOLD_A_TRUE),
+        _NoisyVelocity(ctrl, 0.02),
+        hold,
+        10.0,
+        control_rate=200.0,
+        substeps=2,
+    )
+
+
+def test_dead_zone_prevents_noise_driven_drift_in_closed_loop():
+    # Holding a set point with exact estimates and 0.02 rad/s velocity noise: the noise
+    # enters both Y (through qr_ddot = -Lambda e_dot) and s, so Y^T s has a non-zero mean
+    # (~ lambda noise^2) and the plain law drifts. A dead zone above the noise level of |s|
+    # stops it.
+    a_true = NOISY_HOLD_A_TRUE
     drift, s_max = {}, {}
     for dz in (0.0, 0.1):
-        ctrl = AdaptiveController(
-            PaperArmModel(),
-            [20.0, 15.0],
-            2.0,
-            0.2,
-            a_hat0=a_true,
-            options=AdaptationOptions(dead_zone=dz),
-        )
-        log = run_sampled(
-            PaperArmModel(a_true),
-            _NoisyVelocity(ctrl, 0.02),
-            hold,
-            10.0,
-            control_rate=200.0,
-            substeps=2,
-        )
+        log = noisy_hold_run(AdaptationOptions(dead_zone=dz))
         drift[dz] = np.abs(log["a_hat"][-1] - a_true).max()
         s_max[dz] = np.linalg.norm(log["s"], axis=1).max()
     # Measured after 10 s: the plain law moved a1 by 0.017 kg.m^2 (14 %) and a2 by 0.015
@@ -273,32 +276,10 @@ def test_dead_zone_prevents_noise_driven_drift_in_closed_loop():
 def test_sigma_modification_bounds_noise_driven_drift_in_closed_loop():
     # The set-point-with-noise loop of the dead-zone test: the plain law drifts linearly,
     # sigma-modification (Gamma sigma = 1/s) holds the estimates near a_hat0.
-    from _control_helpers import run_sampled
-
-    a_true = np.array([0.12, 0.03, 0.035, 0.006])
-    q_goal = np.deg2rad([45.0, 134.0])
-
-    def hold(t):
-        return q_goal, np.zeros(2), np.zeros(2)
-
+    a_true = NOISY_HOLD_A_TRUE
     dev = {}
     for sigma in (0.0, 5.0):
-        ctrl = AdaptiveController(
-            PaperArmModel(),
-            [20.0, 15.0],
-            2.0,
-            0.2,
-            a_hat0=a_true,
-            options=AdaptationOptions(sigma=sigma),
-        )
-        log = run_sampled(
-            PaperArmModel(a_true),
-            _NoisyVelocity(ctrl, 0.02),
-            hold,
-            10.0,
-            control_rate=200.0,
-            substeps=2,
-        )
+        log = noisy_hold_run(AdaptationOptions(sigma=sigma))
         dev[sigma] = np.abs(log["a_hat"] - a_true).max(axis=1)
     # Measured: plain 0.0175 after 10 s (still growing: about twice its 5 s value); sigma:
     # 0.0017 after 10 s and at most 0.0020 over the last 5 s (a bounded bias).

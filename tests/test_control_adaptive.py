@@ -325,24 +325,9 @@ def test_nan_or_wrongly_shaped_measurement_raises(which):
 PANDA_Q0 = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 
 
-@pytest.fixture(scope="module")
-def panda():
-    from regressor_ctrl.dynamics import RobotModel, add_payload
-
-    nominal = RobotModel.from_example_robot_data("panda")
-    plant = add_payload(
-        nominal,
-        "panda_link7",
-        2.0,
-        com=(0.02, 0.0, 0.12),
-        inertia=np.diag([0.01, 0.01, 0.005]),
-    )
-    return nominal, plant
-
-
 @pytest.mark.parametrize("variant", ["joint", "remark3"])
-def test_lyapunov_rate_identity_on_panda_with_all_70_parameters(panda, variant):
-    nominal, plant = panda
+def test_lyapunov_rate_identity_on_panda_with_all_70_parameters(panda_with_payload, variant):
+    nominal, plant = panda_with_payload
     rng = np.random.default_rng(5)
     ctrl = AdaptiveController(
         nominal, Lambda=8.0, Kd=4.0, Gamma=rng.uniform(0.5, 2.0, 70), variant=variant
@@ -356,10 +341,10 @@ def test_lyapunov_rate_identity_on_panda_with_all_70_parameters(panda, variant):
         assert abs(vdot - predicted) < 1e-10 * max(1.0, abs(predicted))
 
 
-def test_panda_payload_adaptation_cuts_tracking_error_at_least_5x(panda):
+def test_panda_payload_adaptation_cuts_tracking_error_at_least_5x(panda_with_payload):
     from regressor_ctrl.parameterization import payload_parameters
 
-    nominal, plant = panda
+    nominal, plant = panda_with_payload
     param = payload_parameters(nominal, "panda_link7")
     a_true = param.coordinates_of(plant.parameters)
     rng = np.random.default_rng(0)
@@ -390,10 +375,10 @@ def test_panda_payload_adaptation_cuts_tracking_error_at_least_5x(panda):
     assert abs(a_hat[0] - a_true[0]) < 0.01 * a_true[0]
 
 
-def test_bare_model_means_all_parameters(panda):
+def test_bare_model_means_all_parameters(panda_with_payload):
     from regressor_ctrl.parameterization import all_parameters
 
-    nominal, _ = panda
+    nominal, _ = panda_with_payload
     rng = np.random.default_rng(11)
     a0 = nominal.parameters * rng.uniform(0.8, 1.2, 70)
     bare = AdaptiveController(nominal, 10.0, 20.0, 0.5, a_hat0=a0)

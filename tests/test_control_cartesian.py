@@ -40,21 +40,6 @@ def circle(center, radius, omega, axes=(0, 1)):
     return f
 
 
-@pytest.fixture(scope="module")
-def panda():
-    from regressor_ctrl.dynamics import RobotModel, add_payload
-
-    nominal = RobotModel.from_example_robot_data("panda")
-    plant = add_payload(
-        nominal,
-        "panda_link7",
-        2.0,
-        com=(0.02, 0.0, 0.12),
-        inertia=np.diag([0.01, 0.01, 0.005]),
-    )
-    return nominal, plant
-
-
 def assert_reference_is_exact_derivative(ctrl, q0, rng, desired):
     """qr_ddot == d/dt qr_dot along q(t) = q0 + v0 t + a0 t^2 / 2 (central differences)."""
     n = q0.size
@@ -85,8 +70,10 @@ def test_square_jacobian_reference_acceleration_is_exact(model_cls):
 
 
 @pytest.mark.parametrize("null_space_gain", [None, 3.0])
-def test_redundant_jacobian_reference_acceleration_is_exact_on_panda(panda, null_space_gain):
-    nominal, _ = panda
+def test_redundant_jacobian_reference_acceleration_is_exact_on_panda(
+    panda_with_payload, null_space_gain
+):
+    nominal, _ = panda_with_payload
     ctrl = CartesianAdaptiveController(
         nominal, "panda_hand", 10.0, 5.0, 1.0, null_space_gain=null_space_gain, q_null=PANDA_Q0
     )
@@ -98,14 +85,14 @@ def test_redundant_jacobian_reference_acceleration_is_exact_on_panda(panda, null
         )
 
 
-def test_jdot_matrix_of_the_model_gives_the_same_reference_as_polarisation(panda):
+def test_jdot_matrix_of_the_model_gives_the_same_reference_as_polarisation(panda_with_payload):
     # RobotModel / ClosedChainModel.frame_jacobian_dot (one call) against the fallback
     # that builds Jdot from frame_jacobian_dot_v by polarisation (2 nv calls): the same
     # qr_ddot up to rounding (measured <= 1e-14 relative; asserted 1e-11).
     from regressor_ctrl import RobotModel
     from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
-    nominal, _ = panda
+    nominal, _ = panda_with_payload
     mit = RobotModel.from_urdf(MIT_ARM_URDF)
     rng = np.random.default_rng(9)
     cases = [
@@ -126,8 +113,8 @@ def test_jdot_matrix_of_the_model_gives_the_same_reference_as_polarisation(panda
         )
 
 
-def test_reference_velocity_maps_to_the_desired_task_velocity(panda):
-    nominal, _ = panda
+def test_reference_velocity_maps_to_the_desired_task_velocity(panda_with_payload):
+    nominal, _ = panda_with_payload
     ctrl = CartesianAdaptiveController(
         nominal, "panda_hand", 10.0, 5.0, 1.0, null_space_gain=2.0, q_null=PANDA_Q0
     )
@@ -178,10 +165,10 @@ def test_mit_arm_tracks_a_cartesian_circle_with_unknown_parameters():
     assert err[log["t"] >= 4.0].max() < 0.5 * err[log["t"] < 1.0].max()
 
 
-def test_panda_tracks_a_cartesian_circle_while_adapting_its_payload(panda):
+def test_panda_tracks_a_cartesian_circle_while_adapting_its_payload(panda_with_payload):
     from regressor_ctrl.parameterization import payload_parameters
 
-    nominal, plant = panda
+    nominal, plant = panda_with_payload
     param = payload_parameters(nominal, "panda_link7")
     ctrl = CartesianAdaptiveController(
         param,
