@@ -63,7 +63,7 @@ def main() -> None:
     bench(
         "MIT arm closed form, Remark 3 (m=4)",
         mit,
-        AdaptiveController(mit, 15.0, 15.0, 0.2, variant="remark3"),
+        AdaptiveController.remark3(mit, 15.0, 15.0, 0.2),
         q,
         v,
         joint_des,

@@ -219,8 +219,8 @@ def test_true_paper_parameters_rejects_a_model_of_another_form():
 def test_computed_torque_gains_match_the_adaptive_loop_poles():
     config = CaseStudyConfig()
     k1, k2 = computed_torque_gains(config, DRAWING_PARAMETERS)
-    # roots of s^2 + k1 s + k2 are lambda_i and K_D / a_i
-    for i, (lam, a) in enumerate(zip(config.lambda_, DRAWING_PARAMETERS[:2], strict=True)):
+    # roots of s^2 + k1 s + k2 are Lambda_i and K_D / a_i
+    for i, (lam, a) in enumerate(zip(config.Lambda, DRAWING_PARAMETERS[:2], strict=True)):
         roots = np.sort(np.roots([1.0, k1[i], k2[i]]).real)
         np.testing.assert_allclose(roots, np.sort([-lam, -config.adaptive_kd / a]))
     with pytest.raises(InvalidInputError):
@@ -249,8 +249,8 @@ def test_config_rejects_bad_values():
         CaseStudyConfig(q_start_deg=(-100.0, -20.0))
     for bad in (
         {"kp": (-1.0, 30.0)},
-        {"lambda_": (20.0,)},
-        {"lambda_": (0.0, 15.0)},
+        {"Lambda": (20.0,)},
+        {"Lambda": (0.0, 15.0)},
         {"adaptive_kd": -2.0},
         {"motion_time": "a"},
         {"load_mass": float("nan")},

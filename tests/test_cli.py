@@ -269,10 +269,10 @@ def test_a_diverging_run_is_a_one_line_error_that_says_what_to_change(capsys):
     argv = ["simulate", "panda", "--duration", "0.2", "--gamma-max-rate", "1000"]
     line = _one_line_error(capsys, argv, 1)
     assert "simulation diverged" in line
-    assert "try a smaller --gamma (now 1) or --gamma-max-rate (now 1000/s)" in line
+    assert "try a smaller --gamma0 (now 1) or --gamma-max-rate (now 1000/s)" in line
     argv = ["simulate", "panda", "--duration", "0.2", "--controller", "pd", "--kp", "1e6"]
     line = _one_line_error(capsys, argv, 1)
-    assert "simulation diverged" in line and "--gamma" not in line
+    assert "simulation diverged" in line and "--gamma0" not in line
     assert "a higher --control-rate (now 500 Hz)" in line
 
 

@@ -21,6 +21,11 @@ D = np.deg2rad
 PAPER_GAINS = {"Lambda": [20.0, 15.0], "Kd": 2.0, "Gamma": 0.2}
 
 
+def _damping(variant, value):
+    """``Kd=value`` for the joint law, ``Kd=None, lam=value`` for Remark 3."""
+    return {"Kd": value} if variant == "joint" else {"Kd": None, "lam": value}
+
+
 def lyapunov(plant, ctrl, q, v, q_d, v_d, a_hat):
     """``V = 1/2 s^T H s + 1/2 a_tilde^T Gamma^-1 a_tilde`` for the true plant."""
     s = (v - v_d) + ctrl.Lambda @ (q - q_d)
@@ -73,9 +78,9 @@ def test_lyapunov_rate_equals_minus_s_kd_s_at_random_states(variant, model_cls, 
     ctrl = AdaptiveController(
         nominal,
         Lambda=[[20.0, 2.0], [2.0, 15.0]],
-        Kd=kd,
         Gamma=gamma,
         variant=variant,
+        **_damping(variant, kd),
     )
     np.testing.assert_array_equal(ctrl.Gamma, gamma)
     for _ in range(20):
@@ -93,8 +98,10 @@ def test_lyapunov_rate_equals_minus_s_kd_s_at_random_states(variant, model_cls, 
 @pytest.mark.parametrize("variant", ["joint", "remark3"])
 def test_lyapunov_function_decreases_along_the_continuous_closed_loop(variant):
     plant = PaperArmModel(A_TRUE)
-    gains = {"Lambda": 10.0, "Kd": 2.0 if variant == "joint" else 10.0, "Gamma": 0.5}
-    ctrl = AdaptiveController(PaperArmModel(), variant=variant, **gains)
+    damping = _damping(variant, 2.0 if variant == "joint" else 10.0)
+    ctrl = AdaptiveController(
+        PaperArmModel(), Lambda=10.0, Gamma=0.5, variant=variant, **damping
+    )
     h, T = 2e-3, 2.0
     log = run_continuous(plant, ctrl, PE_REF, T, h, np.zeros(4))
     V, W = [], []
@@ -219,9 +226,7 @@ def test_remark3_torque_is_computed_torque_with_critical_damping():
     # With Lambda = lambda I: tau = H_hat (a_d - 2 lambda e_dot - lambda^2 e) + C_hat qr_dot.
     model = PaperArmModel(A_TRUE)
     lam = 7.0
-    ctrl = AdaptiveController(
-        model, Lambda=lam, Kd=lam, Gamma=1.0, a_hat0=A_TRUE, variant="remark3"
-    )
+    ctrl = AdaptiveController.remark3(model, Lambda=lam, lam=lam, Gamma=1.0, a_hat0=A_TRUE)
     rng = np.random.default_rng(0)
     q, v, q_d, v_d, a_d = (rng.normal(0, 1, 2) for _ in range(5))
     e, e_dot = q - q_d, v - v_d
@@ -287,8 +292,11 @@ def test_time_going_backwards_is_an_error():
         ({"a_hat0": [0, 0]}, ShapeError, "a_hat0"),
         ({"a_hat0": [0, np.nan, 0, 0]}, NonFiniteError, "a_hat0"),
         ({"variant": "fast"}, InvalidInputError, "variant"),
-        ({"variant": "remark3", "Kd": [1.0, 2.0]}, GainError, "Kd.*scalar"),
-        ({"variant": "remark3", "Kd": -1.0}, GainError, "Kd.*positive"),
+        ({"variant": "remark3", "Kd": None, "lam": [1.0, 2.0]}, GainError, "lam.*scalar"),
+        ({"variant": "remark3", "Kd": None, "lam": -1.0}, GainError, "lam.*positive"),
+        ({"variant": "remark3", "Kd": None}, GainError, "lam.*required"),
+        ({"variant": "remark3", "lam": 2.0}, GainError, "Kd.*must be None.*lam="),
+        ({"lam": 2.0}, GainError, "lam.*only with variant"),
         ({"robust": SlidingModeTerm([1, 1, 1])}, ShapeError, "eta"),
         ({"robust": 0.5}, InvalidInputError, "SlidingModeTerm"),
         ({"options": {"dead_zone": 0.1}}, InvalidInputError, "AdaptationOptions"),
@@ -330,7 +338,11 @@ def test_lyapunov_rate_identity_on_panda_with_all_70_parameters(panda_with_paylo
     nominal, plant = panda_with_payload
     rng = np.random.default_rng(5)
     ctrl = AdaptiveController(
-        nominal, Lambda=8.0, Kd=4.0, Gamma=rng.uniform(0.5, 2.0, 70), variant=variant
+        nominal,
+        Lambda=8.0,
+        Gamma=rng.uniform(0.5, 2.0, 70),
+        variant=variant,
+        **_damping(variant, 4.0),
     )
     for _ in range(5):
         q = PANDA_Q0 + rng.normal(0, 0.3, 7)

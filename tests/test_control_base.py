@@ -19,7 +19,7 @@ CONTROLLERS = {
     "pd": lambda: PDController([40.0, 30.0], 2.0),
     "computed_torque": lambda: ComputedTorqueController(PaperArmModel(), 20.0, 100.0),
     "adaptive": lambda: AdaptiveController(PaperArmModel(), [20.0, 15.0], 2.0, 0.2),
-    "remark3": lambda: AdaptiveController(PaperArmModel(), 10.0, 10.0, 0.2, variant="remark3"),
+    "remark3": lambda: AdaptiveController.remark3(PaperArmModel(), 10.0, 10.0, 0.2),
     "cartesian": lambda: CartesianAdaptiveController(
         PaperArmModel(), "end_effector", 10.0, 2.0, 0.2, axes=(0, 1)
     ),

@@ -21,7 +21,7 @@ class _Scaled:
 
     def __init__(self, model, c):
         self.model, self.c = model, np.asarray(c, dtype=float)
-        self.n_params = model.n_params
+        self.n_coordinates = model.n_params
         self.names = [f"{n}'" for n in model.parameter_names]
 
     def project(self, Y_full):
@@ -51,7 +51,7 @@ def test_rates_are_the_harmonic_combination_of_the_scalar_rate_and_the_cap(gain,
     # (eigenvalue of Gamma M) is g mu r / (g mu + r) <= min(g mu, r).
     model = TwoLinkGravityArm()
     M = excitation_matrix(model, REF, KD, TIMES)
-    G = rate_limited_gamma(model, REF, KD, TIMES, gain=gain, max_rate=max_rate)
+    G = rate_limited_gamma(model, REF, KD, TIMES, gamma0=gain, max_rate=max_rate)
     np.testing.assert_array_equal(G, G.T)
     assert np.linalg.eigvalsh(G).min() > 0
     mu = np.linalg.eigvalsh(M)
@@ -69,7 +69,7 @@ def test_rates_are_the_harmonic_combination_of_the_scalar_rate_and_the_cap(gain,
 def test_limits_scalar_gain_when_nothing_is_excited_or_the_cap_is_huge():
     model = TwoLinkGravityArm()
     G = rate_limited_gamma(
-        model, REF, KD, TIMES, gain=[1.0, 2.0, 3.0, 4.0, 5.0], max_rate=1e15
+        model, REF, KD, TIMES, gamma0=[1.0, 2.0, 3.0, 4.0, 5.0], max_rate=1e15
     )
     np.testing.assert_allclose(G, np.diag([1.0, 2.0, 3.0, 4.0, 5.0]), atol=1e-12)
 
@@ -87,8 +87,8 @@ def test_gamma_is_covariant_under_a_change_of_parameter_units():
     model = TwoLinkGravityArm()
     c = np.array([1e-3, 10.0, 0.5, 1e2, 3.0])
     g0 = np.array([1.0, 0.5, 2.0, 1.0, 0.1])
-    G = rate_limited_gamma(model, REF, KD, TIMES, gain=g0)
-    G_scaled = rate_limited_gamma(_Scaled(model, c), REF, KD, TIMES, gain=g0 / c**2)
+    G = rate_limited_gamma(model, REF, KD, TIMES, gamma0=g0)
+    G_scaled = rate_limited_gamma(_Scaled(model, c), REF, KD, TIMES, gamma0=g0 / c**2)
     np.testing.assert_allclose(G_scaled, G / np.outer(c, c), rtol=1e-9)
 
 
@@ -105,8 +105,8 @@ def test_rate_limited_gamma_works_in_the_controller_and_is_not_diagonal():
     [
         ({"max_rate": 0.0}, InvalidInputError, "max_rate must be a positive"),
         ({"max_rate": np.nan}, InvalidInputError, "max_rate must be a positive"),
-        ({"gain": -1.0}, InvalidInputError, "gain must be a positive"),
-        ({"gain": [1.0, 2.0]}, InvalidInputError, "5 positive values"),
+        ({"gamma0": -1.0}, InvalidInputError, "gamma0 must be a positive"),
+        ({"gamma0": [1.0, 2.0]}, InvalidInputError, "5 positive values"),
         ({"times": []}, InvalidInputError, "times must be a non-empty"),
         ({"Kd": -1.0}, GainError, "Kd"),
     ],

@@ -342,7 +342,7 @@ def test_numerical_base_parameters_are_four_and_map_to_a(reduced):
     from regressor_ctrl.parameterization import base_parameters
 
     base = base_parameters(reduced)
-    assert base.n_params == 4
+    assert base.n_coordinates == 4
     # Y_r S = Y_closed T for a constant T (4x4): fit T on samples, then check elsewhere.
     closed = PaperArmModel()
     rng = np.random.default_rng(22)
@@ -405,7 +405,7 @@ def test_rotor_inertia_keeps_four_base_parameters(reduced):
     # Counting with ALL armature columns: the passive joints' (elbow, coupler: one shared
     # column, since their rates are q2dot - q1dot and its negative) add a fifth parameter,
     # a rotor turning with the relative angle, which the real arm does not have.
-    assert base_parameters(with_armature).n_params == 5
+    assert base_parameters(with_armature).n_coordinates == 5
     assert len(names) == 40 and len(an) == 44
 
 

@@ -13,7 +13,7 @@ from regressor_ctrl.parameterization import all_parameters
 def test_all_parameters_is_the_identity(model) -> None:
     par = all_parameters(model)
     assert par.kind == "all"
-    assert par.n_params == model.n_params
+    assert par.n_coordinates == model.n_params
     assert par.names == list(model.parameter_names)
     assert par.is_selection
     rng = np.random.default_rng(0)

@@ -70,7 +70,7 @@ def test_base_regressor_reproduces_the_full_torque_at_fresh_states(name) -> None
     model = _model(name)
     base = base_parameters(model, seed=0)
     assert base.kind == "base"
-    assert base.n_params == EXPECTED_COUNTS[name]
+    assert base.n_coordinates == EXPECTED_COUNTS[name]
     beta = base.coordinates_of(model.parameters)
     # Fresh states: another generator than the sampler's (seed 0).
     rng = np.random.default_rng(12345)
@@ -107,7 +107,7 @@ def test_deterministic_for_a_given_seed() -> None:
 
 def test_clear_rank_gap() -> None:
     base = base_parameters(_model("panda"))
-    r = base.n_params
+    r = base.n_coordinates
     # Kept directions are excited (> 1e-3) and the others are round-off (< 1e-12).
     assert base.singular_values[r - 1] > 1e-3
     assert base.singular_values[r] < 1e-12
@@ -150,7 +150,7 @@ def test_base_with_extra_columns_regroups_armature() -> None:
     # Rotor 1 spins with link 1 about the same axis: its armature regroups into Iyy1
     # (same column ar1). Rotor 2's armature is H22-only (ar2) and Iyy2 also appears in
     # H11, H12: independent. The two viscous columns v1, v2 are independent: 6 + 1 + 2.
-    assert base.n_params == 9
+    assert base.n_coordinates == 9
     assert base.names[2] == "link1.Iyy + 0.1369*link2.m + shoulder.armature"
     assert "elbow.armature" in base.names
     rng = np.random.default_rng(99)
@@ -210,7 +210,7 @@ def test_paper_closed_form_model_has_four_base_parameters() -> None:
     from regressor_ctrl.models.mit_arm import PaperArmModel
 
     base = base_parameters(PaperArmModel())
-    assert base.n_params == 4
+    assert base.n_coordinates == 4
     assert base.names == ["a1", "a2", "a3", "a4"]
     assert np.array_equal(base.regrouping, np.eye(4))
 
@@ -225,7 +225,7 @@ def test_closed_chain_mit_arm_has_the_papers_four_parameters() -> None:
 
     model, paper = mit_arm(), PaperArmModel()
     base = base_parameters(model)
-    assert base.n_params == 4
+    assert base.n_coordinates == 4
     rng = np.random.default_rng(2024)
     states = list(random_states(model, rng, 20))
     Yb = np.vstack([base.regressor(*s) for s in states])

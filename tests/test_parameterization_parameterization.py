@@ -32,7 +32,7 @@ def test_selection_regressor_is_column_slice(arm) -> None:
     cols = [3, 9, 10, 19]
     par = Parameterization(arm, _selection(arm.n_params, cols), arm.parameters, list("abcd"))
     assert par.is_selection
-    assert par.n_params == 4
+    assert par.n_coordinates == 4
     assert par.n_full == arm.n_params
     rng = np.random.default_rng(0)
     for q, v, vr, ar in random_states(arm, rng, 3):

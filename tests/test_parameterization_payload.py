@@ -52,7 +52,7 @@ def _model(name: str):
 def test_adapting_the_payload_reproduces_the_loaded_plant(robot, link, selection) -> None:
     model = _model(robot)
     par = payload_parameters(model, link)
-    assert par.kind == "payload" and par.n_params == 10
+    assert par.kind == "payload" and par.n_coordinates == 10
     assert par.is_selection == selection
     plant = add_payload(model, link, PAYLOAD.mass, PAYLOAD.com, PAYLOAD.inertia)
     a = PAYLOAD.dynamic_parameters()

@@ -11,8 +11,8 @@ errors; 200 Hz control; all seeded):
   drawing parameters ``a = [0.11, 0.0285, 0.033, 0]`` kg.m^2 (section 4.2). The paper does
   not print ``k1, k2``; they are chosen so that, with exact parameters, the computed-torque
   error dynamics ``e_ddot + k1 e_dot + k2 e = 0`` have the same poles as the adaptive loop
-  with exact estimates (``e`` decays at ``lambda_i``, ``s`` at ``K_D / H_ii``):
-  ``k1_i = lambda_i + K_D / a_i``, ``k2_i = lambda_i K_D / a_i`` with ``a_i`` the drawing
+  with exact estimates (``e`` decays at ``Lambda_i``, ``s`` at ``K_D / H_ii``):
+  ``k1_i = Lambda_i + K_D / a_i``, ``k2_i = Lambda_i K_D / a_i`` with ``a_i`` the drawing
   ``a1``, ``a2`` -> ``k1 = [38.2, 85.2]`` 1/s, ``k2 = [363.6, 1052.6]`` 1/s^2.
   (The PD gains are the adaptive controller's feedback ``K_D s = K_D e_dot + K_D Lambda e``:
   ``K_P = K_D Lambda = [40, 30]``, so the three loops have matched bandwidths.)
@@ -60,6 +60,7 @@ from typing import Any
 import numpy as np
 
 from .exceptions import InvalidInputError, ModelError, UnknownNameError
+from .simulation import Imperfections
 
 __all__ = [
     "CONTROLLERS",
@@ -139,12 +140,14 @@ class CaseStudyConfig:
     plant_rate : float
         Integration rate of the plant (Hz), a multiple of ``control_rate``.
     kp, kd : PD gains (N.m/rad, N.m.s/rad).
-    lambda_, adaptive_kd, gamma : adaptive gains (1/s, N.m.s/rad, adaptation gain).
+    Lambda, adaptive_kd, Gamma : adaptive gains: ``Lambda`` per joint (1/s), ``K_D``
+        (N.m.s/rad), the scalar adaptation gain ``Gamma`` (``Gamma I``).
     load_mass : float
         Large-load mass (kg), at the tip of link 2.
     imperfections : Imperfections or None
-        Plant and sensor imperfections; ``None`` gives the MIT-arm preset, use
-        ``Imperfections.ideal()`` for a perfect plant.
+        Plant and sensor imperfections; default the MIT-arm preset
+        (:meth:`Imperfections.mit_arm`); ``None`` is a perfect plant, as in
+        :func:`regressor_ctrl.simulation.simulate`.
     plant : {"reduced", "closed_form", "constraint"}
         ``"reduced"``: the URDF's closed chain reduced to ``(q1, q2)``; ``"closed_form"``:
         the paper's model with the reduced model's true parameters (faster);
@@ -162,11 +165,11 @@ class CaseStudyConfig:
     plant_rate: float = 2000.0
     kp: tuple[float, float] = (40.0, 30.0)
     kd: float = 2.0
-    lambda_: tuple[float, float] = (20.0, 15.0)
+    Lambda: tuple[float, float] = (20.0, 15.0)
     adaptive_kd: float = 2.0
-    gamma: float = 0.2
+    Gamma: float = 0.2
     load_mass: float = LARGE_LOAD_MASS
-    imperfections: Any = None
+    imperfections: Imperfections | None = field(default_factory=Imperfections.mit_arm)
     plant: str = "reduced"
     seed: int = 0
 
@@ -177,7 +180,7 @@ class CaseStudyConfig:
             raise InvalidInputError(
                 f"plant must be one of {sorted(_PLANTS)}, got {self.plant!r}"
             )
-        scalars = ("motion_time", "duration", "control_rate", "plant_rate", "gamma", "kd")
+        scalars = ("motion_time", "duration", "control_rate", "plant_rate", "Gamma", "kd")
         for name in (*scalars, "adaptive_kd"):
             value = _number(name, getattr(self, name))
             if not value > 0:
@@ -189,7 +192,7 @@ class CaseStudyConfig:
                 f"duration ({self.duration} s) must be at least motion_time "
                 f"({self.motion_time} s)"
             )
-        for name in ("kp", "lambda_"):
+        for name in ("kp", "Lambda"):
             if not np.all(_joint_pair(name, getattr(self, name)) > 0):
                 raise InvalidInputError(
                     f"{name} must be positive (one value per joint), got "
@@ -212,11 +215,10 @@ class CaseStudyConfig:
         if not (isinstance(self.seed, (int, np.integer)) and self.seed >= 0):
             raise InvalidInputError(f"seed must be a non-negative integer, got {self.seed!r}")
 
-    def resolved_imperfections(self):
-        """Return the imperfections used (the MIT-arm preset if ``imperfections`` is None)."""
-        from .simulation import Imperfections
-
-        return Imperfections.mit_arm() if self.imperfections is None else self.imperfections
+    @property
+    def plant_imperfections(self) -> Imperfections:
+        """The imperfections simulated (``Imperfections.ideal()`` for ``None``)."""
+        return Imperfections.ideal() if self.imperfections is None else self.imperfections
 
 
 @dataclass(frozen=True)
@@ -313,12 +315,12 @@ def summarize_run(
     t = np.asarray(log.t)
     err = np.rad2deg(np.asarray(log.q) - np.asarray(log.q_d))
     i_end = int(np.argmin(np.abs(t - config.motion_time)))
-    limit = config.resolved_imperfections().torque_limit
+    limit = config.plant_imperfections.torque_limit
     tau_cmd = np.asarray(log.tau_cmd)
     if limit is None:
         saturated = np.zeros(err.shape[1])
     else:
-        gain = config.resolved_imperfections().gain_error
+        gain = config.plant_imperfections.gain_error
         gain = 1.0 + (0.0 if gain is None else np.asarray(gain))
         saturated = np.mean(np.abs(gain * tau_cmd) > np.asarray(limit) + 1e-12, axis=0)
     return RunResult(
@@ -464,14 +466,14 @@ def computed_torque_gains(
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(k1, k2)`` matching the adaptive loop's poles (see the module docstring).
 
-    ``k1_i = lambda_i + K_D / a_hat_i``, ``k2_i = lambda_i K_D / a_hat_i`` (i = 1, 2), with
+    ``k1_i = Lambda_i + K_D / a_hat_i``, ``k2_i = Lambda_i K_D / a_hat_i`` (i = 1, 2), with
     ``a_hat_1, a_hat_2`` the diagonal of ``H_hat``: the error dynamics
-    ``e_ddot + k1 e_dot + k2 e = 0`` have poles ``-lambda_i`` and ``-K_D / a_hat_i``.
+    ``e_ddot + k1 e_dot + k2 e = 0`` have poles ``-Lambda_i`` and ``-K_D / a_hat_i``.
 
     Parameters
     ----------
     config : CaseStudyConfig
-        Supplies ``lambda_`` (shape ``(2,)``, 1/s) and ``adaptive_kd`` (``K_D``,
+        Supplies ``Lambda`` (shape ``(2,)``, 1/s) and ``adaptive_kd`` (``K_D``,
         N.m.s/rad).
     a_hat : array_like, shape (4,) (or at least (2,))
         The paper's parameters ``[a1, a2, a3, a4]`` (kg.m^2); only ``a1, a2`` are used.
@@ -488,7 +490,7 @@ def computed_torque_gains(
     InvalidInputError
         If ``a1 <= 0`` or ``a2 <= 0``.
     """
-    lam = np.asarray(config.lambda_, dtype=float)
+    lam = np.asarray(config.Lambda, dtype=float)
     diag = np.asarray(a_hat, dtype=float)[:2]
     if np.any(diag <= 0):
         raise InvalidInputError(f"computed torque needs a1, a2 > 0, got {diag.tolist()}")
@@ -610,8 +612,8 @@ class CaseStudyResults:
                     "k1": k1.tolist(),
                     "k2": k2.tolist(),
                 },
-                "adaptive": {"lambda": list(c.lambda_), "kd": c.adaptive_kd, "gamma": c.gamma},
-                "imperfections": _imperfections_dict(c.resolved_imperfections()),
+                "adaptive": {"lambda": list(c.Lambda), "kd": c.adaptive_kd, "gamma": c.Gamma},
+                "imperfections": _imperfections_dict(c.plant_imperfections),
                 "seed": c.seed,
             },
             "parameter_names": ["a1", "a2", "a3", "a4"],
@@ -633,7 +635,7 @@ class CaseStudyResults:
         folder.mkdir(parents=True, exist_ok=True)
         labels = {"pd": "PD", "computed_torque": "computed torque", "adaptive": "adaptive"}
         marks = [self.config.motion_time]
-        limit = self.config.resolved_imperfections().torque_limit
+        limit = self.config.plant_imperfections.torque_limit
         paths: list[Path] = []
         for scenario, runs in self.runs.items():
             logs = {labels[k]: run.log for k, run in runs.items()}
@@ -736,7 +738,7 @@ def _simulate(
         config.duration,
         control_rate=config.control_rate,
         plant_rate=config.plant_rate,
-        imperfections=config.resolved_imperfections(),
+        imperfections=config.imperfections,
         q0=q0,
         v0=np.zeros(2),
         seed=config.seed,
@@ -818,9 +820,9 @@ def run_case_study(
             "adaptive": (
                 AdaptiveController(
                     controller_model,
-                    Lambda=list(config.lambda_),
+                    Lambda=list(config.Lambda),
                     Kd=config.adaptive_kd,
-                    Gamma=config.gamma,
+                    Gamma=config.Gamma,
                     a_hat0=a_hat0,
                 ),
                 None,

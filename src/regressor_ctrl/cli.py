@@ -11,9 +11,10 @@ Subcommands:
     summary; with ``--out DIR`` write the log (``log.npz``), ``summary.json`` and figures.
     The adaptive controller's ``Gamma`` is
     :func:`regressor_ctrl.control.gain_design.rate_limited_gamma` along the desired
-    trajectory: the scalar ``--gamma`` where the parameters are weakly excited, the rate
-    cap ``--gamma-max-rate`` (1/s, default ``2 lambda``) where a scalar gain on
-    parameters of very different scales would make the sampled loop diverge.
+    trajectory: the scalar ``--gamma0`` (``Gamma_0``) where the parameters are weakly
+    excited, the rate cap ``--gamma-max-rate`` (1/s, default ``2 lambda``) where a
+    scalar gain on parameters of very different scales would make the sampled loop
+    diverge.
 
 ``--viz`` on both shows the robot in Meshcat (a browser page whose address is printed)
 as it is simulated, with the desired motion as a translucent ghost.
@@ -234,7 +235,7 @@ def build_parser() -> argparse.ArgumentParser:
         type=_positive_float,
         default=None,
         metavar="HZ",
-        help="integration rate, a multiple of the control rate (default 4x)",
+        help="integration rate, a multiple of the control rate (default 10x, the library's)",
     )
     sim.add_argument(
         "--kp",
@@ -252,14 +253,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sim.add_argument(
         "--lambda",
-        dest="lam",
+        dest="Lambda",
         type=_positive_float,
         default=10.0,
-        help="adaptive Lambda and computed-torque bandwidth (1/s; k1 = 2 lambda, "
-        "k2 = lambda^2)",
+        help="Lambda = lambda I of the adaptive controller and computed-torque bandwidth "
+        "(1/s; k1 = 2 lambda, k2 = lambda^2)",
     )
     sim.add_argument(
-        "--gamma",
+        "--gamma0",
         type=_positive_float,
         default=1.0,
         help="adaptation gain Gamma_0 (scalar, in the parameters' SI units), used where "
@@ -271,7 +272,7 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         metavar="RATE",
         help="cap on the adaptation rate (1/s, default 2 lambda): Gamma = (M / RATE + "
-        "I / gamma)^-1 with M = mean_k Y_k^T K_D^-1 Y_k, the regressor's excitation "
+        "I / gamma0)^-1 with M = mean_k Y_k^T K_D^-1 Y_k, the regressor's excitation "
         "along the desired trajectory (201 samples), so that no parameter direction "
         "adapts faster than RATE (a plain scalar Gamma adapts the heavily excited "
         "directions, e.g. link masses under gravity, at hundreds of 1/s and the "
@@ -430,11 +431,7 @@ def _cmd_case_study(args: argparse.Namespace) -> int:
     from .case_study import CaseStudyConfig, run_case_study
 
     out = _prepare_out(args.out)
-    extra: dict[str, Any] = {}
-    if args.ideal:
-        from .simulation import Imperfections
-
-        extra["imperfections"] = Imperfections.ideal()
+    extra: dict[str, Any] = {"imperfections": None} if args.ideal else {}
     config = CaseStudyConfig(
         seed=args.seed, plant=args.plant.replace("-", "_"), load_mass=args.load_mass, **extra
     )
@@ -558,15 +555,15 @@ def _feedback_gains(args: argparse.Namespace, nominal: Any) -> tuple[np.ndarray,
     n = nominal.nv
     H = nominal.mass_matrix(_start_configuration(nominal))
     H = 0.5 * (H + H.T)
-    lam = args.lam
+    lam = args.Lambda
     kp = args.kp * np.eye(n) if args.kp is not None else lam**2 * H
     kd = args.kd * np.eye(n) if args.kd is not None else 2.0 * lam * H
     return kp, kd
 
 
 def _gain_text(args: argparse.Namespace) -> str:
-    kp = f"{args.kp:g} I" if args.kp is not None else f"{args.lam**2:g} H(q0)"
-    kd = f"{args.kd:g} I" if args.kd is not None else f"{2 * args.lam:g} H(q0)"
+    kp = f"{args.kp:g} I" if args.kp is not None else f"{args.Lambda**2:g} H(q0)"
+    kd = f"{args.kd:g} I" if args.kd is not None else f"{2 * args.Lambda:g} H(q0)"
     return f"Kp = {kp}, Kd = {kd}" if args.controller == "pd" else f"K_D = {kd}"
 
 
@@ -577,7 +574,7 @@ def _controller(args: argparse.Namespace, nominal: Any, trajectory: Any) -> tupl
     if args.controller == "pd":
         return PDController(Kp=kp, Kd=kd), f"PD ({_gain_text(args)})"
     if args.controller == "computed-torque":
-        lam = args.lam
+        lam = args.Lambda
         return ComputedTorqueController(nominal, 2 * lam, lam**2), (
             f"computed torque on the nominal model (k1 = {2 * lam:g}, k2 = {lam**2:g})"
         )
@@ -587,23 +584,23 @@ def _controller(args: argparse.Namespace, nominal: Any, trajectory: Any) -> tupl
 
     if args.payload_link:
         param = payload_parameters(nominal, args.payload_link)
-        a0 = np.zeros(param.n_params)
-        what = f"the {param.n_params} payload parameters of {args.payload_link!r}"
+        a0 = np.zeros(param.n_coordinates)
+        what = f"the {param.n_coordinates} payload parameters of {args.payload_link!r}"
     else:
         param = base_parameters(nominal)
         a0 = param.coordinates_of(nominal.parameters)
-        what = f"the {param.n_params} base parameters (from the nominal values)"
+        what = f"the {param.n_coordinates} base parameters (from the nominal values)"
     rate = _gamma_max_rate(args)
     times = np.linspace(0.0, args.duration, _GAMMA_SAMPLES)
-    Gamma = rate_limited_gamma(param, trajectory, kd, times, gain=args.gamma, max_rate=rate)
+    Gamma = rate_limited_gamma(param, trajectory, kd, times, gamma0=args.gamma0, max_rate=rate)
     options = AdaptationOptions(physical_consistency=bool(args.physical))
     controller = AdaptiveController(
-        param, Lambda=args.lam, Kd=kd, Gamma=Gamma, a_hat0=a0, options=options
+        param, Lambda=args.Lambda, Kd=kd, Gamma=Gamma, a_hat0=a0, options=options
     )
     projected = ", projected onto the physically consistent set" if args.physical else ""
     return controller, (
-        f"Slotine-Li adaptive on {what}{projected} (Lambda = {args.lam:g}, "
-        f"{_gain_text(args)}, Gamma = (M / {rate:g} + I / {args.gamma:g})^-1, M the "
+        f"Slotine-Li adaptive on {what}{projected} (Lambda = {args.Lambda:g}, "
+        f"{_gain_text(args)}, Gamma = (M / {rate:g} + I / {args.gamma0:g})^-1, M the "
         "excitation along the trajectory)"
     )
 
@@ -614,7 +611,7 @@ _GAMMA_SAMPLES = 201
 
 def _gamma_max_rate(args: argparse.Namespace) -> float:
     """Cap on the adaptation rate (1/s): ``--gamma-max-rate``, or ``2 lambda``."""
-    return args.gamma_max_rate if args.gamma_max_rate is not None else 2.0 * args.lam
+    return args.gamma_max_rate if args.gamma_max_rate is not None else 2.0 * args.Lambda
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -641,7 +638,6 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     q0 = _start_configuration(nominal)
     trajectory = _trajectory(args, nominal, q0)
     controller, description = _controller(args, nominal, trajectory)
-    plant_rate = args.plant_rate if args.plant_rate is not None else 4 * args.control_rate
     imperfections = Imperfections(
         torque_limit=args.torque_limit,
         velocity_noise_std=args.velocity_noise or None,
@@ -675,7 +671,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
                 trajectory,
                 args.duration,
                 control_rate=args.control_rate,
-                plant_rate=plant_rate,
+                plant_rate=args.plant_rate,
                 imperfections=imperfections,
                 q0=trajectory(0.0)[0],
                 v0=trajectory(0.0)[1],
@@ -704,8 +700,8 @@ def _divergence_hint(args: argparse.Namespace) -> str:
         # Gamma |Y|^2 / H; Gamma caps it along the desired trajectory, but large gains or
         # a motion far off that trajectory can still break it.
         return (
-            "the sampled adaptation is too fast: try a smaller --gamma "
-            f"(now {args.gamma:g}) or --gamma-max-rate (now {_gamma_max_rate(args):g}/s), "
+            "the sampled adaptation is too fast: try a smaller --gamma0 "
+            f"(now {args.gamma0:g}) or --gamma-max-rate (now {_gamma_max_rate(args):g}/s), "
             f"{slower}"
         )
     return f"try {slower}, or other gains"

@@ -17,7 +17,7 @@ class _AllParameters:
 
     def __init__(self, model: Any) -> None:
         self.model = model
-        self.n_params = int(model.n_params)
+        self.n_coordinates = int(model.n_params)
         self.names = list(model.parameter_names)
 
     def project(self, Y_full: np.ndarray, **_: Any) -> np.ndarray:
@@ -33,7 +33,7 @@ class _AllParameters:
 def as_parameterization(obj: Any) -> Any:
     """Return ``obj`` if it is a parameterisation, else wrap a model as "all parameters".
 
-    A parameterisation is anything with ``model``, ``n_params``, ``names``,
+    A parameterisation is anything with ``model``, ``n_coordinates``, ``names``,
     ``project(Y_full)`` and ``full_parameters(a)`` (see
     :class:`regressor_ctrl.parameterization.Parameterization`).
 

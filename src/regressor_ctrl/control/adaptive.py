@@ -8,19 +8,24 @@ With ``e = q - q_d``, ``qr_dot = v_d - Lambda e``, ``qr_ddot = a_d - Lambda e_do
     tau       = Y(q, v, qr_dot, qr_ddot) a_hat - K_D s   (+ robust term)
     a_hat_dot = -Gamma Y^T s
 
-``variant="remark3"`` (``K_D = lambda H_hat``, eq. (16))::
+``variant="remark3"`` (``K_D = lam H_hat``, eq. (16); build it with
+:meth:`AdaptiveController.remark3` or ``variant="remark3", lam=...``)::
 
-    Y'        = Y(q, v, qr_dot, qr_ddot - lambda s)
-    tau       = Y' a_hat = H_hat (qr_ddot - lambda s) + C_hat qr_dot + g_hat
+    Y'        = Y(q, v, qr_dot, qr_ddot - lam s)
+    tau       = Y' a_hat = H_hat (qr_ddot - lam s) + C_hat qr_dot + g_hat
     a_hat_dot = -Gamma Y'^T s
 
-With ``Lambda = lambda I`` the Remark-3 torque is the paper's
-``H_hat (a_d - 2 lambda e_dot - lambda^2 e) + C_hat qr_dot + g_hat``, computed torque with
+With ``Lambda = lam I`` the Remark-3 torque is the paper's
+``H_hat (a_d - 2 lam e_dot - lam^2 e) + C_hat qr_dot + g_hat``, computed torque with
 critically damped error dynamics. Both laws make
 ``V = 1/2 s^T H s + 1/2 a_tilde^T Gamma^-1 a_tilde`` (``a_tilde = a_hat - a``) decrease:
-``Vdot = -s^T K_D s`` for the joint law and ``Vdot = -lambda s^T H s`` (true ``H``) for
-Remark 3, because ``H s_dot + C s = Y a_tilde - K_D s`` (resp. ``Y' a_tilde - lambda H s``)
+``Vdot = -s^T K_D s`` for the joint law and ``Vdot = -lam s^T H s`` (true ``H``) for
+Remark 3, because ``H s_dot + C s = Y a_tilde - K_D s`` (resp. ``Y' a_tilde - lam H s``)
 and ``dH/dt - 2C`` is skew-symmetric.
+
+Names (one per concept, the same in every layer): ``Lambda`` the matrix gain of ``s``,
+``lam`` the scalar of Remark 3, ``Kd`` only ever ``K_D`` (N.m.s/rad), ``Gamma`` the
+adaptation gain, ``n_coordinates`` (``m``) the number of adapted coordinates.
 
 A parameterisation ``pi = pi_known + S a`` (all, base or payload parameters) enters as
 ``tau = Y_full (pi_known + S a_hat) - K_D s`` with the adaptation driven by
@@ -49,7 +54,7 @@ _VARIANTS = ("joint", "remark3")
 def positive_scalar(name: str, x: Any) -> float:
     """Return ``x`` as a positive finite float or raise :class:`GainError`."""
     if np.ndim(x) != 0:
-        raise GainError(name, x, "must be a positive scalar (lambda of K_D = lambda H_hat)")
+        raise GainError(name, x, "must be a positive scalar (lam of K_D = lam H_hat)")
     val = float(x)
     if not np.isfinite(val) or val <= 0:
         raise GainError(name, x, "must be a positive finite scalar")
@@ -65,7 +70,7 @@ def _inertial_blocks(param: Any) -> int | None:
     paper's closed-form ``a1..a4``, friction columns) is not made of 10-vectors.
     """
     kind = getattr(param, "kind", "custom")
-    m = int(param.n_params)
+    m = int(param.n_coordinates)
     if kind == "payload" and m == N_INERTIAL:
         return 1
     if kind != "all" or m == 0 or m % N_INERTIAL:
@@ -96,10 +101,10 @@ class AdaptiveController(ControllerBase):
         (all, base or payload parameters), or a bare model (all its parameters).
     Lambda : float or array_like, shape (nv,) or (nv, nv)
         ``Lambda`` of ``s = e_dot + Lambda e`` (1/s), symmetric positive definite.
-    Kd : float or array_like
-        ``variant="joint"``: ``K_D`` (N.m.s/rad), symmetric positive definite, scalar,
-        shape ``(nv,)`` or ``(nv, nv)``. ``variant="remark3"``: the positive scalar
-        ``lambda`` (1/s) of ``K_D = lambda H_hat``.
+    Kd : float or array_like or None
+        ``K_D`` (N.m.s/rad), symmetric positive definite, scalar, shape ``(nv,)`` or
+        ``(nv, nv)``. ``None`` with ``variant="remark3"`` (which has no ``K_D`` of its
+        own: it uses ``K_D = lam H_hat``).
     Gamma : float or array_like, shape (m,) or (m, m)
         Adaptation gain, symmetric positive definite.
     a_hat0 : array_like, shape (m,), optional
@@ -111,6 +116,9 @@ class AdaptiveController(ControllerBase):
         Robust term ``-eta_i sat(s_i / phi_i)`` added to the torque.
     variant : {"joint", "remark3"}
         The control law (see the module docstring).
+    lam : float, optional (keyword-only)
+        ``variant="remark3"`` only: the positive scalar ``lam`` (1/s) of
+        ``K_D = lam H_hat``. :meth:`remark3` is the named constructor.
 
     Attributes
     ----------
@@ -131,7 +139,8 @@ class AdaptiveController(ControllerBase):
     Examples
     --------
     The paper's controller: ``AdaptiveController(PaperArmModel(), Lambda=[20, 15],
-    Kd=2.0, Gamma=0.2)``.
+    Kd=2.0, Gamma=0.2)``; its Remark-3 variant:
+    ``AdaptiveController.remark3(PaperArmModel(), Lambda=10.0, lam=10.0, Gamma=0.2)``.
     """
 
     def __init__(
@@ -144,6 +153,8 @@ class AdaptiveController(ControllerBase):
         options: AdaptationOptions | None = None,
         robust: SlidingModeTerm | None = None,
         variant: str = "joint",
+        *,
+        lam: Any = None,
     ) -> None:
         if variant not in _VARIANTS:
             raise InvalidInputError(f"variant must be one of {_VARIANTS}, got {variant!r}")
@@ -151,13 +162,29 @@ class AdaptiveController(ControllerBase):
         self.parameterization = param = as_parameterization(parameterization)
         self.model = param.model
         n = self.nv = int(self.model.nv)
-        m = self.n_params = int(param.n_params)
+        m = self.n_coordinates = int(param.n_coordinates)
         self.Lambda = as_gain_matrix("Lambda", Lambda, n)
+        self.Kd: np.ndarray | None
         if variant == "joint":
+            if lam is not None:
+                raise GainError(
+                    "lam", lam, 'is the scalar of K_D = lam H_hat: only with variant="remark3"'
+                )
             self.Kd = as_gain_matrix("Kd", Kd, n)
             self.lam = 0.0
         else:
-            self.lam = positive_scalar("Kd", Kd)
+            if Kd is not None:
+                raise GainError(
+                    "Kd",
+                    Kd,
+                    'must be None with variant="remark3" (K_D = lam H_hat): give the '
+                    "scalar as lam=",
+                )
+            if lam is None:
+                raise GainError(
+                    "lam", lam, 'is required with variant="remark3" (K_D = lam H_hat, 1/s)'
+                )
+            self.lam = positive_scalar("lam", lam)
             self.Kd = None
         if robust is not None:
             if not isinstance(robust, SlidingModeTerm):
@@ -190,6 +217,34 @@ class AdaptiveController(ControllerBase):
         self._L = _diagonal_or_matrix(self.Lambda)
         self._Kd = None if self.Kd is None else _diagonal_or_matrix(self.Kd)
 
+    @classmethod
+    def remark3(
+        cls,
+        parameterization: Any,
+        Lambda: Any,
+        lam: Any,
+        Gamma: Any,
+        *,
+        a_hat0: Any = None,
+        options: AdaptationOptions | None = None,
+        robust: SlidingModeTerm | None = None,
+    ) -> AdaptiveController:
+        """Build the Remark-3 controller, ``K_D = lam H_hat`` (eq. (16), module docstring).
+
+        ``lam`` is a positive scalar (1/s); the other arguments are those of the class.
+        """
+        return cls(
+            parameterization,
+            Lambda,
+            None,
+            Gamma,
+            a_hat0=a_hat0,
+            options=options,
+            robust=robust,
+            variant="remark3",
+            lam=lam,
+        )
+
     # --- state ------------------------------------------------------------------------
     @property
     def a_hat(self) -> np.ndarray:
@@ -208,7 +263,7 @@ class AdaptiveController(ControllerBase):
 
     def freeze(self, mask: Any = True) -> None:
         """Freeze all estimates (``True``) or those where ``mask`` (shape ``(m,)``) is true."""
-        m = np.broadcast_to(np.asarray(mask, dtype=bool), (self.n_params,))
+        m = np.broadcast_to(np.asarray(mask, dtype=bool), (self.n_coordinates,))
         self.law.set_frozen(self.law.frozen | m)
 
     def unfreeze(self) -> None:
@@ -271,7 +326,7 @@ class AdaptiveController(ControllerBase):
         Shapes ``(nv,)`` and ``(m,)``.
         """
         x = self._check(q, v, q_d, v_d, a_d)
-        a_hat = as_vector("a_hat", a_hat, self.n_params)
+        a_hat = as_vector("a_hat", a_hat, self.n_coordinates)
         Y_full, Y, s = self._signals(x)
         return self._torque(Y_full, Y, s, a_hat), self.law.rate(a_hat, Y.T @ s, s)
 
@@ -279,5 +334,5 @@ class AdaptiveController(ControllerBase):
         kind = getattr(self.parameterization, "kind", "custom")
         return (
             f"AdaptiveController(variant={self.variant!r}, parameters={kind!r}, "
-            f"nv={self.nv}, m={self.n_params})"
+            f"nv={self.nv}, m={self.n_coordinates})"
         )

@@ -85,9 +85,8 @@ class CartesianAdaptiveController(AdaptiveController):
         Name of the controlled frame.
     Lambda_x : float or array_like, shape (r,) or (r, r)
         Task-space gain ``Lambda_x`` (1/s), symmetric positive definite.
-    Kd : float or array_like
-        ``K_D`` in joint space (N.m.s/rad), SPD; or with ``variant="remark3"`` the scalar
-        ``lambda`` of ``K_D = lambda H_hat``.
+    Kd : float or array_like or None
+        ``K_D`` in joint space (N.m.s/rad), SPD; ``None`` with ``variant="remark3"``.
     Gamma : float or array_like, shape (m,) or (m, m)
         Adaptation gain, symmetric positive definite.
     axes : sequence of int
@@ -99,9 +98,9 @@ class CartesianAdaptiveController(AdaptiveController):
     q_null : array_like, shape (nv,), optional
         Posture the null-space term attracts to; default the model's
         ``neutral_configuration()`` if it has one, else zeros.
-    a_hat0, options, robust, variant
-        As for :class:`AdaptiveController`. All parameters after ``Gamma`` are
-        keyword-only.
+    a_hat0, options, robust, variant, lam
+        As for :class:`AdaptiveController` (``lam``: the scalar of ``K_D = lam H_hat``
+        with ``variant="remark3"``). All parameters after ``Gamma`` are keyword-only.
 
     Notes
     -----
@@ -137,6 +136,7 @@ class CartesianAdaptiveController(AdaptiveController):
         options: AdaptationOptions | None = None,
         robust: SlidingModeTerm | None = None,
         variant: str = "joint",
+        lam: Any = None,
     ) -> None:
         super().__init__(
             parameterization,
@@ -147,6 +147,7 @@ class CartesianAdaptiveController(AdaptiveController):
             options=options,
             robust=robust,
             variant=variant,
+            lam=lam,
         )
         self.Lambda = None  # the joint-space Lambda is not used
         model = self.model
@@ -290,5 +291,5 @@ class CartesianAdaptiveController(AdaptiveController):
     def __repr__(self) -> str:
         return (
             f"CartesianAdaptiveController(frame={self.frame!r}, axes={self.axes.tolist()}, "
-            f"nv={self.nv}, m={self.n_params})"
+            f"nv={self.nv}, m={self.n_coordinates})"
         )

@@ -64,7 +64,7 @@ class ComputedTorqueController(ControllerBase):
         if parameters is None:
             a = param.coordinates_of(self.model.parameters)
         else:
-            a = as_vector("parameters", parameters, int(param.n_params))
+            a = as_vector("parameters", parameters, int(param.n_coordinates))
         #: Fixed full parameter vector ``pi_hat``, shape ``(p,)``.
         self.parameters = np.array(param.full_parameters(a), dtype=np.float64)
         self.parameters.setflags(write=False)

@@ -96,7 +96,7 @@ def excitation_matrix(
     if ts.size == 0 or not np.all(np.isfinite(ts)):
         raise InvalidInputError(f"times must be a non-empty finite vector, got {times!r}")
     K_chol = np.linalg.cholesky(K)
-    m = int(param.n_params)
+    m = int(param.n_coordinates)
     M = np.zeros((m, m))
     for t in ts:
         q_d, v_d, a_d = trajectory(float(t))
@@ -113,7 +113,7 @@ def rate_limited_gamma(
     Kd: Any,
     times: Any,
     *,
-    gain: Any = 1.0,
+    gamma0: Any = 1.0,
     max_rate: float = 20.0,
 ) -> np.ndarray:
     """Return ``Gamma = (M / max_rate + Gamma_0^-1)^-1`` (see the module docstring), (m, m).
@@ -122,7 +122,7 @@ def rate_limited_gamma(
     ----------
     parameterization, trajectory, Kd, times
         As for :func:`excitation_matrix`.
-    gain : float or array_like, shape (m,)
+    gamma0 : float or array_like, shape (m,)
         ``Gamma_0``, the scalar (or diagonal) gain in the parameters' SI units, used
         where the trajectory excites the parameters weakly.
     max_rate : float
@@ -140,19 +140,19 @@ def rate_limited_gamma(
     Raises
     ------
     InvalidInputError
-        ``max_rate`` not positive, or ``gain`` not positive finite (scalar or ``(m,)``).
+        ``max_rate`` not positive, or ``gamma0`` not positive finite (scalar or ``(m,)``).
     """
     if not (np.isfinite(max_rate) and max_rate > 0):
         raise InvalidInputError(f"max_rate must be a positive finite number, got {max_rate!r}")
     M = excitation_matrix(parameterization, trajectory, Kd, times)
     m = M.shape[0]
-    g = np.asarray(gain, dtype=np.float64)
+    g = np.asarray(gamma0, dtype=np.float64)
     if g.ndim == 0:
         g = np.full(m, float(g))
     if g.shape != (m,) or not np.all(np.isfinite(g)) or np.any(g <= 0):
         raise InvalidInputError(
-            f"gain must be a positive finite scalar or {m} positive values (Gamma_0's "
-            f"diagonal), got {gain!r}"
+            f"gamma0 must be a positive finite scalar or {m} positive values (Gamma_0's "
+            f"diagonal), got {gamma0!r}"
         )
     G = np.linalg.inv(M / max_rate + np.diag(1.0 / g))
     return 0.5 * (G + G.T)

@@ -26,7 +26,7 @@ def all_parameters(model: Any) -> Parameterization:
     Returns
     -------
     Parameterization
-        ``kind == "all"``, ``n_params == model.n_params``.
+        ``kind == "all"``, ``n_coordinates == model.n_params``.
     """
     p = int(model.n_params)
     return Parameterization(

@@ -115,8 +115,8 @@ class Parameterization:
         return self.offset
 
     @property
-    def n_params(self) -> int:
-        """Number ``m`` of adapted coordinates."""
+    def n_coordinates(self) -> int:
+        """Number ``m`` of coordinates ``a`` (what is adapted); ``n_full`` is ``p``."""
         return int(self.selection.shape[1])
 
     @property
@@ -207,7 +207,7 @@ class Parameterization:
         ShapeError, NonFiniteError
             If ``a`` is not a finite vector of shape (m,).
         """
-        a = as_vector("a", a, self.n_params)
+        a = as_vector("a", a, self.n_coordinates)
         pi = np.array(self.offset)
         if self._block is None:
             pi[self._rows] += a
@@ -231,9 +231,9 @@ class Parameterization:
         return self.coordinate_map @ (pi - self.offset)
 
     def __repr__(self) -> str:
-        shown = ", ".join(self.names[:4]) + (", ..." if self.n_params > 4 else "")
+        shown = ", ".join(self.names[:4]) + (", ..." if self.n_coordinates > 4 else "")
         model_name = getattr(self.model, "name", type(self.model).__name__)
         return (
             f"Parameterization(kind={self.kind!r}, model={model_name!r}, "
-            f"m={self.n_params}, p={self.n_full}, names=[{shown}])"
+            f"m={self.n_coordinates}, p={self.n_full}, names=[{shown}])"
         )

@@ -43,7 +43,7 @@ def payload_parameters(model: Any, link: str) -> Parameterization:
     Returns
     -------
     Parameterization
-        ``kind == "payload"``, ``n_params == 10``, ``pi_known = model.parameters``,
+        ``kind == "payload"``, ``n_coordinates == 10``, ``pi_known = model.parameters``,
         names ``"payload@<link>.m"``, ``"payload@<link>.mcx"``, ..., ``"payload@<link>.Izz"``.
         ``full_parameters(Payload(...).dynamic_parameters())`` equals
         ``add_payload(model, link, ...).parameters``, and ``coordinates_of`` of the latter
