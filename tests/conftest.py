@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -95,6 +97,39 @@ def ur5() -> RobotModel:
 def double_pendulum() -> RobotModel:
     """example-robot-data's double pendulum (2 DoF)."""
     return RobotModel.from_example_robot_data("double_pendulum")
+
+
+DATA = Path(__file__).parent / "data"
+
+
+@pytest.fixture(scope="session")
+def continuous_arm() -> RobotModel:
+    """tests/data/continuous_arm.urdf: two continuous joints (one unaligned), 3 DoF."""
+    return RobotModel.from_urdf(DATA / "continuous_arm.urdf")
+
+
+@pytest.fixture(scope="session")
+def kinova() -> RobotModel:
+    """example-robot-data's Kinova arm (6 DoF, 3 continuous joints)."""
+    return RobotModel.from_example_robot_data("kinova")
+
+
+@pytest.fixture(scope="session")
+def double_pendulum_continuous() -> RobotModel:
+    """example-robot-data's double pendulum with continuous joints (2 DoF)."""
+    return RobotModel.from_example_robot_data("double_pendulum_continuous")
+
+
+@pytest.fixture(scope="session")
+def tiago_no_hand() -> RobotModel:
+    """example-robot-data's TIAGo without hand (12 DoF: wheels and head continuous)."""
+    return RobotModel.from_example_robot_data("tiago_no_hand")
+
+
+@pytest.fixture(scope="session")
+def bravo7_no_ee() -> RobotModel:
+    """example-robot-data's Reach Bravo 7 without end effector (6 DoF, 3 continuous)."""
+    return RobotModel.from_example_robot_data("bravo7_no_ee")
 
 
 def random_tree_model(

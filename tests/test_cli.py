@@ -452,3 +452,21 @@ def test_case_study_viz_shows_every_run_and_stops_the_viewer(capsys, monkeypatch
     assert shown == [run for run in done if run != ("large_load_warm", "pd")]
     assert {sc for sc, _ in shown} == {"no_load", "large_load", "large_load_warm"}
     assert "large_load_warm" in captured.out and "paper findings" in captured.out
+
+
+def test_a_free_flying_arm_is_refused_with_the_fixed_base_hint_and_runs_with_it(capsys):
+    # example-robot-data declares so100 (a fixed-base 6-DoF hobby arm) free-flying
+    line = _one_line_error(capsys, ["simulate", "so100", "--duration", "0.05"], 1)
+    assert "'root_joint' (free-flyer)" in line and "--fixed-base" in line
+    argv = ["simulate", "so100", "--fixed-base", "--controller", "computed-torque"]
+    assert main([*argv, "--duration", "0.05", "--no-progress"]) == 0
+    assert "robot: so100 (6 DoF)" in capsys.readouterr().out
+
+
+def test_a_robot_with_continuous_joints_runs_in_angles(capsys):
+    # kinova: 3 of its 6 joints are continuous; q is 6 angles, no (cos, sin) pairs
+    argv = ["simulate", "kinova", "--controller", "computed-torque", "--duration", "0.05"]
+    assert main([*argv, "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert "robot: kinova (6 DoF)" in out
+    assert len(out.split("max |e| (deg)")[1].split("\n")[0].split(",")) == 6

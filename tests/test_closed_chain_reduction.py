@@ -264,18 +264,21 @@ def test_no_closure_raises_closure_error():
         LoopReduction(pin.buildModelFromXML(MIT_TEXT), [])
 
 
-def test_continuous_joint_is_rejected_with_unsupported_joint_error():
-    from regressor_ctrl.exceptions import UnsupportedJointError
-
+def test_a_continuous_crank_closes_the_loop_like_the_revolute_one(rng):
+    # a continuous joint is one angle (dynamics.coordinates): the crank-rocker with its
+    # crank declared continuous is the same closed chain, G and Y_r agree to rounding
     text = Path(CASES["crank_rocker"]).read_text()
     text = text.replace(
         '<joint name="crank_joint" type="revolute">',
         '<joint name="crank_joint" type="continuous">',
     )
-    with pytest.raises(
-        UnsupportedJointError, match=r"'crank_joint'.*1-DoF joints with nq == nv == 1"
-    ):
-        RobotModel.from_urdf(text)
+    continuous, revolute = RobotModel.from_urdf(text), load("crank_rocker")
+    assert continuous.tree.continuous_joints == ("crank_joint",)
+    q = revolute.neutral_configuration() + 0.1
+    v, vr, ar = rng.normal(size=(3, revolute.nv))
+    assert np.allclose(continuous.velocity_map(q), revolute.velocity_map(q), atol=1e-12)
+    Y_c, Y_r = continuous.regressor(q, v, vr, ar), revolute.regressor(q, v, vr, ar)
+    assert np.abs(Y_c - Y_r).max() <= 1e-10 * np.abs(Y_r).max()
 
 
 def test_rocker_driven_four_bar_cannot_pass_its_dead_centre():

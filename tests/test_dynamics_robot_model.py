@@ -25,6 +25,12 @@ MODEL_FIXTURES = [
     "panda",
     "random_revolute_tree",
     "multi_dof_tree",
+    # continuous joints, one angle each (issue 8, item 1)
+    "continuous_arm",
+    "double_pendulum_continuous",
+    "kinova",
+    "tiago_no_hand",
+    "bravo7_no_ee",
 ]
 
 
@@ -524,15 +530,70 @@ def test_robot_model_satisfies_the_library_protocols(panda):
     assert isinstance(panda, DynamicsModel) and isinstance(panda, KinematicModel)
 
 
-def test_continuous_joints_use_cos_sin_configurations(rng):
-    model = RobotModel.from_example_robot_data("double_pendulum_continuous")
-    assert (model.nq, model.nv, model.regressor_path) == (4, 2, "fast")
-    for _ in range(5):
-        q = model.random_configuration(rng)
-        v, vr, ar = rng.normal(size=(3, 2))
-        rhs = model.mass_matrix(q) @ ar + model.coriolis_matrix(q, v) @ vr + model.gravity(q)
+CONTINUOUS = [
+    "continuous_arm",
+    "double_pendulum_continuous",
+    "kinova",
+    "tiago_no_hand",
+    "bravo7_no_ee",
+]
+
+
+@pytest.mark.parametrize("fixture", CONTINUOUS)
+def test_continuous_joints_are_one_angle_each_and_match_pinocchios_cos_sin_model(
+    fixture, request, rng
+):
+    """The angle model against Pinocchio's own (cos, sin) model of the same URDF.
+
+    The reference is ``pinocchio.buildModel`` of the file, untouched (continuous joints
+    with nq = 2), evaluated at ``(cos theta, sin theta)``: H, rnea, the raw regressor and
+    every frame placement agree to rounding (measured <= 4e-16 relative); angles beyond
+    pi (here up to 3 pi) are accepted and equal their value minus 2 pi.
+    """
+    from regressor_ctrl.dynamics.coordinates import pinocchio_configuration
+
+    model: RobotModel = request.getfixturevalue(fixture)
+    ref = pin.buildModelFromUrdf(str(model.urdf_path))
+    n_cont = sum(ref.joints[j].shortname().startswith("JointModelRUB") or
+                 ref.joints[j].shortname() == "JointModelRevoluteUnboundedUnaligned"
+                 for j in range(1, ref.njoints))  # fmt: skip
+    assert n_cont == len(model.continuous_joints) > 0
+    assert model.nq == model.nv == ref.nv == ref.nq - n_cont
+    assert model.regressor_path == "fast"
+    rd = ref.createData()
+    for _ in range(3):
+        q, v, vr, ar = _state(model, rng)
+        q = q + 2 * np.pi * np.isin(model.dof_names, model.continuous_joints)  # > pi
+        qp = pinocchio_configuration(ref, q)
+        H = pin.crba(ref, rd, qp)
+        H = np.triu(H) + np.triu(H, 1).T
+        assert _close(model.mass_matrix(q), H, np.abs(H).max()) < RTOL
+        tau = pin.rnea(ref, rd, qp, v, ar)
+        assert _close(model.inverse_dynamics(q, v, ar), tau, np.abs(tau).max()) < RTOL
+        C = pin.computeCoriolisMatrix(ref, rd, qp, v)
+        rhs = H @ ar + C @ vr + pin.computeGeneralizedGravity(ref, rd, qp)
         Y = model.regressor(q, v, vr, ar)
         assert _close(Y @ model.parameters, rhs, np.abs(rhs).max()) < RTOL
+        pin.framesForwardKinematics(ref, rd, qp)
+        for frame in (model.frame_names[-1], model.link_names[-1]):
+            p = rd.oMf[ref.getFrameId(frame)].translation
+            assert np.allclose(model.frame_position(q, frame), p, rtol=0, atol=1e-12)
+
+
+def test_continuous_joint_angles_are_unbounded_and_drawn_in_minus_pi_pi(continuous_arm):
+    m = continuous_arm
+    assert m.continuous_joints == ("yaw", "wrist_roll")
+    assert m.joint_names == ["yaw", "shoulder", "wrist_roll"]
+    qs = np.array([m.random_configuration(s) for s in range(200)])
+    assert np.all(np.abs(qs) <= np.pi) and qs[:, [0, 2]].min() < -3.0
+    assert np.all(np.abs(qs[:, 1]) <= 2.0)  # the revolute joint keeps its URDF limits
+    assert np.array_equal(m.neutral_configuration(), np.zeros(3))
+    # a continuous joint is a plain angle: 2 pi more is the same pose, same torque
+    q = np.array([0.3, -0.4, 1.1])
+    shifted = q + np.array([2 * np.pi, 0.0, -4 * np.pi])
+    assert np.allclose(m.gravity(shifted), m.gravity(q), rtol=0, atol=1e-13)
+    with_payload = m.with_parameters(m.parameters)
+    assert with_payload.continuous_joints == m.continuous_joints
 
 
 def test_frame_kinematics_on_a_floating_base_model(multi_dof_tree, rng):

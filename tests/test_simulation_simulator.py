@@ -322,3 +322,26 @@ def test_plant_failure_is_reported_with_its_time():
     with pytest.raises(SimulationDivergedError, match="LinAlgError") as info:
         simulate(_SingularPlant(2), Constant([1.0, 0.0]), _args()[2], 1.0)
     assert 0.44 < info.value.time < 0.46  # q = t^2 / 2 passes 0.1 at t = 0.447 s
+
+
+def test_a_continuous_joint_is_tracked_through_three_turns_without_a_2pi_jump(
+    continuous_arm,
+):
+    # tests/data/continuous_arm.urdf: the yaw and wrist joints are continuous, one angle
+    # each. A quintic of 3 turns on the yaw (and -1 turn on the wrist) under computed
+    # torque with the exact model: only the 1 kHz zero-order hold disturbs the error
+    # dynamics e'' + k1 e' + k2 e = 0 (peak yaw acceleration 109 rad/s^2; measured max
+    # |e| 0.028 rad), and the logged angle reaches 6 pi: nothing wraps q or q - q_d to
+    # (-pi, pi] (a wrap would show as an error or a step of about 2 pi).
+    from regressor_ctrl.control import ComputedTorqueController
+
+    q_s = np.array([0.0, 0.3, 0.5])
+    q_e = q_s + np.array([6 * np.pi, 0.0, -2 * np.pi])
+    traj = QuinticTrajectory(q_s, q_e, 1.0)
+    ct = ComputedTorqueController(continuous_arm, k1=40.0, k2=400.0)
+    log = simulate(continuous_arm, ct, traj, 1.2, control_rate=1000.0, plant_rate=4000.0)
+    assert log.q.shape[1] == 3
+    assert log.q[-1, 0] == pytest.approx(6 * np.pi, abs=1e-3)
+    assert log.q[-1, 2] == pytest.approx(0.5 - 2 * np.pi, abs=1e-3)
+    assert np.abs(log.q - log.q_d).max() < 0.05
+    assert np.abs(np.diff(log.q[:, 0])).max() < 0.1  # no jump of 2 pi

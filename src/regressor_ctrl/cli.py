@@ -183,6 +183,12 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="JOINT",
         help="joints to lock at zero (default for 'panda': its two fingers)",
     )
+    sim.add_argument(
+        "--fixed-base",
+        action="store_true",
+        help="bolt the robot's root to the world: for arms that example-robot-data "
+        "declares free-flying (e.g. so100, so101)",
+    )
     sim.add_argument("--payload-link", metavar="LINK", help="link carrying the payload")
     sim.add_argument(
         "--payload-mass",
@@ -470,8 +476,14 @@ def _cmd_case_study(args: argparse.Namespace) -> int:
 
 
 # --- simulate --------------------------------------------------------------------------
-def _load_robot(name: str, locked: Sequence[str] | None) -> tuple[Any, str | None]:
-    """Return ``(model, urdf_path)`` for a URDF path or an example-robot-data name."""
+def _load_robot(
+    name: str, locked: Sequence[str] | None, fixed_base: bool = False
+) -> tuple[Any, str | None]:
+    """Return ``(model, urdf_path)`` for a URDF path or an example-robot-data name.
+
+    ``fixed_base`` drops the free-flyer root example-robot-data declares for some arms
+    (a URDF file is always loaded with a fixed base here).
+    """
     from .dynamics import RobotModel
 
     if os.path.isdir(name):
@@ -481,7 +493,9 @@ def _load_robot(name: str, locked: Sequence[str] | None) -> tuple[Any, str | Non
     )
     if looks_like_path:
         return RobotModel.from_urdf(name, locked_joints=locked or ()), name
-    model = RobotModel.from_example_robot_data(name, locked_joints=locked)
+    model = RobotModel.from_example_robot_data(
+        name, locked_joints=locked, floating_base=False if fixed_base else None
+    )
     urdf = None
     with contextlib.suppress(Exception):
         import example_robot_data as erd
@@ -624,12 +638,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         )
 
     out = _prepare_out(args.out)
-    nominal, urdf = _load_robot(args.robot, args.locked_joints)
-    if int(nominal.nq) != int(nominal.nv):
-        raise InvalidInputError(
-            f"robot {args.robot!r} has nq={nominal.nq} != nv={nominal.nv} (a floating base "
-            "or spherical joints); the controllers need joint coordinates in a vector space"
-        )
+    nominal, urdf = _load_robot(args.robot, args.locked_joints, args.fixed_base)
+    _require_joint_coordinates(args.robot, nominal)
     plant = nominal
     if args.payload_link:
         from .dynamics import add_payload
@@ -687,6 +697,30 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         if out is not None:
             _write_outputs(out, log, summary, args, prismatic)
     return 0
+
+
+def _require_joint_coordinates(robot: str, model: Any) -> None:
+    """Refuse a model whose ``q`` is not one coordinate per DoF, naming the joints."""
+    from .dynamics.coordinates import non_euclidean_joints
+
+    if int(model.nq) == int(model.nv):
+        return
+    joints = non_euclidean_joints(model)
+    listed = ", ".join(f"{name!r} ({kind})" for name, kind in joints) or "joints"
+    fixes = []
+    if joints and joints[0] == ("root_joint", "free-flyer"):
+        fixes.append(
+            "the free-flyer root is example-robot-data's declaration: if the robot is a "
+            "fixed-base arm, run it with --fixed-base"
+        )
+    others = [name for name, _ in joints if name != "root_joint"]
+    if others:
+        fixes.append(f"lock the others with --locked-joints {' '.join(others)}")
+    raise InvalidInputError(
+        f"robot {robot!r} has {listed}, whose configuration is not one coordinate per "
+        f"degree of freedom (nq={model.nq}, nv={model.nv}); the controllers and the "
+        f"simulator need joint angles and lengths: {'; '.join(fixes) or 'reduce it'}"
+    )
 
 
 def _divergence_hint(args: argparse.Namespace) -> str:

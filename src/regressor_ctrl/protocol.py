@@ -8,9 +8,9 @@ closed-form MIT arm, or a user's own hand-written model. The protocol is structu
 Conventions
 -----------
 - SI units, radians. ``q`` has shape ``(nq,)``, ``v``, ``vr``, ``ar``, ``tau`` have
-  shape ``(nv,)``. The controllers require ``nq == nv`` (configuration in a vector space,
-  e.g. revolute and prismatic joints, or a closed chain reduced to its independent
-  coordinates).
+  shape ``(nv,)``. The controllers require ``nq == nv`` (one coordinate per DoF: revolute,
+  continuous (one unbounded angle, see ``docs/coordinates.md``) and prismatic joints, or
+  a closed chain reduced to its independent coordinates).
 - The dynamics are ``H(q) a + C(q, v) v + g(q) = tau`` with ``C`` skew-consistent:
   ``dH/dt - 2 C`` is skew-symmetric.
 - The parameters ``pi`` (shape ``(n_params,)``) enter linearly:

@@ -154,8 +154,8 @@ class LoopReduction:
                 raise UnsupportedJointError(
                     self.model.names[j],
                     jm.shortname(),
-                    "closed-chain reduction supports 1-DoF joints with nq == nv == 1 "
-                    "(revolute with limits, prismatic); give continuous joints limits",
+                    "closed-chain reduction supports 1-DoF joints (revolute, continuous, "
+                    "prismatic, helical); replace it by a chain of 1-DoF joints",
                 )
         self.n = self.model.nv
         self.joint_names: list[str] = [

@@ -6,7 +6,8 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import InvalidInputError, ModelError
+from ..dynamics.coordinates import require_vector_configuration
+from ..exceptions import InvalidInputError
 from ..protocol import DynamicsModel
 
 
@@ -41,8 +42,11 @@ def as_parameterization(obj: Any) -> Any:
     ------
     InvalidInputError
         ``obj`` is neither a parameterisation nor a :class:`DynamicsModel`.
+    UnsupportedJointError
+        The model keeps a free-flyer, spherical or planar joint (``nq != nv``); the
+        message names it and its type.
     ModelError
-        The model's configuration is not a vector space (``nq != nv``).
+        ``nq != nv`` on a model without a Pinocchio tree.
     """
     if all(hasattr(obj, k) for k in ("model", "project", "full_parameters", "names")):
         param = obj
@@ -53,10 +57,5 @@ def as_parameterization(obj: Any) -> Any:
             f"expected a Parameterization or a DynamicsModel, got {type(obj).__name__}; "
             "see regressor_ctrl.protocol.DynamicsModel for the methods a model needs"
         )
-    model = param.model
-    if int(model.nq) != int(model.nv):
-        raise ModelError(
-            f"controllers need nq == nv (joint coordinates in a vector space); this model "
-            f"has nq={model.nq}, nv={model.nv}: lock or reduce the non-Euclidean joints"
-        )
+    require_vector_configuration(param.model, "the controllers")
     return param

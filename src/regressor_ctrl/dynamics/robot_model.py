@@ -42,6 +42,7 @@ from ..exceptions import (
     ShapeError,
     UnknownNameError,
 )
+from .coordinates import angle_coordinates
 from .extra_terms import coulomb_phi, extra_parameter_names, normalize_extra_columns
 from .inertial import (
     N_INERTIAL,
@@ -97,10 +98,16 @@ class RobotModel:
     :meth:`from_pinocchio`. Instances are treated as immutable: :meth:`with_parameters`
     returns an independent copy; do not modify :attr:`pinocchio_model` in place.
 
+    Continuous joints take one unbounded angle (rad) each, like revolute joints:
+    :attr:`pinocchio_model` has them as revolute joints without position limits (see
+    :mod:`.coordinates`), so a tree of 1-DoF joints has ``nq == nv``.
+
     Attributes
     ----------
     pinocchio_model : pinocchio.Model
-        The tree (read-only by convention).
+        The tree (read-only by convention), continuous joints as unlimited revolute ones.
+    continuous_joints : tuple of str
+        The joints that are continuous in the source (one angle each, rad).
     pinocchio_data : pinocchio.Data
         Work data used by every method.
     name : str
@@ -126,9 +133,16 @@ class RobotModel:
         name: str | None = None,
         urdf_path: str | os.PathLike | None = None,
         urdf_xml: str | None = None,
+        continuous_joints: Sequence[str] = (),
     ):
         if not isinstance(model, pin.Model):
             raise ModelError(f"expected a pinocchio.Model, got {type(model).__name__}")
+        # continuous joints, (cos, sin) in Pinocchio, become one unbounded angle each
+        # (see .coordinates and docs/coordinates.md)
+        model, converted = angle_coordinates(model)
+        #: Joints that are continuous in the source (URDF or Pinocchio model) and take
+        #: one unbounded angle (rad) each here.
+        self.continuous_joints: tuple[str, ...] = tuple(continuous_joints) + tuple(converted)
         self.urdf_path: Path | None = None if urdf_path is None else Path(urdf_path)
         self.urdf_xml: str | None = urdf_xml
         self.pinocchio_model = model
@@ -555,6 +569,7 @@ class RobotModel:
             name=self.name,
             urdf_path=self.urdf_path,
             urdf_xml=self.urdf_xml,
+            continuous_joints=self.continuous_joints,
         )
 
     # ------------------------------------------------------------------ kinematics

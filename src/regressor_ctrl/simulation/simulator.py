@@ -38,6 +38,7 @@ from typing import Any, Literal
 import numpy as np
 
 from .._validation import as_vector
+from ..dynamics.coordinates import require_vector_configuration
 from ..exceptions import (
     InvalidInputError,
     ModelError,
@@ -192,9 +193,8 @@ def simulate(
         )
     nv = int(plant.nv)
     if int(getattr(plant, "nq", nv)) != nv:
-        raise ModelError(
-            f"the simulator integrates q_dot = v and needs nq == nv; plant has nq={plant.nq}, "
-            f"nv={nv} (lock or reduce the non-Euclidean joints)"
+        require_vector_configuration(
+            plant, "the simulator (it integrates q_dot = v) and the controllers"
         )
     if not callable(controller):
         raise InvalidInputError(
