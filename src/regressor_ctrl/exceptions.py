@@ -18,7 +18,11 @@ __all__ = [
     "GainError",
     "InertiaError",
     "InvalidInputError",
+    "JointMappingError",
+    "MissingDependencyError",
+    "MjcfError",
     "ModelError",
+    "MujocoCompileError",
     "NonFiniteError",
     "RegressorCtrlError",
     "ShapeError",
@@ -191,6 +195,83 @@ class UnsupportedJointError(ModelError):
     def __init__(self, joint: str, joint_type: str, hint: str):
         self.joint, self.joint_type = joint, joint_type
         super().__init__(f"joint {joint!r} of type {joint_type} is not supported: {hint}")
+
+
+class MjcfError(ModelError):
+    """An MJCF file is missing, malformed, or not a robot the controller's model can be.
+
+    Attributes
+    ----------
+    source : str
+        The path.
+    """
+
+    def __init__(self, source: str, reason: str):
+        self.source = source
+        super().__init__(f"cannot load MJCF {source!r}: {reason}")
+
+
+class MujocoCompileError(ModelError):
+    """MuJoCo cannot compile a robot description (URDF or MJCF) into a plant.
+
+    Attributes
+    ----------
+    source : str
+        The path, or ``"<URDF string>"``.
+    reason : str
+        MuJoCo's own message.
+    """
+
+    def __init__(self, source: str, reason: str):
+        self.source, self.reason = source, reason
+        super().__init__(
+            f"MuJoCo cannot compile {source!r}: {reason}; fix the file (MuJoCo needs a "
+            "positive mass and inertia on every moving link, inertias obeying the "
+            "triangle inequality) or pass an MJCF that MuJoCo accepts"
+        )
+
+
+class JointMappingError(ModelError):
+    """The joints of a MuJoCo model and of the controller's model do not match by name.
+
+    Attributes
+    ----------
+    missing : list[str]
+        The controller's joints that the MuJoCo model lacks.
+    extra : list[str]
+        MuJoCo joints that the controller does not have.
+    """
+
+    def __init__(self, source: str, missing: Sequence[str], extra: Sequence[str]):
+        self.missing, self.extra = list(missing), list(extra)
+        parts = []
+        if self.missing:
+            parts.append(f"controller joints missing in MuJoCo: {self.missing}")
+        if self.extra:
+            parts.append(f"MuJoCo joints unknown to the controller: {self.extra}")
+        super().__init__(
+            f"joints of {source!r} do not match the controller's by name ("
+            + "; ".join(parts)
+            + "); rename them, or lock the extra ones (locked_joints=[...])"
+        )
+
+
+class MissingDependencyError(RegressorCtrlError, ImportError):
+    """An optional package is not installed.
+
+    Attributes
+    ----------
+    package : str
+        The missing package.
+    extra : str
+        The ``regressor_ctrl`` extra that installs it.
+    """
+
+    def __init__(self, package: str, extra: str, feature: str):
+        self.package, self.extra = package, extra
+        super().__init__(
+            f"{feature} needs the {package!r} package: pip install 'regressor_ctrl[{extra}]'"
+        )
 
 
 # --- closed kinematic chains ------------------------------------------------------------
