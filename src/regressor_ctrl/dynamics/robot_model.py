@@ -144,6 +144,7 @@ class RobotModel:
         #: one unbounded angle (rad) each here.
         self.continuous_joints: tuple[str, ...] = tuple(continuous_joints) + tuple(converted)
         self.urdf_path: Path | None = None if urdf_path is None else Path(urdf_path)
+        self.mjcf_path: Path | None = None  # set by from_mjcf
         self.urdf_xml: str | None = urdf_xml
         self.pinocchio_model = model
         self.pinocchio_data = model.createData()
@@ -257,6 +258,40 @@ class RobotModel:
 
             return ClosedChainModel.from_tree(tree, parse_loop_closures(loaded.xml_text))
         return tree
+
+    @classmethod
+    def from_mjcf(
+        cls,
+        path: str | os.PathLike,
+        *,
+        locked_joints: Sequence[str] = (),
+        extra_columns: Iterable[str] = (),
+        floating_base: bool = False,
+        gravity: Any = None,
+    ) -> RobotModel:
+        """Load a MuJoCo MJCF file with Pinocchio's MJCF parser (see :mod:`.mjcf`).
+
+        The returned model remembers the file (``mjcf_path``), so that
+        :meth:`regressor_ctrl.simulation.MujocoPlant.from_model` compiles the same file.
+
+        Raises
+        ------
+        MjcfError
+            Missing file, malformed XML, not MJCF, or rejected by Pinocchio.
+        UnsupportedJointError
+            A free joint without ``floating_base=True``; an equality-coupled joint left free.
+        UnknownNameError
+            Unknown joint in ``locked_joints``.
+        """
+        from .mjcf import load_mjcf
+
+        loaded = load_mjcf(path, locked_joints=locked_joints, floating_base=floating_base)
+        model = loaded.model
+        if gravity is not None:
+            model.gravity = pin.Motion(as_vector("gravity", gravity, 3), np.zeros(3))
+        robot = cls(model, extra_columns=extra_columns, name=model.name or loaded.path.stem)
+        robot.mjcf_path = loaded.path
+        return robot
 
     @classmethod
     def from_example_robot_data(
@@ -563,7 +598,7 @@ class RobotModel:
             if kind in self._col:
                 c = self._col[kind]
                 setattr(model, attr, pi[c : c + self._nv].copy())
-        return RobotModel(
+        out = RobotModel(
             model,
             extra_columns=self.extra_columns,
             name=self.name,
@@ -571,6 +606,8 @@ class RobotModel:
             urdf_xml=self.urdf_xml,
             continuous_joints=self.continuous_joints,
         )
+        out.mjcf_path = self.mjcf_path
+        return out
 
     # ------------------------------------------------------------------ kinematics
     def frame_id(self, frame: str) -> int:

@@ -93,7 +93,7 @@ from ..exceptions import (
 
 __all__ = [
     "CLOSURE_SOLIMP",
-    "CLOSURE_SOLREF",
+    "CLOSURE_TIMECONST_STEPS",
     "DEFAULT_TIMESTEP",
     "MujocoPlant",
     "Table",
@@ -103,8 +103,9 @@ __all__ = [
 
 #: Default MuJoCo timestep (s): 10 kHz (see the accuracy rule in ``docs/mujoco.md``).
 DEFAULT_TIMESTEP: float = 1e-4
-#: ``solref`` of the loop-closure equalities: time constant (s) and damping ratio.
-CLOSURE_SOLREF: tuple[float, float] = (2e-3, 1.0)
+#: ``solref[0]`` of the loop-closure equalities in MuJoCo timesteps: the constraint's time
+#: constant is ``2 * timestep`` (the stiffest MuJoCo advises), damping ratio 1.
+CLOSURE_TIMECONST_STEPS: float = 2.0
 #: ``solimp`` of the loop-closure equalities: (d0, d_width, width, midpoint, power).
 CLOSURE_SOLIMP: tuple[float, float, float, float, float] = (0.9999, 0.9999, 0.001, 0.5, 2.0)
 
@@ -310,7 +311,7 @@ class MujocoPlant:
         friction: Any = None,
         locked_joints: Sequence[str] = (),
         closures: Sequence[Any] = (),
-        closure_solref: Sequence[float] = CLOSURE_SOLREF,
+        closure_solref: Sequence[float] | None = None,
         closure_solimp: Sequence[float] = CLOSURE_SOLIMP,
         timestep: float = DEFAULT_TIMESTEP,
         integrator: Literal["RK4", "implicitfast", "implicit", "Euler"] = "RK4",
@@ -332,7 +333,7 @@ class MujocoPlant:
         self.unmodelled = extras
         timestep = float(timestep)
         if not (math.isfinite(timestep) and timestep > 0):
-            raise InvalidInputError(f"timestep must be a positive number (s), got {timestep!r}")
+            raise InvalidInputError(f"timestep must be positive (s), got {timestep!r}")
         if integrator not in _INTEGRATORS:
             raise InvalidInputError(
                 f"integrator must be one of {list(_INTEGRATORS)}, got {integrator!r}"
@@ -360,7 +361,8 @@ class MujocoPlant:
                 raise UnknownNameError("MuJoCo joint", name, sorted(spec_joints))
             spec.delete(spec_joints.pop(name))
         for eq in list(spec.equalities):  # e.g. a <mimic> of a locked joint
-            if eq.type == mujoco.mjtEq.mjEQ_JOINT and (eq.name1 in locked or eq.name2 in locked):
+            coupled = eq.name1 in locked or eq.name2 in locked
+            if eq.type == mujoco.mjtEq.mjEQ_JOINT and coupled:
                 spec.delete(eq)
         self._closures = list(closures)
         self._reduced = reduced_model if self._closures else None
@@ -393,12 +395,20 @@ class MujocoPlant:
         fr = self._friction = self._resolve_friction(friction, nv)
         if fr.viscous is not None:
             damping = damping + fr.viscous
+        friction_solref = [CLOSURE_TIMECONST_STEPS * timestep, 1.0]
         for i, name in enumerate(self.joint_names):
             j = spec_joints[name]
+            if frictionloss[i] > 0:  # as stiff as the closures: creep 2e-7 rad in 0.2 s
+                j.solref_friction = friction_solref
+                j.solimp_friction = list(CLOSURE_SOLIMP)
             j.damping = np.array([damping[i], 0.0, 0.0])
             j.armature, j.frictionloss = float(armature[i]), float(frictionloss[i])
         self._add_payload(spec, extras)
         self._add_contacts(spec, extras, capsules or {})
+        if closure_solref is None:
+            closure_solref = (CLOSURE_TIMECONST_STEPS * timestep, 1.0)
+        self.closure_solref = tuple(float(x) for x in closure_solref)
+        self.closure_solimp = tuple(float(x) for x in closure_solimp)
         for k, c in enumerate(self._closures):
             for body, point, tag in ((c.link1, c.point1, "a"), (c.link2, c.point2, "b")):
                 b = spec.body(body)
@@ -409,10 +419,8 @@ class MujocoPlant:
             eq.type = mujoco.mjtEq.mjEQ_CONNECT
             eq.objtype = mujoco.mjtObj.mjOBJ_SITE
             eq.name1, eq.name2 = f"_closure{k}_a", f"_closure{k}_b"
-            eq.solref = list(closure_solref)
+            eq.solref = list(self.closure_solref)
             eq.solimp = list(closure_solimp)
-        self.closure_solref = tuple(float(x) for x in closure_solref)
-        self.closure_solimp = tuple(float(x) for x in closure_solimp)
         opt = spec.option
         opt.timestep = timestep
         opt.integrator = {
@@ -450,7 +458,7 @@ class MujocoPlant:
         friction: Any = None,
         timestep: float = DEFAULT_TIMESTEP,
         integrator: Literal["RK4", "implicitfast", "implicit", "Euler"] = "RK4",
-        closure_solref: Sequence[float] = CLOSURE_SOLREF,
+        closure_solref: Sequence[float] | None = None,
         closure_solimp: Sequence[float] = CLOSURE_SOLIMP,
         joint_limits: bool = False,
     ) -> MujocoPlant:
@@ -631,13 +639,14 @@ class MujocoPlant:
                 "link", str(extras.payload_link), [b.name for b in spec.bodies][1:]
             )
         p = extras.payload
-        I = np.asarray(p.inertia, dtype=np.float64)
-        if np.abs(I).max() < 1e-12 * max(p.mass, 1.0):
-            I = np.eye(3) * 1e-12  # a point mass: MuJoCo needs some inertia
-        load = body.add_body(name="_payload", pos=[float(x) for x in p.com])
+        Ic = np.asarray(p.inertia, dtype=np.float64)
+        if np.abs(Ic).max() < 1e-12 * max(p.mass, 1.0):
+            Ic = np.eye(3) * 1e-12  # a point mass: MuJoCo needs some inertia
+        load = body.add_body(name="_payload")  # its frame is the link's
         load.explicitinertial = True
+        load.ipos = [float(x) for x in p.com]
         load.mass = float(p.mass)
-        load.fullinertia = [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
+        load.fullinertia = [Ic[0, 0], Ic[1, 1], Ic[2, 2], Ic[0, 1], Ic[0, 2], Ic[1, 2]]
 
     def _add_contacts(self, spec: Any, extras: Unmodelled, capsules: dict) -> None:
         if not extras.has_contacts:
@@ -713,7 +722,7 @@ class MujocoPlant:
         mj.mj_forward(self.model, d)
 
     def substeps(self, dt: float) -> int:
-        """Number of MuJoCo steps in a control period ``dt`` (s) (an integer, else raise)."""
+        """Return the number of MuJoCo steps in a control period ``dt`` (s), else raise."""
         n = self._substeps.get(dt)
         if n is None:
             ratio = float(dt) / self.timestep
@@ -755,7 +764,7 @@ class MujocoPlant:
             np.isfinite(d.qvel[self._vadr])
         ):
             raise SimulationDivergedError(
-                float(d.time), list(range(self.nv)), "MuJoCo reported a non-finite acceleration"
+                float(d.time), list(range(self.nv)), "MuJoCo reported a non-finite qacc"
             )
         return d.qpos[self._qadr].copy(), d.qvel[self._vadr].copy()
 
@@ -766,7 +775,7 @@ class MujocoPlant:
         return float(self.data.time)
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
-        """The current ``(q, v)`` (copies)."""
+        """Return the current ``(q, v)`` (copies)."""
         return self.data.qpos[self._qadr].copy(), self.data.qvel[self._vadr].copy()
 
     def tree_state(self) -> tuple[np.ndarray, np.ndarray]:
