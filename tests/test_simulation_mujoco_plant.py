@@ -69,9 +69,9 @@ def test_the_plant_maps_the_controllers_joints_and_matches_pinocchio(ur5):
     plant = MujocoPlant.from_model(ur5)
     assert plant.nv == plant.nq == 6 and plant.joint_names == ur5.joint_names
     assert (plant.integrator, plant.timestep) == ("RK4", 1e-4)
-    assert plant.model.opt.timestep == 1e-4
+    assert plant.mj_model.opt.timestep == 1e-4
     # what MuJoCo would add by itself is off: limits, damping from the file, contacts
-    assert not plant.model.jnt_limited.any() and not plant.model.dof_damping.any()
+    assert not plant.mj_model.jnt_limited.any() and not plant.mj_model.dof_damping.any()
     tau = ur5.gravity(Q0) + 0.5
     q, v = mujoco_run(plant, tau)
     q_ref, v_ref = rk4_run(ur5, tau)
@@ -81,8 +81,8 @@ def test_the_plant_maps_the_controllers_joints_and_matches_pinocchio(ur5):
 
 def test_the_pandas_locked_fingers_and_file_damping_are_removed(panda):
     plant = MujocoPlant.from_model(panda)
-    assert plant.model.nv == 7  # fingers welded, their mimic equality dropped
-    assert plant.model.neq == 0 and not plant.model.dof_damping.any()
+    assert plant.mj_model.nv == 7  # fingers welded, their mimic equality dropped
+    assert plant.mj_model.neq == 0 and not plant.mj_model.dof_damping.any()
 
 
 def test_welded_payload_armature_and_damping_match_the_models_that_have_them(ur5):
@@ -145,19 +145,19 @@ def test_a_floor_stops_a_falling_arm(ur5):
         z = np.inf
         for _ in range(600):
             p.step(np.zeros(6), 1e-3)
-            z = min(z, p.data.xpos[1:, 2].min())
+            z = min(z, p.mj_data.xpos[1:, 2].min())
         low.append(z)
     assert low[0] > -0.05 > low[1]  # body origins stay near the floor only with it
     table = MujocoPlant.from_model(
         ur5, unmodelled=Unmodelled(table=Table((0.4, 0.0, 0.1), (0.2, 0.3, 0.1)))
     )
-    assert table.model.geom("_table").size.tolist() == [0.2, 0.3, 0.1]
+    assert table.mj_model.geom("_table").size.tolist() == [0.2, 0.3, 0.1]
 
 
 def test_the_mit_arms_four_bar_is_a_soft_equality_close_to_the_reduced_plant():
     arm = rc.RobotModel.from_urdf(rc.MIT_ARM_URDF)
     plant = MujocoPlant.from_model(arm)
-    assert plant.model.neq == 1 and plant.closure_solref == (2e-4, 1.0)
+    assert plant.mj_model.neq == 1 and plant.closure_solref == (2e-4, 1.0)
     q0, v0, tau = np.deg2rad([20.0, 100.0]), np.array([0.5, 1.0]), np.array([0.1, 0.1])
     plant.reset(q0, v0)
     assert plant.closure_error() < 1e-12

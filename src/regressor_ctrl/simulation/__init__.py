@@ -5,7 +5,9 @@
   with the preset :meth:`Imperfections.mit_arm`;
 - :func:`rk4_step`, the fixed-step integrator;
 - ``simulate(..., dynamics="constraint")`` runs a closed-chain plant on Pinocchio's
-  constraint dynamics of the closed tree.
+  constraint dynamics of the closed tree;
+- :class:`MujocoPlant` (with :class:`Unmodelled`, :class:`Table`): MuJoCo as the plant
+  (optional extra ``mujoco``, imported when a plant is built).
 """
 
 from __future__ import annotations
@@ -13,12 +15,16 @@ from __future__ import annotations
 from .imperfections import MIT_ARM_ENCODER_RESOLUTION, Imperfections
 from .integrator import rk4_step
 from .log import SimulationLog
+from .mujoco_plant import MujocoPlant, Table, Unmodelled
 from .simulator import simulate
 
 __all__ = [
     "MIT_ARM_ENCODER_RESOLUTION",
     "Imperfections",
+    "MujocoPlant",
     "SimulationLog",
+    "Table",
+    "Unmodelled",
     "rk4_step",
     "simulate",
 ]

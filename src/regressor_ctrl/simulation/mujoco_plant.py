@@ -288,10 +288,18 @@ class MujocoPlant:
 
     Attributes
     ----------
-    model : mujoco.MjModel
+    mj_model : mujoco.MjModel
         The compiled model (its options may be read; changing them is at your own risk).
-    data : mujoco.MjData
+    mj_data : mujoco.MjData
         Its state.
+    mj_spec : mujoco.MjSpec
+        What was compiled (``mj_spec.to_xml()`` gives the MJCF text).
+    parameters : numpy.ndarray or None
+        With :meth:`from_model`: the parameter vector of the controller's model that
+        describes this plant's rigid bodies (the model's own, plus the welded payload as
+        :func:`~regressor_ctrl.dynamics.add_payload` adds it), so that ``simulate`` can
+        log the true value of adapted parameters; armature, damping and friction are not
+        in it. ``None`` otherwise.
     joint_names : list of str
         The controller's joints, the order of ``q``, ``v`` and ``tau``.
     timestep : float
@@ -323,6 +331,7 @@ class MujocoPlant:
         mujoco = import_mujoco()
         self._mj = mujoco
         self.source = source
+        self.parameters: np.ndarray | None = None
         self.joint_names = [str(n) for n in joint_names]
         nv = len(self.joint_names)
         extras = Unmodelled() if unmodelled is None else unmodelled
@@ -433,12 +442,12 @@ class MujocoPlant:
         if not extras.has_contacts:
             opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
         try:
-            self.model = spec.compile()
+            self.mj_model = spec.compile()
         except Exception as exc:  # mujoco raises ValueError with the compiler's message
             raise MujocoCompileError(source, str(exc).strip().splitlines()[0]) from None
-        self.spec = spec
-        self.data = mujoco.MjData(self.model)
-        m = self.model
+        self.mj_spec = spec
+        self.mj_data = mujoco.MjData(self.mj_model)
+        m = self.mj_model
         self._qadr = np.array([m.joint(n).qposadr[0] for n in self.joint_names], dtype=int)
         self._vadr = np.array([m.joint(n).dofadr[0] for n in self.joint_names], dtype=int)
         self._tree_qadr = np.array([m.joint(n).qposadr[0] for n in tree_names], dtype=int)
@@ -446,7 +455,7 @@ class MujocoPlant:
         self._tau = np.zeros(nv)
         self._bad = int(mujoco.mjtWarning.mjWARN_BADQACC)
         self._substeps: dict[float, int] = {}
-        mujoco.mj_forward(self.model, self.data)
+        mujoco.mj_forward(self.mj_model, self.mj_data)
 
     # ------------------------------------------------------------------ constructors
     @classmethod
@@ -534,11 +543,13 @@ class MujocoPlant:
             )
         if common["gravity"] is None:
             common["gravity"] = (0.0, 0.0, -9.81)
-        return cls(
+        plant = cls(
             spec, list(model.joint_names), source=source, locked_joints=locked,
             closures=closures, reduced_model=model if closures else None,
             capsules=capsules, **common,
         )  # fmt: skip
+        plant.parameters = _equivalent_parameters(model, plant.unmodelled)
+        return plant
 
     @classmethod
     def from_urdf(
@@ -711,15 +722,15 @@ class MujocoPlant:
         mj = self._mj
         q = as_vector("q", q, self.nv)
         v = as_vector("v", v, self.nv)
-        d = self.data
-        mj.mj_resetData(self.model, d)
+        d = self.mj_data
+        mj.mj_resetData(self.mj_model, d)
         if self._reduced is not None:
             d.qpos[self._tree_qadr] = self._reduced.tree_configuration(q)
             d.qvel[self._tree_vadr] = self._reduced.velocity_map(q) @ v
         else:
             d.qpos[self._qadr] = q
             d.qvel[self._vadr] = v
-        mj.mj_forward(self.model, d)
+        mj.mj_forward(self.mj_model, d)
 
     def substeps(self, dt: float) -> int:
         """Return the number of MuJoCo steps in a control period ``dt`` (s), else raise."""
@@ -744,7 +755,7 @@ class MujocoPlant:
         SimulationDivergedError
             MuJoCo reported non-finite accelerations (it would reset the state).
         """
-        mj, m, d = self._mj, self.model, self.data
+        mj, m, d = self._mj, self.mj_model, self.mj_data
         n = self.substeps(dt)
         tau = np.asarray(tau, dtype=np.float64)
         if tau.shape != (self.nv,):
@@ -772,27 +783,46 @@ class MujocoPlant:
     @property
     def time(self) -> float:
         """MuJoCo's clock (s) since the last :meth:`reset`."""
-        return float(self.data.time)
+        return float(self.mj_data.time)
 
     def state(self) -> tuple[np.ndarray, np.ndarray]:
         """Return the current ``(q, v)`` (copies)."""
-        return self.data.qpos[self._qadr].copy(), self.data.qvel[self._vadr].copy()
+        return self.mj_data.qpos[self._qadr].copy(), self.mj_data.qvel[self._vadr].copy()
 
     def tree_state(self) -> tuple[np.ndarray, np.ndarray]:
         """All mapped joints' ``(q, v)`` (closed chains: the spanning tree's order)."""
-        return self.data.qpos[self._tree_qadr].copy(), self.data.qvel[self._tree_vadr].copy()
+        return self.mj_data.qpos[self._tree_qadr].copy(), self.mj_data.qvel[
+            self._tree_vadr
+        ].copy()
 
     def closure_error(self) -> float:
         """Largest distance (m) between the two points of a loop closure (0 if none)."""
         if not self._closures:
             return 0.0
-        d, m = self.data, self.model
+        d, m = self.mj_data, self.mj_model
         worst = 0.0
         for k in range(len(self._closures)):
             a = d.site_xpos[m.site(f"_closure{k}_a").id]
             b = d.site_xpos[m.site(f"_closure{k}_b").id]
             worst = max(worst, float(np.linalg.norm(a - b)))
         return worst
+
+
+def _equivalent_parameters(model: Any, extras: Unmodelled) -> np.ndarray | None:
+    """Return the controller model's parameters with the welded payload added (or None)."""
+    pi = getattr(model, "parameters", None)
+    if pi is None:
+        return None
+    if extras.payload is None:
+        return np.array(pi, dtype=np.float64)
+    from ..dynamics.payload import add_payload
+
+    try:
+        p = extras.payload
+        loaded = add_payload(model, str(extras.payload_link), p.mass, p.com, p.inertia)
+    except Exception:  # e.g. a model without with_parameters: no true value then
+        return None
+    return np.array(loaded.parameters, dtype=np.float64)
 
 
 def _urdf_movable_joints(xml_text: str) -> list[str]:
