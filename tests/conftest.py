@@ -211,3 +211,21 @@ def multi_dof_tree() -> RobotModel:
 def rng() -> np.random.Generator:
     """A seeded generator (fresh per test)."""
     return np.random.default_rng(12345)
+
+
+@pytest.fixture(scope="session")
+def case_study_results():
+    """One run of the default case study (reduced MIT-arm plant, seed 0), shared by the
+    whole session: about 11 s on 2 cores, so it runs once."""
+    from regressor_ctrl.case_study import run_case_study
+
+    return run_case_study()
+
+
+@pytest.fixture(scope="session")
+def case_study_closed_form():
+    """The default case study on the closed-form plant (the reduced model's exact
+    dynamics, 5x faster), shared by the session where the plant is not what is tested."""
+    from regressor_ctrl.case_study import CaseStudyConfig, run_case_study
+
+    return run_case_study(CaseStudyConfig(plant="closed_form"))

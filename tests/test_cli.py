@@ -140,12 +140,38 @@ def test_simulate_mit_arm_urdf_with_payload_writes_log_summary_and_figures(capsy
         assert data["q"].shape[1] == 2
 
 
-def test_case_study_command_prints_table_and_writes_results_json(capsys, tmp_path):
-    # The closed-form plant has the reduced model's exact dynamics (see
-    # test_case_study.py) and runs 5x faster; the reduced plant is exercised there.
+def _replay_case_study(monkeypatch, results):
+    """Make ``case-study`` return ``results`` (the session's run); return the configs seen.
+
+    The command's job is wiring (options -> CaseStudyConfig, progress lines, table, files);
+    the runs themselves are tested in test_case_study_runs.py.
+    """
+    import regressor_ctrl.case_study as cs
+
+    seen = []
+
+    def replay(config, *, callback_factory=None, on_run=None, scenarios=None):
+        seen.append(config)
+        for runs in results.runs.values():
+            for run in runs.values():
+                if on_run is not None:
+                    on_run(run)
+        return results
+
+    monkeypatch.setattr(cs, "run_case_study", replay)
+    return seen
+
+
+def test_case_study_command_prints_table_and_writes_results_json(
+    capsys, tmp_path, monkeypatch, case_study_closed_form
+):
+    seen = _replay_case_study(monkeypatch, case_study_closed_form)
     assert (
         main(["case-study", "--plant", "closed-form", "--out", str(tmp_path), "--quiet"]) == 0
     )
+    (config,) = seen
+    assert config.plant == "closed_form" and config.seed == 0
+    assert config.imperfections is not None and config.imperfections.torque_limit == 9.0
     stdout = capsys.readouterr().out
     assert "large_load_warm" in stdout and "paper findings" in stdout
     data = json.loads((tmp_path / "results.json").read_text())
@@ -159,6 +185,16 @@ def test_case_study_command_prints_table_and_writes_results_json(capsys, tmp_pat
     assert len(data["scenarios"]["no_load"]["adaptive"]["a_hat_final"]) == 4
     assert all(data["paper_findings"].values())
     assert len(list(tmp_path.glob("*.png"))) == 9
+
+
+def test_case_study_options_reach_the_config(capsys, monkeypatch, case_study_closed_form):
+    seen = _replay_case_study(monkeypatch, case_study_closed_form)
+    argv = ["case-study", "--ideal", "--seed", "3", "--load-mass", "0.4", "--quiet"]
+    assert main(argv) == 0
+    (config,) = seen
+    assert config.imperfections is None  # None is the ideal plant, as in simulate
+    assert (config.seed, config.load_mass, config.plant) == (3, 0.4, "reduced")
+    assert "paper findings" in capsys.readouterr().out
 
 
 def _meshcat_children() -> list[int]:
@@ -201,20 +237,6 @@ def mit_arm_model():
     from regressor_ctrl.dynamics import RobotModel
 
     return RobotModel.from_urdf(MIT_ARM_URDF)
-
-
-def test_progress_bar_appears_only_for_runs_longer_than_its_delay(capsys):
-    from regressor_ctrl.cli import _ProgressBar
-
-    quick = _ProgressBar(2.0, delay=60.0)
-    quick.update(1.0)
-    quick.finish()
-    assert capsys.readouterr().err == ""
-    slow = _ProgressBar(2.0, delay=0.0)
-    slow.update(1.0)
-    slow.finish()
-    err = capsys.readouterr().err
-    assert "50.0%" in err and "100.0%" in err and err.endswith("\n")
 
 
 def test_simulate_panda_with_an_unknown_payload_estimates_its_mass(capsys, tmp_path):
@@ -392,13 +414,10 @@ PD_QUICK = ["simulate", str(MIT_ARM_URDF), "--controller", "pd", "--kp", "40", "
             "2", "--duration", "0.1", "--control-rate", "200"]  # fmt: skip
 
 
-def test_simulate_draws_the_progress_bar_only_past_its_delay(capsys):
-    # The same 0.1 s run (about 0.1 s of wall time): with the default delay (2 s of wall
-    # time) no bar; with --progress-after 0 the bar is drawn on stderr and completed.
-    assert main(PD_QUICK) == 0
-    captured = capsys.readouterr()
-    assert "%" not in captured.err and "[#" not in captured.err
-    assert "max |e|" in captured.out
+def test_simulate_draws_the_progress_bar_on_stderr_with_progress_after_0(capsys):
+    # With no delay the bar is drawn on stderr and completed; --no-progress draws none.
+    # (The delay itself is tested with an injected clock in test_workflow.py: a test of
+    # "a short run prints no bar" here would depend on the machine's speed.)
     assert main([*PD_QUICK, "--progress-after", "0"]) == 0
     captured = capsys.readouterr()
     assert "t = 0.00 / 0.10 s" in captured.err

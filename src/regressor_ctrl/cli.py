@@ -30,14 +30,10 @@ from __future__ import annotations
 import argparse
 import contextlib
 import difflib
-import json
 import math
 import os
 import sys
-import tempfile
-import time
-from collections.abc import Callable, Iterator, Sequence
-from pathlib import Path
+from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
 import numpy as np
@@ -47,6 +43,18 @@ from .exceptions import (
     RegressorCtrlError,
     SimulationDivergedError,
     UnknownNameError,
+)
+from .simulation.units import linear_coordinates
+from .workflow import (
+    ProgressBar,
+    chain_callbacks,
+    demo_trajectory,
+    load_robot,
+    prepare_output_folder,
+    run_summary,
+    start_configuration,
+    viewer_session,
+    write_run,
 )
 
 __all__ = ["build_parser", "main"]
@@ -329,105 +337,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 # --- helpers ---------------------------------------------------------------------------
-def _prepare_out(folder: str | None) -> Path | None:
-    """Create ``folder`` and check it can be written (raises OSError early)."""
-    if folder is None:
-        return None
-    path = Path(folder)
-    if path.exists() and not path.is_dir():
-        raise OSError(
-            f"cannot write to output folder {str(path)!r}: it is a file, not a folder"
-        )
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(dir=path, prefix=".write-test-"):
-            pass
-    except OSError as exc:
-        reason = exc.strerror or str(exc)
-        raise OSError(f"cannot write to output folder {str(path)!r}: {reason}") from None
-    return path
-
-
-class _ProgressBar:
-    """A one-line progress bar on stderr, drawn only once a run has taken ``delay`` s."""
-
-    def __init__(self, duration: float, *, delay: float = 2.0, enabled: bool = True):
-        self.duration, self.delay, self.enabled = duration, delay, enabled
-        self.start = time.perf_counter()
-        self.last_draw = -1.0
-        self.drawn = False
-
-    def update(self, t: float) -> None:
-        if not self.enabled:
-            return
-        now = time.perf_counter() - self.start
-        if now < self.delay or now - self.last_draw < 0.2:
-            return
-        self.last_draw = now
-        frac = min(max(t / self.duration, 0.0), 1.0)
-        width = 30
-        bar = "#" * round(frac * width)
-        sys.stderr.write(
-            f"\r[{bar:<{width}}] {100 * frac:5.1f}%  t = {t:.2f} / {self.duration:.2f} s"
-        )
-        sys.stderr.flush()
-        self.drawn = True
-
-    def finish(self) -> None:
-        if not self.drawn:
-            return
-        width = 30
-        sys.stderr.write(
-            f"\r[{'#' * width}] 100.0%  t = {self.duration:.2f} / {self.duration:.2f} s\n"
-        )
-        sys.stderr.flush()
-
-
-def _chain(*callbacks: Callable[..., Any] | None) -> Callable[..., Any] | None:
-    active = [c for c in callbacks if c is not None]
-    if not active:
-        return None
-
-    def callback(t: float, q: Any, *args: Any, **kwargs: Any) -> None:
-        for c in active:
-            c(t, q, *args, **kwargs)
-
-    return callback
-
-
-def _open_viewer(model: Any, urdf: str | None) -> Any:
-    from .viz import MeshcatViewer
-
-    viewer = MeshcatViewer(model, urdf=urdf)
-    print(f"Meshcat viewer: {viewer.url}  (open it in a browser)", file=sys.stderr)
-    return viewer
-
-
-def _wait_for_user(viewer: Any) -> None:
-    if sys.stdin is not None and sys.stdin.isatty():
-        with contextlib.suppress(EOFError, KeyboardInterrupt):
-            input("Viewer still open; press Enter to close it. ")
-
-
-@contextlib.contextmanager
-def _viewer_session(
-    enabled: bool, model_and_urdf: Callable[[], tuple[Any, str | None]]
-) -> Iterator[Any]:
-    """Yield a Meshcat viewer (or None if not ``enabled``), closed however the block ends.
-
-    After a block that succeeds, an interactive user is asked to press Enter first.
-    """
-    if not enabled:
-        yield None
-        return
-    viewer = _open_viewer(*model_and_urdf())
-    try:
-        yield viewer
-        _wait_for_user(viewer)
-    finally:
-        viewer.close()
-
-
 def _fmt(x: Any, digits: int = 3) -> str:
     return "[" + ", ".join(f"{v:.{digits}f}" for v in np.asarray(x, dtype=float)) + "]"
 
@@ -436,7 +345,7 @@ def _fmt(x: Any, digits: int = 3) -> str:
 def _cmd_case_study(args: argparse.Namespace) -> int:
     from .case_study import CaseStudyConfig, run_case_study
 
-    out = _prepare_out(args.out)
+    out = prepare_output_folder(args.out)
     extra: dict[str, Any] = {"imperfections": None} if args.ideal else {}
     config = CaseStudyConfig(
         seed=args.seed, plant=args.plant.replace("-", "_"), load_mass=args.load_mass, **extra
@@ -456,7 +365,7 @@ def _cmd_case_study(args: argparse.Namespace) -> int:
                 file=sys.stderr,
             )
 
-    with _viewer_session(args.viz, mit_arm) as viewer:
+    with viewer_session(args.viz, mit_arm) as viewer:
         callback_factory = None
         if viewer is not None:
 
@@ -476,89 +385,6 @@ def _cmd_case_study(args: argparse.Namespace) -> int:
 
 
 # --- simulate --------------------------------------------------------------------------
-def _load_robot(
-    name: str, locked: Sequence[str] | None, fixed_base: bool = False
-) -> tuple[Any, str | None]:
-    """Return ``(model, urdf_path)`` for a URDF path or an example-robot-data name.
-
-    ``fixed_base`` drops the free-flyer root example-robot-data declares for some arms
-    (a URDF file is always loaded with a fixed base here).
-    """
-    from .dynamics import RobotModel
-
-    if os.path.isdir(name):
-        raise InvalidInputError(f"{name!r} is a folder; pass a .urdf file or a robot name")
-    looks_like_path = (
-        name.endswith((".urdf", ".xml")) or os.sep in name or os.path.exists(name)
-    )
-    if looks_like_path:
-        return RobotModel.from_urdf(name, locked_joints=locked or ()), name
-    model = RobotModel.from_example_robot_data(
-        name, locked_joints=locked, floating_base=False if fixed_base else None
-    )
-    urdf = None
-    with contextlib.suppress(Exception):
-        import example_robot_data as erd
-        from example_robot_data.utils import getModelPath
-
-        loader = erd.ROBOTS[name]
-        rel = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
-        urdf = os.path.join(loader.model_path or getModelPath(rel), rel)
-    return model, urdf
-
-
-_PRISMATIC = {"JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned"}
-
-
-def _prismatic_joints(model: Any) -> np.ndarray:
-    """Mask over ``v``, shape ``(nv,)``: True where the coordinate is a length (m)."""
-    mask = np.zeros(model.nv, dtype=bool)
-    pm = getattr(model, "pinocchio_model", None)
-    if pm is None:
-        return mask
-    names = list(model.joint_names)
-    for jid in range(1, pm.njoints):
-        joint = pm.joints[jid]
-        if (
-            joint.shortname() not in _PRISMATIC
-            and joint.shortname() != "JointModelTranslation"
-        ):
-            continue
-        if pm.nv == model.nv:  # a tree: v is the model's
-            mask[joint.idx_v : joint.idx_v + joint.nv] = True
-        elif pm.names[jid] in names:  # a closed chain: v holds its independent joints
-            mask[names.index(pm.names[jid])] = True
-    return mask
-
-
-def _start_configuration(model: Any) -> np.ndarray:
-    """Middle of the joint limits (tree models) or the model's neutral configuration."""
-    q0 = np.asarray(model.neutral_configuration(), dtype=float)
-    pm = getattr(model, "pinocchio_model", None)
-    if pm is not None and pm.nq == model.nq and not hasattr(model, "tree_configuration"):
-        lo, hi = np.asarray(pm.lowerPositionLimit), np.asarray(pm.upperPositionLimit)
-        bounded = np.isfinite(lo) & np.isfinite(hi) & (np.abs(lo) < 1e10) & (np.abs(hi) < 1e10)
-        q0 = np.where(bounded, 0.5 * (lo + hi), q0)
-    return q0
-
-
-def _trajectory(args: argparse.Namespace, model: Any, q0: np.ndarray) -> Any:
-    from .trajectories import QuinticTrajectory, SinusoidTrajectory
-
-    n = model.nv
-    scale = np.where(_prismatic_joints(model), 1e-3, np.pi / 180.0)  # mm or deg -> SI
-    amp = args.amplitude * scale * np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
-    if args.trajectory == "quintic":
-        return QuinticTrajectory(q0, q0 + amp, 0.5 * args.duration)
-    # Two harmonics per joint at incommensurate frequencies; the phases make v_d(0) = 0
-    # impossible in general, so the start is on the trajectory (q0 = q_d(0)).
-    base = 1.0 / max(args.duration, 1.0)
-    freqs = np.array([base, 2.7 * base])
-    amps = np.column_stack([0.7 * np.abs(amp), 0.3 * np.abs(amp)])
-    phases = np.column_stack([np.zeros(n), 0.5 + np.arange(n)])
-    return SinusoidTrajectory(amps, freqs, phases=phases, offset=q0)
-
-
 def _feedback_gains(args: argparse.Namespace, nominal: Any) -> tuple[np.ndarray, np.ndarray]:
     """``(Kp, Kd)`` matrices: the user's scalars times I, or scaled by the nominal ``H(q0)``.
 
@@ -567,7 +393,7 @@ def _feedback_gains(args: argparse.Namespace, nominal: Any) -> tuple[np.ndarray,
     joints, nearly coaxial axes), which keeps the sampled loop stable.
     """
     n = nominal.nv
-    H = nominal.mass_matrix(_start_configuration(nominal))
+    H = nominal.mass_matrix(start_configuration(nominal))
     H = 0.5 * (H + H.T)
     lam = args.Lambda
     kp = args.kp * np.eye(n) if args.kp is not None else lam**2 * H
@@ -637,16 +463,16 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             "--payload-link LINK (and the adaptive controller)"
         )
 
-    out = _prepare_out(args.out)
-    nominal, urdf = _load_robot(args.robot, args.locked_joints, args.fixed_base)
+    out = prepare_output_folder(args.out)
+    nominal, urdf = load_robot(args.robot, args.locked_joints, fixed_base=args.fixed_base)
     _require_joint_coordinates(args.robot, nominal)
     plant = nominal
     if args.payload_link:
         from .dynamics import add_payload
 
         plant = add_payload(nominal, args.payload_link, args.payload_mass, args.payload_com)
-    q0 = _start_configuration(nominal)
-    trajectory = _trajectory(args, nominal, q0)
+    q0 = start_configuration(nominal)
+    trajectory = demo_trajectory(nominal, args.trajectory, args.amplitude, args.duration, q0)
     controller, description = _controller(args, nominal, trajectory)
     imperfections = Imperfections(
         torque_limit=args.torque_limit,
@@ -659,16 +485,16 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             f"plant payload: {args.payload_mass:g} kg on {args.payload_link!r} at "
             f"{list(args.payload_com)} m (unknown to the controller)"
         )
-    prismatic = _prismatic_joints(nominal)
+    prismatic = linear_coordinates(nominal)
     unit = "deg (mm on prismatic joints)" if prismatic.any() else "deg"
     print(
         f"trajectory: {args.trajectory}, amplitude {args.amplitude:g} {unit}, "
         f"{args.duration:g} s at {args.control_rate:g} Hz"
     )
-    progress = _ProgressBar(
+    progress = ProgressBar(
         args.duration, delay=args.progress_after, enabled=not args.no_progress
     )
-    with _viewer_session(args.viz, lambda: (nominal, urdf)) as viewer:
+    with viewer_session(args.viz, lambda: (nominal, urdf)) as viewer:
         live = (
             None
             if viewer is None
@@ -686,16 +512,27 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
                 q0=trajectory(0.0)[0],
                 v0=trajectory(0.0)[1],
                 seed=args.seed,
-                callback=_chain(lambda t, *a, **k: progress.update(t), live),
+                callback=chain_callbacks(lambda t, *a, **k: progress.update(t), live),
             )
         except SimulationDivergedError as err:
             progress.finish()
             raise RegressorCtrlError(f"{err}; {_divergence_hint(args)}") from err
         progress.finish()
-        summary = _summary(log, prismatic)
+        summary = run_summary(log, prismatic)
         _print_summary(summary)
         if out is not None:
-            _write_outputs(out, log, summary, args, prismatic)
+            label = {"pd": "PD", "computed-torque": "computed torque", "adaptive": "adaptive"}
+            written = write_run(
+                out,
+                log,
+                summary,
+                command=vars_for_json(args),
+                label=label[args.controller],
+                mark_times=[0.5 * args.duration] if args.trajectory == "quintic" else [],
+                torque_limit=args.torque_limit,
+                prismatic=prismatic,
+            )
+            print(f"wrote {', '.join(written)} to {out}/")
     return 0
 
 
@@ -741,35 +578,6 @@ def _divergence_hint(args: argparse.Namespace) -> str:
     return f"try {slower}, or other gains"
 
 
-def _summary(log: Any, prismatic: np.ndarray) -> dict[str, Any]:
-    """Errors per joint in deg (mm for ``prismatic`` joints), peak torques, estimates."""
-    e = np.asarray(log.q) - np.asarray(log.q_d)
-    err = np.where(prismatic, 1e3 * e, np.rad2deg(e))
-    half = len(log.t) // 2
-    out: dict[str, Any] = {
-        "max_error_deg": np.abs(err).max(axis=0).tolist(),
-        "max_error_deg_second_half": np.abs(err[half:]).max(axis=0).tolist(),
-        "rms_error_deg": np.sqrt(np.mean(err**2, axis=0)).tolist(),
-        "final_error_deg": np.abs(err[-1]).tolist(),
-        "peak_torque": np.abs(np.asarray(log.tau_applied)).max(axis=0).tolist(),
-        "error_units": ["mm" if p else "deg" for p in prismatic],
-    }
-    a_hat = getattr(log, "a_hat", None)
-    if a_hat is not None:
-        out["a_hat_final"] = _clean(np.asarray(a_hat)[-1])
-        out["parameter_names"] = list(getattr(log, "parameter_names", []) or [])
-        a_true = getattr(log, "a_true", None)
-        out["a_true"] = None if a_true is None else _clean(a_true)
-    return out
-
-
-def _clean(x: Any) -> list[float]:
-    """Round-off (below 1e-12 of the largest entry, or 1e-15) shown as exact zeros."""
-    x = np.asarray(x, dtype=float)
-    tiny = max(1e-15, 1e-12 * float(np.abs(x).max(initial=0.0)))
-    return np.where(np.abs(x) < tiny, 0.0, x).tolist()
-
-
 def _print_summary(summary: dict[str, Any]) -> None:
     mm = [i + 1 for i, unit in enumerate(summary["error_units"]) if unit == "mm"]
     note = f"; joint(s) {', '.join(map(str, mm))}: mm and N" if mm else ""
@@ -790,40 +598,6 @@ def _print_summary(summary: dict[str, Any]) -> None:
         for i, name in enumerate(names):
             truth = "" if true is None else f"{true[i]:.5g}"
             print(f"  {estimates[i]:>12.5g}  {truth:>12}  {name}")
-
-
-def _write_outputs(
-    out: Path,
-    log: Any,
-    summary: dict[str, Any],
-    args: argparse.Namespace,
-    prismatic: np.ndarray,
-) -> None:
-    from .plotting import plot_parameter_estimates, plot_torques, plot_tracking_errors
-
-    log.save(out / "log.npz")
-    (out / "summary.json").write_text(
-        json.dumps({"command": vars_for_json(args), **summary}, indent=2) + "\n",
-        encoding="utf-8",
-    )
-    label = {"pd": "PD", "computed-torque": "computed torque", "adaptive": "adaptive"}
-    logs = {label[args.controller]: log}
-    marks = [0.5 * args.duration] if args.trajectory == "quintic" else []
-    plot_tracking_errors(
-        logs, out / "tracking_errors.png", mark_times=marks, prismatic=prismatic
-    )
-    plot_torques(
-        logs,
-        out / "torques.png",
-        torque_limit=args.torque_limit,
-        mark_times=marks,
-        prismatic=prismatic,
-    )
-    written = ["log.npz", "summary.json", "tracking_errors.png", "torques.png"]
-    if getattr(log, "a_hat", None) is not None:
-        plot_parameter_estimates(log, out / "parameter_estimates.png", mark_times=marks)
-        written.append("parameter_estimates.png")
-    print(f"wrote {', '.join(written)} to {out}/")
 
 
 def vars_for_json(args: argparse.Namespace) -> dict[str, Any]:

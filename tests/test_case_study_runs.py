@@ -1,14 +1,12 @@
-"""The paper's section 4 reproduced in simulation: the findings, asserted on the numbers.
+"""The runs of the paper's section 4 (regressor_ctrl.case_study.runs), findings asserted.
 
 One run of the whole case study (9 simulations on the reduced closed-chain MIT arm, about
-11 s here) is shared by the tests of this module. The figures quoted in the comments are
-those measured with the default configuration (seed 0); the bounds leave the margins
-explained next to each.
+11 s here) is shared by the whole session (``case_study_results``, conftest.py). The
+figures quoted in the comments are those measured with the default configuration
+(seed 0); the bounds leave the margins explained next to each.
 """
 
 from __future__ import annotations
-
-import json
 
 import numpy as np
 import pytest
@@ -18,7 +16,6 @@ from regressor_ctrl.case_study import (
     CaseStudyConfig,
     admissible_states,
     build_plant,
-    computed_torque_gains,
     run_case_study,
     settling_time,
     true_paper_parameters,
@@ -32,19 +29,14 @@ from regressor_ctrl.models.mit_arm import (
 )
 
 
-@pytest.fixture(scope="module")
-def results():
-    return run_case_study()
+@pytest.fixture
+def results(case_study_results):
+    """The session's one run of the default case study (tests/conftest.py)."""
+    return case_study_results
 
 
 def whole_run_max(run) -> np.ndarray:
     return np.maximum(run.max_error_deg, run.max_error_deg_after)
-
-
-def test_all_paper_findings_hold(results):
-    findings = results.findings()
-    assert findings == dict.fromkeys(findings, True), results.table()
-    assert results.plant.startswith("reduced closed-chain")
 
 
 def test_adaptive_beats_pd_at_the_end_of_the_motion_without_load(results):
@@ -139,10 +131,10 @@ def test_true_parameters_of_the_urdf_plant_match_the_drawing_and_the_load_formul
     np.testing.assert_allclose(a_load, expected, rtol=0, atol=1e-10)
 
 
-def test_reduced_and_closed_form_plants_give_the_same_run(results):
+def test_reduced_and_closed_form_plants_give_the_same_run(results, case_study_closed_form):
     # The closed-form plant (used by the fast CLI test and the notebook) has the reduced
     # model's exact dynamics, so the same seed gives the same motion up to round-off.
-    fast = run_case_study(CaseStudyConfig(plant="closed_form"))
+    fast = case_study_closed_form
     for scenario in ("no_load", "large_load"):
         q_reduced = results[scenario]["adaptive"].log.q
         q_fast = fast[scenario]["adaptive"].log.q
@@ -216,70 +208,9 @@ def test_true_paper_parameters_rejects_a_model_of_another_form():
     )
 
 
-def test_computed_torque_gains_match_the_adaptive_loop_poles():
-    config = CaseStudyConfig()
-    k1, k2 = computed_torque_gains(config, DRAWING_PARAMETERS)
-    # roots of s^2 + k1 s + k2 are Lambda_i and K_D / a_i
-    for i, (lam, a) in enumerate(zip(config.Lambda, DRAWING_PARAMETERS[:2], strict=True)):
-        roots = np.sort(np.roots([1.0, k1[i], k2[i]]).real)
-        np.testing.assert_allclose(roots, np.sort([-lam, -config.adaptive_kd / a]))
-    with pytest.raises(InvalidInputError):
-        computed_torque_gains(config, [0.0, 0.03, 0, 0])
-
-
 def test_settling_time_definition():
     t = np.linspace(0, 1, 11)
     err = np.column_stack([np.where(t < 0.45, 2.0, 0.5), np.full(11, 0.5)])
     np.testing.assert_allclose(settling_time(t, err), [0.5, 0.0])
     err[-1, 1] = 3.0
     assert settling_time(t, err)[1] == 1.0
-
-
-def test_config_rejects_bad_values():
-    with pytest.raises(InvalidInputError):
-        CaseStudyConfig(plant="mujoco")
-    with pytest.raises(InvalidInputError):
-        CaseStudyConfig(duration=0.2)  # shorter than the motion
-    with pytest.raises(InvalidInputError):
-        CaseStudyConfig(load_mass=-1.0)
-    # the paper's printed (garbled) end point: caught before any simulation
-    with pytest.raises(InvalidInputError, match=r"elbow angle q2 - q1 = 30 deg .* 39\.\.139"):
-        CaseStudyConfig(q_end_deg=(70.0, 100.0))
-    with pytest.raises(InvalidInputError, match="shoulder angle q1 = -100 deg"):
-        CaseStudyConfig(q_start_deg=(-100.0, -20.0))
-    for bad in (
-        {"kp": (-1.0, 30.0)},
-        {"Lambda": (20.0,)},
-        {"Lambda": (0.0, 15.0)},
-        {"adaptive_kd": -2.0},
-        {"motion_time": "a"},
-        {"load_mass": float("nan")},
-        {"seed": -1},
-        {"q_start_deg": (20.0, float("nan"))},
-    ):
-        with pytest.raises(InvalidInputError, match=next(iter(bad))):
-            CaseStudyConfig(**bad)
-
-
-def test_results_json_has_the_issue_shape(results, tmp_path):
-    paths = results.save(tmp_path)
-    data = json.loads((tmp_path / "results.json").read_text())
-    assert list(data["scenarios"]) == ["no_load", "large_load", "large_load_warm"]
-    for runs in data["scenarios"].values():
-        assert list(runs) == ["pd", "computed_torque", "adaptive"]
-        for run in runs.values():
-            assert {"max_error_deg", "max_error_deg_after_0.5s", "final_error_deg",
-                    "a_hat_final", "a_true"} <= set(run)  # fmt: skip
-    assert data["scenarios"]["no_load"]["pd"]["a_hat_final"] == []  # PD has no parameters
-    assert data["load"]["mass_kg"] == LARGE_LOAD_MASS
-    assert len(paths) == 10 and all(p.stat().st_size > 0 for p in paths)
-    table = results.table()
-    assert "large_load_warm" in table and "a_true" in table
-    assert "max|e| 0-0.5s" in table and "max|e| 0.5-1s" in table  # the config's windows
-
-
-def test_table_headers_follow_the_configured_windows():
-    config = CaseStudyConfig(plant="closed_form", motion_time=0.4, duration=0.8)
-    table = run_case_study(config, scenarios=["no_load"]).table()
-    assert "max|e| 0-0.4s" in table and "max|e| 0.4-0.8s" in table
-    assert "0.5" not in table.splitlines()[1]

@@ -1,0 +1,203 @@
+"""Settings of the case study: scenarios, controllers, the load, :class:`CaseStudyConfig`.
+
+Also the computed-torque gains derived from the settings (:func:`computed_torque_gains`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..exceptions import InvalidInputError
+from ..simulation import Imperfections
+
+__all__ = [
+    "CONTROLLERS",
+    "LARGE_LOAD_MASS",
+    "SCENARIOS",
+    "CaseStudyConfig",
+    "computed_torque_gains",
+]
+
+#: Scenario names, in run order.
+SCENARIOS: tuple[str, ...] = ("no_load", "large_load", "large_load_warm")
+#: Controller names.
+CONTROLLERS: tuple[str, ...] = ("pd", "computed_torque", "adaptive")
+
+#: Mass (kg) of the large load, a point mass at the tip of link 2 (the ``end_effector``
+#: frame, 0.34 m from the elbow). The paper does not give its value. 0.6 kg, as heavy as
+#: link 2 itself, multiplies a2 by 3.4 (0.0285 -> 0.098 kg.m^2), a3 by 3.3 and a1 by 1.75,
+#: while every controller's peak applied torque stays under the 9 N.m limit with a margin
+#: (measured on the default run: PD 7.96, computed torque 5.37, adaptive 7.15 N.m on
+#: joint 1; 1.0 kg drives PD and the adaptive controller into saturation on joint 1).
+LARGE_LOAD_MASS: float = 0.6
+
+#: Simulated plants and their descriptions.
+_PLANTS: dict[str, str] = {
+    "reduced": "reduced closed-chain model of urdf/mit_arm.urdf",
+    "closed_form": "closed-form paper model with the URDF's parameters",
+    "constraint": "constraint dynamics (Pinocchio) of the closed tree of urdf/mit_arm.urdf",
+}
+
+_LOAD_LINK = "end_effector"
+
+
+def _number(name: str, value: Any) -> float:
+    """``float(value)``, finite, or an InvalidInputError naming ``name``."""
+    try:
+        out = float(value)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"{name} must be a number, got {value!r}") from None
+    if not np.isfinite(out):
+        raise InvalidInputError(f"{name} must be a finite number, got {value!r}")
+    return out
+
+
+def _joint_pair(name: str, value: Any) -> np.ndarray:
+    """Two finite numbers (one per joint), shape ``(2,)``, or an InvalidInputError."""
+    try:
+        out = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        out = np.empty(0)
+    if out.shape != (2,) or not np.all(np.isfinite(out)):
+        raise InvalidInputError(
+            f"{name} must be two finite numbers (joint 1, joint 2), got {value!r}"
+        )
+    return out
+
+
+@dataclass(frozen=True)
+class CaseStudyConfig:
+    """Settings of the case study (defaults: the paper's values; SI, degrees where named).
+
+    Attributes
+    ----------
+    q_start_deg, q_end_deg : tuple of float
+        Start and end of the quintic (deg).
+    motion_time : float
+        Duration of the quintic (s); regulation follows until ``duration``.
+    duration : float
+        Length of each run (s).
+    control_rate : float
+        Controller rate (Hz).
+    plant_rate : float
+        Integration rate of the plant (Hz), a multiple of ``control_rate``.
+    kp, kd : PD gains (N.m/rad, N.m.s/rad).
+    Lambda, adaptive_kd, Gamma : adaptive gains: ``Lambda`` per joint (1/s), ``K_D``
+        (N.m.s/rad), the scalar adaptation gain ``Gamma`` (``Gamma I``).
+    load_mass : float
+        Large-load mass (kg), at the tip of link 2.
+    imperfections : Imperfections or None
+        Plant and sensor imperfections; default the MIT-arm preset
+        (:meth:`Imperfections.mit_arm`); ``None`` is a perfect plant, as in
+        :func:`regressor_ctrl.simulation.simulate`.
+    plant : {"reduced", "closed_form", "constraint"}
+        ``"reduced"``: the URDF's closed chain reduced to ``(q1, q2)``; ``"closed_form"``:
+        the paper's model with the reduced model's true parameters (faster);
+        ``"constraint"``: the URDF's closed tree integrated with Pinocchio's
+        ``constraintDynamics`` (an independent dynamics path).
+    seed : int
+        Seed of the sensor noise.
+    """
+
+    q_start_deg: tuple[float, float] = (20.0, 100.0)
+    q_end_deg: tuple[float, float] = (70.0, 160.0)
+    motion_time: float = 0.5
+    duration: float = 1.0
+    control_rate: float = 200.0
+    plant_rate: float = 2000.0
+    kp: tuple[float, float] = (40.0, 30.0)
+    kd: float = 2.0
+    Lambda: tuple[float, float] = (20.0, 15.0)
+    adaptive_kd: float = 2.0
+    Gamma: float = 0.2
+    load_mass: float = LARGE_LOAD_MASS
+    imperfections: Imperfections | None = field(default_factory=Imperfections.mit_arm)
+    plant: str = "reduced"
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        from ..models.mit_arm import ELBOW_RANGE_DEG, SHOULDER_RANGE_DEG
+
+        if self.plant not in _PLANTS:
+            raise InvalidInputError(
+                f"plant must be one of {sorted(_PLANTS)}, got {self.plant!r}"
+            )
+        scalars = ("motion_time", "duration", "control_rate", "plant_rate", "Gamma", "kd")
+        for name in (*scalars, "adaptive_kd"):
+            value = _number(name, getattr(self, name))
+            if not value > 0:
+                raise InvalidInputError(f"{name} must be a positive number, got {value!r}")
+        if not _number("load_mass", self.load_mass) >= 0:
+            raise InvalidInputError(f"load_mass must be >= 0 kg, got {self.load_mass!r}")
+        if self.duration < self.motion_time:
+            raise InvalidInputError(
+                f"duration ({self.duration} s) must be at least motion_time "
+                f"({self.motion_time} s)"
+            )
+        for name in ("kp", "Lambda"):
+            if not np.all(_joint_pair(name, getattr(self, name)) > 0):
+                raise InvalidInputError(
+                    f"{name} must be positive (one value per joint), got "
+                    f"{getattr(self, name)!r}"
+                )
+        for name in ("q_start_deg", "q_end_deg"):
+            q1, q2 = _joint_pair(name, getattr(self, name))
+            (lo1, hi1), (lo, hi) = SHOULDER_RANGE_DEG, ELBOW_RANGE_DEG
+            if not lo1 <= q1 <= hi1:
+                raise InvalidInputError(
+                    f"{name} = {tuple(getattr(self, name))}: the shoulder angle q1 = {q1:g} "
+                    f"deg is outside its range {lo1:g}..{hi1:g} deg"
+                )
+            if not lo <= q2 - q1 <= hi:
+                raise InvalidInputError(
+                    f"{name} = {tuple(getattr(self, name))}: the elbow angle q2 - q1 = "
+                    f"{q2 - q1:g} deg is outside the linkage's range {lo:g}..{hi:g} deg "
+                    "(q2 is the ABSOLUTE angle of link 2)"
+                )
+        if not (isinstance(self.seed, (int, np.integer)) and self.seed >= 0):
+            raise InvalidInputError(f"seed must be a non-negative integer, got {self.seed!r}")
+
+    @property
+    def plant_imperfections(self) -> Imperfections:
+        """The imperfections simulated (``Imperfections.ideal()`` for ``None``)."""
+        return Imperfections.ideal() if self.imperfections is None else self.imperfections
+
+
+def computed_torque_gains(
+    config: CaseStudyConfig, a_hat: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(k1, k2)`` matching the adaptive loop's poles (see the module docstring).
+
+    ``k1_i = Lambda_i + K_D / a_hat_i``, ``k2_i = Lambda_i K_D / a_hat_i`` (i = 1, 2), with
+    ``a_hat_1, a_hat_2`` the diagonal of ``H_hat``: the error dynamics
+    ``e_ddot + k1 e_dot + k2 e = 0`` have poles ``-Lambda_i`` and ``-K_D / a_hat_i``.
+
+    Parameters
+    ----------
+    config : CaseStudyConfig
+        Supplies ``Lambda`` (shape ``(2,)``, 1/s) and ``adaptive_kd`` (``K_D``,
+        N.m.s/rad).
+    a_hat : array_like, shape (4,) (or at least (2,))
+        The paper's parameters ``[a1, a2, a3, a4]`` (kg.m^2); only ``a1, a2`` are used.
+
+    Returns
+    -------
+    k1 : numpy.ndarray, shape (2,)
+        Velocity gains (1/s).
+    k2 : numpy.ndarray, shape (2,)
+        Position gains (1/s^2).
+
+    Raises
+    ------
+    InvalidInputError
+        If ``a1 <= 0`` or ``a2 <= 0``.
+    """
+    lam = np.asarray(config.Lambda, dtype=float)
+    diag = np.asarray(a_hat, dtype=float)[:2]
+    if np.any(diag <= 0):
+        raise InvalidInputError(f"computed torque needs a1, a2 > 0, got {diag.tolist()}")
+    kd = float(config.adaptive_kd)
+    return lam + kd / diag, lam * kd / diag

@@ -1,0 +1,339 @@
+"""The ``regressor-ctrl simulate`` workflow as library calls (the CLI only wires them).
+
+- :func:`load_robot`: a URDF path or an example-robot-data name -> ``(model, urdf_path)``;
+- :func:`start_configuration`: the middle of the joint limits (or the neutral pose);
+- :func:`demo_trajectory`: the command line's quintic or two-harmonic sinusoid, with the
+  amplitude in degrees (millimetres for prismatic joints);
+- :func:`run_summary`: the errors, peak torques and estimates of a run, with their units
+  per joint (from :meth:`regressor_ctrl.simulation.SimulationLog.error_units`);
+- :func:`write_run`: ``log.npz``, ``summary.json`` and the figures of a run;
+- :func:`prepare_output_folder`, :class:`ProgressBar`, :func:`viewer_session` and
+  :func:`chain_callbacks`: the output folder, the progress bar and the live viewer.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import sys
+import tempfile
+import time
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
+from typing import Any, TextIO
+
+import numpy as np
+
+from .exceptions import InvalidInputError
+from .simulation.units import linear_coordinates
+
+__all__ = [
+    "ProgressBar",
+    "chain_callbacks",
+    "demo_trajectory",
+    "load_robot",
+    "prepare_output_folder",
+    "run_summary",
+    "start_configuration",
+    "viewer_session",
+    "write_run",
+]
+
+
+# --- output folder, progress, viewer ---------------------------------------------------
+def prepare_output_folder(folder: str | os.PathLike | None) -> Path | None:
+    """Create ``folder`` and check it can be written; ``None`` passes through.
+
+    Raises
+    ------
+    OSError
+        One line saying which folder and why (a file of that name, no permission, ...).
+    """
+    if folder is None:
+        return None
+    path = Path(folder)
+    if path.exists() and not path.is_dir():
+        raise OSError(
+            f"cannot write to output folder {str(path)!r}: it is a file, not a folder"
+        )
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path, prefix=".write-test-"):
+            pass
+    except OSError as exc:
+        reason = exc.strerror or str(exc)
+        raise OSError(f"cannot write to output folder {str(path)!r}: {reason}") from None
+    return path
+
+
+class ProgressBar:
+    """A one-line progress bar, drawn only once a run has taken ``delay`` s of wall time.
+
+    Parameters
+    ----------
+    duration : float
+        Simulated time of the run (s); ``update(t)`` shows ``t / duration``.
+    delay : float
+        Wall-clock seconds before the first draw (short runs print nothing).
+    enabled : bool
+        ``False`` never draws.
+    stream : file, optional
+        Where to draw (default ``sys.stderr`` at the time of each draw).
+    clock : callable, optional
+        Wall clock in seconds (default :func:`time.perf_counter`); injectable for tests.
+    """
+
+    #: Seconds between redraws.
+    REDRAW = 0.2
+    WIDTH = 30
+
+    def __init__(
+        self,
+        duration: float,
+        *,
+        delay: float = 2.0,
+        enabled: bool = True,
+        stream: TextIO | None = None,
+        clock: Callable[[], float] = time.perf_counter,
+    ) -> None:
+        self.duration, self.delay, self.enabled = duration, delay, enabled
+        self._stream, self._clock = stream, clock
+        self.start = clock()
+        self.last_draw = -1.0
+        self.drawn = False
+
+    def _write(self, text: str) -> None:
+        stream = sys.stderr if self._stream is None else self._stream
+        stream.write(text)
+        stream.flush()
+
+    def update(self, t: float) -> None:
+        """Draw the bar at simulated time ``t`` (s) if the delay has passed."""
+        if not self.enabled:
+            return
+        now = self._clock() - self.start
+        if now < self.delay or now - self.last_draw < self.REDRAW:
+            return
+        self.last_draw = now
+        frac = min(max(t / self.duration, 0.0), 1.0)
+        bar = "#" * round(frac * self.WIDTH)
+        self._write(
+            f"\r[{bar:<{self.WIDTH}}] {100 * frac:5.1f}%  t = {t:.2f} / {self.duration:.2f} s"
+        )
+        self.drawn = True
+
+    def finish(self) -> None:
+        """Complete the bar (and end its line) if it was drawn."""
+        if not self.drawn:
+            return
+        self._write(
+            f"\r[{'#' * self.WIDTH}] 100.0%  t = {self.duration:.2f} / {self.duration:.2f} s\n"
+        )
+
+
+def chain_callbacks(*callbacks: Callable[..., Any] | None) -> Callable[..., Any] | None:
+    """One ``simulate`` callback calling each non-None ``callbacks`` in turn (or None)."""
+    active = [c for c in callbacks if c is not None]
+    if not active:
+        return None
+
+    def callback(t: float, q: Any, *args: Any, **kwargs: Any) -> None:
+        for c in active:
+            c(t, q, *args, **kwargs)
+
+    return callback
+
+
+def _open_viewer(model: Any, urdf: str | None) -> Any:
+    from .viz import MeshcatViewer
+
+    viewer = MeshcatViewer(model, urdf=urdf)
+    print(f"Meshcat viewer: {viewer.url}  (open it in a browser)", file=sys.stderr)
+    return viewer
+
+
+def _wait_for_user(viewer: Any) -> None:
+    if sys.stdin is not None and sys.stdin.isatty():
+        with contextlib.suppress(EOFError, KeyboardInterrupt):
+            input("Viewer still open; press Enter to close it. ")
+
+
+@contextlib.contextmanager
+def viewer_session(
+    enabled: bool, model_and_urdf: Callable[[], tuple[Any, str | None]]
+) -> Iterator[Any]:
+    """Yield a Meshcat viewer (or None if not ``enabled``), closed however the block ends.
+
+    ``model_and_urdf()`` is called only when enabled. The viewer's address is printed on
+    stderr; after a block that succeeds, an interactive user is asked to press Enter.
+    """
+    if not enabled:
+        yield None
+        return
+    viewer = _open_viewer(*model_and_urdf())
+    try:
+        yield viewer
+        _wait_for_user(viewer)
+    finally:
+        viewer.close()
+
+
+# --- robot, start, trajectory ------------------------------------------------------------
+def load_robot(
+    name: str, locked_joints: Sequence[str] | None = None
+) -> tuple[Any, str | None]:
+    """Return ``(model, urdf_path)`` for a URDF path or an example-robot-data name.
+
+    A name ending in ``.urdf``/``.xml``, containing a path separator or naming an existing
+    file is loaded with :meth:`RobotModel.from_urdf`; anything else is an
+    example-robot-data robot (``urdf_path`` is then its file if it can be found, for the
+    viewer's meshes, else None).
+
+    Raises
+    ------
+    InvalidInputError
+        ``name`` is a folder.
+    UnknownNameError, FileNotFoundError, ModelError
+        From the loaders (unknown robot, missing file, unusable model).
+    """
+    from .dynamics import RobotModel
+
+    if os.path.isdir(name):
+        raise InvalidInputError(f"{name!r} is a folder; pass a .urdf file or a robot name")
+    looks_like_path = (
+        name.endswith((".urdf", ".xml")) or os.sep in name or os.path.exists(name)
+    )
+    if looks_like_path:
+        return RobotModel.from_urdf(name, locked_joints=locked_joints or ()), name
+    model = RobotModel.from_example_robot_data(name, locked_joints=locked_joints)
+    urdf = None
+    with contextlib.suppress(Exception):
+        import example_robot_data as erd
+        from example_robot_data.utils import getModelPath
+
+        loader = erd.ROBOTS[name]
+        rel = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
+        urdf = os.path.join(loader.model_path or getModelPath(rel), rel)
+    return model, urdf
+
+
+def start_configuration(model: Any) -> np.ndarray:
+    """Middle of the joint limits (tree models) or the model's neutral configuration, (nq,)."""
+    q0 = np.asarray(model.neutral_configuration(), dtype=float)
+    pm = getattr(model, "pinocchio_model", None)
+    if pm is not None and pm.nq == model.nq and not hasattr(model, "tree_configuration"):
+        lo, hi = np.asarray(pm.lowerPositionLimit), np.asarray(pm.upperPositionLimit)
+        bounded = np.isfinite(lo) & np.isfinite(hi) & (np.abs(lo) < 1e10) & (np.abs(hi) < 1e10)
+        q0 = np.where(bounded, 0.5 * (lo + hi), q0)
+    return q0
+
+
+def demo_trajectory(
+    model: Any, kind: str, amplitude: float, duration: float, q0: np.ndarray
+) -> Any:
+    """Return the command line's desired motion from ``q0``.
+
+    Parameters
+    ----------
+    model : DynamicsModel
+        Gives ``nv`` and which coordinates are lengths (:func:`linear_coordinates`).
+    kind : {"quintic", "sinusoid"}
+        ``"quintic"``: to ``q0 +- amplitude`` (alternating signs per joint) in
+        ``duration / 2``, then hold; ``"sinusoid"``: two harmonics per joint at
+        incommensurate frequencies ``1 / max(duration, 1)`` and 2.7 times that
+        (amplitudes 0.7 and 0.3 of ``amplitude``), around ``q0`` (persistently exciting).
+    amplitude : float
+        Per joint, deg (mm for prismatic joints).
+    duration : float
+        Length of the run (s).
+    q0 : numpy.ndarray, shape (nv,)
+        Start configuration (rad, m).
+    """
+    from .trajectories import QuinticTrajectory, SinusoidTrajectory
+
+    if kind not in ("quintic", "sinusoid"):
+        raise InvalidInputError(f"kind must be 'quintic' or 'sinusoid', got {kind!r}")
+    n = model.nv
+    scale = np.where(linear_coordinates(model), 1e-3, np.pi / 180.0)  # mm or deg -> SI
+    amp = amplitude * scale * np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
+    if kind == "quintic":
+        return QuinticTrajectory(q0, q0 + amp, 0.5 * duration)
+    # Two harmonics per joint at incommensurate frequencies; the phases make v_d(0) = 0
+    # impossible in general, so the start is on the trajectory (q0 = q_d(0)).
+    base = 1.0 / max(duration, 1.0)
+    freqs = np.array([base, 2.7 * base])
+    amps = np.column_stack([0.7 * np.abs(amp), 0.3 * np.abs(amp)])
+    phases = np.column_stack([np.zeros(n), 0.5 + np.arange(n)])
+    return SinusoidTrajectory(amps, freqs, phases=phases, offset=q0)
+
+
+# --- summary and files -------------------------------------------------------------------
+def run_summary(log: Any, prismatic: np.ndarray) -> dict[str, Any]:
+    """Errors per joint in deg (mm for ``prismatic`` joints), peak torques, estimates."""
+    e = np.asarray(log.q) - np.asarray(log.q_d)
+    err = np.where(prismatic, 1e3 * e, np.rad2deg(e))
+    half = len(log.t) // 2
+    out: dict[str, Any] = {
+        "max_error_deg": np.abs(err).max(axis=0).tolist(),
+        "max_error_deg_second_half": np.abs(err[half:]).max(axis=0).tolist(),
+        "rms_error_deg": np.sqrt(np.mean(err**2, axis=0)).tolist(),
+        "final_error_deg": np.abs(err[-1]).tolist(),
+        "peak_torque": np.abs(np.asarray(log.tau_applied)).max(axis=0).tolist(),
+        "error_units": ["mm" if p else "deg" for p in prismatic],
+    }
+    a_hat = getattr(log, "a_hat", None)
+    if a_hat is not None:
+        out["a_hat_final"] = _clean(np.asarray(a_hat)[-1])
+        out["parameter_names"] = list(getattr(log, "parameter_names", []) or [])
+        a_true = getattr(log, "a_true", None)
+        out["a_true"] = None if a_true is None else _clean(a_true)
+    return out
+
+
+def _clean(x: Any) -> list[float]:
+    """Round-off (below 1e-12 of the largest entry, or 1e-15) shown as exact zeros."""
+    x = np.asarray(x, dtype=float)
+    tiny = max(1e-15, 1e-12 * float(np.abs(x).max(initial=0.0)))
+    return np.where(np.abs(x) < tiny, 0.0, x).tolist()
+
+
+def write_run(
+    out: Path,
+    log: Any,
+    summary: dict[str, Any],
+    *,
+    command: dict[str, Any],
+    label: str,
+    mark_times: Sequence[float] = (),
+    torque_limit: Any = None,
+    prismatic: np.ndarray | None = None,
+) -> list[str]:
+    """Write ``log.npz``, ``summary.json`` and the figures of one run into ``out``.
+
+    ``summary.json`` is ``{"command": command, **summary}``; ``label`` names the run in the
+    figures' legends. Returns the names of the files written.
+    """
+    from .plotting import plot_parameter_estimates, plot_torques, plot_tracking_errors
+
+    log.save(out / "log.npz")
+    (out / "summary.json").write_text(
+        json.dumps({"command": command, **summary}, indent=2) + "\n", encoding="utf-8"
+    )
+    logs = {label: log}
+    marks = list(mark_times)
+    plot_tracking_errors(
+        logs, out / "tracking_errors.png", mark_times=marks, prismatic=prismatic
+    )
+    plot_torques(
+        logs,
+        out / "torques.png",
+        torque_limit=torque_limit,
+        mark_times=marks,
+        prismatic=prismatic,
+    )
+    written = ["log.npz", "summary.json", "tracking_errors.png", "torques.png"]
+    if getattr(log, "a_hat", None) is not None:
+        plot_parameter_estimates(log, out / "parameter_estimates.png", mark_times=marks)
+        written.append("parameter_estimates.png")
+    return written

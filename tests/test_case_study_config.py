@@ -1,0 +1,52 @@
+"""Settings of the case study (regressor_ctrl.case_study.config)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from regressor_ctrl.case_study import (
+    CaseStudyConfig,
+    computed_torque_gains,
+)
+from regressor_ctrl.exceptions import InvalidInputError
+from regressor_ctrl.models.mit_arm import (
+    DRAWING_PARAMETERS,
+)
+
+
+def test_computed_torque_gains_match_the_adaptive_loop_poles():
+    config = CaseStudyConfig()
+    k1, k2 = computed_torque_gains(config, DRAWING_PARAMETERS)
+    # roots of s^2 + k1 s + k2 are Lambda_i and K_D / a_i
+    for i, (lam, a) in enumerate(zip(config.Lambda, DRAWING_PARAMETERS[:2], strict=True)):
+        roots = np.sort(np.roots([1.0, k1[i], k2[i]]).real)
+        np.testing.assert_allclose(roots, np.sort([-lam, -config.adaptive_kd / a]))
+    with pytest.raises(InvalidInputError):
+        computed_torque_gains(config, [0.0, 0.03, 0, 0])
+
+
+def test_config_rejects_bad_values():
+    with pytest.raises(InvalidInputError):
+        CaseStudyConfig(plant="mujoco")
+    with pytest.raises(InvalidInputError):
+        CaseStudyConfig(duration=0.2)  # shorter than the motion
+    with pytest.raises(InvalidInputError):
+        CaseStudyConfig(load_mass=-1.0)
+    # the paper's printed (garbled) end point: caught before any simulation
+    with pytest.raises(InvalidInputError, match=r"elbow angle q2 - q1 = 30 deg .* 39\.\.139"):
+        CaseStudyConfig(q_end_deg=(70.0, 100.0))
+    with pytest.raises(InvalidInputError, match="shoulder angle q1 = -100 deg"):
+        CaseStudyConfig(q_start_deg=(-100.0, -20.0))
+    for bad in (
+        {"kp": (-1.0, 30.0)},
+        {"Lambda": (20.0,)},
+        {"Lambda": (0.0, 15.0)},
+        {"adaptive_kd": -2.0},
+        {"motion_time": "a"},
+        {"load_mass": float("nan")},
+        {"seed": -1},
+        {"q_start_deg": (20.0, float("nan"))},
+    ):
+        with pytest.raises(InvalidInputError, match=next(iter(bad))):
+            CaseStudyConfig(**bad)
