@@ -181,14 +181,15 @@ def viewer_session(
 
 # --- robot, start, trajectory ------------------------------------------------------------
 def load_robot(
-    name: str, locked_joints: Sequence[str] | None = None
+    name: str, locked_joints: Sequence[str] | None = None, *, fixed_base: bool = False
 ) -> tuple[Any, str | None]:
     """Return ``(model, urdf_path)`` for a URDF path or an example-robot-data name.
 
     A name ending in ``.urdf``/``.xml``, containing a path separator or naming an existing
-    file is loaded with :meth:`RobotModel.from_urdf`; anything else is an
-    example-robot-data robot (``urdf_path`` is then its file if it can be found, for the
-    viewer's meshes, else None).
+    file is loaded with :meth:`RobotModel.from_urdf` (always with a fixed base); anything
+    else is an example-robot-data robot (``urdf_path`` is then its file if it can be
+    found, for the viewer's meshes, else None). ``fixed_base`` drops the free-flyer root
+    example-robot-data declares for some arms.
 
     Raises
     ------
@@ -206,7 +207,9 @@ def load_robot(
     )
     if looks_like_path:
         return RobotModel.from_urdf(name, locked_joints=locked_joints or ()), name
-    model = RobotModel.from_example_robot_data(name, locked_joints=locked_joints)
+    model = RobotModel.from_example_robot_data(
+        name, locked_joints=locked_joints, floating_base=False if fixed_base else None
+    )
     urdf = None
     with contextlib.suppress(Exception):
         import example_robot_data as erd
