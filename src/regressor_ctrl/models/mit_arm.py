@@ -351,6 +351,11 @@ class PaperArmModel:
         self._q(q)
         return np.zeros(2)
 
+    def potential_energy_regressor(self, q: np.ndarray) -> np.ndarray:
+        """Zero row ``u`` with ``U = u @ a = 0`` (horizontal plane), shape ``(4,)`` (J)."""
+        self._q(q)
+        return np.zeros(4)
+
     def inverse_dynamics(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
         """``tau = H(q) a + C(q, v) v`` (N.m), shape ``(2,)``."""
         return self.regressor(q, v, v, a) @ self._a

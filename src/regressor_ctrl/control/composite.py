@@ -1,0 +1,428 @@
+r"""Composite (tracking + prediction-error) adaptation, Slotine & Li (Automatica 25(4), 1989).
+
+The paper's law adapts on the tracking error alone, ``a_hat_dot = -Gamma Y^T s``. The
+composite law adds the error of a *prediction* of the torque from the same parameters:
+
+.. math::  \dot{\hat a} = -P\,(Y^T s + W^T R\, e), \qquad e = W \hat a - y,
+
+where ``W a = y`` is a filtered, acceleration-free identity that holds for the true
+parameters ``a`` (:class:`PredictionErrorFilter`). With ``a_tilde = a_hat - a`` it is
+``e = W a_tilde`` and, along the closed loop of the joint law ``tau = Y a_hat - K_D s``,
+the Lyapunov function ``V = 1/2 s^T H s + 1/2 a_tilde^T P^-1 a_tilde`` has
+
+.. math::  \dot V = -s^T K_D s - e^T R e
+           + \tfrac12 \tilde a^T \tfrac{d}{dt}(P^{-1})\, \tilde a .
+
+Gains (``gain=``):
+
+- ``"constant"``: ``P = Gamma``, ``dV/dt = -s^T K_D s - e^T R e``;
+- ``"bgf"``: least squares with bounded-gain forgetting,
+  ``d/dt P^-1 = -lambda(t) P^-1 + W^T R W``, ``lambda(t) = lambda_0 (1 - ||P||_2 / k_0)``
+  (``P(0) = Gamma``, ``||Gamma||_2 <= k_0``), so ``||P|| <= k_0`` for all time and
+  ``dV/dt = -s^T K_D s - 1/2 e^T R e - lambda/2 a_tilde^T P^-1 a_tilde``.
+
+Sampled implementation (period ``dt_k`` between calls, like
+:class:`~regressor_ctrl.control.adaptation.AdaptationLaw`): the tracking term is explicit
+(the paper's one-sample lag), the prediction term implicit (a proximal step, stable for
+any ``dt`` and any ``P W^T R W``):
+
+.. math::  (P_k^{-1} + dt\, W^T R W)\,\hat a_k
+           = P_k^{-1} \hat a_{k-1} - dt\,(Y^T s - W^T R y)
+
+with ``Y, s, W, y`` of sample ``k-1`` and ``P_k^{-1} = e^{-\lambda dt} P_{k-1}^{-1} +
+dt W^T R W`` (exact forgetting, positive definite at any step).
+
+Which torque drives the prediction (``torque=``): ``y`` filters the torque that acted on
+the arm. ``"commanded"`` uses the controller's own output (no sensor needed); it is
+right when the actuators deliver what is commanded (no saturation, no delay, calibrated
+gain). ``"applied"`` uses the torque the simulator (or a torque sensor, or a model of the
+drive: saturation, delay) reports through :meth:`CompositeAdaptiveController.observe_torque`;
+it is right whenever the two differ: with a saturated or delayed actuator, the commanded
+torque makes ``W a = y`` false and biases the estimates (``tests`` show both).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .._validation import as_gain_matrix
+from ..dynamics.momentum import (
+    coriolis_transpose_regressor,
+    dissipation_regressor,
+    energy_regressors,
+    momentum_regressor,
+)
+from ..exceptions import GainError, InvalidInputError, ModelError
+from .adaptive import AdaptiveController
+from .base import StepInputs
+
+__all__ = ["SOURCES", "CompositeAdaptiveController", "PredictionErrorFilter"]
+
+#: Prediction-error sources of :class:`PredictionErrorFilter`.
+SOURCES = ("momentum", "energy", "torque")
+_GAINS = ("constant", "bgf")
+_TORQUES = ("commanded", "applied")
+
+
+def _positive(name: str, x: Any, unit: str) -> float:
+    try:
+        val = float(x)
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"{name} must be a positive number ({unit}), got {x!r}") from None
+    if not (math.isfinite(val) and val > 0):
+        raise InvalidInputError(f"{name} must be a positive finite number ({unit}), got {x!r}")
+    return val
+
+
+class PredictionErrorFilter:
+    r"""Filtered regressor ``W`` and target ``y`` with ``W a = y`` (no acceleration).
+
+    The filter is ``lambda_f / (s + lambda_f)`` (``[x]_f`` below), run on the samples the
+    controller sees. For the adapted coordinates ``a`` of a parameterisation
+    ``pi = pi_known + S a``, every full-parameter row ``X pi`` splits as ``X S a + X
+    pi_known``; the known part moves to ``y``.
+
+    ``source="momentum"`` (``nv`` rows): with ``p = H v`` and ``p_dot = tau + Y_L pi``
+    (:mod:`regressor_ctrl.dynamics.momentum`),
+    ``[p_dot]_f = lambda_f (p - [p]_f)`` (filter state started at ``[p]_f(0) = p(0)``), so
+
+    .. math:: W = \lambda_f (Y_p - [Y_p]_f) - [Y_L]_f, \qquad y = [\tau]_f .
+
+    ``source="energy"`` (1 row): ``d/dt (T + U) = v^T tau - v^T f(v)``, so with the
+    energy row ``E = t + u`` and the friction-power row ``d``,
+    ``W = lambda_f (E - [E]_f) + [d]_f``, ``y = [v^T tau]_f``.
+
+    ``source="torque"`` (``nv`` rows): the filtered plain dynamics
+    ``W = [Y(q, v, v, a_fd)]_f``, ``y = [tau]_f`` with the acceleration ``a_fd`` a backward
+    difference of the measured velocity. It is what a finite-difference implementation
+    does and is *not* exact: the exact acceleration-free form of the filtered plain
+    dynamics is the momentum source (``[H a + C v + g]_f = [p_dot - C^T v + g]_f``).
+
+    Discretisation: the regressor signals are taken as linear between samples
+    (first-order hold, exact for such inputs:
+    ``z_k = alpha z_{k-1} + (1 - alpha) x_{k-1} + c (x_k - x_{k-1})``, ``alpha = e^{-lambda_f
+    dt}``, ``c = 1 - (1 - alpha) / (lambda_f dt)``); the torque is held over the period (the
+    zero-order hold of the actuators, exact: ``c = 0``). The residual ``W a - y`` is then
+    of second order in ``dt`` on a smooth motion.
+
+    Parameters
+    ----------
+    parameterization : Parameterization
+        What is adapted (``project``, ``offset``, ``model``).
+    source : {"momentum", "energy", "torque"}
+    bandwidth : float
+        ``lambda_f`` (rad/s), > 0.
+    """
+
+    def __init__(self, parameterization: Any, source: str, bandwidth: float) -> None:
+        if source not in SOURCES:
+            raise InvalidInputError(f"source must be one of {SOURCES}, got {source!r}")
+        self.param = parameterization
+        self.model = parameterization.model
+        self.source = source
+        self.bandwidth = _positive("bandwidth", bandwidth, "rad/s")
+        self.n_rows = 1 if source == "energy" else int(self.model.nv)
+        offset = getattr(parameterization, "offset", None)
+        self._offset = None if offset is None or not np.any(offset) else np.asarray(offset)
+        if source == "energy" and not (
+            hasattr(self.model, "potential_energy_regressor")
+            or hasattr(self.model, "pinocchio_model")
+        ):
+            raise ModelError(
+                f"source='energy' needs the potential energy of {type(self.model).__name__}: "
+                "give the model a method potential_energy_regressor(q) -> (n_params,) with "
+                "dU/dq = g(q), or use source='momentum'"
+            )
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget every filter state (the next :meth:`update` starts the filters)."""
+        self._prev: tuple | None = None
+        self.W = np.zeros((self.n_rows, len(self.param.names)))
+        self.y = np.zeros(self.n_rows)
+
+    # columns [S | pi_known]: a full-parameter row block X becomes [X S, X pi_known]
+    def _cols(self, X: np.ndarray) -> np.ndarray:
+        A = self.param.project(X)
+        b = np.zeros(X.shape[0]) if self._offset is None else X @ self._offset
+        return np.column_stack([A, b])
+
+    def _signals(self, q: np.ndarray, v: np.ndarray, v_prev: np.ndarray | None, dt: float):
+        """Raw (unfiltered) signals at this sample: (differentiated, filtered-only)."""
+        model = self.model
+        if self.source == "momentum":
+            return self._cols(momentum_regressor(model, q, v)), self._cols(
+                coriolis_transpose_regressor(model, q, v)
+            )
+        if self.source == "energy":
+            t, u = energy_regressors(model, q, v)
+            d = dissipation_regressor(model, q, v)
+            return self._cols((t + u)[None, :]), self._cols(-d[None, :])
+        a_fd = np.zeros_like(v) if v_prev is None or dt <= 0 else (v - v_prev) / dt
+        Y = model.regressor(q, v, v, a_fd)
+        return None, self._cols(-Y)  # W = -[-Y]_f, below
+
+    def update(
+        self, t: float, q: np.ndarray, v: np.ndarray, tau_prev: np.ndarray | None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Advance the filters to sample time ``t``; return ``(W, y)`` (shapes ``(r, m)``, ``(r,)``).
+
+        ``tau_prev`` is the torque that acted over the last period (``None`` at the first
+        sample).
+        """
+        lam = self.bandwidth
+        if self._prev is None:
+            D, F = self._signals(q, v, None, 0.0)
+            Df = None if D is None else D.copy()  # [x]_f(0) = x(0): W(0) = 0
+            Ff = np.zeros_like(F)
+            yf = np.zeros(self.n_rows)
+            x_tau = None
+        else:
+            t0, v0, D0, F0, Df, Ff, yf, _ = self._prev
+            dt = t - t0
+            D, F = self._signals(q, v, v0, dt)
+            if dt > 0:
+                alpha = math.exp(-lam * dt)
+                c = 1.0 - (1.0 - alpha) / (lam * dt) if lam * dt > 1e-8 else 0.5 * lam * dt
+                if D is not None:
+                    Df = alpha * Df + (1.0 - alpha) * D0 + c * (D - D0)
+                if self.source == "torque":  # the peer's form: sampled values, ZOH
+                    Ff = alpha * Ff + (1.0 - alpha) * F
+                else:
+                    Ff = alpha * Ff + (1.0 - alpha) * F0 + c * (F - F0)
+                tau = np.zeros(int(self.model.nv)) if tau_prev is None else tau_prev
+                if self.source == "energy":  # v^T tau with tau held: linear in v's FOH
+                    y0, y1 = float(v0 @ tau), float(v @ tau)
+                    yf = alpha * yf + (1.0 - alpha) * y0 + c * (y1 - y0)
+                else:
+                    yf = alpha * yf + (1.0 - alpha) * tau
+        if self.source == "torque":
+            Wfull = -Ff
+        else:
+            Wfull = lam * (D - Df) - Ff
+        self.W = Wfull[:, :-1]
+        self.y = yf - Wfull[:, -1]
+        self._prev = (t, v.copy(), D, F, Df, Ff, yf, None)
+        return self.W, self.y
+
+
+class CompositeAdaptiveController(AdaptiveController):
+    r"""Slotine-Li controller with composite adaptation (see the module docstring).
+
+    ``tau = Y a_hat - K_D s`` (the joint law of :class:`AdaptiveController`), and
+    ``a_hat_dot = -P (Y^T s + W^T R e)``.
+
+    Parameters
+    ----------
+    parameterization : Parameterization or DynamicsModel
+        What is adapted (as :class:`AdaptiveController`).
+    Lambda, Kd : float or array_like
+        As :class:`AdaptiveController` (joint law).
+    Gamma : float or array_like, shape (m,) or (m, m)
+        ``P`` (constant gain) or ``P(0)`` (bounded-gain forgetting), SPD.
+    a_hat0 : array_like, shape (m,), optional
+        Initial estimate (default zeros).
+    source : {"momentum", "energy", "torque"}
+        The prediction (:class:`PredictionErrorFilter`); default the exact momentum one.
+    bandwidth : float, optional
+        Filter bandwidth ``lambda_f`` (rad/s). Default: the smallest eigenvalue of
+        ``Lambda``, the tracking loop's own bandwidth (the filter then passes what ``s``
+        sees and rejects the velocity noise above it).
+    R : float or array_like, optional
+        Weight of the prediction error, SPD, ``(r,)`` or ``(r, r)`` (``r = nv``, or 1 for
+        energy). Default ``K_D^-1`` for the torque rows (units (rad/s)/(N.m): a torque
+        error of the size the feedback ``K_D s`` produces weighs as much as ``s``), and
+        ``mean(diag K_D^-1)`` per (rad/s)^2 for the energy row.
+    gain : {"constant", "bgf"}
+    forgetting : float
+        ``lambda_0`` (1/s) of bounded-gain forgetting; default 1.
+    gain_bound : float, optional
+        ``k_0`` (units of ``P``); default ``||Gamma||_2`` (the gain never exceeds its
+        initial size, and recovers toward it when the excitation stops).
+    torque : {"commanded", "applied"}
+        Which torque the prediction filters; with "applied", call
+        :meth:`observe_torque` (or pass :meth:`simulation_callback` as ``simulate``'s
+        ``callback``) after each step.
+
+    Attributes
+    ----------
+    P : numpy.ndarray, shape (m, m)
+        Current gain.
+    prediction_error : numpy.ndarray, shape (r,)
+        ``e = W a_hat - y`` at the last step (N.m, or W for energy).
+    """
+
+    def __init__(
+        self,
+        parameterization: Any,
+        Lambda: Any,
+        Kd: Any,
+        Gamma: Any,
+        a_hat0: Any = None,
+        *,
+        source: str = "momentum",
+        bandwidth: float | None = None,
+        R: Any = None,
+        gain: str = "constant",
+        forgetting: float = 1.0,
+        gain_bound: float | None = None,
+        torque: str = "commanded",
+        robust: Any = None,
+    ) -> None:
+        super().__init__(parameterization, Lambda, Kd, Gamma, a_hat0=a_hat0, robust=robust)
+        if gain not in _GAINS:
+            raise InvalidInputError(f"gain must be one of {_GAINS}, got {gain!r}")
+        if torque not in _TORQUES:
+            raise InvalidInputError(f"torque must be one of {_TORQUES}, got {torque!r}")
+        self.gain, self.torque_source = gain, torque
+        if bandwidth is None:
+            bandwidth = float(np.linalg.eigvalsh(0.5 * (self.Lambda + self.Lambda.T))[0])
+        self.filter = PredictionErrorFilter(self.parameterization, source, bandwidth)
+        self.source = source
+        r = self.filter.n_rows
+        if R is None:
+            Kinv = np.linalg.inv(self.Kd)
+            R = Kinv if source != "energy" else np.mean(np.diag(Kinv))
+        self.R = as_gain_matrix("R", R, r)
+        self.forgetting = _positive("forgetting", forgetting, "1/s")
+        G = np.asarray(self.Gamma)
+        self._P0inv = np.linalg.inv(G)
+        self._P0inv = 0.5 * (self._P0inv + self._P0inv.T)
+        norm0 = float(np.linalg.eigvalsh(G)[-1])
+        self.gain_bound = norm0 if gain_bound is None else _positive("gain_bound", gain_bound, "")
+        if self.gain_bound < norm0 * (1 - 1e-12):
+            raise GainError(
+                "Gamma",
+                G,
+                f"must have ||Gamma||_2 <= gain_bound = {self.gain_bound:g} for bounded-gain "
+                "forgetting (P stays below k_0 only if it starts below it)",
+            )
+        self.reset()
+
+    # --- state ------------------------------------------------------------------------
+    def reset(self) -> None:
+        """Back to ``a_hat0`` and ``P(0) = Gamma``; forget the filters and held samples."""
+        super().reset()
+        if not hasattr(self, "filter"):
+            return
+        self.filter.reset()
+        self._a = self.law.a_hat0.copy()
+        self._rate = np.zeros_like(self._a)
+        self._Pinv = self._P0inv.copy()
+        self.P = np.asarray(self.Gamma, dtype=np.float64).copy()
+        self._held: tuple | None = None  # (t, g = Y^T s, W, y) of the last sample
+        self._tau_prev: np.ndarray | None = None
+        self._tau_observed = True
+        self.prediction_error = np.zeros(self.filter.n_rows)
+
+    @property
+    def a_hat(self) -> np.ndarray:
+        """Current estimate, shape ``(m,)`` (a copy)."""
+        return self._a.copy()
+
+    @property
+    def a_hat_dot(self) -> np.ndarray:
+        """Continuous-time rate at the last sample, shape ``(m,)``."""
+        return self._rate.copy()
+
+    def observe_torque(self, tau: Any) -> None:
+        """Report the torque actually applied over the period after the last step (N.m)."""
+        self._tau_prev = np.array(tau, dtype=np.float64).reshape(self.nv)
+        self._tau_observed = True
+
+    def simulation_callback(self, t: float, q: Any, v: Any, *, tau: Any, **_: Any) -> None:
+        """``simulate(..., callback=ctrl.simulation_callback)``: feeds the applied torque."""
+        self.observe_torque(tau)
+
+    def forgetting_rate(self) -> float:
+        """``lambda(t) = lambda_0 (1 - ||P||_2 / k_0)`` (1/s; 0 for the constant gain)."""
+        if self.gain == "constant":
+            return 0.0
+        norm = 1.0 / float(np.linalg.eigvalsh(self._Pinv)[0])
+        return max(0.0, self.forgetting * (1.0 - norm / self.gain_bound))
+
+    # --- the law ----------------------------------------------------------------------
+    def _step(self, t: float, x: StepInputs) -> np.ndarray:
+        if self.torque_source == "applied" and not self._tau_observed:
+            raise InvalidInputError(
+                "torque='applied' needs the applied torque of every period: call "
+                "observe_torque(tau) after each step, or pass callback="
+                "ctrl.simulation_callback to simulate()"
+            )
+        Y_full, Y, s = self._signals(x)
+        W, y = self.filter.update(t, x.q, x.v, self._tau_prev)
+        if self._held is not None:
+            t0, g0, W0, y0 = self._held
+            dt = t - t0
+            if dt < 0:
+                raise InvalidInputError(
+                    f"control time went backwards ({t} s after {t0} s); call reset() first"
+                )
+            if dt > 0:
+                WR = W0.T @ self.R
+                decay = math.exp(-self.forgetting_rate() * dt)
+                rhs = decay * (self._Pinv @ self._a) - dt * (g0 - WR @ y0)
+                lhs = decay * self._Pinv + dt * (WR @ W0)
+                lhs = 0.5 * (lhs + lhs.T)
+                self._a = np.linalg.solve(lhs, rhs)
+                if self.gain == "bgf":
+                    self._Pinv = lhs
+                    self.P = np.linalg.inv(lhs)
+        e = W @ self._a - y
+        g = Y.T @ s
+        self._rate = -(self.P @ (g + W.T @ (self.R @ e)))
+        self._held = (t, g, W, y)
+        self.prediction_error = e
+        self.s = s
+        tau = self._torque(Y_full, Y, s, self._a)
+        if self.torque_source == "commanded":
+            self._tau_prev = tau.copy()
+        else:
+            self._tau_observed = False
+        return tau
+
+    def continuous_law(  # type: ignore[override]
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        q_d: np.ndarray,
+        v_d: np.ndarray,
+        a_d: np.ndarray,
+        a_hat: np.ndarray,
+        W: np.ndarray | None = None,
+        y: np.ndarray | None = None,
+        P: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Continuous-time law at explicit states: ``(tau, a_hat_dot, d/dt P^-1)``.
+
+        Stateless. ``W`` (``(r, m)``), ``y`` (``(r,)``) and ``P`` (``(m, m)``) default to
+        zero prediction and ``Gamma``. ``d/dt P^-1 = -lambda(P) P^-1 + W^T R W`` for
+        ``gain="bgf"``, ``0`` for the constant gain.
+        """
+        x = self._check(q, v, q_d, v_d, a_d)
+        a_hat = np.asarray(a_hat, dtype=np.float64)
+        m = a_hat.size
+        r = self.filter.n_rows
+        W = np.zeros((r, m)) if W is None else np.asarray(W, dtype=np.float64)
+        y = np.zeros(r) if y is None else np.asarray(y, dtype=np.float64)
+        P = np.asarray(self.Gamma if P is None else P, dtype=np.float64)
+        Y_full, Y, s = self._signals(x)
+        e = W @ a_hat - y
+        a_dot = -(P @ (Y.T @ s + W.T @ (self.R @ e)))
+        if self.gain == "constant":
+            Pinv_dot = np.zeros((m, m))
+        else:
+            Pinv = np.linalg.inv(P)
+            lam = max(0.0, self.forgetting * (1.0 - np.linalg.eigvalsh(P)[-1] / self.gain_bound))
+            Pinv_dot = -lam * Pinv + W.T @ self.R @ W
+        return self._torque(Y_full, Y, s, a_hat), a_dot, Pinv_dot
+
+    def __repr__(self) -> str:
+        kind = getattr(self.parameterization, "kind", "custom")
+        return (
+            f"CompositeAdaptiveController(source={self.source!r}, gain={self.gain!r}, "
+            f"torque={self.torque_source!r}, parameters={kind!r}, nv={self.nv})"
+        )
