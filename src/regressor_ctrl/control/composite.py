@@ -71,7 +71,9 @@ def _positive(name: str, x: Any, unit: str) -> float:
     try:
         val = float(x)
     except (TypeError, ValueError):
-        raise InvalidInputError(f"{name} must be a positive number ({unit}), got {x!r}") from None
+        raise InvalidInputError(
+            f"{name} must be a positive number ({unit}), got {x!r}"
+        ) from None
     if not (math.isfinite(val) and val > 0):
         raise InvalidInputError(f"{name} must be a positive finite number ({unit}), got {x!r}")
     return val
@@ -292,7 +294,9 @@ class CompositeAdaptiveController(AdaptiveController):
         self._P0inv = np.linalg.inv(G)
         self._P0inv = 0.5 * (self._P0inv + self._P0inv.T)
         norm0 = float(np.linalg.eigvalsh(G)[-1])
-        self.gain_bound = norm0 if gain_bound is None else _positive("gain_bound", gain_bound, "")
+        self.gain_bound = (
+            norm0 if gain_bound is None else _positive("gain_bound", gain_bound, "")
+        )
         if self.gain_bound < norm0 * (1 - 1e-12):
             raise GainError(
                 "Gamma",
@@ -416,7 +420,9 @@ class CompositeAdaptiveController(AdaptiveController):
             Pinv_dot = np.zeros((m, m))
         else:
             Pinv = np.linalg.inv(P)
-            lam = max(0.0, self.forgetting * (1.0 - np.linalg.eigvalsh(P)[-1] / self.gain_bound))
+            lam = max(
+                0.0, self.forgetting * (1.0 - np.linalg.eigvalsh(P)[-1] / self.gain_bound)
+            )
             Pinv_dot = -lam * Pinv + W.T @ self.R @ W
         return self._torque(Y_full, Y, s, a_hat), a_dot, Pinv_dot
 

@@ -143,8 +143,10 @@ def momentum_regressors_newton_euler(model: Any, q: np.ndarray, v: np.ndarray):
         Not a Pinocchio-tree :class:`RobotModel`, or a model with extra columns.
     """
     pm = getattr(model, "pinocchio_model", None)
-    if pm is None or tuple(getattr(model, "extra_columns", ("?",))) or hasattr(
-        model, "velocity_map"
+    if (
+        pm is None
+        or tuple(getattr(model, "extra_columns", ("?",)))
+        or hasattr(model, "velocity_map")
     ):
         raise ModelError(
             "momentum_regressors_newton_euler needs a RobotModel (a Pinocchio tree) without "
@@ -213,7 +215,9 @@ def potential_energy_row(model: Any, q: np.ndarray) -> np.ndarray:
     return out
 
 
-def energy_regressors(model: Any, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def energy_regressors(
+    model: Any, q: np.ndarray, v: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Rows ``(t, u)`` of the kinetic and potential energy: ``T = t @ pi``, ``U = u @ pi``.
 
     ``t = 1/2 v^T Y_p(q, v)`` (so the rotor-inertia columns of a model that has them are

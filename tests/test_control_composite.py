@@ -1,0 +1,247 @@
+"""Composite adaptation: Lyapunov identity, exact prediction, convergence, torque source."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from _control_helpers import MIT_A_TRUE as A_TRUE
+from _control_helpers import MIT_PE_REF as PE_REF
+from _control_helpers import TwoLinkGravityArm, run_sampled
+from regressor_ctrl.control import AdaptiveController
+from regressor_ctrl.control.composite import (
+    CompositeAdaptiveController,
+    PredictionErrorFilter,
+)
+from regressor_ctrl.exceptions import GainError, InvalidInputError, ModelError
+from regressor_ctrl.models.mit_arm import PaperArmModel
+from regressor_ctrl.simulation import Imperfections, simulate
+from regressor_ctrl.trajectories import SinusoidTrajectory
+
+PAPER = {"Lambda": [20.0, 15.0], "Kd": 2.0, "Gamma": 0.2}
+
+
+def composite_lyapunov_rate(plant, ctrl, q, v, q_d, v_d, a_d, a_hat, W, y, P):
+    """Exact ``dV/dt`` of ``V = 1/2 s^T H s + 1/2 a_tilde^T P^-1 a_tilde`` at one state."""
+    L = ctrl.Lambda
+    s = (v - v_d) + L @ (q - q_d)
+    qr_ddot = a_d - L @ (v - v_d)
+    tau, a_dot, Pinv_dot = ctrl.continuous_law(q, v, q_d, v_d, a_d, a_hat, W, y, P)
+    acc = plant.forward_dynamics(q, v, tau)
+    H, C = plant.mass_matrix(q), plant.coriolis_matrix(q, v)
+    a_t = a_hat - plant.parameters
+    Pinv = np.linalg.inv(P)
+    vdot = s @ H @ (acc - qr_ddot) + s @ C @ s + a_t @ Pinv @ a_dot + 0.5 * a_t @ Pinv_dot @ a_t
+    return vdot, s, a_t, Pinv
+
+
+@pytest.mark.parametrize("gain", ["constant", "bgf"])
+@pytest.mark.parametrize("model_cls", [PaperArmModel, TwoLinkGravityArm])
+def test_lyapunov_rate_identity_at_random_states(model_cls, gain):
+    rng = np.random.default_rng(7)
+    nominal = model_cls()
+    m = nominal.n_params
+    plant = nominal.with_parameters(nominal.parameters * rng.uniform(0.5, 1.5, m))
+    ctrl = CompositeAdaptiveController(
+        nominal,
+        Lambda=[[20.0, 2.0], [2.0, 15.0]],
+        Kd=[[2.0, 0.3], [0.3, 1.5]],
+        Gamma=np.diag(rng.uniform(0.1, 0.5, m)),
+        R=[[1.5, 0.2], [0.2, 0.7]],
+        gain=gain,
+        gain_bound=2.0,
+        forgetting=0.7,
+    )
+    for _ in range(10):
+        q = np.array([0.4, 1.9]) + rng.normal(0, 0.3, 2)
+        v, q_d, v_d, a_d = (rng.normal(0, 1.0, 2) for _ in range(4))
+        a_hat = rng.normal(0, 0.2, m)
+        W = rng.normal(size=(2, m))
+        y = W @ plant.parameters  # the filters' identity W a = y for the true a
+        A = rng.normal(size=(m, m))
+        P = 0.05 * (A @ A.T) + 0.05 * np.eye(m)  # ||P|| < k_0 = 2 here
+        vdot, s, a_t, Pinv = composite_lyapunov_rate(
+            plant, ctrl, q, v, q_d, v_d, a_d, a_hat, W, y, P
+        )
+        e = W @ a_t
+        predicted = -(s @ ctrl.Kd @ s) - e @ ctrl.R @ e
+        if gain == "bgf":  # -s K s - 1/2 e R e - lambda/2 a~ P^-1 a~
+            lam = 0.7 * (1.0 - np.linalg.eigvalsh(P)[-1] / 2.0)
+            assert lam > 0
+            predicted += 0.5 * e @ ctrl.R @ e - 0.5 * lam * a_t @ Pinv @ a_t
+        # exact identity; rounding 1e-13 relative measured
+        assert abs(vdot - predicted) < 1e-10 * max(1.0, abs(predicted)), (vdot, predicted)
+        assert predicted < 0
+
+
+@pytest.mark.parametrize(
+    ("source", "bound_200", "bound_1000"),
+    # measured max |W a - y| over t in [0.5, 1.2] s (|y| up to 0.87 N.m, 1.2 W for energy):
+    # momentum 2.2e-5 / 8.9e-7 (second order in dt: x25 for x5 rate), energy 3.1e-4 /
+    # 1.2e-5 (second order), torque with a finite-difference acceleration 4.1e-3 / 8.1e-4
+    # (first order).
+    [("momentum", 5e-5, 2e-6), ("energy", 6e-4, 3e-5), ("torque", 8e-3, 1.6e-3)],
+)
+def test_prediction_is_exact_up_to_the_sampling(source, bound_200, bound_1000):
+    plant = PaperArmModel(A_TRUE)
+    ctrl = CompositeAdaptiveController(
+        PaperArmModel(), Lambda=[20.0, 15.0], Kd=2.0, Gamma=1e-12, a_hat0=A_TRUE, source=source
+    )
+    worst = {}
+    for rate in (200.0, 1000.0):
+        ctrl.reset()
+        res = []
+
+        def probe(t, q, v, q_d, v_d, a_d, _res=res):
+            tau = ctrl(t, q, v, q_d, v_d, a_d)
+            _res.append(ctrl.filter.W @ A_TRUE - ctrl.filter.y)
+            return tau
+
+        run_sampled(plant, probe, PE_REF, 1.2, control_rate=rate, substeps=2)
+        worst[rate] = np.abs(np.array(res[int(0.5 * rate) :])).max()
+    assert worst[200.0] < bound_200
+    assert worst[1000.0] < bound_1000
+    if source == "torque":
+        assert worst[1000.0] > 0.5 * bound_1000 / 2  # visibly first-order (not exact)
+
+
+def _time_to(log, a_true, level=0.05):
+    err = np.linalg.norm(log["a_hat"] - a_true, axis=1) / np.linalg.norm(a_true)
+    bad = np.flatnonzero(err > level)
+    return log["t"][bad[-1] + 1] if bad.size and bad[-1] + 1 < err.size else np.inf
+
+
+def test_bgf_composite_converges_sooner_than_the_tracking_law():
+    # Same plant, reference, Lambda, K_D and initial gain scale (Gamma = P(0) = 0.2 I),
+    # 200 Hz, ideal plant. Measured time to ||a_hat - a|| <= 5 % ||a||: tracking law
+    # 3.29 s, composite momentum + BGF 1.92 s (1.7x sooner; R = 5 N.m^-2 s^-1: 1.36 s).
+    plant = PaperArmModel(A_TRUE)
+    logs = {}
+    for name, ctrl in {
+        "tracking": AdaptiveController(PaperArmModel(), **PAPER),
+        "bgf": CompositeAdaptiveController(PaperArmModel(), **PAPER, gain="bgf"),
+    }.items():
+        logs[name] = run_sampled(plant, ctrl, PE_REF, 6.0, control_rate=200.0)
+        assert _time_to(logs[name], A_TRUE) < 4.0
+    assert _time_to(logs["bgf"], A_TRUE) < 0.65 * _time_to(logs["tracking"], A_TRUE)
+    assert np.linalg.norm(logs["bgf"]["a_hat"][-1] - A_TRUE) < 0.005 * np.linalg.norm(A_TRUE)
+
+
+def test_bounded_gain_forgetting_keeps_the_gain_below_k0():
+    plant = PaperArmModel(A_TRUE)
+    ctrl = CompositeAdaptiveController(PaperArmModel(), **PAPER, gain="bgf", forgetting=2.0)
+    norms = []
+
+    def probe(t, *args):
+        tau = ctrl(t, *args)
+        norms.append(np.linalg.eigvalsh(ctrl.P)[[0, -1]])
+        return tau
+
+    run_sampled(plant, probe, PE_REF, 3.0, control_rate=200.0)
+    norms = np.array(norms)
+    assert norms[:, 1].max() <= 0.2 * (1 + 1e-9)  # k_0 = ||Gamma|| = 0.2 by default
+    # the excitation shrank P: measured eigenvalues 0.034 .. 0.129 at t = 3 s
+    assert norms[-1, 0] < 0.05
+    assert norms[-1, 1] < 0.15
+    assert ctrl.forgetting_rate() > 0.0
+
+
+def _pe_trajectory():
+    omegas = np.array([[2.1, 5.3, 1.0], [2.1, 5.3, 3.7]])
+    return SinusoidTrajectory(
+        np.deg2rad([[30.0, 15.0, 0.0], [30.0, 15.0, 35.0]]),
+        omegas / (2 * np.pi),
+        offset=np.deg2rad([45.0, 134.0]),
+    )
+
+
+def test_applied_torque_removes_the_saturation_bias():
+    # 1 N.m saturation: 12 % (applied) to 16 % (commanded) of the commanded samples are
+    # clipped. Predicting with the commanded torque makes W a = y false there: error at
+    # t = 4 s 345 % (measured; the estimates wander). The applied torque (simulate's
+    # callback) keeps the identity: 11.6 % at 4 s (5.4 % at 6 s).
+    plant = PaperArmModel(A_TRUE)
+    imp = Imperfections(torque_limit=1.0)
+    err = {}
+    for torque in ("commanded", "applied"):
+        ctrl = CompositeAdaptiveController(PaperArmModel(), **PAPER, gain="bgf", torque=torque)
+        cb = ctrl.simulation_callback if torque == "applied" else None
+        log = simulate(plant, ctrl, _pe_trajectory(), 4.0, imperfections=imp, callback=cb)
+        err[torque] = np.linalg.norm(log.a_hat[-1] - A_TRUE) / np.linalg.norm(A_TRUE)
+        assert 0.05 < np.mean(np.abs(log.tau_cmd) > 1.0) < 0.2
+    assert err["applied"] < 0.15
+    assert err["commanded"] > 1.0
+    # without saturation both are the same run
+    logs = []
+    for torque in ("commanded", "applied"):
+        ctrl = CompositeAdaptiveController(PaperArmModel(), **PAPER, torque=torque)
+        cb = ctrl.simulation_callback if torque == "applied" else None
+        logs.append(simulate(plant, ctrl, _pe_trajectory(), 0.5, callback=cb).a_hat)
+    np.testing.assert_allclose(logs[0], logs[1], rtol=0, atol=1e-15)
+
+
+def test_applied_torque_must_be_reported():
+    ctrl = CompositeAdaptiveController(PaperArmModel(), **PAPER, torque="applied")
+    args = (np.array([0.5, 2.0]), np.zeros(2), np.array([0.5, 2.0]), np.zeros(2), np.zeros(2))
+    ctrl(0.0, *args)
+    with pytest.raises(InvalidInputError, match="observe_torque"):
+        ctrl(0.005, *args)
+    ctrl.reset()
+    ctrl(0.0, *args)
+    ctrl.observe_torque([0.1, 0.2])
+    ctrl(0.005, *args)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "exc", "match"),
+    [
+        ({"source": "jerk"}, InvalidInputError, "source must be one of"),
+        ({"gain": "rls"}, InvalidInputError, "gain must be one of"),
+        ({"torque": "measured"}, InvalidInputError, "torque must be one of"),
+        ({"bandwidth": -1.0}, InvalidInputError, "bandwidth must be a positive"),
+        ({"gain": "bgf", "gain_bound": 0.1}, GainError, "gain_bound"),
+        ({"R": -1.0}, GainError, "R"),
+        ({"forgetting": 0.0}, InvalidInputError, "forgetting"),
+    ],
+)
+def test_bad_arguments_raise_clear_errors(kwargs, exc, match):
+    with pytest.raises(exc, match=match):
+        CompositeAdaptiveController(PaperArmModel(), **PAPER, **kwargs)
+
+
+def test_energy_source_needs_a_potential_energy():
+    with pytest.raises(ModelError, match="potential_energy_regressor"):
+        PredictionErrorFilter(
+            __import__("regressor_ctrl.control._parameters", fromlist=["x"]).as_parameterization(
+                TwoLinkGravityArm()
+            ),
+            "energy",
+            10.0,
+        )
+
+
+def test_panda_payload_momentum_composite_with_offset(panda_with_payload):
+    # A payload parameterisation has a known part pi_known (the arm): it moves to y.
+    from regressor_ctrl.parameterization import payload_parameters
+
+    nominal, plant = panda_with_payload
+    param = payload_parameters(nominal, "panda_link7")
+    a_true = param.coordinates_of(plant.parameters)
+    ctrl = CompositeAdaptiveController(param, Lambda=10.0, Kd=20.0, Gamma=1e-12, a_hat0=a_true)
+    q0 = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+    rng = np.random.default_rng(0)
+    A, w = rng.uniform(0.1, 0.3, 7), rng.uniform(1.0, 3.0, 7)
+
+    def ref(t):
+        return q0 + A * np.sin(w * t), A * w * np.cos(w * t), -A * w**2 * np.sin(w * t)
+
+    res = []
+
+    def probe(t, *args):
+        tau = ctrl(t, *args)
+        res.append(np.abs(ctrl.prediction_error).max())
+        return tau
+
+    run_sampled(plant, probe, ref, 1.0, control_rate=1000.0, substeps=2)
+    # |y| ~ 10..60 N.m (gravity); measured residual 1.2e-5 N.m at 1 kHz
+    assert max(res[200:]) < 1e-4
