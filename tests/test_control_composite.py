@@ -31,7 +31,9 @@ def composite_lyapunov_rate(plant, ctrl, q, v, q_d, v_d, a_d, a_hat, W, y, P):
     H, C = plant.mass_matrix(q), plant.coriolis_matrix(q, v)
     a_t = a_hat - plant.parameters
     Pinv = np.linalg.inv(P)
-    vdot = s @ H @ (acc - qr_ddot) + s @ C @ s + a_t @ Pinv @ a_dot + 0.5 * a_t @ Pinv_dot @ a_t
+    vdot = (
+        s @ H @ (acc - qr_ddot) + s @ C @ s + a_t @ Pinv @ a_dot + 0.5 * a_t @ Pinv_dot @ a_t
+    )
     return vdot, s, a_t, Pinv
 
 
@@ -212,9 +214,9 @@ def test_bad_arguments_raise_clear_errors(kwargs, exc, match):
 def test_energy_source_needs_a_potential_energy():
     with pytest.raises(ModelError, match="potential_energy_regressor"):
         PredictionErrorFilter(
-            __import__("regressor_ctrl.control._parameters", fromlist=["x"]).as_parameterization(
-                TwoLinkGravityArm()
-            ),
+            __import__(
+                "regressor_ctrl.control._parameters", fromlist=["x"]
+            ).as_parameterization(TwoLinkGravityArm()),
             "energy",
             10.0,
         )

@@ -66,7 +66,9 @@ def test_c_transpose_v_is_not_c_v(panda):
     assert _rel(Y_L @ panda.parameters, C.T @ v - g) < 1e-10
 
 
-@pytest.mark.parametrize("model", [PaperArmModel(), TwoLinkGravityArm()], ids=["paper", "two_link"])
+@pytest.mark.parametrize(
+    "model", [PaperArmModel(), TwoLinkGravityArm()], ids=["paper", "two_link"]
+)
 def test_closed_form_models_identities(model):
     rng = np.random.default_rng(4)
     pi = model.parameters
@@ -98,7 +100,7 @@ def test_momentum_rate_along_the_motion(planar_arm):
 
     def state(t):  # exact enough: RK4 with tiny steps from (q0, v0)
         q, v = q0.copy(), v0.copy()
-        n = max(1, int(round(abs(t) / 1e-5)))
+        n = max(1, round(abs(t) / 1e-5))
         h = t / n
         for _ in range(n):
             f = lambda q, v: (v, model.forward_dynamics(q, v, tau))  # noqa: E731

@@ -170,7 +170,7 @@ class PredictionErrorFilter:
     def update(
         self, t: float, q: np.ndarray, v: np.ndarray, tau_prev: np.ndarray | None
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Advance the filters to sample time ``t``; return ``(W, y)`` (shapes ``(r, m)``, ``(r,)``).
+        """Advance the filters to sample time ``t``; return ``(W, y)``, shapes (r, m), (r,).
 
         ``tau_prev`` is the torque that acted over the last period (``None`` at the first
         sample).
@@ -181,7 +181,6 @@ class PredictionErrorFilter:
             Df = None if D is None else D.copy()  # [x]_f(0) = x(0): W(0) = 0
             Ff = np.zeros_like(F)
             yf = np.zeros(self.n_rows)
-            x_tau = None
         else:
             t0, v0, D0, F0, Df, Ff, yf, _ = self._prev
             dt = t - t0
@@ -201,10 +200,7 @@ class PredictionErrorFilter:
                     yf = alpha * yf + (1.0 - alpha) * y0 + c * (y1 - y0)
                 else:
                     yf = alpha * yf + (1.0 - alpha) * tau
-        if self.source == "torque":
-            Wfull = -Ff
-        else:
-            Wfull = lam * (D - Df) - Ff
+        Wfull = -Ff if self.source == "torque" else lam * (D - Df) - Ff
         self.W = Wfull[:, :-1]
         self.y = yf - Wfull[:, -1]
         self._prev = (t, v.copy(), D, F, Df, Ff, yf, None)

@@ -1,4 +1,4 @@
-r"""Natural (log-det Bregman) adaptation: Lee, Kwon & Park (IROS 2018), Wensing & Slotine (2020).
+r"""Natural (log-det Bregman) adaptation (Lee, Kwon & Park 2018; Wensing & Slotine 2020).
 
 Each body's 10-vector ``phi_i`` of the adapted vector is represented by its pseudo-inertia
 ``J_i = J(phi_i)`` (4x4, positive definite iff ``phi_i`` is physically consistent;
@@ -24,7 +24,8 @@ metric of SPD(4); ``J Psi J`` is the gradient of ``tr(Psi X)`` in that metric.)
 
 Sampled step: the Riemannian exponential map of that metric,
 
-.. math::  \hat J_k = \hat J^{1/2} \exp\!\left(-\gamma\, dt\, \hat J^{1/2} \Psi \hat J^{1/2}\right)
+.. math::  \hat J_k = \hat J^{1/2}
+           \exp\!\left(-\gamma\, dt\, \hat J^{1/2} \Psi \hat J^{1/2}\right)
            \hat J^{1/2}, \qquad \hat J = \hat J_{k-1},
 
 which is positive definite for ANY step size (a congruence of a matrix exponential) and
@@ -75,6 +76,12 @@ __all__ = [
 ]
 
 _W_INV = np.linalg.inv(_W)
+#: Largest ``|h w|`` of one exponential-map step (``w`` the eigenvalues of
+#: ``J^{1/2} Psi J^{1/2}``): an eigenvalue of ``J`` changes by at most ``e^12 = 1.6e5``
+#: per step, so the result stays finite and numerically positive definite (its
+#: eigenvalue ratio within float64's reach) however large the step. Never active at
+#: usable gains (``|h w| << 1``).
+_MAX_EXPONENT = 12.0
 
 
 def gradient_image(g: np.ndarray) -> np.ndarray:
@@ -98,11 +105,17 @@ def exp_map_step(J: np.ndarray, Psi: np.ndarray, h: float) -> np.ndarray:
         Symmetric gradient image (:func:`gradient_image`).
     h : float
         ``gamma dt`` (dimension of ``1 / (Psi J)``).
+
+    Notes
+    -----
+    Computed as ``B diag(exp(-h w)) B^T`` with ``J^{1/2} Psi J^{1/2} = U diag(w) U^T``
+    and ``B = J^{1/2} U``: a Gram form, positive definite by construction. The exponent
+    is clipped to ``+-12`` (see ``_MAX_EXPONENT``) so that a huge step stays finite.
     """
     R = _sqrt_spd(J)
     w, U = np.linalg.eigh(R @ Psi @ R)
-    E = (U * np.exp(-h * w)) @ U.T
-    out = R @ E @ R
+    B = R @ U
+    out = (B * np.exp(np.clip(-h * w, -_MAX_EXPONENT, _MAX_EXPONENT))) @ B.T
     return 0.5 * (out + out.T)
 
 
@@ -215,8 +228,9 @@ class NaturalAdaptiveController(AdaptiveController):
             )[0]
             if not lam_min > 0:
                 raise InvalidInputError(
-                    f"a_hat0 block {b} ({param.names[N_INERTIAL * b].rsplit('.', 1)[0]}) is not "
-                    f"physically consistent (smallest pseudo-inertia eigenvalue {lam_min:.3g}); "
+                    f"a_hat0 block {b} ({param.names[N_INERTIAL * b].rsplit('.', 1)[0]}) is "
+                    f"not physically consistent (smallest pseudo-inertia eigenvalue "
+                    f"{lam_min:.3g}); "
                     "the prior of natural adaptation must be a consistent body"
                 )
         super().__init__(param, Lambda, Kd, 1.0, a_hat0=a0, robust=robust)
@@ -318,12 +332,12 @@ class NaturalAdaptiveController(AdaptiveController):
         return g
 
     def _step(self, t: float, x: StepInputs) -> np.ndarray:
-        if self.prediction is not None and self.torque_source == "applied":
-            if not self._tau_observed:
-                raise InvalidInputError(
-                    "torque='applied' needs observe_torque(tau) after each step (or "
-                    "callback=ctrl.simulation_callback in simulate())"
-                )
+        applied = self.prediction is not None and self.torque_source == "applied"
+        if applied and not self._tau_observed:
+            raise InvalidInputError(
+                "torque='applied' needs observe_torque(tau) after each step (or "
+                "callback=ctrl.simulation_callback in simulate())"
+            )
         Y_full, Y, s = self._signals(x)
         if self._held is not None:
             t0, g0 = self._held
