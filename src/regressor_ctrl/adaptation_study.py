@@ -208,7 +208,7 @@ def _panda_case(duration: float) -> StudyCase:
 
 
 def build_case(name: str, duration: float | None = None) -> StudyCase:
-    """The study case ``name`` (:data:`CASES`); ``duration`` default 6 s (MIT) / 4 s (Panda)."""
+    """Return the study case ``name`` (:data:`CASES`), default 6 s (MIT) / 4 s (Panda)."""
     if name == "mit_arm":
         return _mit_arm_case(6.0 if duration is None else float(duration))
     if name == "panda":
@@ -217,7 +217,7 @@ def build_case(name: str, duration: float | None = None) -> StudyCase:
 
 
 def make_controller(case: StudyCase, law: str) -> Any:
-    """The controller of ``law`` (:data:`LAWS`) for ``case``, from the case's prior.
+    """Build the controller of ``law`` (:data:`LAWS`) for ``case``, from its prior.
 
     Raises
     ------
@@ -298,7 +298,7 @@ class LawRun:
     diverged: bool = False
 
     def row(self) -> dict[str, Any]:
-        """The scalar metrics as a dict (JSON-ready)."""
+        """Return the scalar metrics as a dict (JSON-ready)."""
         return {
             k: (None if isinstance(v, float) and not math.isfinite(v) else v)
             for k, v in self.__dict__.items()
