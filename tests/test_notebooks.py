@@ -49,6 +49,8 @@ def test_notebook_executes_and_shows_its_figures(path, tmp_path):
         assert len(images) >= 5
         text = "".join(o.get("text", "") for o in outputs if o.output_type == "stream")
         assert "paper findings" in text and "FAIL" not in text
+    if path.name == "adaptation_laws.ipynb":
+        assert len(images) >= 2  # estimate error vs time per law, both arms
 
 
 def test_the_case_study_notebook_exists():
