@@ -17,12 +17,15 @@ DATA = Path(__file__).parent / "data"
 #: 1-DoF Grashof four-bar; skewed_arm: the MIT topology with a non-parallelogram loop;
 #: both non-parallelogram ones in a vertical plane (gravity acts); two_loop_arm: TWO
 #: closures (skewed_arm plus a crank-rocker wrist on link 2, 3 independent joints) and a
-#: loop-free roll joint appended to q (4 DoF, vertical plane, the roll leaves it).
+#: loop-free roll joint appended to q (4 DoF, vertical plane, the roll leaves it);
+#: mimic_loop: the crank-rocker carrying three mimic followers (of the crank, of the
+#: dependent rocker, and of a free prismatic jaw: independent [crank_joint, jaw]).
 CASES = {
     "mit_arm": Path(MIT_ARM_URDF),
     "crank_rocker": DATA / "crank_rocker.urdf",
     "skewed_arm": DATA / "skewed_arm.urdf",
     "two_loop_arm": DATA / "two_loop_arm.urdf",
+    "mimic_loop": DATA / "mimic_loop.urdf",
 }
 NON_PARALLELOGRAM = ("crank_rocker", "skewed_arm", "two_loop_arm")
 
@@ -45,8 +48,10 @@ def unlimited(name: str) -> ClosedChainModel:
     For finite differences: an admissible state within a step (<= 1e-3 rad) of a joint
     limit stays evaluable; the loop still closes there on the same branch.
     """
-    tree = fresh(name).tree
-    return ClosedChainModel.from_tree(tree, load(name).closures, check_limits=False)
+    model = fresh(name)
+    return ClosedChainModel.from_tree(
+        model.tree, model.closures, check_limits=False, mimic=model.reduction.mimic
+    )
 
 
 #: Finite-difference step (rad, along a direction of unit max-norm) for

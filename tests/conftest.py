@@ -109,6 +109,12 @@ def continuous_arm() -> RobotModel:
 
 
 @pytest.fixture(scope="session")
+def mimic_arm() -> RobotModel:
+    """tests/data/mimic_arm.urdf: 3 coordinates, 4 mimic followers (chain, offsets)."""
+    return RobotModel.from_urdf(DATA / "mimic_arm.urdf")
+
+
+@pytest.fixture(scope="session")
 def kinova() -> RobotModel:
     """example-robot-data's Kinova arm (6 DoF, 3 continuous joints)."""
     return RobotModel.from_example_robot_data("kinova")

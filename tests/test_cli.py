@@ -489,3 +489,16 @@ def test_a_robot_with_continuous_joints_runs_in_angles(capsys):
     out = capsys.readouterr().out
     assert "robot: kinova (6 DoF)" in out
     assert len(out.split("max |e| (deg)")[1].split("\n")[0].split(",")) == 6
+
+
+def test_mimic_errors_speak_command_line(capsys):
+    # a follower locked alone: the fix names the leader in --locked-joints syntax
+    argv = ["simulate", "panda", "--locked-joints", "panda_finger_joint2"]
+    line = _one_line_error(capsys, argv, 1)
+    assert "'panda_finger_joint2' mimics 'panda_finger_joint1'" in line
+    assert line.endswith("--locked-joints panda_finger_joint1")
+    assert "locked_joints=" not in line and "[" not in line
+    # a <mimic> naming no joint of the file: every follower listed in one line
+    line = _one_line_error(capsys, ["simulate", "alex_psyonic_hands"], 1)
+    assert line.count("_q2") >= 16 and "--locked-joints Left_index_q2 " in line
+    assert "locked_joints=" not in line

@@ -30,7 +30,11 @@ FRAMES = {
     "crank_rocker": "coupler",
     "skewed_arm": "tool",
     "two_loop_arm": "gripper_tip",
+    "mimic_loop": "tip",
 }
+#: Pinocchio's constraintDynamics has no mimic coupling: mimic_loop is checked against a
+#: KKT solve written in the test instead.
+CONSTRAINT_DYNAMICS = [name for name in ALL if name != "mimic_loop"]
 
 # FD_MEASURED: worst relative errors of the richardson_derivative checks below
 # (closed_chain_cases.FD_STEP = 3e-4, three levels), over 60 states per case with the
@@ -163,7 +167,7 @@ def test_reduced_dynamics_match_the_euler_lagrange_equations_of_the_reduced_lagr
         assert np.abs(tau - _lagrange_torque(plain, q, v, a)).max() / scale < FD_RTOL
 
 
-@pytest.mark.parametrize("name", ALL)
+@pytest.mark.parametrize("name", CONSTRAINT_DYNAMICS)
 @pytest.mark.parametrize("mu", [1e-8, 1e-6])
 def test_reduced_forward_dynamics_equal_pinocchio_constraint_dynamics(name, mu):
     model = load(name)
@@ -247,7 +251,7 @@ def test_simulated_motion_keeps_the_loop_closed(name):
     assert np.abs(x[n:] - model.tree_velocity(x[:n][ind], x[n:][ind])).max() < vt_bound
 
 
-@pytest.mark.parametrize("name", ALL)
+@pytest.mark.parametrize("name", CONSTRAINT_DYNAMICS)
 def test_constraint_dynamics_simulation_matches_the_reduced_one(name):
     model = fresh(name)
     plant = model.constraint_plant(mu=1e-8)
@@ -451,3 +455,71 @@ def test_constraint_plant_delegates_and_follows_new_parameters():
     )
     with pytest.raises(InvalidInputError, match="mu must be positive"):
         model.constraint_plant(mu=-1.0)
+
+
+def test_mimic_and_loop_forward_dynamics_equal_a_kkt_solve_written_here():
+    """tests/data/mimic_loop.urdf against the tree's constrained dynamics solved here.
+
+    Pinocchio's constraintDynamics cannot hold a mimic coupling, so the independent route
+    is the KKT system of the free tree (Pinocchio's crba and rnea of the file, followers
+    as ordinary joints) with the closure rows (frame Jacobians of the two closure points,
+    added here) and the mimic rows written by hand from the file:
+    ``[H J^T; J 0] [a_t; -lambda] = [tau_t - b; -Jdot v_t]``. Only the state
+    ``(q_t, v_t) = (phi(q), G v)`` comes from the model (and is checked to satisfy the
+    constraints). Measured worst 1e-15 relative over 10 states; asserted 1e-10.
+    """
+    model = load("mimic_loop")
+    pm = pin.buildModelFromUrdf(str(CASES["mimic_loop"]))
+    names = [pm.names[j] for j in range(1, pm.njoints)]
+    assert names == model.tree_joint_names
+    # q_f - m q_l = o for finger/crank (-0.5, 0.1), tip/rocker (-1, 0.5), jaw2/jaw (2, 0)
+    A, b = np.zeros((3, pm.nv)), np.array([0.1, 0.5, 0.0])
+    for r, (f, lead, m) in enumerate(
+        [("finger_joint", "crank_joint", -0.5), ("tip_joint", "rocker_joint", -1.0),
+         ("jaw2", "jaw", 2.0)]
+    ):  # fmt: skip
+        A[r, names.index(f)], A[r, names.index(lead)] = 1.0, -m
+    for link, xyz in (("coupler", [0.30, 0, 0]), ("rocker", [0.20, 0, 0])):
+        parent = pm.getFrameId(link, pin.FrameType.BODY)
+        frame = pm.frames[parent]
+        pm.addFrame(
+            pin.Frame(f"pt_{link}", frame.parentJoint, parent,
+                      frame.placement * pin.SE3(np.eye(3), np.array(xyz)),
+                      pin.FrameType.OP_FRAME)
+        )  # fmt: skip
+    pa, pb = pm.getFrameId("pt_coupler"), pm.getFrameId("pt_rocker")
+    data = pm.createData()
+    lwa = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    indep = [names.index(n) for n in model.joint_names]
+    rng = np.random.default_rng(21)
+    worst = 0.0
+    for q, v, *_ in random_states(model, 10, seed=21):
+        tau = rng.normal(scale=0.5, size=model.nv)
+        qt, vt = model.tree_configuration(q), model.tree_velocity(q, v)
+        assert np.abs(A @ qt - b).max() < 1e-14 and np.abs(A @ vt).max() < 1e-14
+        pin.computeJointJacobians(pm, data, qt)
+        pin.framesForwardKinematics(pm, data, qt)
+        gap = data.oMf[pa].translation - data.oMf[pb].translation
+        assert np.abs(gap).max() < 1e-12
+        Jc = (
+            pin.getFrameJacobian(pm, data, pa, lwa) - pin.getFrameJacobian(pm, data, pb, lwa)
+        )[:3]
+        pin.forwardKinematics(pm, data, qt, vt, np.zeros(pm.nv))
+        drift = (
+            pin.getFrameClassicalAcceleration(pm, data, pa, lwa).linear
+            - pin.getFrameClassicalAcceleration(pm, data, pb, lwa).linear
+        )
+        J = np.vstack([Jc[[0, 2]], A])  # the y row of the planar loop is identically 0
+        H = pin.crba(pm, data, qt)
+        H = np.triu(H) + np.triu(H, 1).T
+        bias = pin.rnea(pm, data, qt, vt, np.zeros(pm.nv))
+        tau_t = np.zeros(pm.nv)
+        tau_t[indep] = tau
+        n, c = pm.nv, J.shape[0]
+        K = np.block([[H, J.T], [J, np.zeros((c, c))]])
+        rhs = np.concatenate([tau_t - bias, -drift[[0, 2]], np.zeros(3)])
+        at = np.linalg.solve(K, rhs)[:n]
+        a = model.forward_dynamics(q, v, tau)
+        worst = max(worst, np.abs(a - at[indep]).max() / _scale(at))
+        assert np.abs(model.tree_acceleration(q, v, a) - at).max() < 1e-10 * _scale(at)
+    assert worst < 1e-10

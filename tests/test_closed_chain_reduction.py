@@ -43,11 +43,13 @@ def test_solve_closes_the_loop_and_keeps_the_independent_joints(name):
 
 def test_planar_loops_have_a_redundant_closure_row():
     # CONTACT_3D-style point closures in a plane: 3 equations each, rank 2 (the
-    # out-of-plane row is identically zero); the SVD null space handles it.
+    # out-of-plane row is identically zero); the SVD null space handles it. A mimic
+    # coupling adds one independent row (mimic_loop: 3).
     for name in ALL:
         red = load(name).reduction
-        n_loops = len(red.closures)
-        assert red.m == 3 * n_loops and red.rank == 2 * n_loops
+        n_loops, n_mimic = len(red.closures), len(red.mimic)
+        assert n_mimic == (3 if name == "mimic_loop" else 0)
+        assert red.m == 3 * n_loops + n_mimic and red.rank == 2 * n_loops + n_mimic
         assert red.k == red.n - red.rank
 
 

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from regressor_ctrl.dynamics import RobotModel, example_robot_names, load_urdf
 from regressor_ctrl.exceptions import (
+    MimicJointError,
     RegressorCtrlError,
     UnknownNameError,
     UnknownRobotError,
@@ -97,25 +99,24 @@ MIMIC_URDF = """<robot name="mimic">
 </robot>"""
 
 
-def test_an_unlocked_mimic_joint_is_rejected_not_treated_as_independent():
-    from regressor_ctrl.exceptions import UnsupportedJointError
-
-    with pytest.raises(
-        UnsupportedJointError, match=r"'follower'.*mimic.*copies joint 'leader'"
-    ):
-        RobotModel.from_urdf(MIMIC_URDF)
-    with pytest.raises(UnsupportedJointError, match=r"locked_joints=\['follower'\]") as info:
-        RobotModel.from_urdf(MIMIC_URDF)
-    assert info.value.joint == "follower" and info.value.joint_type == "mimic"
-    # locking it is the supported way
-    assert RobotModel.from_urdf(MIMIC_URDF, locked_joints=["follower"]).nv == 1
+def test_a_mimic_joint_is_reduced_not_treated_as_independent():
+    # follower = leader: one coordinate; the follower's body turns with the leader
+    model = RobotModel.from_urdf(MIMIC_URDF)
+    assert (model.nv, model.joint_names) == (1, ["leader"])
+    assert model.mimic_joints[0].follower == "follower"
+    assert np.allclose(model.tree_configuration([0.4]), [0.4, 0.4])
+    # locking the leader locks the follower too; the follower alone cannot be locked
+    assert RobotModel.from_urdf(MIMIC_URDF, locked_joints=["leader"]).nv == 0
+    with pytest.raises(MimicJointError, match=r"'follower' mimics 'leader', which stays"):
+        RobotModel.from_urdf(MIMIC_URDF, locked_joints=["follower"])
 
 
-def test_panda_fingers_are_mimic_joints_so_keeping_them_is_an_error():
-    from regressor_ctrl.exceptions import UnsupportedJointError
-
-    with pytest.raises(UnsupportedJointError, match="panda_finger_joint2"):
-        RobotModel.from_example_robot_data("panda", locked_joints=())
-    # locking only the follower finger keeps the leader as a true degree of freedom
-    model = RobotModel.from_example_robot_data("panda", locked_joints=["panda_finger_joint2"])
-    assert model.nv == 8
+def test_panda_fingers_are_one_coordinate_and_locked_by_default():
+    # the default keeps the 7-DoF arm people mean by "panda" (DEFAULT_LOCKED_JOINTS)
+    assert RobotModel.from_example_robot_data("panda").nv == 7
+    both = RobotModel.from_example_robot_data("panda", locked_joints=())
+    assert both.nv == 8 and both.joint_names[-1] == "panda_finger_joint1"
+    leader = RobotModel.from_example_robot_data("panda", locked_joints=["panda_finger_joint1"])
+    assert leader.nv == 7 and not leader.mimic_joints
+    with pytest.raises(MimicJointError, match="panda_finger_joint2"):
+        RobotModel.from_example_robot_data("panda", locked_joints=["panda_finger_joint2"])

@@ -344,9 +344,9 @@ def test_gravity_option_sets_the_world_gravity(planar_arm_urdf):
     assert np.array_equal(model.gravity(np.array([0.4, 0.2])), np.zeros(2))
 
 
-def test_panda_keeps_its_leading_finger_when_asked():
-    # panda_finger_joint2 mimics panda_finger_joint1: only the leader can stay free
-    model = RobotModel.from_example_robot_data("panda", locked_joints=["panda_finger_joint2"])
+def test_panda_keeps_its_fingers_as_one_coordinate_when_asked():
+    # panda_finger_joint2 mimics panda_finger_joint1: one coordinate for both
+    model = RobotModel.from_example_robot_data("panda", locked_joints=())
     assert model.nv == 8 and model.joint_names[-1] == "panda_finger_joint1"
 
 
@@ -620,39 +620,31 @@ def test_frame_kinematics_on_a_floating_base_model(multi_dof_tree, rng):
 
 
 def test_identity_holds_on_every_example_robot(rng):
-    # 70 URDF robots (arms, hands, quadrupeds, humanoids with free-flyer roots): measured
-    # worst relative error 1.5e-15. Each loads in milliseconds (no meshes).
+    # 70 URDF robots (arms, hands, quadrupeds, humanoids with free-flyer roots), mimic
+    # joints reduced (8 robots: grippers and hands) and continuous joints as angles:
+    # measured worst relative error 1.5e-15. Each loads in milliseconds (no meshes).
     from regressor_ctrl.dynamics import example_robot_names
+    from regressor_ctrl.exceptions import MimicJointError
 
     names = example_robot_names()
     assert len(names) >= 60
-    with_mimic = []
+    with_mimic, broken = [], []
     for name in names:
-        model, mimic_locked = _load_locking_mimic_joints(name)
-        if mimic_locked:
+        try:
+            model = RobotModel.from_example_robot_data(name, locked_joints=())
+        except MimicJointError as err:  # <mimic> naming no joint of the file
+            broken.append(name)
+            model = RobotModel.from_example_robot_data(name, locked_joints=err.followers)
+        if model.mimic_joints:
             with_mimic.append(name)
         q = model.random_configuration(rng)
         v, vr, ar = rng.normal(size=(3, model.nv))
         rhs = model.mass_matrix(q) @ ar + model.coriolis_matrix(q, v) @ vr + model.gravity(q)
         Y = model.regressor(q, v, vr, ar)
         assert _close(Y @ model.parameters, rhs, np.abs(rhs).max()) < RTOL, name
-    assert with_mimic, "no example robot has mimic joints any more: drop the locking loop"
-
-
-def _load_locking_mimic_joints(name):
-    """Load ``name``, locking each mimic joint it is refused for; return (model, locked)."""
-    from regressor_ctrl.dynamics.loading import DEFAULT_LOCKED_JOINTS
-    from regressor_ctrl.exceptions import UnsupportedJointError
-
-    locked = list(DEFAULT_LOCKED_JOINTS.get(name, ()))
-    while True:
-        try:
-            model = RobotModel.from_example_robot_data(name, locked_joints=locked)
-        except UnsupportedJointError as exc:
-            assert exc.joint_type == "mimic" and exc.joint not in locked, str(exc)
-            locked.append(exc.joint)
-            continue
-        return model, locked[len(DEFAULT_LOCKED_JOINTS.get(name, ())) :]
+    assert {"panda", "baxter", "pr2", "talos_full", "tiago_pro"} <= set(with_mimic)
+    # its <mimic joint="index_q1"> lacks the Left_/Right_ prefix of the joints
+    assert broken == ["alex_psyonic_hands"]
 
 
 def test_a_name_shared_by_a_link_and_its_joint_resolves_to_the_link():

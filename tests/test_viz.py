@@ -290,3 +290,17 @@ def test_a_loaded_robot_is_drawn_from_its_own_urdf_meshes_without_urdf_argument(
     assert len(geoms) == 7  # one mesh per link: base, shoulder, upper arm, ..., wrist 3
     assert all(g.meshPath.endswith((".dae", ".stl", ".obj")) for g in geoms)
     assert not any(g.name.startswith("joint_") for g in geoms)
+
+
+def test_mimic_followers_are_drawn_where_the_coupling_puts_them():
+    # tests/data/mimic_arm.urdf: 3 coordinates, 7 tree joints; the viewer places the
+    # whole tree at q_t = G q + o (the continuous roll as its angle)
+    from regressor_ctrl.dynamics import RobotModel
+
+    arm = RobotModel.from_urdf(Path(__file__).parent / "data" / "mimic_arm.urdf")
+    q = np.array([0.3, -0.8, 0.015])
+    with time_limit(30), MeshcatViewer(arm, ghost=False) as viewer:
+        viewer.display(q)
+        q_tree = viewer.last_tree_q
+    expected = [0.3, -0.8, 0.6, 1.1, 0.015, -0.015, 0.0175]  # wrist, roll, fingers, pad
+    np.testing.assert_allclose(q_tree, expected, rtol=0, atol=1e-15)

@@ -40,6 +40,7 @@ import numpy as np
 
 from .exceptions import (
     InvalidInputError,
+    MimicJointError,
     RegressorCtrlError,
     SimulationDivergedError,
     UnknownNameError,
@@ -385,6 +386,28 @@ def _cmd_case_study(args: argparse.Namespace) -> int:
 
 
 # --- simulate --------------------------------------------------------------------------
+def _mimic_message(err: MimicJointError, locked: Sequence[str] | None) -> str:
+    """Say the library's mimic error in command-line terms (``--locked-joints a b``)."""
+    followers = ", ".join(repr(f) for f in err.followers)
+    leaders = ", ".join(repr(f) for f in err.leaders)
+    given = list(locked or ())
+    if set(err.followers) <= set(given):  # followers locked without their leaders
+        fix = [n for n in given if n not in err.followers] + list(err.leaders)
+        one, one_leader = len(err.followers) == 1, len(err.leaders) == 1
+        return (
+            f"{followers} {'mimics' if one else 'mimic'} {leaders}, which "
+            f"{'stays' if one_leader else 'stay'} free: a mimic follower cannot be locked "
+            f"alone; lock {'its leader' if one_leader else 'the leaders'}, which also locks "
+            f"the followers: --locked-joints {' '.join(dict.fromkeys(fix))}"
+        )
+    fix = given + list(err.followers)
+    return (
+        f"mimic joint(s) {followers} copy {leaders}, not a moving joint of the robot "
+        f"(absent from the URDF, fixed, or locked); fix the file's <mimic joint=...> "
+        f"names, or lock the followers: --locked-joints {' '.join(dict.fromkeys(fix))}"
+    )
+
+
 def _feedback_gains(args: argparse.Namespace, nominal: Any) -> tuple[np.ndarray, np.ndarray]:
     """``(Kp, Kd)`` matrices: the user's scalars times I, or scaled by the nominal ``H(q0)``.
 
@@ -464,7 +487,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         )
 
     out = prepare_output_folder(args.out)
-    nominal, urdf = load_robot(args.robot, args.locked_joints, fixed_base=args.fixed_base)
+    try:
+        nominal, urdf = load_robot(args.robot, args.locked_joints, fixed_base=args.fixed_base)
+    except MimicJointError as err:
+        raise InvalidInputError(_mimic_message(err, args.locked_joints)) from None
     _require_joint_coordinates(args.robot, nominal)
     plant = nominal
     if args.payload_link:

@@ -19,6 +19,7 @@ __all__ = [
     "InertiaError",
     "InvalidInputError",
     "JointMappingError",
+    "MimicJointError",
     "MissingDependencyError",
     "MjcfError",
     "ModelError",
@@ -272,6 +273,25 @@ class MissingDependencyError(RegressorCtrlError, ImportError):
         super().__init__(
             f"{feature} needs the {package!r} package: pip install 'regressor_ctrl[{extra}]'"
         )
+
+
+class MimicJointError(ModelError):
+    """Mimic joints (``q_f = m q_l + o``) used in a way the coupling forbids.
+
+    E.g. a follower locked while its leader moves. The message lists every follower
+    concerned at once.
+
+    Attributes
+    ----------
+    followers : tuple of str
+        The followers concerned.
+    leaders : tuple of str
+        Their (ultimate) leaders, sorted; locking these locks their followers too.
+    """
+
+    def __init__(self, followers: Sequence[str], leaders: Sequence[str], reason: str):
+        self.followers, self.leaders = tuple(followers), tuple(leaders)
+        super().__init__(reason)
 
 
 # --- closed kinematic chains ------------------------------------------------------------

@@ -224,9 +224,9 @@ def load_robot(
 def start_configuration(model: Any) -> np.ndarray:
     """Middle of the joint limits (tree models) or the model's neutral configuration, (nq,)."""
     q0 = np.asarray(model.neutral_configuration(), dtype=float)
-    pm = getattr(model, "pinocchio_model", None)
-    if pm is not None and pm.nq == model.nq and not hasattr(model, "tree_configuration"):
-        lo, hi = np.asarray(pm.lowerPositionLimit), np.asarray(pm.upperPositionLimit)
+    limits = getattr(model, "position_limits", None)  # RobotModel (closed chains: none)
+    if limits is not None and model.nq == model.nv:
+        lo, hi = (np.asarray(x, dtype=float) for x in limits)
         bounded = np.isfinite(lo) & np.isfinite(hi) & (np.abs(lo) < 1e10) & (np.abs(hi) < 1e10)
         q0 = np.where(bounded, 0.5 * (lo + hi), q0)
     return q0

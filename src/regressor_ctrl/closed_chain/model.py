@@ -34,6 +34,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import as_vector
+from ..dynamics.mimic import MimicJoint
 from ..exceptions import InvalidInputError, ModelError
 from .closure import LoopClosure
 from .reduction import LoopReduction, ReducedKinematics
@@ -84,6 +85,7 @@ class ClosedChainModel:
         independent_joints: Sequence[str] | None = None,
         reference: np.ndarray | None = None,
         check_limits: bool = True,
+        mimic: Sequence[MimicJoint] = (),
     ) -> ClosedChainModel:
         """Close ``tree`` with ``closures``.
 
@@ -99,6 +101,8 @@ class ClosedChainModel:
             Tree configuration selecting the assembly branch (default: mid-limits).
         check_limits : bool
             Reject configurations where a dependent joint leaves its limits (default).
+        mimic : sequence of MimicJoint
+            Mimic couplings of the tree (its followers free), closed with the loops.
 
         Raises
         ------
@@ -112,6 +116,7 @@ class ClosedChainModel:
             independent_joints=independent_joints,
             reference=reference,
             check_limits=check_limits,
+            mimic=mimic,
         )
         return cls(tree, reduction)
 
@@ -253,6 +258,8 @@ class ClosedChainModel:
 
     def closure_residual(self, q_tree: Any) -> np.ndarray:
         """``Phi(qt)``: gap between the closure points (m), shape ``(3 * n_closures,)``.
+
+        Followed by one row ``q_f - mult q_l - o`` per mimic coupling (rad or m), if any.
 
         ``q_tree`` is a tree configuration, shape ``(n,)`` (rad or m).
         """
@@ -406,6 +413,13 @@ class ClosedChainModel:
         """
         if not mu > 0:
             raise InvalidInputError(f"mu must be positive (1e-8..1e-6), got {mu!r}")
+        if self.reduction.mimic:
+            raise ModelError(
+                f"{self.name!r} couples mimic joints "
+                f"({', '.join(m.follower for m in self.reduction.mimic)}), which "
+                "Pinocchio's constraintDynamics cannot express; simulate it with "
+                "dynamics='reduced'"
+            )
         kin = self._kin(q)
         v, tau = self._v("v", v), self._v("tau", tau)
         pm, data, cmodels, cdatas = self._constraint_setup()

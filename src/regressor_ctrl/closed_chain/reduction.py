@@ -9,7 +9,11 @@ closure function and its Jacobian are
     \Phi(q_t) = \big[p_{A,c}(q_t) - p_{B,c}(q_t)\big]_c \in \mathbb{R}^{3m},\qquad
     J(q_t) = \partial\Phi/\partial q_t \in \mathbb{R}^{3m\times n}
 
-(differences of LOCAL_WORLD_ALIGNED linear Jacobians). ``k`` independent joints (index set
+(differences of LOCAL_WORLD_ALIGNED linear Jacobians). Mimic couplings of the tree
+(URDF ``<mimic>``, ``q_f = mult q_l + o``) join ``Phi`` as linear rows
+``q_f - mult q_l - o``: constant Jacobian rows, zero ``Jdot`` and drift, so loops and
+mimic joints are reduced together (``Phi`` then has ``3 m_c + m_m`` rows, written ``3m``
+below; the followers are dependent joints). ``k`` independent joints (index set
 ``i``, selection ``E_i``) are the closed chain's coordinates ``q = E_i qt``; the others
 (``d``) are dependent.
 
@@ -41,10 +45,12 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import as_vector
+from ..dynamics.mimic import MimicJoint
 from ..exceptions import (
     ClosureError,
     ClosureNotSatisfiableError,
     ConfigurationOutOfRangeError,
+    MimicJointError,
     UnderdeterminedClosureError,
     UnknownNameError,
     UnsupportedJointError,
@@ -142,6 +148,7 @@ class LoopReduction:
         reference: np.ndarray | None = None,
         check_limits: bool = True,
         max_step: float = 0.2,
+        mimic: Sequence[MimicJoint] = (),
     ) -> None:
         closures = list(closures)
         if not closures:
@@ -162,8 +169,9 @@ class LoopReduction:
             self.model.names[j] for j in range(1, self.model.njoints)
         ]
         self._point_frames = [self._add_point_frames(c) for c in self.closures]
+        self._mimic_rows(mimic)
         self.data = self.model.createData()
-        self.m = 3 * len(self.closures)
+        self.m = 3 * len(self.closures) + len(self.mimic)
         self.check_limits = bool(check_limits)
         self.max_step = float(max_step)
         self.lower = np.array(self.model.lowerPositionLimit, dtype=float)
@@ -232,6 +240,32 @@ class LoopReduction:
         self._cache: OrderedDict[bytes, ReducedKinematics] = OrderedDict()
 
     # --- construction helpers -------------------------------------------------------
+    def _mimic_rows(self, mimic: Sequence[MimicJoint]) -> None:
+        """Rows ``A qt - b = 0`` of the mimic couplings ``q_f - m q_l - o = 0``."""
+        kept = [m for m in mimic if m.follower in self.joint_names]
+        orphans = [m for m in kept if m.leader not in self.joint_names]
+        if orphans:
+            followers = [m.follower for m in orphans]
+            leaders = sorted({m.leader for m in orphans})
+            raise MimicJointError(
+                followers,
+                leaders,
+                f"mimic joint(s) {', '.join(map(repr, followers))} copy "
+                f"{', '.join(map(repr, leaders))}, not a moving joint of the tree (absent "
+                "from the URDF, fixed, or locked), so the coupling cannot be applied; fix "
+                f'the <mimic joint="..."> names, or lock the followers '
+                f"(locked_joints={followers!r})",
+            )
+        #: The mimic couplings closing the tree beside the point closures.
+        self.mimic: tuple[MimicJoint, ...] = tuple(kept)
+        A = np.zeros((len(kept), self.n))
+        for r, m in enumerate(kept):
+            A[r, self.joint_names.index(m.follower)] += 1.0
+            A[r, self.joint_names.index(m.leader)] -= m.multiplier
+        self._mimic_A = A
+        self._mimic_b = np.array([m.offset for m in kept], dtype=float)
+        self._followers = {m.follower for m in kept}
+
     def _add_point_frames(self, closure: LoopClosure) -> tuple[int, int]:
         bodies = [f.name for f in self.model.frames if f.type == pin.FrameType.BODY]
         ids = []
@@ -268,7 +302,11 @@ class LoopReduction:
                     "a <loop_closure>, or pass independent_joints"
                 )
             in_loop = self._loop_joints()
-            extra = [name for i, name in enumerate(self.joint_names) if i not in in_loop]
+            extra = [
+                name
+                for i, name in enumerate(self.joint_names)
+                if i not in in_loop and name not in self._followers
+            ]
             declared += [j for j in extra if j not in declared]
         else:
             declared = list(independent_joints)
@@ -328,7 +366,10 @@ class LoopReduction:
 
     # --- kinematics of the closure --------------------------------------------------
     def closure_residual(self, qt: np.ndarray) -> np.ndarray:
-        """``Phi(qt) = [p_A - p_B]`` stacked over closures (m), shape ``(3m,)``.
+        """``Phi(qt) = [p_A - p_B, q_f - mult q_l - o]``, shape ``(3 m_c + m_m,)``.
+
+        The point gaps (m) stacked over closures, then one row per mimic coupling (rad
+        or m).
 
         ``qt`` is a tree configuration, shape ``(n,)`` (rad or m).
         """
@@ -338,6 +379,7 @@ class LoopReduction:
                 self.data.oMf[a].translation - self.data.oMf[b].translation
                 for a, b in self._point_frames
             ]
+            + [self._mimic_A @ qt - self._mimic_b]
         )
 
     def constraint_jacobian(self, qt: np.ndarray) -> np.ndarray:
@@ -356,6 +398,7 @@ class LoopReduction:
                 - pin.getFrameJacobian(self.model, self.data, b, _LWA)[:3]
                 for a, b in self._point_frames
             ]
+            + [self._mimic_A]
         )
 
     def jacobian_time_variation(self, qt: np.ndarray, vt: np.ndarray) -> np.ndarray:
@@ -371,6 +414,7 @@ class LoopReduction:
                 - pin.getFrameJacobianTimeVariation(self.model, self.data, b, _LWA)[:3]
                 for a, b in self._point_frames
             ]
+            + [np.zeros_like(self._mimic_A)]  # the mimic rows are constant
         )
 
     def drift(self, qt: np.ndarray, vt: np.ndarray) -> np.ndarray:
@@ -385,6 +429,7 @@ class LoopReduction:
                 - pin.getFrameClassicalAcceleration(self.model, self.data, b, _LWA).linear
                 for a, b in self._point_frames
             ]
+            + [np.zeros(len(self.mimic))]
         )
 
     def hessian_product(self, qt: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:

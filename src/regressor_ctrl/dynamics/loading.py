@@ -8,7 +8,9 @@ or an :class:`~regressor_ctrl.exceptions.UnknownNameError` (unknown joint to loc
 
 from __future__ import annotations
 
+import math
 import os
+import re
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -17,15 +19,20 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import UnknownNameError, UnknownRobotError, UnsupportedJointError, UrdfError
+from ..exceptions import MimicJointError, UnknownNameError, UnknownRobotError, UrdfError
+from .mimic import MimicJoint, parse_mimic_joints, resolve_chains
 
 __all__ = [
     "DEFAULT_LOCKED_JOINTS",
     "LoadedUrdf",
+    "UrdfDocument",
     "example_robot_names",
     "load_example_robot_data",
     "load_urdf",
     "lock_joints",
+    "mimic_joints",
+    "parse_urdf",
+    "parse_xml",
 ]
 
 #: Joints locked by default when a robot is loaded by name (the Panda's two fingers: the
@@ -37,22 +44,64 @@ DEFAULT_LOCKED_JOINTS: dict[str, tuple[str, ...]] = {
 
 
 @dataclass(frozen=True)
+class UrdfDocument:
+    """A URDF read and parsed once: its text, its XML tree and what Pinocchio ignores.
+
+    Build it with :func:`parse_urdf`. Every loader branches on what was parsed here
+    (mimic joints, ``<loop_closure>`` elements), never on the text.
+
+    Attributes
+    ----------
+    xml_text : str
+        The URDF text, as given (Pinocchio parses this).
+    source : str
+        The path, or ``"<xml string>"``.
+    root : xml.etree.ElementTree.Element
+        The ``<robot>`` element.
+    mimic : tuple of MimicJoint
+        The ``<mimic>`` declarations, in file order.
+    """
+
+    xml_text: str
+    source: str
+    root: ET.Element
+    mimic: tuple[MimicJoint, ...]
+
+    @property
+    def path(self) -> Path | None:
+        """The URDF file as an absolute path, or ``None`` for an XML string."""
+        return None if self.source == _XML_SOURCE else Path(os.path.abspath(self.source))
+
+    @property
+    def has_loop_closures(self) -> bool:
+        """Whether ``<loop_closure>`` elements sit directly under ``<robot>``."""
+        return self.root.find("loop_closure") is not None
+
+
+@dataclass(frozen=True)
 class LoadedUrdf:
-    """A parsed URDF.
+    """A parsed URDF and its Pinocchio tree.
 
     Attributes
     ----------
     model : pinocchio.Model
-        The kinematic tree (joints locked and root joint added as asked).
+        The kinematic tree (joints locked and root joint added as asked); mimic followers
+        are ordinary joints of it.
     xml_text : str
         The URDF text (for extensions such as ``<loop_closure>`` that urdfdom ignores).
     source : str
         The path, or ``"<xml string>"``.
+    mimic : tuple of MimicJoint
+        The mimic declarations whose follower is still a joint of ``model`` (not locked).
+    document : UrdfDocument or None
+        The parsed file.
     """
 
     model: pin.Model
     xml_text: str
     source: str
+    mimic: tuple[MimicJoint, ...] = ()
+    document: UrdfDocument | None = None
 
     @property
     def path(self) -> Path | None:
@@ -89,41 +138,70 @@ def _read_source(urdf: str | os.PathLike) -> tuple[str, str]:
     )
 
 
-def _check_xml(xml_text: str, source: str) -> None:
+# An element or attribute name with a namespace prefix: <gazebo:plugin, xacro:if="...".
+_PREFIX = re.compile(r"[<\s/]([A-Za-z_][\w.-]*):[A-Za-z_][\w.-]*")
+_ROOT_TAG = re.compile(r"<robot\b")
+
+
+def _declare_prefixes(xml_text: str) -> str:
+    """Declare every namespace prefix used in ``xml_text`` on its ``<robot>`` element.
+
+    urdfdom (TinyXML) is not namespace-aware and accepts ``<sensor:camera>`` or
+    ``xacro:`` attributes that no ``xmlns:`` declares; ElementTree rejects them ("unbound
+    prefix"). Prefixes without a declaration get a placeholder URI (``urn:undeclared:P``),
+    which changes nothing the loaders read (they look at un-prefixed URDF elements only).
+    """
+    declared = set(re.findall(r"xmlns:([A-Za-z_][\w.-]*)\s*=", xml_text))
+    used = {p for p in _PREFIX.findall(xml_text) if p != "xmlns" and p != "xml"}
+    missing = sorted(used - declared)
+    if not missing:
+        return xml_text
+    decl = "".join(f' xmlns:{p}="urn:undeclared:{p}"' for p in missing)
+    return _ROOT_TAG.sub(lambda m: m.group(0) + decl, xml_text, count=1)
+
+
+def parse_xml(xml_text: str, source: str) -> ET.Element:
+    """Parse URDF text into its ``<robot>`` element (undeclared prefixes tolerated).
+
+    Raises
+    ------
+    UrdfError
+        Malformed XML, or a root element other than ``<robot>``.
+    """
     try:
         root = ET.fromstring(xml_text)
     except ET.ParseError as exc:
-        raise UrdfError(source, f"malformed XML ({exc}); fix the XML syntax") from None
+        if "unbound prefix" not in str(exc):
+            raise UrdfError(source, f"malformed XML ({exc}); fix the XML syntax") from None
+        try:
+            root = ET.fromstring(_declare_prefixes(xml_text))
+        except ET.ParseError as exc2:
+            raise UrdfError(source, f"malformed XML ({exc2}); fix the XML syntax") from None
     if root.tag != "robot":
         raise UrdfError(source, f"root element is <{root.tag}>, a URDF needs <robot>")
+    return root
+
+
+def parse_urdf(urdf: str | os.PathLike | UrdfDocument) -> UrdfDocument:
+    """Read and parse a URDF file or XML string once.
+
+    Raises
+    ------
+    UrdfError
+        Missing file, malformed XML, a root other than ``<robot>``, a malformed
+        ``<mimic>``.
+    """
+    if isinstance(urdf, UrdfDocument):
+        return urdf
+    xml_text, source = _read_source(urdf)
+    root = parse_xml(xml_text, source)
+    return UrdfDocument(xml_text, source, root, parse_mimic_joints(root, source))
 
 
 def mimic_joints(xml_text: str) -> dict[str, str]:
     """Joints of a URDF that declare ``<mimic joint="leader"/>``: ``{name: leader}``."""
-    root = ET.fromstring(xml_text)
-    return {
-        joint.get("name", ""): mimic.get("joint", "")
-        for joint in root.iter("joint")
-        if (mimic := joint.find("mimic")) is not None
-    }
-
-
-def _reject_free_mimic_joints(model: pin.Model, xml_text: str) -> None:
-    """Raise if a mimic joint is still a degree of freedom of ``model``.
-
-    Pinocchio's URDF parser turns a ``<mimic>`` joint into an independent joint and its
-    regressors do not support mimic couplings, so keeping one would give dynamics that
-    are silently wrong. Locking it is the supported way.
-    """
-    for name, leader in mimic_joints(xml_text).items():
-        if model.existJointName(name):
-            raise UnsupportedJointError(
-                name,
-                "mimic",
-                f"it copies joint {leader!r}, a coupling the regressor cannot express "
-                f"(treated as independent it would give wrong dynamics); lock it with "
-                f"locked_joints=[{name!r}]",
-            )
+    root = parse_xml(xml_text, _XML_SOURCE)
+    return {m.follower: m.leader for m in parse_mimic_joints(root)}
 
 
 def lock_joints(
@@ -160,8 +238,69 @@ def lock_joints(
     return pin.buildReducedModel(model, sorted(set(ids)), np.asarray(q_ref, dtype=np.float64))
 
 
+def _lock_with_followers(
+    model: pin.Model, locked: Sequence[str], mimics: Sequence[MimicJoint], source: str
+) -> pin.Model:
+    """Lock ``locked`` and every follower of a locked leader, followers where they mimic.
+
+    A locked leader sits at its neutral value 0, so each follower is locked at its
+    (chain-composed) offset. Locking a follower whose leader stays free is refused: the
+    coupling would be broken.
+    """
+    locked = [locked] if isinstance(locked, str) else list(locked)
+    if not locked:
+        return model
+    available = [model.names[i] for i in range(1, model.njoints)]
+    for name in locked:
+        if not isinstance(name, str) or name not in available:
+            raise UnknownNameError("joint", str(name), available)
+    resolved = {
+        f: m for f, m in resolve_chains(mimics, source).items() if model.existJointName(f)
+    }
+    chosen = set(locked)
+    alone = [
+        f
+        for f in locked
+        if f in resolved
+        and resolved[f].leader not in chosen
+        and model.existJointName(resolved[f].leader)
+    ]
+    if alone:
+        leaders = sorted({resolved[f].leader for f in alone})
+        followers_of = {
+            lead: [f for f, m in resolved.items() if m.leader == lead] for lead in leaders
+        }
+        raise MimicJointError(
+            alone,
+            leaders,
+            f"{_names(alone)} {'mimics' if len(alone) == 1 else 'mimic'} "
+            f"{_names(leaders)}, which stays free: a follower cannot be locked alone. "
+            f"Lock the leader instead (locked_joints={leaders!r} also locks "
+            + "; ".join(
+                f"{lead!r}'s followers {_names(fs)}" for lead, fs in followers_of.items()
+            )
+            + "), or keep the follower free",
+        )
+    names = list(
+        dict.fromkeys([*locked, *(f for f, m in resolved.items() if m.leader in chosen)])
+    )
+    q_ref = np.array(pin.neutral(model))
+    for f in names:
+        if f in resolved:
+            jm = model.joints[model.getJointId(f)]
+            o = resolved[f].offset
+            q_ref[jm.idx_q : jm.idx_q + jm.nq] = (
+                [math.cos(o), math.sin(o)] if jm.nq == 2 else o
+            )
+    return lock_joints(model, names, q_ref)
+
+
+def _names(names: Sequence[str]) -> str:
+    return ", ".join(repr(n) for n in names)
+
+
 def load_urdf(
-    urdf: str | os.PathLike,
+    urdf: str | os.PathLike | UrdfDocument,
     *,
     locked_joints: Sequence[str] = (),
     floating_base: bool = False,
@@ -171,10 +310,12 @@ def load_urdf(
 
     Parameters
     ----------
-    urdf : str or os.PathLike
-        Path to a ``.urdf`` file, or the URDF XML text (a string starting with ``<``).
+    urdf : str, os.PathLike or UrdfDocument
+        Path to a ``.urdf`` file, the URDF XML text (a string starting with ``<``), or a
+        document from :func:`parse_urdf`.
     locked_joints : sequence of str
-        Joints to lock at their neutral position (see :func:`lock_joints`).
+        Joints to lock at their neutral position (see :func:`lock_joints`). A mimic
+        leader locks its followers too (at the value the coupling gives them).
     floating_base : bool
         Add a 6-DoF free-flyer root joint (``pinocchio.JointModelFreeFlyer``) named
         ``"root_joint"``.
@@ -182,32 +323,39 @@ def load_urdf(
         Unused by the dynamics (meshes are not loaded); accepted for symmetry with the
         visualisation loaders.
 
+    Returns
+    -------
+    LoadedUrdf
+        The tree, with the free mimic followers as ordinary joints and their couplings
+        in ``mimic`` (:class:`~regressor_ctrl.dynamics.RobotModel` reduces them).
+
     Raises
     ------
     UrdfError
         Missing file, malformed XML, or a URDF that urdfdom rejects.
     UnknownNameError
         A locked joint that is not in the file.
-    UnsupportedJointError
-        A ``<mimic>`` joint that is not locked.
+    MimicJointError
+        A mimic follower locked while its leader stays free (every such follower listed).
     """
     del package_dirs  # meshes are not needed for dynamics
-    xml_text, source = _read_source(urdf)
-    _check_xml(xml_text, source)
+    doc = parse_urdf(urdf)
     try:
         if floating_base:
-            model = pin.buildModelFromXML(xml_text, pin.JointModelFreeFlyer(), "root_joint")
+            model = pin.buildModelFromXML(
+                doc.xml_text, pin.JointModelFreeFlyer(), "root_joint"
+            )
         else:
-            model = pin.buildModelFromXML(xml_text)
+            model = pin.buildModelFromXML(doc.xml_text)
     except (ValueError, RuntimeError) as exc:
         raise UrdfError(
-            source,
+            doc.source,
             f"not a valid URDF ({str(exc).strip()}); check that every <joint> has <parent>, "
             "<child> and, for revolute/prismatic joints, <limit>",
         ) from None
-    model = lock_joints(model, locked_joints)
-    _reject_free_mimic_joints(model, xml_text)
-    return LoadedUrdf(model, xml_text, source)
+    model = _lock_with_followers(model, locked_joints, doc.mimic, doc.source)
+    free = tuple(m for m in doc.mimic if model.existJointName(m.follower))
+    return LoadedUrdf(model, doc.xml_text, doc.source, free, doc)
 
 
 def example_robot_names() -> list[str]:

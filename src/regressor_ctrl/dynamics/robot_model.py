@@ -52,6 +52,7 @@ from .inertial import (
     set_model_inertial_parameters,
 )
 from .loading import LoadedUrdf, load_example_robot_data, load_urdf
+from .mimic import MimicCoupling, MimicJoint
 from .slotine_li import SlotineLiRegressor
 
 __all__ = ["RobotModel"]
@@ -134,6 +135,7 @@ class RobotModel:
         urdf_path: str | os.PathLike | None = None,
         urdf_xml: str | None = None,
         continuous_joints: Sequence[str] = (),
+        mimic: Sequence[MimicJoint] = (),
     ):
         if not isinstance(model, pin.Model):
             raise ModelError(f"expected a pinocchio.Model, got {type(model).__name__}")
@@ -159,15 +161,30 @@ class RobotModel:
             )
         self._sl = SlotineLiRegressor(model, self.pinocchio_data)
         self.regressor_path = "fast" if self._sl.fast_valid else "general"
-        self._nq, self._nv = model.nq, model.nv
+        # mimic followers are joints of the tree, reduced by the constant map of .mimic
+        self._mimic = MimicCoupling(model, mimic) if mimic else None
+        if self._mimic is not None and not self._mimic.followers:
+            self._mimic = None
+        #: The mimic couplings reduced in this model: each follower with its ultimate
+        #: leader, ``q_follower = multiplier * q_leader + offset`` (empty without).
+        self.mimic_joints: tuple[MimicJoint, ...] = (
+            () if self._mimic is None else tuple(self._mimic.followers.values())
+        )
+        self._nq_t, self._nv_t = model.nq, model.nv
+        kept = range(1, model.njoints) if self._mimic is None else self._mimic.kept_joints
+        self._nq = model.nq if self._mimic is None else self._mimic.nq
+        self._nv = model.nv if self._mimic is None else self._mimic.nv
         self._nb = model.njoints - 1
         self._n_inertial = N_INERTIAL * self._nb
-        self._joint_names = [model.names[j] for j in range(1, model.njoints)]
-        self._dof_names = []
+        self._joint_names = [model.names[j] for j in kept]
+        tree_dofs: list[str] = []
         for j in range(1, model.njoints):
             nvj = model.joints[j].nv
             jn = model.names[j]
-            self._dof_names += [jn] if nvj == 1 else [f"{jn}[{k}]" for k in range(nvj)]
+            tree_dofs += [jn] if nvj == 1 else [f"{jn}[{k}]" for k in range(nvj)]
+        self._dof_names = (
+            tree_dofs if self._mimic is None else [tree_dofs[i] for i in self._mimic.kept_v]
+        )
         self._link_names = body_names(model)
         extra_values = {
             "armature": np.array(model.armature, dtype=np.float64),
@@ -178,22 +195,28 @@ class RobotModel:
             [model_inertial_parameters(model)] + [extra_values[k] for k in self.extra_columns]
         )
         self._parameters.setflags(write=False)
+        # extra columns belong to every tree DoF (a follower's rotor and friction too)
         self._parameter_names = inertial_parameter_names(self._link_names) + (
-            extra_parameter_names(self.extra_columns, self._dof_names)
+            extra_parameter_names(self.extra_columns, tree_dofs)
         )
         self._n_params = self._parameters.shape[0]
         self._col = {
-            k: self._n_inertial + i * self._nv for i, k in enumerate(self.extra_columns)
+            k: self._n_inertial + i * self._nv_t for i, k in enumerate(self.extra_columns)
         }
         self._viscous = extra_values["viscous"] if "viscous" in self.extra_columns else None
         self._coulomb = extra_values["coulomb"] if "coulomb" in self.extra_columns else None
-        self._dofs = np.arange(self._nv)
+        self._dofs = np.arange(self._nv_t)
         self._frame_names = [f.name for f in model.frames]
         # hot-path constants of regressor(), one attribute (None: no hot path): the two
         # models, the data, zero acceleration, 1/4 as a vector (an array-array multiply
         # is cheaper than array-scalar; the product is bit-identical) and two work
         # vectors (Pinocchio copies its inputs, so they are free again after each call)
-        hot = self._sl.fast_valid and not self.extra_columns and self._nq == self._nv
+        hot = (
+            self._sl.fast_valid
+            and not self.extra_columns
+            and self._nq == self._nv
+            and self._mimic is None
+        )
         self._shape = (self._nv,)
         nv = self._nv
         self._fast = (
@@ -252,12 +275,15 @@ class RobotModel:
             floating_base=floating_base,
             package_dirs=package_dirs,
         )
-        tree = cls._build(loaded, extra_columns, gravity, None)
         if "<loop_closure" in loaded.xml_text:
             from regressor_ctrl.closed_chain import ClosedChainModel, parse_loop_closures
 
-            return ClosedChainModel.from_tree(tree, parse_loop_closures(loaded.xml_text))
-        return tree
+            # mimic couplings join the loop closures as linear constraints of the tree
+            tree = cls._build(loaded, extra_columns, gravity, None, reduce_mimic=False)
+            return ClosedChainModel.from_tree(
+                tree, parse_loop_closures(loaded.xml_text), mimic=loaded.mimic
+            )
+        return cls._build(loaded, extra_columns, gravity, None)
 
     @classmethod
     def from_mjcf(
@@ -305,9 +331,10 @@ class RobotModel:
     ) -> RobotModel:
         """Load a robot of ``example-robot-data`` by name (e.g. "ur5", "panda").
 
-        ``"panda"`` has its two finger joints locked by default (7 DoF); the second finger
-        mimics the first, so ``locked_joints=["panda_finger_joint2"]`` keeps one finger
-        (8 DoF) and ``locked_joints=()`` raises :class:`UnsupportedJointError`. See
+        ``"panda"`` has its two finger joints locked by default (7 DoF, the arm people
+        mean by "panda"); the second finger mimics the first, so ``locked_joints=()``
+        gives 8 DoF (one coordinate for both fingers), and locking the follower
+        ``panda_finger_joint2`` alone raises :class:`MimicJointError`. See
         :func:`.loading.load_example_robot_data`.
 
         Raises
@@ -363,7 +390,13 @@ class RobotModel:
 
     @classmethod
     def _build(
-        cls, loaded: LoadedUrdf, extra_columns: Iterable[str], gravity: Any, name: str | None
+        cls,
+        loaded: LoadedUrdf,
+        extra_columns: Iterable[str],
+        gravity: Any,
+        name: str | None,
+        *,
+        reduce_mimic: bool = True,
     ) -> RobotModel:
         model = loaded.model
         if gravity is not None:
@@ -374,6 +407,7 @@ class RobotModel:
             name=name,
             urdf_path=loaded.path,
             urdf_xml=loaded.xml_text,
+            mimic=loaded.mimic if reduce_mimic else (),
         )
 
     # ------------------------------------------------------------------ descriptions
@@ -430,8 +464,11 @@ class RobotModel:
 
     # ------------------------------------------------------------------ validation
     def _q(self, q: Any) -> np.ndarray:
+        """Validate ``q`` (shape ``(nq,)``) and return the TREE configuration."""
         q = _vector("q", q, self._nq)
-        if self._nq != self._nv and not pin.isNormalized(self.pinocchio_model, q, 1e-6):
+        if self._mimic is not None:
+            q = self._mimic.tree_configuration(q)
+        if self._nq_t != self._nv_t and not pin.isNormalized(self.pinocchio_model, q, 1e-6):
             raise InvalidInputError(
                 "q is not a valid configuration: its unit quaternions / (cos, sin) pairs "
                 "are not normalised; use pinocchio.normalize or random_configuration()"
@@ -439,7 +476,71 @@ class RobotModel:
         return q
 
     def _v(self, name: str, x: Any) -> np.ndarray:
-        return _vector(name, x, self._nv)
+        """Validate a velocity-like vector (shape ``(nv,)``); return the tree's ``G x``."""
+        x = _vector(name, x, self._nv)
+        return x if self._mimic is None else self._mimic.tree_velocity(x)
+
+    def _reduce(self, x: np.ndarray) -> np.ndarray:
+        """``G^T x`` for tree torques ``(nv_t,)`` or regressor rows ``(nv_t, p)``."""
+        return x if self._mimic is None else self._mimic.reduce_torque(x)
+
+    def _reduce_matrix(self, M: np.ndarray) -> np.ndarray:
+        """``G^T M G`` for a tree matrix ``(nv_t, nv_t)``."""
+        if self._mimic is None:
+            return M
+        G = self._mimic.G_v
+        return G.T @ M @ G
+
+    # ------------------------------------------------------------------ coordinates
+    def tree_configuration(self, q: Any) -> np.ndarray:
+        """Return the configuration of :attr:`pinocchio_model` at ``q``, ``(pinocchio nq,)``.
+
+        ``q`` itself (a copy) without mimic joints; with them ``q_t = G q + o``: every
+        follower where its coupling puts it (the viewer draws this).
+        """
+        return np.array(self._q(q))
+
+    def velocity_map(self, q: Any = None) -> np.ndarray:
+        """``G = dq_t/dq`` with ``v_t = G v``, shape ``(pinocchio nv, nv)`` (constant).
+
+        The identity without mimic joints; ``q`` is accepted for symmetry with
+        ``ClosedChainModel.velocity_map`` and ignored.
+        """
+        del q
+        return np.eye(self._nv) if self._mimic is None else np.array(self._mimic.G_v)
+
+    @property
+    def position_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(lower, upper)`` limits of ``q`` (rad or m), each shape ``(nq,)``.
+
+        The URDF's limits (``+-1.8e308`` where a joint has none: continuous joints and
+        hand-built models); a mimic leader's range is narrowed to where every follower
+        stays within its own limits.
+        """
+        lo, hi = self._tree_limits()
+        if self._mimic is None:
+            return lo, hi
+        return lo[self._mimic.kept_q], hi[self._mimic.kept_q]
+
+    def _tree_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        model = self.pinocchio_model
+        lo = np.array(model.lowerPositionLimit, dtype=np.float64)
+        hi = np.array(model.upperPositionLimit, dtype=np.float64)
+        if self._mimic is None:
+            return lo, hi
+        for m in self._mimic.followers.values():
+            iq_f = model.idx_qs[model.getJointId(m.follower)]
+            iq_l = model.idx_qs[model.getJointId(m.leader)]
+            if _unbounded(lo[iq_f : iq_f + 1], hi[iq_f : iq_f + 1])[0] or m.multiplier == 0:
+                continue
+            a, b = (lo[iq_f] - m.offset) / m.multiplier, (hi[iq_f] - m.offset) / m.multiplier
+            a, b = min(a, b), max(a, b)
+            leader_free = _unbounded(lo[iq_l : iq_l + 1], hi[iq_l : iq_l + 1])[0]
+            new_lo = a if leader_free else max(lo[iq_l], a)
+            new_hi = b if leader_free else min(hi[iq_l], b)
+            if new_lo < new_hi:  # an empty intersection keeps the leader's own range
+                lo[iq_l], hi[iq_l] = new_lo, new_hi
+        return lo, hi
 
     # ------------------------------------------------------------------ regressor
     def regressor(
@@ -493,7 +594,7 @@ class RobotModel:
         return self._regressor_checked(q, v, vr, ar, path)
 
     def _regressor_checked(self, q: Any, v: Any, vr: Any, ar: Any, path: str | None):
-        nv, sl = self._nv, self._sl
+        sl = self._sl
         q, v, vr, ar = self._q(q), self._v("v", v), self._v("vr", vr), self._v("ar", ar)
         if path is None:
             Y = sl.fast(q, v, vr, ar) if sl.fast_valid else sl.general(q, v, vr, ar)
@@ -509,8 +610,8 @@ class RobotModel:
         else:
             raise InvalidInputError(f'path must be None, "fast" or "general", got {path!r}')
         if not self.extra_columns:
-            return Y
-        out = np.zeros((nv, self._n_params))
+            return self._reduce(Y)
+        out = np.zeros((self._nv_t, self._n_params))
         out[:, : self._n_inertial] = Y
         dofs, col = self._dofs, self._col
         if "armature" in col:
@@ -519,7 +620,7 @@ class RobotModel:
             out[dofs, col["viscous"] + dofs] = v
         if "coulomb" in col:
             out[dofs, col["coulomb"] + dofs] = coulomb_phi(v)
-        return out
+        return self._reduce(out)
 
     # ------------------------------------------------------------------ dynamics
     def _friction(self, v: np.ndarray) -> np.ndarray | None:
@@ -535,7 +636,7 @@ class RobotModel:
         """Inertia matrix ``H(q)`` (incl. armature), shape ``(nv, nv)``, symmetric."""
         q = self._q(q)
         M = pin.crba(self.pinocchio_model, self.pinocchio_data, q)
-        return np.triu(M) + np.triu(M, 1).T
+        return self._reduce_matrix(np.triu(M) + np.triu(M, 1).T)
 
     def coriolis_matrix(self, q: Any, v: Any) -> np.ndarray:
         """Skew-consistent Coriolis matrix ``C(q, v)``, shape ``(nv, nv)``.
@@ -543,21 +644,25 @@ class RobotModel:
         ``C v`` is the Coriolis/centrifugal torque and ``dH/dt = C + C^T``.
         """
         q, v = self._q(q), self._v("v", v)
-        return np.array(
-            pin.computeCoriolisMatrix(self.pinocchio_model, self.pinocchio_data, q, v)
+        return self._reduce_matrix(
+            np.array(
+                pin.computeCoriolisMatrix(self.pinocchio_model, self.pinocchio_data, q, v)
+            )
         )
 
     def gravity(self, q: Any) -> np.ndarray:
         """Gravity torque ``g(q)``, shape ``(nv,)`` (N.m or N)."""
         q = self._q(q)
-        return np.array(
-            pin.computeGeneralizedGravity(self.pinocchio_model, self.pinocchio_data, q)
+        return self._reduce(
+            np.array(
+                pin.computeGeneralizedGravity(self.pinocchio_model, self.pinocchio_data, q)
+            )
         )
 
     def friction(self, v: Any) -> np.ndarray:
         """Friction torque ``f(v) = fv v + fc phi(v)`` (extra columns), shape ``(nv,)``."""
         f = self._friction(self._v("v", v))
-        return np.zeros(self._nv) if f is None else f
+        return np.zeros(self._nv) if f is None else self._reduce(f)
 
     def inverse_dynamics(self, q: Any, v: Any, a: Any) -> np.ndarray:
         """Torque ``tau = H a + C v + g + f(v)``, shape ``(nv,)``.
@@ -567,15 +672,24 @@ class RobotModel:
         q, v, a = self._q(q), self._v("v", v), self._v("a", a)
         tau = np.array(pin.rnea(self.pinocchio_model, self.pinocchio_data, q, v, a))
         f = self._friction(v)
-        return tau if f is None else tau + f
+        return self._reduce(tau if f is None else tau + f)
 
     def forward_dynamics(self, q: Any, v: Any, tau: Any) -> np.ndarray:
         """Acceleration ``a = H^-1 (tau - C v - g - f(v))``, shape ``(nv,)`` (ABA)."""
-        q, v, tau = self._q(q), self._v("v", v), self._v("tau", tau)
+        q, v, tau = self._q(q), self._v("v", v), _vector("tau", tau, self._nv)
         f = self._friction(v)
+        model, data = self.pinocchio_model, self.pinocchio_data
+        if self._mimic is None:
+            if f is not None:
+                tau = tau - f
+            return np.array(pin.aba(model, data, q, v, tau))
+        # H_r a = tau - G^T (C_t v_t + g_t + f_t): ABA cannot carry the coupling
+        bias = np.array(pin.rnea(model, data, q, v, np.zeros(self._nv_t)))
         if f is not None:
-            tau = tau - f
-        return np.array(pin.aba(self.pinocchio_model, self.pinocchio_data, q, v, tau))
+            bias = bias + f
+        M = pin.crba(model, data, q)
+        Hr = self._reduce_matrix(np.triu(M) + np.triu(M, 1).T)
+        return np.linalg.solve(Hr, tau - self._reduce(bias))
 
     def with_parameters(self, pi: Any) -> RobotModel:
         """Independent copy with parameter vector ``pi`` (shape ``(p,)``).
@@ -597,7 +711,7 @@ class RobotModel:
         ):
             if kind in self._col:
                 c = self._col[kind]
-                setattr(model, attr, pi[c : c + self._nv].copy())
+                setattr(model, attr, pi[c : c + self._nv_t].copy())
         out = RobotModel(
             model,
             extra_columns=self.extra_columns,
@@ -605,6 +719,7 @@ class RobotModel:
             urdf_path=self.urdf_path,
             urdf_xml=self.urdf_xml,
             continuous_joints=self.continuous_joints,
+            mimic=self.mimic_joints,
         )
         out.mjcf_path = self.mjcf_path
         return out
@@ -650,7 +765,8 @@ class RobotModel:
             fid,
             pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
         )
-        return np.array(J[:3])
+        J = np.array(J[:3])
+        return J if self._mimic is None else J @ self._mimic.G_v
 
     def frame_jacobian_dot_v(self, q: Any, v: Any, frame: str) -> np.ndarray:
         """``dJ/dt @ v`` for :meth:`frame_jacobian`, shape ``(3,)`` (m/s^2).
@@ -660,7 +776,7 @@ class RobotModel:
         fid = self.frame_id(frame)
         q, v = self._q(q), self._v("v", v)
         model, data = self.pinocchio_model, self.pinocchio_data
-        pin.forwardKinematics(model, data, q, v, np.zeros(self._nv))
+        pin.forwardKinematics(model, data, q, v, np.zeros(self._nv_t))
         acc = pin.getFrameClassicalAcceleration(
             model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         )
@@ -686,14 +802,16 @@ class RobotModel:
         dJ = pin.getFrameJacobianTimeVariation(
             model, data, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
         )
-        return np.array(dJ[:3])
+        dJ = np.array(dJ[:3])  # d/dt (J_t G) = Jdot_t G: G is constant
+        return dJ if self._mimic is None else dJ @ self._mimic.G_v
 
     def neutral_configuration(self) -> np.ndarray:
         """Pinocchio's neutral configuration (zero angles, identity quaternions), ``(nq,)``.
 
         It may lie outside the joint limits (e.g. the Panda's joint 4).
         """
-        return np.array(pin.neutral(self.pinocchio_model))
+        q = np.array(pin.neutral(self.pinocchio_model))
+        return q if self._mimic is None else self._mimic.reduced_configuration(q)
 
     def random_configuration(self, rng: np.random.Generator | int | None = None) -> np.ndarray:
         """Draw a random configuration within the joint limits, shape ``(nq,)``.
@@ -712,8 +830,7 @@ class RobotModel:
         """
         rng = np.random.default_rng(rng)
         model = self.pinocchio_model
-        lo = np.asarray(model.lowerPositionLimit, dtype=np.float64)
-        hi = np.asarray(model.upperPositionLimit, dtype=np.float64)
+        lo, hi = self._tree_limits()
         q = np.array(pin.neutral(model))
         for j in range(1, model.njoints):
             jm = model.joints[j]
@@ -736,4 +853,4 @@ class RobotModel:
                 unbounded = _unbounded(a, b)
                 a[unbounded], b[unbounded] = -1.0, 1.0
                 q[sl] = rng.uniform(a, b)
-        return q
+        return q if self._mimic is None else self._mimic.reduced_configuration(q)
