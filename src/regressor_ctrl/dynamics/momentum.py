@@ -146,11 +146,13 @@ def momentum_regressors_newton_euler(model: Any, q: np.ndarray, v: np.ndarray):
     if (
         pm is None
         or tuple(getattr(model, "extra_columns", ("?",)))
-        or hasattr(model, "velocity_map")
+        or hasattr(model, "reduction")  # a closed chain
+        or getattr(model, "mimic_joints", ())  # q is not the tree's
     ):
         raise ModelError(
             "momentum_regressors_newton_euler needs a RobotModel (a Pinocchio tree) without "
-            "extra columns; use momentum_regressor / coriolis_transpose_regressor instead"
+            "extra columns or mimic couplings; use momentum_regressor / "
+            "coriolis_transpose_regressor instead"
         )
     data = model.pinocchio_data
     nb, nv = pm.njoints - 1, pm.nv
