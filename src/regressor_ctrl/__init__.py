@@ -13,7 +13,10 @@ The public API is re-exported here (see ``__all__``); the subpackages show the l
 - :mod:`regressor_ctrl.control`: PD, computed torque, Slotine-Li adaptive (joint and
   Cartesian), adaptation options, sliding-mode term;
 - :mod:`regressor_ctrl.trajectories` and :mod:`regressor_ctrl.simulation`: desired
-  motions, :func:`simulate` with the real arm's imperfections, :class:`SimulationLog`;
+  motions, :func:`simulate` with the real arm's imperfections, :class:`SimulationLog`,
+  the :class:`Plant` protocol and the built-in :class:`RK4Plant`;
+- :mod:`regressor_ctrl.loop`: the controller-side step for simulation and hardware,
+  :class:`ControlLoop` with its safety layer (:class:`SafetyLimits`);
 - optional extras, imported lazily: :mod:`regressor_ctrl.viz` (Meshcat),
   :mod:`regressor_ctrl.plotting` (matplotlib), :mod:`regressor_ctrl.case_study` and the
   ``regressor-ctrl`` command line.
@@ -38,6 +41,7 @@ from .control import (
 from .dynamics import RobotModel
 from .dynamics.payload import Payload, add_payload
 from .exceptions import RegressorCtrlError
+from .loop import ControlLoop, SafetyLimits
 from .models.mit_arm import (
     DRAWING_PARAMETERS,
     MIT_ARM_URDF,
@@ -53,7 +57,7 @@ from .parameterization import (
     payload_parameters,
 )
 from .protocol import DynamicsModel, KinematicModel
-from .simulation import Imperfections, SimulationLog, simulate
+from .simulation import Imperfections, Plant, RK4Plant, SimulationLog, simulate
 from .trajectories import (
     CartesianCircle,
     CartesianQuintic,
@@ -82,6 +86,7 @@ __all__ = [
     "CartesianWaypoints",
     "ClosedChainModel",
     "ComputedTorqueController",
+    "ControlLoop",
     "Controller",
     "DynamicsModel",
     "Imperfections",
@@ -92,9 +97,12 @@ __all__ = [
     "PaperArmModel",
     "Parameterization",
     "Payload",
+    "Plant",
     "QuinticTrajectory",
+    "RK4Plant",
     "RegressorCtrlError",
     "RobotModel",
+    "SafetyLimits",
     "SimulationLog",
     "SinusoidTrajectory",
     "SlidingModeTerm",

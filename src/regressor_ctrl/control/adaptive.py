@@ -256,6 +256,14 @@ class AdaptiveController(ControllerBase):
         """Adaptation rate at the last step, shape ``(m,)``."""
         return self.law.a_hat_dot.copy()
 
+    def set_a_hat(self, a_hat: Any) -> None:
+        """Overwrite the estimate (shape ``(m,)``, finite); the next step adapts from it.
+
+        Used by a control loop's safety layer to hold the estimate inside its bounds
+        (:class:`regressor_ctrl.loop.SafetyLimits`); the held sample and rates are kept.
+        """
+        self.law.a_hat = as_vector("a_hat", a_hat, self.n_params).copy()
+
     def reset(self) -> None:
         """Back to ``a_hat0`` and the options' frozen mask; forget the held sample."""
         self.law.reset()

@@ -3,6 +3,9 @@
 - :func:`simulate` -> :class:`SimulationLog`;
 - :class:`Imperfections` (saturation, gain error, friction, quantization, noise, delay),
   with the preset :meth:`Imperfections.mit_arm`;
+- :class:`Plant`, the protocol of a simulated robot stepped one control period at a time,
+  and :class:`RK4Plant`, the built-in one (any model, fixed-step RK4, with its
+  :class:`Friction`);
 - :func:`rk4_step`, the fixed-step integrator;
 - ``simulate(..., dynamics="constraint")`` runs a closed-chain plant on Pinocchio's
   constraint dynamics of the closed tree;
@@ -16,12 +19,16 @@ from .imperfections import MIT_ARM_ENCODER_RESOLUTION, Imperfections
 from .integrator import rk4_step
 from .log import SimulationLog
 from .mujoco_plant import MujocoPlant, Table, Unmodelled
+from .plant import Friction, Plant, RK4Plant
 from .simulator import simulate
 
 __all__ = [
     "MIT_ARM_ENCODER_RESOLUTION",
+    "Friction",
     "Imperfections",
     "MujocoPlant",
+    "Plant",
+    "RK4Plant",
     "SimulationLog",
     "Table",
     "Unmodelled",

@@ -1,30 +1,41 @@
 """Closed-loop simulation: a sampled controller driving a continuous plant.
 
-:func:`simulate` runs, for ``k = 0 .. N-1`` with ``t_k = k dt`` (``dt = 1 / control_rate``):
+:func:`simulate` is three parts:
 
-1. measure the plant state (encoder quantization, velocity noise: see
-   :class:`~regressor_ctrl.simulation.Imperfections`);
-2. evaluate the trajectory ``(q_d, v_d, a_d) = trajectory(t_k)``;
-3. call the controller ``tau_cmd = controller(t_k, q_meas, v_meas, q_d, v_d, a_d)``; a
-   trajectory with an ``observe(t, tau)`` method (e.g.
-   :class:`~regressor_ctrl.trajectories.TimeScaledTrajectory`) is then told the command;
-4. apply delay, actuator gain error and saturation to get ``tau_applied``;
-5. hold ``tau_applied`` (zero-order hold) and integrate the plant
-   ``H(q) a + C(q, v) v + g(q) = tau_applied - tau_friction(v)`` over ``[t_k, t_{k+1}]``
-   with ``plant_rate / control_rate`` fixed RK4 steps (see
-   :func:`~regressor_ctrl.simulation.rk4_step`).
+- **set-up** (once): validate the arguments, build the plant (a
+  :class:`~regressor_ctrl.protocol.DynamicsModel` is wrapped in an
+  :class:`~regressor_ctrl.simulation.RK4Plant`; any
+  :class:`~regressor_ctrl.simulation.Plant` is used as it is), the
+  :class:`~regressor_ctrl.loop.ControlLoop` and the recorder;
+- the **stepper**, which owns one control period ``[t_k, t_{k+1}]``, ``t_k = k dt``
+  (``dt = 1 / control_rate``):
+
+  1. measure the plant state (encoder quantization, velocity noise: see
+     :class:`~regressor_ctrl.simulation.Imperfections`);
+  2. ``tau_cmd = loop.step(t_k, q_meas, v_meas)``: the reference ``trajectory(t_k)``, the
+     controller, the trajectory's ``observe`` hook and, if ``safety`` is given, the
+     safety layer (:mod:`regressor_ctrl.loop`);
+  3. apply delay, actuator gain error and saturation to get ``tau_applied``;
+  4. hold ``tau_applied`` (zero-order hold) and integrate the plant over the period
+     (``plant.step(tau_applied, dt)``; for the built-in plant ``H(q) a + C(q, v) v + g(q)
+     = tau_applied - tau_friction(v)`` by ``plant_rate / control_rate`` fixed RK4 steps,
+     see :func:`~regressor_ctrl.simulation.rk4_step`);
+- the **recorder**, which stores each control instant's row and builds the
+  :class:`~regressor_ctrl.simulation.SimulationLog`.
 
 The plant is any :class:`~regressor_ctrl.protocol.DynamicsModel` with its own TRUE
 parameters (a plant carrying a payload the controller does not know is simply another
-model, e.g. from :func:`regressor_ctrl.dynamics.add_payload`). A closed-chain plant runs on
-its reduced model by default (``dynamics="reduced"``) or on Pinocchio's constraint
-dynamics of the closed tree (``dynamics="constraint"``: the plant is replaced by
+model, e.g. from :func:`regressor_ctrl.dynamics.add_payload`), or a
+:class:`~regressor_ctrl.simulation.Plant` object. A closed-chain model runs on its
+reduced model by default (``dynamics="reduced"``) or on Pinocchio's constraint
+dynamics of the closed tree (``dynamics="constraint"``: the model is replaced by
 ``plant.constraint_plant()``, see
 :meth:`regressor_ctrl.closed_chain.ClosedChainModel.constraint_plant`).
 
-After every RK4 step the state is checked: a non-finite value or a speed above
-``max_velocity`` stops the run with :class:`~regressor_ctrl.exceptions.SimulationDivergedError`
-naming the time and the joints, so a log never holds NaN.
+After every RK4 step the state is checked (after every period for another
+:class:`Plant`): a non-finite value or a speed above ``max_velocity`` stops the run with
+:class:`~regressor_ctrl.exceptions.SimulationDivergedError` naming the time and the
+joints, so a log never holds NaN.
 """
 
 from __future__ import annotations
@@ -38,17 +49,15 @@ from typing import Any, Literal
 import numpy as np
 
 from .._validation import as_vector
-from ..dynamics.coordinates import require_vector_configuration
 from ..exceptions import (
     InvalidInputError,
     ModelError,
-    ShapeError,
     SimulationDivergedError,
 )
-from ..trajectories.cartesian import is_cartesian
+from ..loop import ControlLoop, SafetyLimits
 from .imperfections import Imperfections
-from .integrator import rk4_step
 from .log import SimulationLog
+from .plant import Friction, Plant, RK4Plant, steps_per_period
 
 __all__ = ["simulate"]
 
@@ -63,26 +72,103 @@ def _positive(name: str, x: Any) -> float:
     return val
 
 
-def _steps_per_period(control_rate: float, plant_rate: float | None) -> tuple[float, int]:
-    plant_rate = (
-        10.0 * control_rate if plant_rate is None else _positive("plant_rate", plant_rate)
-    )
-    ratio = plant_rate / control_rate
-    m = round(ratio)
-    if m < 1 or abs(ratio - m) > 1e-9 * ratio:
-        lower = max(1, math.floor(ratio)) * control_rate
-        raise InvalidInputError(
-            f"plant_rate ({plant_rate:g} Hz) must be an integer multiple of control_rate "
-            f"({control_rate:g} Hz), so that the plant step 1/plant_rate divides the control "
-            f"period 1/control_rate; got a ratio of {ratio:g} (try plant_rate={lower:g} or "
-            f"{math.ceil(ratio) * control_rate:g})"
-        )
-    return plant_rate, m
-
-
 def _describe(obj: Any) -> str:
     text = repr(obj)
     return text if len(text) <= 200 else text[:197] + "..."
+
+
+def _build_plant(
+    plant: Any,
+    dynamics: str,
+    control_rate: float,
+    plant_rate: float | None,
+    friction: Friction | None,
+    max_velocity: float,
+) -> tuple[Any, Any, float]:
+    """Return ``(plant, model, plant_rate)``: the Plant to step and the model it simulates."""
+    if dynamics not in ("reduced", "constraint"):
+        raise InvalidInputError(
+            f"dynamics must be 'reduced' or 'constraint', got {dynamics!r}"
+        )
+    if not hasattr(plant, "forward_dynamics") and isinstance(plant, Plant):
+        if dynamics != "reduced":
+            raise InvalidInputError(
+                "dynamics='constraint' selects the built-in plant of a closed-chain model; "
+                f"{type(plant).__name__} is a Plant already: leave dynamics at 'reduced'"
+            )
+        if plant_rate is not None:
+            raise InvalidInputError(
+                f"plant_rate is for the built-in RK4 plant; {type(plant).__name__} "
+                "integrates at its own rate: leave plant_rate=None"
+            )
+        if friction is not None:
+            raise InvalidInputError(
+                "Imperfections with friction (viscous, coulomb) act inside the plant: build "
+                f"{type(plant).__name__} with that friction and leave it out of the "
+                "imperfections (see regressor_ctrl.simulation.Friction)"
+            )
+        model = getattr(plant, "model", plant)
+        return plant, model, float(getattr(plant, "rate", math.nan))
+    for attr in ("nv", "forward_dynamics"):
+        if not hasattr(plant, attr):
+            raise ModelError(
+                f"plant {type(plant).__name__} has no {attr!r}; a plant must satisfy "
+                "regressor_ctrl.protocol.DynamicsModel or regressor_ctrl.simulation.Plant"
+            )
+    if dynamics == "constraint":
+        make_plant = getattr(plant, "constraint_plant", None)
+        if make_plant is None:
+            raise ModelError(
+                f"{type(plant).__name__} has no constraint-dynamics path (constraint_plant); "
+                "dynamics='constraint' needs a closed-chain model loaded from a URDF with "
+                "<loop_closure> elements (e.g. RobotModel.from_urdf(MIT_ARM_URDF)); use "
+                "dynamics='reduced' for other models"
+            )
+        plant = make_plant()
+    rate = 10.0 * control_rate if plant_rate is None else _positive("plant_rate", plant_rate)
+    steps_per_period(1.0 / control_rate, rate)  # the rate check, before anything runs
+    rk4 = RK4Plant(plant, rate, friction=friction, max_velocity=max_velocity)
+    return rk4, plant, rate
+
+
+class _Recorder:
+    """Preallocated rows of one run; :meth:`build` makes the :class:`SimulationLog`."""
+
+    def __init__(self, n_rows: int, dt: float, nv: int, dim: int, cartesian: bool,
+                 rate_of: Any) -> None:  # fmt: skip
+        self.T = np.arange(n_rows) * dt
+        self.Q, self.V = np.empty((n_rows, nv)), np.empty((n_rows, nv))
+        self.QM, self.VM = np.empty((n_rows, nv)), np.empty((n_rows, nv))
+        self.QD, self.VD = np.empty((n_rows, dim)), np.empty((n_rows, dim))
+        self.AD = np.empty((n_rows, dim))
+        self.TC, self.TA = np.empty((n_rows, nv)), np.empty((n_rows, nv))
+        self.X = np.empty((n_rows, 3)) if cartesian else None
+        self.A_hat: np.ndarray | None = None
+        self.S: np.ndarray | None = None
+        self.rates = np.empty(n_rows) if rate_of is not None else None
+        self.n_rows, self.nv = n_rows, nv
+
+    def a_hat(self, k: int, a: np.ndarray) -> None:
+        if self.A_hat is None:
+            self.A_hat = np.empty((self.n_rows, a.size))
+        self.A_hat[k] = a
+
+    def s(self, k: int, s: np.ndarray) -> None:
+        if self.S is None:
+            self.S = np.empty((self.n_rows, self.nv))
+        self.S[k] = s
+
+    def build(self, n: int, **meta: Any) -> SimulationLog:
+        """Return the log of the first ``n`` rows (``meta``: the log's other fields)."""
+        extras = {} if self.rates is None else {"time_scale_rate": self.rates[:n]}
+        A_hat, S, X = self.A_hat, self.S, self.X
+        return SimulationLog(
+            t=self.T[:n], q=self.Q[:n], v=self.V[:n], q_d=self.QD[:n], v_d=self.VD[:n],
+            a_d=self.AD[:n], tau_cmd=self.TC[:n], tau_applied=self.TA[:n],
+            a_hat=None if A_hat is None else A_hat[:n], s=None if S is None else S[:n],
+            q_meas=self.QM[:n], v_meas=self.VM[:n], x=None if X is None else X[:n],
+            extras=extras, **meta,
+        )  # fmt: skip
 
 
 def simulate(
@@ -102,17 +188,21 @@ def simulate(
     dynamics: Literal["reduced", "constraint"] = "reduced",
     a_true: np.ndarray | Literal["auto"] | None = "auto",
     max_velocity: float = 1e3,
+    safety: SafetyLimits | None = None,
 ) -> SimulationLog:
     """Simulate ``controller`` tracking ``trajectory`` on ``plant`` (see the module docstring).
 
     Parameters
     ----------
-    plant : DynamicsModel
-        The true system (its own parameters); ``nq == nv`` required.
+    plant : DynamicsModel or Plant
+        The true system (its own parameters); ``nq == nv`` required. A model is
+        integrated by the built-in :class:`~regressor_ctrl.simulation.RK4Plant`; a
+        :class:`~regressor_ctrl.simulation.Plant` object (e.g. another physics engine)
+        is stepped once per control period as it is.
     controller : callable
-        ``controller(t, q, v, q_d, v_d, a_d) -> tau`` (shape ``(nv,)``, N.m), with optional
-        ``reset()`` (called first) and attributes ``a_hat``, ``parameter_names``, ``s``
-        (logged when present).
+        ``controller(t, q, v, q_d, v_d, a_d) -> tau`` (shape ``(nv,)``, N.m), with the
+        optional hooks of :mod:`regressor_ctrl.loop.hooks` (``reset()``, ``a_hat``,
+        ``parameter_names``, ``s``, ``parameterization``).
     trajectory : Trajectory
         ``trajectory(t) -> (q_d, v_d, a_d)`` of dimension ``nv``, or a Cartesian trajectory
         (dimension 3 with a ``frame``; the plant must then be a KinematicModel). Its
@@ -123,10 +213,11 @@ def simulate(
     control_rate : float, optional
         Controller rate (Hz); default 200 (the paper's).
     plant_rate : float, optional
-        Integration rate (Hz), an integer multiple of ``control_rate``; default
-        ``10 * control_rate``.
+        Integration rate of the built-in plant (Hz), an integer multiple of
+        ``control_rate``; default ``10 * control_rate``. Not for a :class:`Plant` object.
     imperfections : Imperfections, optional
-        Actuator, friction and sensor imperfections; default none (ideal).
+        Actuator, friction and sensor imperfections; default none (ideal). Friction acts
+        inside the plant: with a :class:`Plant` object give it to the plant instead.
     q0, v0 : array_like, shape (nv,), optional
         Initial state; default the trajectory's ``q_d(0), v_d(0)`` (joint space). A
         Cartesian trajectory needs ``q0``; ``v0`` defaults to zero then.
@@ -148,6 +239,9 @@ def simulate(
         many parameters as the plant; otherwise the log has none.
     max_velocity : float, optional
         Divergence bound on ``|v_i|`` (rad/s or m/s); default 1e3.
+    safety : SafetyLimits, optional
+        Run the loop's safety layer (:class:`regressor_ctrl.loop.SafetyLimits`: limits,
+        watchdog, safe stop) as on hardware; default none (the controller's torque as is).
 
     Returns
     -------
@@ -170,68 +264,45 @@ def simulate(
         (finite) :class:`SimulationLog` of the control instants before it, for
         inspection (``None`` if it failed at the first one).
     """
-    # --- plant ----------------------------------------------------------------------
-    for attr in ("nv", "forward_dynamics"):
-        if not hasattr(plant, attr):
-            raise ModelError(
-                f"plant {type(plant).__name__} has no {attr!r}; a plant must satisfy "
-                "regressor_ctrl.protocol.DynamicsModel"
-            )
-    if dynamics == "constraint":
-        make_plant = getattr(plant, "constraint_plant", None)
-        if make_plant is None:
-            raise ModelError(
-                f"{type(plant).__name__} has no constraint-dynamics path (constraint_plant); "
-                "dynamics='constraint' needs a closed-chain model loaded from a URDF with "
-                "<loop_closure> elements (e.g. RobotModel.from_urdf(MIT_ARM_URDF)); use "
-                "dynamics='reduced' for other models"
-            )
-        plant = make_plant()
-    elif dynamics != "reduced":
-        raise InvalidInputError(
-            f"dynamics must be 'reduced' or 'constraint', got {dynamics!r}"
-        )
-    nv = int(plant.nv)
-    if int(getattr(plant, "nq", nv)) != nv:
-        require_vector_configuration(
-            plant, "the simulator (it integrates q_dot = v) and the controllers"
+    # --- set-up: times, imperfections, plant ----------------------------------------
+    if not (hasattr(plant, "nv") or isinstance(plant, Plant)):
+        raise ModelError(
+            f"plant {type(plant).__name__} has no 'nv'; a plant must satisfy "
+            "regressor_ctrl.protocol.DynamicsModel or regressor_ctrl.simulation.Plant"
         )
     if not callable(controller):
         raise InvalidInputError(
             f"controller must be callable as controller(t, q, v, q_d, v_d, a_d), got "
             f"{type(controller).__name__}"
         )
-
-    # --- times ----------------------------------------------------------------------
     duration = _positive("duration", duration)
     control_rate = _positive("control_rate", control_rate)
-    plant_rate, substeps = _steps_per_period(control_rate, plant_rate)
     dt = 1.0 / control_rate
-    h = dt / substeps
     n_periods = math.floor(duration * control_rate * (1.0 + 1e-9))
+    max_velocity = _positive("max_velocity", max_velocity)
+    imp = Imperfections() if imperfections is None else imperfections
+    if not isinstance(imp, Imperfections):
+        raise InvalidInputError(
+            f"imperfections must be an Imperfections instance, got {type(imp).__name__}"
+        )
+    nv = int(plant.nv)
+    res = imp.resolve(nv)
+    stepped, model, rate = _build_plant(
+        plant, dynamics, control_rate, plant_rate, Friction.from_imperfections(imp, nv),
+        max_velocity,
+    )  # fmt: skip
     if n_periods < 1:
         raise InvalidInputError(
             f"duration ({duration:g} s) is shorter than one control period ({dt:g} s)"
         )
     n_rows = n_periods + 1
-    max_velocity = _positive("max_velocity", max_velocity)
-    vmax2 = max_velocity * max_velocity
 
-    # --- trajectory -----------------------------------------------------------------
-    cartesian = is_cartesian(trajectory)
-    if not (hasattr(trajectory, "dim") and callable(trajectory)):
-        raise InvalidInputError(
-            "trajectory must have a dim attribute and be callable as trajectory(t) -> "
-            "(q_d, v_d, a_d); see regressor_ctrl.trajectories.Trajectory"
-        )
-    dim = int(trajectory.dim)
-    frame = trajectory.frame if cartesian else None
+    # --- the loop (controller side) and the trajectory --------------------------------
+    loop = ControlLoop(controller, trajectory, nv=nv, safety=safety, period=dt)
+    frame = loop.traj_hooks.frame
+    cartesian = frame is not None
     if cartesian:
-        if dim != 3:
-            raise ShapeError(
-                "trajectory.dim", (3,), (dim,), hint="a Cartesian trajectory is 3-D"
-            )
-        if not hasattr(plant, "frame_position"):
+        if not hasattr(model, "frame_position"):
             raise ModelError(
                 f"a Cartesian trajectory for frame {frame!r} needs a plant with "
                 "frame_position (regressor_ctrl.protocol.KinematicModel)"
@@ -240,91 +311,35 @@ def simulate(
             raise InvalidInputError(
                 "a Cartesian trajectory does not define the joint configuration: pass q0"
             )
-        plant.frame_position(as_vector("q0", q0, nv), frame)  # checks the frame name
-    elif dim != nv:
-        raise ShapeError(
-            "trajectory.dim", (nv,), (dim,),
-            hint=f"the plant has {nv} joints; give a trajectory with one coordinate per joint",
-        )  # fmt: skip
-    if hasattr(trajectory, "reset"):
-        trajectory.reset()
-    first = trajectory(0.0)
-    if len(first) != 3:
-        raise ShapeError(
-            "trajectory(0)", (3, dim), (len(first),), hint="return (q_d, v_d, a_d)"
-        )
-    for name, x in zip(("q_d", "v_d", "a_d"), first, strict=True):
-        if np.shape(x) != (dim,):
-            raise ShapeError(f"trajectory(0) {name}", (dim,), np.shape(x))
-    observe = getattr(trajectory, "observe", None)
-    rate_of = getattr(trajectory, "rate", None) if observe is not None else None
-
-    # --- initial state --------------------------------------------------------------
+        model.frame_position(as_vector("q0", q0, nv), frame)  # checks the frame name
+    first = loop.reset()  # controller.reset(), trajectory.reset(), trajectory(0) checked
     q = np.array(first[0], dtype=np.float64) if q0 is None else as_vector("q0", q0, nv).copy()
     if v0 is None:
         v = np.zeros(nv) if cartesian else np.array(first[1], dtype=np.float64)
     else:
         v = as_vector("v0", v0, nv).copy()
-
-    # --- imperfections, controller state --------------------------------------------
-    imp = Imperfections() if imperfections is None else imperfections
-    if not isinstance(imp, Imperfections):
-        raise InvalidInputError(
-            f"imperfections must be an Imperfections instance, got {type(imp).__name__}"
-        )
-    res = imp.resolve(nv)
+    stepped.reset(q, v)
     rng = np.random.default_rng(seed if imp.seed is None else imp.seed)
-    if hasattr(controller, "reset"):
-        controller.reset()
-    a_true_value = _resolve_a_true(a_true, controller, plant)
+    a_true_value = _resolve_a_true(a_true, controller, model)
 
-    # --- storage ----------------------------------------------------------------------
-    T = np.arange(n_rows) * dt
-    Q, V = np.empty((n_rows, nv)), np.empty((n_rows, nv))
-    QM, VM = np.empty((n_rows, nv)), np.empty((n_rows, nv))
-    QD, VD, AD = np.empty((n_rows, dim)), np.empty((n_rows, dim)), np.empty((n_rows, dim))
-    TC, TA = np.empty((n_rows, nv)), np.empty((n_rows, nv))
-    X = np.empty((n_rows, 3)) if cartesian else None
-    A_hat: np.ndarray | None = None
-    S: np.ndarray | None = None
-    rates = np.empty(n_rows) if rate_of is not None else None
-    has_a_hat = getattr(controller, "a_hat", None) is not None
-    has_s = getattr(controller, "s", None) is not None
-
-    fd = plant.forward_dynamics
-    friction = res.friction if res.has_friction else None
-    delay = res.delay_steps
-    pending: deque[np.ndarray] = deque()
-    zero_tau = np.zeros(nv)
-    next_report = 0.1
-    tau_app = zero_tau
-
-    def accel(qs: np.ndarray, vs: np.ndarray) -> np.ndarray:
-        return fd(qs, vs, tau_app)
-
-    def accel_friction(qs: np.ndarray, vs: np.ndarray) -> np.ndarray:
-        return fd(qs, vs, tau_app - friction(vs))  # type: ignore[misc]
-
-    f = accel if friction is None else accel_friction
+    # --- the recorder -------------------------------------------------------------------
+    rate_of = loop.traj_hooks.rate
+    rec = _Recorder(n_rows, dt, nv, loop.dim, cartesian, rate_of)
+    hooks = loop.hooks
+    joint_names = getattr(model, "joint_names", None)
 
     def build(n: int) -> SimulationLog:
-        """Return the log of the first ``n`` rows."""
         names = None
-        if A_hat is not None:
+        if rec.A_hat is not None:
             pn = getattr(controller, "parameter_names", None)
             names = None if pn is None else [str(x) for x in pn]
-        joint_names = getattr(plant, "joint_names", None)
-        extras = {} if rates is None else {"time_scale_rate": rates[:n]}
-        return SimulationLog(
-            t=T[:n], q=Q[:n], v=V[:n], q_d=QD[:n], v_d=VD[:n], a_d=AD[:n],
-            tau_cmd=TC[:n], tau_applied=TA[:n],
-            a_hat=None if A_hat is None else A_hat[:n], s=None if S is None else S[:n],
-            parameter_names=names, a_true=a_true_value if A_hat is not None else None,
-            q_meas=QM[:n], v_meas=VM[:n], x=None if X is None else X[:n], frame=frame,
+        return rec.build(
+            n, parameter_names=names,
+            a_true=a_true_value if rec.A_hat is not None else None, frame=frame,
             joint_names=None if joint_names is None else [str(x) for x in joint_names],
-            control_rate=control_rate, plant_rate=plant_rate, extras=extras,
+            control_rate=control_rate, plant_rate=rate,
             metadata={
-                "plant": _describe(plant), "controller": _describe(controller),
+                "plant": _describe(model), "controller": _describe(controller),
                 "trajectory": _describe(trajectory), "imperfections": _describe(imp),
                 "dynamics": dynamics,
             },
@@ -335,46 +350,45 @@ def simulate(
         error.log = build(n) if n > 0 else None  # type: ignore[attr-defined]
         return error
 
+    # --- the stepper: one control period per iteration --------------------------------
+    delay = res.delay_steps
+    pending: deque[np.ndarray] = deque()
+    zero_tau = np.zeros(nv)
+    next_report = 0.1
+    check_state = not isinstance(stepped, RK4Plant)  # RK4Plant checks every RK4 step
+    vmax2 = max_velocity * max_velocity
+    T, Q, V, QM, VM = rec.T, rec.Q, rec.V, rec.QM, rec.VM
+    QD, VD, AD, TC, TA, X = rec.QD, rec.VD, rec.AD, rec.TC, rec.TA, rec.X
+    step_loop, measure, actuate = loop.step, res.measure, res.actuate
+    step_plant = stepped.step
     for k in range(n_rows):
         t = T[k]
-        qm, vm = res.measure(q, v, rng)
-        qd, vd, ad = first if k == 0 else trajectory(t)
-        tau = np.asarray(controller(t, qm, vm, qd, vd, ad), dtype=np.float64)
-        if tau.shape != (nv,):
-            raise ShapeError(
-                f"{type(controller).__name__}(...) torque", (nv,), tau.shape,
-                hint="a controller returns one torque per joint",
-            )  # fmt: skip
+        qm, vm = measure(q, v, rng)
+        tau = step_loop(t, qm, vm)
         if not np.all(np.isfinite(tau)):
             raise diverged(SimulationDivergedError(
                 float(t), np.flatnonzero(~np.isfinite(tau)).tolist(),
                 "the controller returned a non-finite torque",
             ), k)  # fmt: skip
-        if observe is not None:
-            observe(t, tau)
         if delay:
             pending.append(tau)
             tau_eff = pending.popleft() if len(pending) > delay else zero_tau
         else:
             tau_eff = tau
-        tau_app = res.actuate(tau_eff)
+        tau_app = actuate(tau_eff)
 
+        qd = loop.q_d
         Q[k], V[k], QM[k], VM[k] = q, v, qm, vm
-        QD[k], VD[k], AD[k] = qd, vd, ad
+        QD[k], VD[k], AD[k] = qd, loop.v_d, loop.a_d
         TC[k], TA[k] = tau, tau_app
         if X is not None:
-            X[k] = plant.frame_position(q, frame)
-        if has_a_hat:
-            a = np.asarray(controller.a_hat, dtype=np.float64)  # type: ignore[attr-defined]
-            if A_hat is None:
-                A_hat = np.empty((n_rows, a.size))
-            A_hat[k] = a
-        if has_s:
-            if S is None:
-                S = np.empty((n_rows, nv))
-            S[k] = controller.s  # type: ignore[attr-defined]
-        if rates is not None:
-            rates[k] = rate_of(t)  # type: ignore[misc]
+            X[k] = model.frame_position(q, frame)
+        if hooks.estimating:
+            rec.a_hat(k, np.asarray(controller.a_hat, dtype=np.float64))  # type: ignore[attr-defined]
+        if hooks.sliding:
+            rec.s(k, controller.s)  # type: ignore[attr-defined]
+        if rate_of is not None:
+            rec.rates[k] = rate_of(t)  # type: ignore[index]
         if callback is not None:
             if cartesian:
                 callback(float(t), q, v, q_d=None, x_d=qd, tau=tau_app)
@@ -386,32 +400,25 @@ def simulate(
             next_report += 0.1
         if k == n_rows - 1:
             break
-
-        with np.errstate(over="ignore", invalid="ignore"):  # the state is checked below
-            for j in range(substeps):
-                try:
-                    q, v = rk4_step(f, q, v, h)
-                except (ModelError, np.linalg.LinAlgError) as exc:
-                    # e.g. a closed chain driven out of its range, a singular inertia
-                    raise diverged(SimulationDivergedError(
-                        float(t + j * h), list(range(nv)),
-                        f"the plant's dynamics failed ({type(exc).__name__}: {exc})",
-                    ), k + 1) from exc  # fmt: skip
-                # fast test: |v_i| <= ||v|| < max_velocity, and NaN fails the comparison
-                # (q's update is a combination of the velocities v_next is built from)
-                if not (v @ v < vmax2 and math.isfinite(q.sum())):
-                    bad = ~np.isfinite(q) | ~np.isfinite(v) | (np.abs(v) >= max_velocity)
-                    if not bad.any():
-                        continue  # the norm is large but every joint is within the bound
-                    joints = np.flatnonzero(bad).tolist()
-                    what = (
-                        "non-finite state"
-                        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v)))
-                        else f"speed above max_velocity = {max_velocity:g}"
-                    )
-                    raise diverged(
-                        SimulationDivergedError(float(t + (j + 1) * h), joints, what), k + 1
-                    )
+        try:
+            q, v = step_plant(tau_app, dt)
+        except SimulationDivergedError as exc:
+            raise diverged(exc, k + 1) from exc.__cause__
+        except (ModelError, np.linalg.LinAlgError) as exc:
+            raise diverged(SimulationDivergedError(
+                float(t), list(range(nv)),
+                f"the plant's dynamics failed ({type(exc).__name__}: {exc})",
+            ), k + 1) from exc  # fmt: skip
+        if check_state and not (v @ v < vmax2 and math.isfinite(q.sum())):
+            bad = ~np.isfinite(q) | ~np.isfinite(v) | (np.abs(v) >= max_velocity)
+            if bad.any():
+                what = (
+                    "non-finite state"
+                    if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v)))
+                    else f"speed above max_velocity = {max_velocity:g}"
+                )
+                raise diverged(SimulationDivergedError(
+                    float(T[k + 1]), np.flatnonzero(bad).tolist(), what), k + 1)  # fmt: skip
 
     return build(n_rows)
 

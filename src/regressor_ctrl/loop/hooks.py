@@ -1,0 +1,169 @@
+"""The optional hooks a control loop uses, as typed protocols resolved once at set-up.
+
+A controller needs only ``__call__(t, q, v, q_d, v_d, a_d) -> tau``
+(:class:`regressor_ctrl.control.base.Controller`) and a trajectory only ``dim`` and
+``__call__(t) -> (q_d, v_d, a_d)``. The loop (:class:`~regressor_ctrl.loop.ControlLoop`
+and :func:`~regressor_ctrl.simulation.simulate`) uses more when it is there:
+
+=========================  ========================================================
+hook                       what the loop does with it
+=========================  ========================================================
+``controller.reset()``     called once when the loop is reset (before a run)
+``controller.a_hat``       :class:`Estimating`: the estimate after each step, shape
+                           ``(m,)``, logged with ``parameter_names``; ``None`` means
+                           "no estimate" (logged as absent)
+``controller.s``           :class:`HasSlidingVariable`: the sliding variable after
+                           each step, shape ``(nv,)``, logged
+``controller.set_a_hat``   :class:`EstimateSettable`: used by the safety layer to
+                           hold the estimate inside its bounds
+``controller.parameteri``  :class:`Parameterized`: ``parameterization.coordinates_of(
+``zation``                 pi)`` gives the true value of ``a_hat`` for a plant of
+                           parameters ``pi`` (the log's ``a_true``)
+``trajectory.reset()``     called once when the loop is reset
+``trajectory.frame``       :class:`CartesianTarget`: a string frame name makes the
+                           trajectory task-space (``dim == 3``)
+``trajectory.observe``     :class:`ObservingTrajectory`: told ``observe(t, tau)`` the
+                           command after each step; ``rate(t)`` is logged
+=========================  ========================================================
+
+:func:`controller_hooks` and :func:`trajectory_hooks` look these up once (the loop then
+calls bound methods, no per-step ``hasattr``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+__all__ = [
+    "CartesianTarget",
+    "ControllerHooks",
+    "EstimateSettable",
+    "Estimating",
+    "HasSlidingVariable",
+    "ObservingTrajectory",
+    "Parameterized",
+    "TrajectoryHooks",
+    "controller_hooks",
+    "trajectory_hooks",
+]
+
+
+@runtime_checkable
+class Estimating(Protocol):
+    """A controller with a parameter estimate (adaptive controllers)."""
+
+    @property
+    def a_hat(self) -> np.ndarray:
+        """Current estimate, shape ``(m,)``."""
+        ...
+
+    @property
+    def parameter_names(self) -> Sequence[str]:
+        """One name per entry of :attr:`a_hat`."""
+        ...
+
+
+@runtime_checkable
+class HasSlidingVariable(Protocol):
+    """A controller exposing its last sliding variable ``s = e_dot + Lambda e``."""
+
+    @property
+    def s(self) -> np.ndarray:
+        """Sliding variable at the last step, shape ``(nv,)`` (rad/s)."""
+        ...
+
+
+@runtime_checkable
+class EstimateSettable(Protocol):
+    """A controller whose estimate can be overwritten (used to hold it in bounds)."""
+
+    def set_a_hat(self, a_hat: np.ndarray) -> None:
+        """Replace the current estimate, shape ``(m,)``."""
+        ...
+
+
+@runtime_checkable
+class Parameterized(Protocol):
+    """A controller adapting ``a`` of a parameterisation ``pi = pi_known + S a``."""
+
+    @property
+    def parameterization(self) -> Any:
+        """Has ``model`` (with ``n_params``) and ``coordinates_of(pi) -> a``."""
+        ...
+
+
+@runtime_checkable
+class CartesianTarget(Protocol):
+    """A task-space trajectory for the origin of a model frame."""
+
+    @property
+    def frame(self) -> str:
+        """Frame name of the model."""
+        ...
+
+
+@runtime_checkable
+class ObservingTrajectory(Protocol):
+    """A trajectory that adapts to the commanded torque (e.g. time scaling)."""
+
+    def observe(self, t: float, tau: np.ndarray) -> None:
+        """Be told the command ``tau`` (N.m, ``(nv,)``) computed at ``t`` (s)."""
+        ...
+
+    def rate(self, t: float) -> float:
+        """Its own rate at ``t`` (logged as ``extras["time_scale_rate"]``)."""
+        ...
+
+
+@dataclass(frozen=True)
+class ControllerHooks:
+    """The optional controller hooks found (bound methods or ``None``)."""
+
+    reset: Callable[[], None] | None
+    estimating: bool
+    sliding: bool
+    set_a_hat: Callable[[np.ndarray], None] | None
+
+
+@dataclass(frozen=True)
+class TrajectoryHooks:
+    """The optional trajectory hooks found (bound methods, frame name or ``None``)."""
+
+    reset: Callable[[], None] | None
+    frame: str | None
+    observe: Callable[[float, np.ndarray], None] | None
+    rate: Callable[[float], float] | None
+
+
+def controller_hooks(controller: Any) -> ControllerHooks:
+    """Look up the optional hooks of ``controller`` (see the module docstring).
+
+    ``estimating`` and ``sliding`` are true when ``a_hat`` / ``s`` exist and are not
+    ``None``.
+    """
+    reset = getattr(controller, "reset", None)
+    setter = getattr(controller, "set_a_hat", None)
+    return ControllerHooks(
+        reset=reset if callable(reset) else None,
+        estimating=getattr(controller, "a_hat", None) is not None,
+        sliding=getattr(controller, "s", None) is not None,
+        set_a_hat=setter if callable(setter) else None,
+    )
+
+
+def trajectory_hooks(trajectory: Any) -> TrajectoryHooks:
+    """Look up the optional hooks of ``trajectory`` (see the module docstring)."""
+    reset = getattr(trajectory, "reset", None)
+    frame = getattr(trajectory, "frame", None)
+    observe = getattr(trajectory, "observe", None)
+    rate = getattr(trajectory, "rate", None) if observe is not None else None
+    return TrajectoryHooks(
+        reset=reset if callable(reset) else None,
+        frame=frame if isinstance(frame, str) else None,
+        observe=observe,
+        rate=rate,
+    )
