@@ -262,7 +262,7 @@ class AdaptiveController(ControllerBase):
         Used by a control loop's safety layer to hold the estimate inside its bounds
         (:class:`regressor_ctrl.loop.SafetyLimits`); the held sample and rates are kept.
         """
-        self.law.a_hat = as_vector("a_hat", a_hat, self.n_params).copy()
+        self.law.a_hat = as_vector("a_hat", a_hat, self.n_coordinates).copy()
 
     def reset(self) -> None:
         """Back to ``a_hat0`` and the options' frozen mask; forget the held sample."""
