@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import re
 import subprocess
 import sys
@@ -37,6 +38,7 @@ def test_every_example_has_a_test():
         "mit_arm_case_study.py",
         "panda_payload_adaptation.py",
         "cartesian_tracking.py",
+        "realtime_loop.py",
     }
 
 
@@ -75,3 +77,23 @@ def test_cartesian_example_tracks_a_circle_with_the_panda():
     assert max(max_mm) < 25.0
     final_mm = numbers_after("final |x - x_d| per axis (mm):", out)
     assert max(final_mm) < 1.0
+
+
+def test_realtime_loop_example_stops_a_faulted_run():
+    # The robot process sends NaN encoder readings from t = 0.5 s on; the watchdog must trip
+    # on them (a generous max-age keeps a loaded machine's scheduling delays from tripping
+    # it first) and brake the arm: damping H_ii / 0.05 s, so 1.5 s later it is at rest
+    # (measured: 1.1-1.5 rad/s at the fault, < 1e-5 rad/s at the end).
+    args = ("--duration", "2", "--fault", "nan", "--fault-at", "0.5", "--max-age", "1.0")
+    out = run_example("realtime_loop.py", *args, "--json", timeout=120)
+    data = json.loads(out.strip().splitlines()[-1])
+    assert data["fault"] == "non_finite_measurement" and data["fault_time"] >= 0.5
+    assert data["speed_at_fault"] > 0.1  # the arm was moving
+    assert data["final_speed"] < 0.01 * data["speed_at_fault"]
+    timing = data["timing"]
+    assert timing["count"] == data["steps"] > 0
+    assert 0 < timing["p50_us"] <= timing["p99_us"] <= timing["max_us"]
+    # the robot process ended by itself (status 0) and is gone
+    assert data["child_returncode"] == 0
+    with pytest.raises(ProcessLookupError):
+        os.kill(data["child_pid"], 0)
