@@ -483,9 +483,10 @@ class MujocoPlant:
             file's inertias; put a payload in ``unmodelled`` instead.
         unmodelled : Unmodelled, optional
             Dynamics the controller does not know (none by default: matched physics).
-        friction : Imperfections, optional
-            Its ``viscous``/``coulomb`` plant friction is applied by MuJoCo (see the
-            module docstring).
+        friction : Friction or Imperfections, optional
+            Plant friction ``viscous * v + coulomb * tanh(v / coulomb_velocity)``
+            (``regressor_ctrl.simulation.Friction``, or the ``viscous``/``coulomb``
+            fields of an ``Imperfections``), applied by MuJoCo (see the module docstring).
         timestep, integrator : optional
             MuJoCo's step (s) and integrator; default RK4 at 1e-4 s.
         closure_solref, closure_solimp : optional
@@ -634,12 +635,20 @@ class MujocoPlant:
         if friction is None:
             return _Friction()
         resolve = getattr(friction, "resolve", None)
-        if resolve is None:
+        if resolve is not None:  # an Imperfections
+            friction = resolve(nv)
+        if not hasattr(friction, "coulomb_velocity"):
             raise InvalidInputError(
-                f"friction must be an Imperfections instance, got {type(friction).__name__}"
+                "friction must be a regressor_ctrl.simulation.Friction or an Imperfections, "
+                f"got {type(friction).__name__}"
             )
-        res = resolve(nv)
-        return _Friction(res.viscous, res.coulomb, float(res.coulomb_velocity))
+        out = []
+        for name in ("viscous", "coulomb"):
+            value = getattr(friction, name, None)
+            if value is not None:
+                value = np.broadcast_to(np.asarray(value, dtype=np.float64), (nv,)).copy()
+            out.append(value)
+        return _Friction(out[0], out[1], float(friction.coulomb_velocity))
 
     def _add_payload(self, spec: Any, extras: Unmodelled) -> None:
         if extras.payload is None:
@@ -705,6 +714,11 @@ class MujocoPlant:
     def nq(self) -> int:
         """Same as :attr:`nv` (hinge and slide joints)."""
         return len(self.joint_names)
+
+    @property
+    def rate(self) -> float:
+        """MuJoCo's integration rate ``1 / timestep`` (Hz)."""
+        return 1.0 / self.timestep
 
     def __repr__(self) -> str:
         return (
