@@ -234,3 +234,50 @@ def test_a_missing_mujoco_package_gives_one_line_naming_the_extra(monkeypatch):
         "the MuJoCo plant needs the 'mujoco' package: pip install 'regressor_ctrl[mujoco]'"
     )
     assert isinstance(info.value, ImportError)
+
+
+# --- matched physics: 2 s of adaptive control, MuJoCo vs the built-in plant -------------
+# Tolerance. Both plants run classical RK4 at the same 1e-4 s step on the same ODE, so
+# their truncation errors are the same to leading order and cancel in the difference.
+# Step halving measures MuJoCo's own error on these runs: between 1e-3 s and 5e-4 s steps
+# q changes by 4.9e-10 (Panda), 3.0e-11 (UR5), 6.4e-11 rad (Kinova); RK4's h^4 puts the
+# error at 1e-4 s at ~5e-14, and halving 1e-4 s indeed changes q by 5.1e-14 / 1.2e-14 /
+# 2.8e-14 rad (benchmarks/mujoco_plant.py): round-off. The tolerance, 1e-9 rad, is the
+# truncation error at the coarsest step measured (1e-3 s), rounded up: what two different
+# fourth-order integrators could disagree by. Measured gaps: 2.0e-14 (Panda), 1.4e-14
+# (UR5), 3.2e-14 rad (Kinova, whose continuous joints are unbounded angles).
+MATCHED_TOL = 1e-9
+MATCHED_ROBOTS = {  # name -> a pose away from singularities (rad)
+    "panda": [0.0, -0.4, 0.0, -2.0, 0.0, 1.6, 0.8],
+    "ur5": [0.0, -1.2, 1.0, -1.0, -1.5, 0.3],
+    "kinova": [0.0, 3.6, 1.2, -1.0, 1.0, 0.5],  # continuous joints: unbounded angles
+}
+
+
+def adaptive_run(model, plant, q0, duration=2.0):
+    q0 = np.asarray(q0)
+    param = rc.all_parameters(model)
+    H0 = model.mass_matrix(q0)
+    n = model.nv
+    traj = rc.SinusoidTrajectory(
+        amplitudes=np.full((n, 1), 0.5), frequencies=np.full((n, 1), 1.0), offset=q0
+    )
+    Kd = 20.0 * H0
+    # adaptation rates capped at 2 Lambda along the trajectory (light distal links)
+    Gamma = rc.control.rate_limited_gamma(param, traj, Kd, np.linspace(0.0, duration, 41))
+    controller = rc.AdaptiveController(param, Lambda=10.0, Kd=Kd, Gamma=Gamma)
+    return rc.simulate(plant, controller, traj, duration, control_rate=1000.0)
+
+
+@pytest.mark.parametrize("name", sorted(MATCHED_ROBOTS))
+def test_matched_physics_reproduces_the_builtin_plant(name):
+    model = rc.RobotModel.from_example_robot_data(name)
+    q0 = MATCHED_ROBOTS[name]
+    builtin = adaptive_run(model, model, q0)  # RK4 at 10 x 1 kHz
+    mj = adaptive_run(model, MujocoPlant.from_model(model), q0)
+    assert builtin.plant_rate == mj.plant_rate == 1e4
+    gap = np.abs(mj.q - builtin.q).max()
+    assert gap < MATCHED_TOL, gap
+    # the runs are not trivial: the arm moves and the estimates move
+    assert np.ptp(mj.q, axis=0).min() > 0.5
+    assert np.abs(mj.a_hat[-1] - mj.a_hat[0]).max() > 1e-3
