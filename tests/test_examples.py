@@ -39,6 +39,7 @@ def test_every_example_has_a_test():
         "panda_payload_adaptation.py",
         "cartesian_tracking.py",
         "realtime_loop.py",
+        "against_mujoco.py",
     }
 
 
@@ -97,3 +98,21 @@ def test_realtime_loop_example_stops_a_faulted_run():
     assert data["child_returncode"] == 0
     with pytest.raises(ProcessLookupError):
         os.kill(data["child_pid"], 0)
+
+
+def test_against_mujoco_example_compares_the_controllers():
+    pytest.importorskip("mujoco", reason="the MuJoCo plant needs the `mujoco` extra")
+    out = run_example("against_mujoco.py", "--duration", "1")
+    # measured with 1 s (max |e| over the run, deg): PD 25.2, computed torque 23.2,
+    # adaptive (payload) 5.2, adaptive (payload + rotors) 2.3; masses 2.43 / 1.97 kg
+    errors = {
+        name: numbers_after(f"{name}:", out)[0]
+        for name in ("PD", "computed torque", "adaptive (payload)")
+    }
+    rotors = numbers_after("adaptive (payload + rotors):", out)[0]
+    assert rotors < errors["adaptive (payload)"] < 0.5 * errors["computed torque"]
+    assert errors["computed torque"] < errors["PD"]
+    prefix = "adaptive (payload + rotors): payload"
+    line = next(ln for ln in out.splitlines() if ln.startswith(prefix))
+    assert numbers_after("payload mass", line)[0] == pytest.approx(2.0, rel=0.05)
+    assert "armature" in out and "damping" in out

@@ -281,3 +281,27 @@ def test_matched_physics_reproduces_the_builtin_plant(name):
     # the runs are not trivial: the arm moves and the estimates move
     assert np.ptp(mj.q, axis=0).min() > 0.5
     assert np.abs(mj.a_hat[-1] - mj.a_hat[0]).max() > 1e-3
+
+
+def test_every_unmodelled_term_together_matches_the_builtin_plant_that_has_them(panda):
+    # the Panda of examples/against_mujoco.py: payload + armature + damping in MuJoCo,
+    # and a Pinocchio model with the same three; measured 2.0e-14 rad over 3 s
+    payload = rc.Payload(2.0, (0.0, 0.0, 0.1), np.eye(3) * 2.0 * 0.1**2 / 6)
+    pm = panda.pinocchio_model.copy()
+    pm.armature[:], pm.damping[:] = 0.1, 1.0
+    truth = rc.RobotModel.from_pinocchio(pm, extra_columns=("armature", "viscous"))
+    truth = rc.add_payload(truth, "panda_hand", payload.mass, payload.com, payload.inertia)
+    plant = MujocoPlant.from_model(
+        panda,
+        unmodelled=Unmodelled(
+            damping=1.0, armature=0.1, payload_link="panda_hand", payload=payload
+        ),
+    )
+    q0 = np.array([0.0, -0.4, 0.0, -2.0, 0.0, 1.6, 0.8])
+    traj = rc.SinusoidTrajectory(np.full((7, 1), 0.25), np.full((7, 1), 0.5), offset=q0)
+    logs = [
+        rc.simulate(p, rc.PDController(Kp=400.0, Kd=40.0, nv=7), traj, 0.5, control_rate=500.0)
+        for p in (plant, truth)
+    ]
+    assert np.abs(logs[0].q - logs[1].q).max() < 1e-10
+    np.testing.assert_allclose(plant.parameters, truth.parameters[: plant.parameters.size])
