@@ -151,11 +151,20 @@ def build_parser() -> argparse.ArgumentParser:
     )
     cs.add_argument(
         "--plant",
-        choices=("reduced", "closed-form", "constraint"),
+        choices=("reduced", "closed-form", "constraint", "mujoco"),
         default="reduced",
         help="simulated plant: the URDF's reduced closed chain; the paper's closed form "
-        "with the same parameters (5x faster); or the URDF's closed tree on Pinocchio's "
-        "constraint dynamics (an independent path)",
+        "with the same parameters (5x faster); the URDF's closed tree on Pinocchio's "
+        "constraint dynamics (an independent path); or MuJoCo (the closed tree with the "
+        "four-bar as an equality constraint, RK4 at 10 kHz; needs the 'mujoco' extra)",
+    )
+    cs.add_argument(
+        "--frictionloss",
+        type=_non_negative_float,
+        default=0.0,
+        metavar="N.M",
+        help="with --plant mujoco: MuJoCo's dry friction per joint (it sticks below this "
+        "torque), in place of the smooth Coulomb friction of the imperfections",
     )
     cs.add_argument(
         "--ideal",
@@ -253,6 +262,36 @@ def build_parser() -> argparse.ArgumentParser:
         help="integration rate, a multiple of the control rate (default 10x, the library's)",
     )
     sim.add_argument(
+        "--plant",
+        choices=("builtin", "mujoco"),
+        default="builtin",
+        help="builtin: the robot's own model integrated by RK4; mujoco: MuJoCo compiling "
+        "the same URDF (needs the 'mujoco' extra), with the unmodelled dynamics below",
+    )
+    mj = sim.add_argument_group(
+        "MuJoCo plant (with --plant mujoco; unknown to the controller)"
+    )
+    mj.add_argument(
+        "--damping", type=_non_negative_float, default=None, metavar="N.M.S/RAD",
+        help="viscous joint damping on every joint",
+    )  # fmt: skip
+    mj.add_argument(
+        "--armature", type=_non_negative_float, default=None, metavar="KG.M2",
+        help="rotor inertia on every joint",
+    )  # fmt: skip
+    mj.add_argument(
+        "--frictionloss", type=_non_negative_float, default=None, metavar="N.M",
+        help="MuJoCo's dry friction on every joint (static below this torque)",
+    )  # fmt: skip
+    mj.add_argument(
+        "--floor", type=float, default=None, metavar="Z",
+        help="a floor plane at height Z (m) the robot collides with (contacts on)",
+    )  # fmt: skip
+    mj.add_argument(
+        "--mujoco-timestep", type=_positive_float, default=None, metavar="S",
+        help="MuJoCo's RK4 step (default 1e-4 s); must divide the control period",
+    )  # fmt: skip
+    sim.add_argument(
         "--kp",
         type=_positive_float,
         default=None,
@@ -349,8 +388,9 @@ def _cmd_case_study(args: argparse.Namespace) -> int:
     out = prepare_output_folder(args.out)
     extra: dict[str, Any] = {"imperfections": None} if args.ideal else {}
     config = CaseStudyConfig(
-        seed=args.seed, plant=args.plant.replace("-", "_"), load_mass=args.load_mass, **extra
-    )
+        seed=args.seed, plant=args.plant.replace("-", "_"), load_mass=args.load_mass,
+        frictionloss=args.frictionloss, **extra,
+    )  # fmt: skip
 
     def mit_arm() -> tuple[Any, str]:
         from .dynamics import RobotModel
@@ -493,10 +533,16 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         raise InvalidInputError(_mimic_message(err, args.locked_joints)) from None
     _require_joint_coordinates(args.robot, nominal)
     plant = nominal
-    if args.payload_link:
-        from .dynamics import add_payload
+    if args.plant == "mujoco":
+        plant = _mujoco_plant(args, nominal)
+    else:
+        _refuse_mujoco_options(args)
+        if args.payload_link:
+            from .dynamics import add_payload
 
-        plant = add_payload(nominal, args.payload_link, args.payload_mass, args.payload_com)
+            plant = add_payload(
+                nominal, args.payload_link, args.payload_mass, args.payload_com
+            )
     q0 = start_configuration(nominal)
     trajectory = demo_trajectory(nominal, args.trajectory, args.amplitude, args.duration, q0)
     controller, description = _controller(args, nominal, trajectory)
@@ -506,6 +552,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     )
     name = getattr(nominal, "name", args.robot)
     print(f"robot: {name} ({nominal.nv} DoF), controller: {description}")
+    if args.plant == "mujoco":
+        print(f"plant: {plant!r}; unmodelled: {_unmodelled_text(args)}")
     if args.payload_link:
         print(
             f"plant payload: {args.payload_mass:g} kg on {args.payload_link!r} at "
@@ -560,6 +608,52 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             )
             print(f"wrote {', '.join(written)} to {out}/")
     return 0
+
+
+_MUJOCO_OPTIONS = ("damping", "armature", "frictionloss", "floor", "mujoco_timestep")
+
+
+def _refuse_mujoco_options(args: argparse.Namespace) -> None:
+    given = [o for o in _MUJOCO_OPTIONS if getattr(args, o) is not None]
+    if given:
+        flags = ", ".join("--" + o.replace("_", "-") for o in given)
+        raise InvalidInputError(f"{flags} set(s) the MuJoCo plant: add --plant mujoco")
+
+
+def _unmodelled_text(args: argparse.Namespace) -> str:
+    parts = [
+        f"{label} {getattr(args, attr):g} {unit}"
+        for attr, label, unit in (
+            ("damping", "damping", "N.m.s/rad"),
+            ("armature", "armature", "kg.m^2"),
+            ("frictionloss", "friction loss", "N.m"),
+            ("floor", "floor at z =", "m"),
+        )
+        if getattr(args, attr) is not None
+    ]
+    if args.payload_link:
+        parts.append(f"payload welded to {args.payload_link!r}")
+    return ", ".join(parts) or "none (matched physics)"
+
+
+def _mujoco_plant(args: argparse.Namespace, nominal: Any) -> Any:
+    """Return the plant of ``simulate --plant mujoco`` (the payload a welded body)."""
+    from .dynamics import Payload
+    from .simulation import MujocoPlant, Unmodelled
+    from .simulation.mujoco_plant import DEFAULT_TIMESTEP
+
+    if args.plant_rate is not None:
+        raise InvalidInputError(
+            "--plant-rate sets the built-in plant's rate; MuJoCo steps at --mujoco-timestep"
+        )
+    payload = Payload(args.payload_mass, args.payload_com) if args.payload_link else None
+    unmodelled = Unmodelled(
+        damping=args.damping, armature=args.armature, frictionloss=args.frictionloss,
+        payload_link=args.payload_link or None, payload=payload, floor=args.floor,
+    )  # fmt: skip
+    return MujocoPlant.from_model(
+        nominal, unmodelled=unmodelled, timestep=args.mujoco_timestep or DEFAULT_TIMESTEP
+    )
 
 
 def _require_joint_coordinates(robot: str, model: Any) -> None:

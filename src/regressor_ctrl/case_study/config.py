@@ -39,6 +39,7 @@ _PLANTS: dict[str, str] = {
     "reduced": "reduced closed-chain model of urdf/mit_arm.urdf",
     "closed_form": "closed-form paper model with the URDF's parameters",
     "constraint": "constraint dynamics (Pinocchio) of the closed tree of urdf/mit_arm.urdf",
+    "mujoco": "MuJoCo: the closed tree of urdf/mit_arm.urdf, the four-bar a connect equality",
 }
 
 _LOAD_LINK = "end_effector"
@@ -93,11 +94,18 @@ class CaseStudyConfig:
         Plant and sensor imperfections; default the MIT-arm preset
         (:meth:`Imperfections.mit_arm`); ``None`` is a perfect plant, as in
         :func:`regressor_ctrl.simulation.simulate`.
-    plant : {"reduced", "closed_form", "constraint"}
+    plant : {"reduced", "closed_form", "constraint", "mujoco"}
         ``"reduced"``: the URDF's closed chain reduced to ``(q1, q2)``; ``"closed_form"``:
         the paper's model with the reduced model's true parameters (faster);
         ``"constraint"``: the URDF's closed tree integrated with Pinocchio's
-        ``constraintDynamics`` (an independent dynamics path).
+        ``constraintDynamics`` (an independent dynamics path); ``"mujoco"``: MuJoCo
+        (:class:`~regressor_ctrl.simulation.MujocoPlant`) compiling the URDF, the
+        four-bar a soft equality, RK4 at 10 kHz (``plant_rate`` is then not used), the
+        load a welded MuJoCo body, the imperfections' friction applied by MuJoCo.
+    frictionloss : float
+        MuJoCo's dry friction per joint (N.m, ``>= 0``; ``plant="mujoco"`` only), which
+        has a static (sticking) regime; when positive it replaces the imperfections'
+        smooth Coulomb term. Default 0.
     seed : int
         Seed of the sensor noise.
     """
@@ -117,6 +125,7 @@ class CaseStudyConfig:
     imperfections: Imperfections | None = field(default_factory=Imperfections.mit_arm)
     plant: str = "reduced"
     seed: int = 0
+    frictionloss: float = 0.0
 
     def __post_init__(self) -> None:
         from ..models.mit_arm import ELBOW_RANGE_DEG, SHOULDER_RANGE_DEG
@@ -157,6 +166,15 @@ class CaseStudyConfig:
                     f"{q2 - q1:g} deg is outside the linkage's range {lo:g}..{hi:g} deg "
                     "(q2 is the ABSOLUTE angle of link 2)"
                 )
+        if not _number("frictionloss", self.frictionloss) >= 0:
+            raise InvalidInputError(
+                f"frictionloss must be >= 0 N.m, got {self.frictionloss!r}"
+            )
+        if self.frictionloss > 0 and self.plant != "mujoco":
+            raise InvalidInputError(
+                f"frictionloss ({self.frictionloss:g} N.m) is MuJoCo's dry friction: it needs "
+                f"plant='mujoco', got plant={self.plant!r}"
+            )
         if not (isinstance(self.seed, (int, np.integer)) and self.seed >= 0):
             raise InvalidInputError(f"seed must be a non-negative integer, got {self.seed!r}")
 

@@ -190,7 +190,8 @@ class CaseStudyResults:
                 "motion_time_s": c.motion_time,
                 "duration_s": c.duration,
                 "control_rate_hz": c.control_rate,
-                "plant_rate_hz": c.plant_rate,
+                "plant_rate_hz": _plant_rate(c),
+                "frictionloss_nm": c.frictionloss,
                 "pd": {"kp": list(c.kp), "kd": c.kd},
                 "computed_torque": {
                     "parameters": DRAWING_PARAMETERS.tolist(),
@@ -292,6 +293,15 @@ class CaseStudyResults:
         for name, ok in self.findings().items():
             lines.append(f"  [{'x' if ok else ' '}] {name}")
         return "\n".join(lines)
+
+
+def _plant_rate(config: CaseStudyConfig) -> float:
+    """Integration rate (Hz): the config's, or MuJoCo's own for the MuJoCo plant."""
+    if config.plant == "mujoco":
+        from ..simulation.mujoco_plant import DEFAULT_TIMESTEP
+
+        return 1.0 / DEFAULT_TIMESTEP
+    return config.plant_rate
 
 
 def _imperfections_dict(imp: Any) -> dict[str, Any]:

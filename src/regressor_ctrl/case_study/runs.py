@@ -187,7 +187,7 @@ def build_plant(config: CaseStudyConfig, *, load_mass: float = 0.0) -> tuple[Any
 
     Returns
     -------
-    plant : DynamicsModel
+    plant : DynamicsModel or MujocoPlant
         The simulated arm (with the load).
     a_true : numpy.ndarray, shape (4,)
         Its true paper parameters (:func:`true_paper_parameters`).
@@ -203,7 +203,30 @@ def build_plant(config: CaseStudyConfig, *, load_mass: float = 0.0) -> tuple[Any
     a_true = true_paper_parameters(reduced)
     if config.plant == "closed_form":
         return PaperArmModel(a_true), a_true
+    if config.plant == "mujoco":
+        return _mujoco_plant(config, load_mass), a_true
     return reduced, a_true
+
+
+def _mujoco_plant(config: CaseStudyConfig, load_mass: float) -> Any:
+    """Return the MIT arm in MuJoCo: the load welded to link 2's tip, friction inside."""
+    from ..dynamics import Payload, RobotModel
+    from ..models.mit_arm import MIT_ARM_URDF
+    from ..simulation import Friction, MujocoPlant, Unmodelled
+
+    imp = config.plant_imperfections
+    if config.frictionloss > 0:  # MuJoCo's dry friction in place of the smooth Coulomb
+        imp = imp.replace(coulomb=None)
+    payload = Payload(load_mass) if load_mass > 0 else None
+    return MujocoPlant.from_model(
+        RobotModel.from_urdf(MIT_ARM_URDF),
+        unmodelled=Unmodelled(
+            frictionloss=config.frictionloss or None,
+            payload_link=_LOAD_LINK if payload is not None else None,
+            payload=payload,
+        ),
+        friction=Friction.from_imperfections(imp, 2),
+    )
 
 
 # --- the experiment ----------------------------------------------------------------------
@@ -217,14 +240,19 @@ def _simulate(
 ) -> Any:
     from ..simulation import simulate
 
+    imperfections, plant_rate = config.imperfections, config.plant_rate
+    if config.plant == "mujoco":  # the friction is the plant's, its rate MuJoCo's
+        plant_rate = None
+        if imperfections is not None:
+            imperfections = imperfections.replace(viscous=None, coulomb=None)
     return simulate(
         plant,
         controller,
         trajectory,
         config.duration,
         control_rate=config.control_rate,
-        plant_rate=config.plant_rate,
-        imperfections=config.imperfections,
+        plant_rate=plant_rate,
+        imperfections=imperfections,
         q0=q0,
         v0=np.zeros(2),
         seed=config.seed,
