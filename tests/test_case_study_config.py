@@ -27,8 +27,12 @@ def test_computed_torque_gains_match_the_adaptive_loop_poles():
 
 
 def test_config_rejects_bad_values():
-    with pytest.raises(InvalidInputError):
-        CaseStudyConfig(plant="mujoco")
+    with pytest.raises(InvalidInputError, match="plant must be one of"):
+        CaseStudyConfig(plant="bullet")
+    with pytest.raises(InvalidInputError, match="needs plant='mujoco'"):
+        CaseStudyConfig(frictionloss=0.05)
+    with pytest.raises(InvalidInputError, match="frictionloss must be >= 0"):
+        CaseStudyConfig(plant="mujoco", frictionloss=-0.1)
     with pytest.raises(InvalidInputError):
         CaseStudyConfig(duration=0.2)  # shorter than the motion
     with pytest.raises(InvalidInputError):

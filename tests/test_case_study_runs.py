@@ -214,3 +214,44 @@ def test_settling_time_definition():
     np.testing.assert_allclose(settling_time(t, err), [0.5, 0.0])
     err[-1, 1] = 3.0
     assert settling_time(t, err)[1] == 1.0
+
+
+def test_the_mujoco_plant_reproduces_the_case_study_and_its_findings(results):
+    # MuJoCo: the closed tree with the four-bar as a soft equality, RK4 at 10 kHz, the
+    # load a welded body, the paper's friction inside MuJoCo (docs/mujoco.md). Measured
+    # against the reduced plant: trajectories within 5.9e-5 rad (encoder counts flipped
+    # by 1e-6 rad differences), the README table equal to its printed digits; loop
+    # closure gap below 2.1e-9 m along every run.
+    pytest.importorskip("mujoco", reason="the MuJoCo plant needs the `mujoco` extra")
+    gaps: list[float] = []
+
+    def closure(scenario, controller, plant):
+        return lambda *args, **kw: gaps.append(plant.closure_error())
+
+    other = run_case_study(CaseStudyConfig(plant="mujoco"), callback_factory=closure)
+    assert other.plant.startswith("MuJoCo")
+    assert all(other.findings().values()), other.findings()
+    assert max(gaps) < 1e-8
+    for scenario, runs in other.runs.items():
+        for name, run in runs.items():
+            ref = results[scenario][name]
+            assert np.abs(run.log.q - ref.log.q).max() < 5e-4, (scenario, name)  # < 1 count
+            np.testing.assert_allclose(
+                run.max_error_deg, ref.max_error_deg, rtol=0, atol=5e-3, err_msg=name
+            )
+
+
+def test_mujoco_friction_loss_gives_the_papers_static_friction_steady_state(results):
+    # MuJoCo's dry friction (0.05 N.m, the paper's Coulomb level, in place of the smooth
+    # tanh term): the arm sticks inside the band |e_i| < f / (K_D Lambda_i) = 0.072 deg
+    # and 0.095 deg. Measured adaptive final errors without load: 0.004 / 0.045 deg,
+    # against 0.002 / 0.002 deg on the smooth-friction reduced plant.
+    pytest.importorskip("mujoco", reason="the MuJoCo plant needs the `mujoco` extra")
+    config = CaseStudyConfig(plant="mujoco", frictionloss=0.05)
+    run = run_case_study(config, scenarios=["no_load"])["no_load"]["adaptive"]
+    smooth = results["no_load"]["adaptive"].final_error_deg
+    band = np.rad2deg(0.05 / (config.adaptive_kd * np.asarray(config.Lambda)))
+    assert np.all(run.final_error_deg < band)
+    assert run.final_error_deg.max() > 10 * smooth.max()
+    late = run.log.t >= 0.8  # at rest: joint 2 does not move over the last 0.2 s
+    assert np.ptp(run.log.q[late, 1]) < np.deg2rad(1e-4)

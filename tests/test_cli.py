@@ -502,3 +502,64 @@ def test_mimic_errors_speak_command_line(capsys):
     line = _one_line_error(capsys, ["simulate", "alex_psyonic_hands"], 1)
     assert line.count("_q2") >= 16 and "--locked-joints Left_index_q2 " in line
     assert "locked_joints=" not in line
+
+
+def test_case_study_mujoco_options_reach_the_config(
+    capsys, monkeypatch, case_study_closed_form
+):
+    seen = _replay_case_study(monkeypatch, case_study_closed_form)
+    argv = ["case-study", "--plant", "mujoco", "--frictionloss", "0.05", "--quiet"]
+    assert main(argv) == 0
+    (config,) = seen
+    assert (config.plant, config.frictionloss) == ("mujoco", 0.05)
+    capsys.readouterr()
+    line = _one_line_error(capsys, ["case-study", "--frictionloss", "0.05"], 1)
+    assert "needs plant='mujoco'" in line
+
+
+def test_simulate_on_mujoco_with_matched_physics_gives_the_builtin_run(capsys):
+    # the UR5 with a 1 kg payload (welded in MuJoCo; add_payload for the built-in plant),
+    # adaptive on the payload, 0.3 s: the two plants differ by round-off (1e-14 rad,
+    # tests/test_simulation_mujoco_plant.py), so the printed summaries are the same
+    pytest.importorskip("mujoco", reason="the MuJoCo plant needs the `mujoco` extra")
+    common = ["simulate", "ur5", "--payload-link", "wrist_3_link", "--duration", "0.3",
+              "--no-progress"]  # fmt: skip
+    outputs = []
+    for extra in ([], ["--plant", "mujoco"]):
+        assert main([*common, *extra]) == 0
+        outputs.append(capsys.readouterr().out.splitlines())
+    builtin, mujoco = outputs
+    assert (
+        "plant: MujocoPlant('ur5_robot.urdf', joints=6, RK4 at 0.0001 s); unmodelled: "
+        "payload welded to 'wrist_3_link'"
+    ) in mujoco
+    assert not any(ln.startswith("plant:") for ln in builtin)
+    # everything after the set-up lines: errors, torques, the estimates and true values
+    results = builtin[builtin.index(next(ln for ln in builtin if "max |e|" in ln)) :]
+    assert len(results) >= 15
+    assert results == mujoco[-len(results) :]
+
+
+def test_simulate_on_mujoco_with_unmodelled_dynamics(capsys):
+    pytest.importorskip("mujoco", reason="the MuJoCo plant needs the `mujoco` extra")
+    argv = ["simulate", "ur5", "--plant", "mujoco", "--damping", "0.5", "--armature",
+            "0.05", "--frictionloss", "0.2", "--floor", "-1", "--duration", "0.2",
+            "--no-progress"]  # fmt: skip
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert (
+        "unmodelled: damping 0.5 N.m.s/rad, armature 0.05 kg.m^2, friction loss 0.2 N.m, "
+        "floor at z = -1 m"
+    ) in out
+
+
+def test_mujoco_options_without_the_mujoco_plant_and_a_missing_package_are_one_line_errors(
+    capsys, monkeypatch
+):
+    line = _one_line_error(capsys, ["simulate", "ur5", "--damping", "1"], 1)
+    assert "--damping" in line and "--plant mujoco" in line
+    argv = ["simulate", "ur5", "--plant", "mujoco", "--plant-rate", "5000"]
+    assert "--mujoco-timestep" in _one_line_error(capsys, argv, 1)
+    monkeypatch.setitem(sys.modules, "mujoco", None)  # as if it were not installed
+    line = _one_line_error(capsys, ["simulate", "ur5", "--plant", "mujoco"], 1)
+    assert line.endswith("pip install 'regressor_ctrl[mujoco]'")
