@@ -204,7 +204,7 @@ def test_an_mjcf_with_a_free_joint_is_refused_for_a_fixed_base(tmp_path):
     assert MujocoPlant.from_model(model).nv == 3
     path = tmp_path / "floating.xml"
     path.write_text(arm.read_text().replace('pos="0 0 0.1">', 'pos="0 0 0.1"><freejoint/>', 1))
-    with pytest.raises(UnsupportedJointError, match="fixed base"):
+    with pytest.raises(UnsupportedJointError, match="fixed-base robots.*remove the <freejoint>"):
         MujocoPlant.from_mjcf(path, model.joint_names)
 
 

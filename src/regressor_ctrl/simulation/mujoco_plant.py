@@ -42,8 +42,10 @@ Plant-side friction of :class:`~regressor_ctrl.simulation.Imperfections`
 ------------------------------------------------------------------------
 ``viscous`` becomes MuJoCo joint damping (evaluated at each integrator stage, like the
 built-in plant's), ``coulomb * tanh(v / coulomb_velocity)`` a generalized force updated
-at every MuJoCo step (held over the step: first order in the timestep, see the module
-docs' measurements).
+at every MuJoCo step (held over the step: first order in the timestep; 1.6e-6 rad along
+the case study at 1e-4 s, ``docs/mujoco.md``). Pass them as ``friction=`` (a
+:class:`~regressor_ctrl.simulation.Friction` or the ``Imperfections``) and leave them out
+of ``simulate``'s imperfections.
 
 Closed chains
 -------------
@@ -51,17 +53,22 @@ A :class:`~regressor_ctrl.closed_chain.ClosedChainModel` compiles its spanning t
 ``<loop_closure>`` becomes a MuJoCo ``connect`` equality between two sites at the closure
 points. MuJoCo's equality constraints are soft: the constraint force is that of a
 damped spring of time constant ``solref[0]`` and damping ratio ``solref[1]``, with
-impedance ``solimp``; the defaults :data:`CLOSURE_SOLREF`, :data:`CLOSURE_SOLIMP` were
-chosen by measurement (see ``docs/mujoco.md``). ``q`` and ``v`` are the tree's
+impedance ``solimp``, so the loop opens by a gap growing as ``solref[0]^2`` and
+``1 - d``. Defaults, chosen by measurement (``docs/mujoco.md``): ``solref = (2 timestep,
+1)`` (:data:`CLOSURE_TIMECONST_STEPS`, the stiffest MuJoCo advises) and
+:data:`CLOSURE_SOLIMP` ``d = 0.9999``: along the case study the gap stays below 2.1e-9 m
+and the arm within 3.4e-8 rad of the reduced plant (no imperfections). Friction loss uses
+the same pair. ``q`` and ``v`` are the tree's
 independent joints; :meth:`MujocoPlant.closure_error` gives the loop's gap (m).
 
 Integration
 -----------
-Default integrator RK4 with timestep :data:`DEFAULT_TIMESTEP` (1e-4 s): the accuracy rule
-and its measurements are in ``docs/mujoco.md`` (the step-halving change of 2 s of adaptive
-control on the Panda and UR5 is below 1e-8 rad, two orders of magnitude under the
-matched-physics tolerance). ``step(tau, dt)`` needs ``dt`` to be an integer multiple of the
-timestep.
+Default integrator RK4 with timestep :data:`DEFAULT_TIMESTEP` (1e-4 s), by the rule:
+halving the timestep must change the trajectories by less than 1e-6 rad in every measured
+scenario, and the default is the largest tested step that passes (the binding one: the
+case study with the paper's friction, 7.8e-7 rad at 1e-4 s, 3.9e-6 at 5e-4 s; open-chain
+adaptive runs: round-off, 5e-14 rad). ``step(tau, dt)`` needs ``dt`` to be an integer
+multiple of the timestep.
 
 mujoco is an optional dependency (``pip install 'regressor_ctrl[mujoco]'``), imported
 when a plant is built.
@@ -73,7 +80,7 @@ import math
 import os
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
@@ -232,7 +239,6 @@ class _Friction:
     viscous: np.ndarray | None = None
     coulomb: np.ndarray | None = None
     coulomb_velocity: float = 0.01
-    extra: dict = field(default_factory=dict)
 
 
 # ---------------------------------------------------------------------- URDF text
@@ -325,7 +331,6 @@ class MujocoPlant:
         integrator: Literal["RK4", "implicitfast", "implicit", "Euler"] = "RK4",
         joint_limits: bool = False,
         capsules: dict | None = None,
-        allow_free_joints: bool = False,
         reduced_model: Any = None,
     ) -> None:
         mujoco = import_mujoco()
@@ -356,13 +361,12 @@ class MujocoPlant:
             for n, j in spec_joints.items()
             if j.type == mujoco.mjtJoint.mjJNT_FREE
         ]
-        if free and not allow_free_joints:
+        if free:
             raise UnsupportedJointError(
                 free[0],
                 "free",
-                "the controller's model has a fixed base, so the MuJoCo model must too; "
-                "remove the <freejoint> (weld the robot's root body to the world) or load "
-                "the controller's model with floating_base=True",
+                "the MuJoCo plant drives fixed-base robots, like the controller's model: "
+                "remove the <freejoint> (weld the robot's root body to the world)",
             )
         locked = [str(n) for n in locked_joints]
         for name in locked:
@@ -508,8 +512,10 @@ class MujocoPlant:
         base = tree if closures and tree is not None else model
         pm = getattr(base, "pinocchio_model", None)
         if pm is not None and pm.nq != pm.nv:
-            raise UnsupportedJointError(
-                "?", "nq != nv", "the MuJoCo plant maps hinge and slide joints only"
+            raise ModelError(
+                f"the MuJoCo plant drives fixed-base robots of hinge and slide joints; "
+                f"{getattr(model, 'name', 'the model')!r} has nq={pm.nq}, nv={pm.nv} (a "
+                "floating base or ball joints): lock or remove those joints"
             )
         mjcf_path = getattr(base, "mjcf_path", None)
         xml = getattr(base, "urdf_xml", None)
