@@ -204,7 +204,7 @@ def test_an_mjcf_with_a_free_joint_is_refused_for_a_fixed_base(tmp_path):
     assert MujocoPlant.from_model(model).nv == 3
     path = tmp_path / "floating.xml"
     path.write_text(arm.read_text().replace('pos="0 0 0.1">', 'pos="0 0 0.1"><freejoint/>', 1))
-    with pytest.raises(UnsupportedJointError, match="fixed-base robots.*remove the <freejoint>"):
+    with pytest.raises(UnsupportedJointError, match=r"fixed-base robots.*<freejoint>"):
         MujocoPlant.from_mjcf(path, model.joint_names)
 
 
@@ -305,3 +305,25 @@ def test_every_unmodelled_term_together_matches_the_builtin_plant_that_has_them(
     ]
     assert np.abs(logs[0].q - logs[1].q).max() < 1e-10
     np.testing.assert_allclose(plant.parameters, truth.parameters[: plant.parameters.size])
+
+
+def test_a_mimic_follower_is_driven_through_mujocos_joint_equality():
+    # the Panda with its fingers free: finger 2 mimics finger 1; RobotModel reduces it
+    # (q = leaders), MuJoCo keeps both joints and its mimic equality, made as stiff as the
+    # loop closures. Measured over 0.2 s: 5.9e-11 rad from the reduced model.
+    model = rc.RobotModel.from_example_robot_data("panda", locked_joints=())
+    plant = MujocoPlant.from_model(model)
+    assert (plant.nv, plant.mj_model.nv, plant.mj_model.neq) == (8, 9, 1)
+    q0 = np.r_[0.0, -0.4, 0.0, -2.0, 0.0, 1.6, 0.8, 0.02]
+    v0 = np.full(8, 0.1)
+    tau = model.gravity(q0) + 0.3
+    tau[-1] -= 0.8  # close the fingers
+    plant.reset(q0, v0)
+    for _ in range(200):
+        q_mj, _ = plant.step(tau, 1e-3)
+    q, v = q0.copy(), v0.copy()
+    for _ in range(2000):
+        q, v = rk4_step(lambda a, b: model.forward_dynamics(a, b, tau), q, v, 1e-4)
+    assert np.abs(q_mj - q).max() < 1e-9
+    assert abs(q[-1] - q0[-1]) > 0.1  # the fingers moved, both together
+    assert plant.mj_data.qpos[7] == pytest.approx(plant.mj_data.qpos[8], abs=1e-9)

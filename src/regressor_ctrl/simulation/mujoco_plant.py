@@ -382,8 +382,24 @@ class MujocoPlant:
         tree_names = (
             list(reduced_model.tree_joint_names) if self._closures else list(self.joint_names)
         )
+        # followers of a mapped joint (a URDF <mimic>, which MuJoCo makes a joint equality
+        # q_f = a0 + a1 q_l): kept, driven through the equality like the reduced model's
+        # G^T tau; their state is set from the leader's in reset()
+        self._followers: list[tuple[str, str, float, float]] = []
+        for eq in spec.equalities:
+            if (
+                eq.type == mujoco.mjtEq.mjEQ_JOINT
+                and eq.name2 in tree_names
+                and eq.name1 in spec_joints
+                and eq.name1 not in tree_names
+            ):
+                a0, a1 = float(eq.data[0]), float(eq.data[1])
+                self._followers.append((eq.name1, eq.name2, a0, a1))
+                eq.solref = [CLOSURE_TIMECONST_STEPS * timestep, 1.0]
+                eq.solimp = list(CLOSURE_SOLIMP)
+        followers = {f[0] for f in self._followers}
         missing = [n for n in tree_names if n not in spec_joints]
-        extra = [n for n in spec_joints if n not in tree_names]
+        extra = [n for n in spec_joints if n not in tree_names and n not in followers]
         if missing or extra:
             raise JointMappingError(source, missing, extra)
         for name in tree_names:
@@ -457,6 +473,11 @@ class MujocoPlant:
         self._tree_qadr = np.array([m.joint(n).qposadr[0] for n in tree_names], dtype=int)
         self._tree_vadr = np.array([m.joint(n).dofadr[0] for n in tree_names], dtype=int)
         self._tau = np.zeros(nv)
+        self._follow = [
+            (m.joint(f).qposadr[0], m.joint(f).dofadr[0], m.joint(lead).qposadr[0],
+             m.joint(lead).dofadr[0], a0, a1)
+            for f, lead, a0, a1 in self._followers
+        ]  # fmt: skip
         self._bad = int(mujoco.mjtWarning.mjWARN_BADQACC)
         self._substeps: dict[float, int] = {}
         mujoco.mj_forward(self.mj_model, self.mj_data)
@@ -541,7 +562,8 @@ class MujocoPlant:
             )
             spec = _spec_from_string(mujoco, text, source)
             file_joints = _urdf_movable_joints(xml)
-            locked = [n for n in file_joints if n not in model_joints]
+            followers = {m.follower for m in getattr(base, "mimic_joints", ())}
+            locked = [n for n in file_joints if n not in model_joints and n not in followers]
         else:
             raise ModelError(
                 f"{type(model).__name__} {getattr(model, 'name', '')!r} has no URDF or MJCF "
@@ -750,6 +772,9 @@ class MujocoPlant:
         else:
             d.qpos[self._qadr] = q
             d.qvel[self._vadr] = v
+        for fq, fv, lq, lv, a0, a1 in self._follow:  # on their mimic constraint
+            d.qpos[fq] = a0 + a1 * d.qpos[lq]
+            d.qvel[fv] = a1 * d.qvel[lv]
         mj.mj_forward(self.mj_model, d)
 
     def substeps(self, dt: float) -> int:
