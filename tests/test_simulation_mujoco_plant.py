@@ -192,7 +192,7 @@ def test_joints_that_do_not_match_by_name_are_reported(ur5):
 def test_a_urdf_mujoco_cannot_compile_gives_its_reason(planar_arm_urdf):
     massless = planar_arm_urdf.replace('<mass value="0.6"/>', '<mass value="0"/>')
     massless = massless.replace('<inertia ixx="0.006"', '<inertia ixx="0"')
-    with pytest.raises(MujocoCompileError, match="mass and inertia"):
+    with pytest.raises(MujocoCompileError, match="inertia must have positive eigenvalues"):
         MujocoPlant.from_urdf(massless, ["shoulder", "elbow"])
 
 
