@@ -77,6 +77,7 @@ def test_the_plant_maps_the_controllers_joints_and_matches_pinocchio(ur5):
     q_ref, v_ref = rk4_run(ur5, tau)
     assert np.abs(q - q_ref).max() < 1e-10 and np.abs(v - v_ref).max() < 1e-9
     assert plant.time == pytest.approx(0.2)
+    assert isinstance(plant, rc.simulation.Plant)  # the loop's protocol
 
 
 def test_the_pandas_locked_fingers_and_file_damping_are_removed(panda):
