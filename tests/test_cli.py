@@ -563,3 +563,18 @@ def test_mujoco_options_without_the_mujoco_plant_and_a_missing_package_are_one_l
     monkeypatch.setitem(sys.modules, "mujoco", None)  # as if it were not installed
     line = _one_line_error(capsys, ["simulate", "ur5", "--plant", "mujoco"], 1)
     assert line.endswith("pip install 'regressor_ctrl[mujoco]'")
+
+
+def test_an_mjcf_robot_runs_on_both_plants(capsys):
+    # tests/data/three_link_arm.xml: RobotModel.from_mjcf for the controller, MuJoCo
+    # compiling the same file as the plant; matched physics gives the same summary
+    arm = str(Path(__file__).parent / "data" / "three_link_arm.xml")
+    pytest.importorskip("mujoco", reason="the MuJoCo plant needs the `mujoco` extra")
+    outputs = []
+    for extra in ([], ["--plant", "mujoco"]):
+        assert main(["simulate", arm, "--duration", "0.2", "--no-progress", *extra]) == 0
+        outputs.append(capsys.readouterr().out.splitlines())
+    builtin, mujoco = outputs
+    assert builtin[0].startswith("robot: three_link_arm (3 DoF)")
+    results = builtin[builtin.index(next(ln for ln in builtin if "max |e|" in ln)) :]
+    assert results == mujoco[-len(results) :]

@@ -183,10 +183,12 @@ def viewer_session(
 def load_robot(
     name: str, locked_joints: Sequence[str] | None = None, *, fixed_base: bool = False
 ) -> tuple[Any, str | None]:
-    """Return ``(model, urdf_path)`` for a URDF path or an example-robot-data name.
+    """Return ``(model, urdf_path)`` for a URDF or MJCF path or an example-robot-data name.
 
     A name ending in ``.urdf``/``.xml``, containing a path separator or naming an existing
-    file is loaded with :meth:`RobotModel.from_urdf` (always with a fixed base); anything
+    file is loaded with :meth:`RobotModel.from_urdf` (always with a fixed base), or with
+    :meth:`RobotModel.from_mjcf` when its root element is ``<mujoco>`` (``urdf_path`` is
+    then None); anything
     else is an example-robot-data robot (``urdf_path`` is then its file if it can be
     found, for the viewer's meshes, else None). ``fixed_base`` drops the free-flyer root
     example-robot-data declares for some arms.
@@ -206,6 +208,8 @@ def load_robot(
         name.endswith((".urdf", ".xml")) or os.sep in name or os.path.exists(name)
     )
     if looks_like_path:
+        if _is_mjcf(name):  # a MuJoCo file: Pinocchio's MJCF parser (no meshes for viewers)
+            return RobotModel.from_mjcf(name, locked_joints=locked_joints or ()), None
         return RobotModel.from_urdf(name, locked_joints=locked_joints or ()), name
     model = RobotModel.from_example_robot_data(
         name, locked_joints=locked_joints, floating_base=False if fixed_base else None
@@ -221,6 +225,19 @@ def load_robot(
     return model, urdf
 
 
+def _is_mjcf(path: str) -> bool:
+    """Whether the file's first element is ``<mujoco>`` (False if it cannot be read)."""
+    try:
+        with open(path, encoding="utf-8") as fh:
+            head = fh.read(4096)
+    except (OSError, UnicodeDecodeError):
+        return False
+    import re
+
+    first = re.search(r"<\s*([A-Za-z_][\w.-]*)", re.sub(r"<[?!][^>]*>", "", head))
+    return first is not None and first.group(1) == "mujoco"
+
+
 def start_configuration(model: Any) -> np.ndarray:
     """Middle of the joint limits (tree models) or the model's neutral configuration, (nq,)."""
     q0 = np.asarray(model.neutral_configuration(), dtype=float)
@@ -228,7 +245,8 @@ def start_configuration(model: Any) -> np.ndarray:
     if limits is not None and model.nq == model.nv:
         lo, hi = (np.asarray(x, dtype=float) for x in limits)
         bounded = np.isfinite(lo) & np.isfinite(hi) & (np.abs(lo) < 1e10) & (np.abs(hi) < 1e10)
-        q0 = np.where(bounded, 0.5 * (lo + hi), q0)
+        mid = 0.5 * (np.where(bounded, lo, 0.0) + np.where(bounded, hi, 0.0))  # no inf - inf
+        q0 = np.where(bounded, mid, q0)
     return q0
 
 
