@@ -150,9 +150,18 @@ def test_a_floor_stops_a_falling_arm(ur5):
         low.append(z)
     assert low[0] > -0.05 > low[1]  # body origins stay near the floor only with it
     table = MujocoPlant.from_model(
-        ur5, unmodelled=Unmodelled(table=Table((0.4, 0.0, 0.1), (0.2, 0.3, 0.1)))
+        ur5, unmodelled=Unmodelled(table=Table((0.4, 0.1, 0.1), (0.3, 0.3, 0.1)))
     )
-    assert table.mj_model.geom("_table").size.tolist() == [0.2, 0.3, 0.1]
+    assert table.mj_model.geom("_table").size.tolist() == [0.3, 0.3, 0.1]
+    contacts = []
+    for p in (table, free):  # the arm falls onto the table (measured: 3 contacts)
+        p.reset(Q0, np.zeros(6))
+        n = 0
+        for _ in range(600):
+            p.step(np.zeros(6), 1e-3)
+            n = max(n, p.mj_data.ncon)
+        contacts.append(n)
+    assert contacts[0] >= 1 and contacts[1] == 0
 
 
 def test_the_mit_arms_four_bar_is_a_soft_equality_close_to_the_reduced_plant():
