@@ -47,6 +47,16 @@ def test_results_json_has_the_issue_shape(results, tmp_path):
 
 def test_table_headers_follow_the_configured_windows():
     config = CaseStudyConfig(plant="closed_form", motion_time=0.4, duration=0.8)
-    table = run_case_study(config, scenarios=["no_load"]).table()
+    results = run_case_study(config, scenarios=["no_load"])
+    table = results.table()
     assert "max|e| 0-0.4s" in table and "max|e| 0.4-0.8s" in table
     assert "0.5" not in table.splitlines()[1]
+    # the JSON names the regulation window by where it starts, and says what each is
+    data = results.to_dict()
+    run = data["scenarios"]["no_load"]["adaptive"]
+    assert "max_error_deg_after_0.4s" in run and "max_error_deg_after_0.5s" not in run
+    assert data["windows_s"] == {
+        "max_error_deg": [0.0, 0.4],
+        "max_error_deg_after_0.4s": [0.4, 0.8],
+        "error_end_of_motion_deg": 0.4,
+    }

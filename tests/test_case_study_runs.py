@@ -17,7 +17,6 @@ from regressor_ctrl.case_study import (
     admissible_states,
     build_plant,
     run_case_study,
-    settling_time,
     true_paper_parameters,
 )
 from regressor_ctrl.exceptions import InvalidInputError, ModelError
@@ -206,14 +205,6 @@ def test_true_paper_parameters_rejects_a_model_of_another_form():
     np.testing.assert_allclose(
         true_paper_parameters(PaperArmModel()), DRAWING_PARAMETERS, atol=1e-14
     )
-
-
-def test_settling_time_definition():
-    t = np.linspace(0, 1, 11)
-    err = np.column_stack([np.where(t < 0.45, 2.0, 0.5), np.full(11, 0.5)])
-    np.testing.assert_allclose(settling_time(t, err), [0.5, 0.0])
-    err[-1, 1] = 3.0
-    assert settling_time(t, err)[1] == 1.0
 
 
 def test_the_mujoco_plant_reproduces_the_case_study_and_its_findings(results):

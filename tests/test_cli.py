@@ -135,7 +135,7 @@ def test_simulate_mit_arm_urdf_with_payload_writes_log_summary_and_figures(capsy
     # error 0.56 deg (0.61 before), 0.41 deg over the second half.
     assert summary["a_true"][0] == pytest.approx(0.3)
     assert 0.0 < summary["a_hat_final"][0] < 0.6
-    assert max(summary["max_error_deg"]) < 1.0
+    assert max(summary["max_error"]) < 1.0
     with np.load(out / "log.npz") as data:
         assert data["q"].shape[1] == 2
 
@@ -257,9 +257,9 @@ def test_simulate_panda_with_an_unknown_payload_estimates_its_mass(capsys, tmp_p
     assert summary["parameter_names"][0] == "payload@panda_hand.m"
     assert summary["a_true"][0] == 1.0
     assert summary["a_hat_final"][0] == pytest.approx(1.0, abs=0.01)
-    assert max(summary["max_error_deg"]) < 2.0
-    assert max(summary["max_error_deg_second_half"]) < 1.5
-    assert max(summary["final_error_deg"]) < 0.1
+    assert max(summary["max_error"]) < 2.0
+    assert max(summary["max_error_second_half"]) < 1.5
+    assert max(summary["final_error"]) < 0.1
     assert summary["error_units"] == ["deg"] * 7
 
 
@@ -326,13 +326,17 @@ def test_prismatic_joints_move_and_are_reported_in_mm(capsys, tmp_path):
     assert "amplitude 30 deg (mm on prismatic joints)" in stdout
     summary = json.loads((out / "summary.json").read_text())
     assert summary["error_units"] == ["deg", "mm"]
+    assert not any(key.endswith("_deg") for key in summary)  # no "deg" key holds mm
+    from regressor_ctrl.simulation import SimulationLog
+
+    assert SimulationLog.load(out / "log.npz").error_units == ["deg", "mm"]
     with np.load(out / "log.npz") as data:
         q_d, q = data["q_d"], data["q"]
     # --amplitude 30: +30 deg on the revolute joint, -30 mm on the prismatic one
     np.testing.assert_allclose(q_d[-1] - q_d[0], [np.deg2rad(30.0), -0.030], atol=1e-12)
     err = q - q_d
     np.testing.assert_allclose(
-        summary["max_error_deg"],
+        summary["max_error"],
         [np.rad2deg(np.abs(err[:, 0]).max()), 1e3 * np.abs(err[:, 1]).max()],
         rtol=1e-12,
     )
@@ -381,7 +385,7 @@ def test_short_fast_runs_with_the_default_gamma_do_not_diverge(capsys, tmp_path,
     assert main(argv) == 0
     assert "Gamma = (M / 20 + I / 1)^-1" in capsys.readouterr().out
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert max(summary["max_error_deg"]) < 0.65  # a 20 deg move in 0.05..0.25 s
+    assert max(summary["max_error"]) < 0.65  # a 20 deg move in 0.05..0.25 s
     a, a0 = np.array(summary["a_hat_final"]), np.array(summary["a_true"])
     assert np.abs(a - a0).max() > 0  # it adapts ...
     assert np.linalg.norm(a - a0) < 0.1 * np.linalg.norm(a0)  # ... without drifting off
@@ -405,9 +409,9 @@ def test_four_second_payload_runs_estimate_the_mass(capsys, tmp_path, robot, lin
     assert main(argv) == 0
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["a_hat_final"][0] == pytest.approx(1.0, abs=0.02)
-    assert max(summary["max_error_deg"]) < 2.0
-    assert max(summary["max_error_deg_second_half"]) < 1.0
-    assert max(summary["final_error_deg"]) < 0.1
+    assert max(summary["max_error"]) < 2.0
+    assert max(summary["max_error_second_half"]) < 1.0
+    assert max(summary["final_error"]) < 0.1
 
 
 PD_QUICK = ["simulate", str(MIT_ARM_URDF), "--controller", "pd", "--kp", "40", "--kd",

@@ -255,9 +255,9 @@ def test_cli_physical_keeps_panda_payload_consistent(tmp_path, capsys):
     # Without --physical the run does not diverge either, but its estimate is never
     # consistent (min eig J = -0.66) and joint 7 ends at 1.19 deg (3.82 deg second-half
     # max). Bounds: the measured values with ~30 % margin.
-    final = np.array(summary["final_error_deg"])
+    final = np.array(summary["final_error"])
     assert final.max() < 0.4
-    assert summary["max_error_deg_second_half"][6] < 0.6
+    assert summary["max_error_second_half"][6] < 0.6
     assert a_hat[-1][0] == pytest.approx(5.0, abs=0.05)
 
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import subprocess
 import sys
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -17,23 +16,28 @@ from regressor_ctrl.plotting import (
     plot_torques,
     plot_tracking_errors,
 )
+from regressor_ctrl.simulation import SimulationLog
 
 
-def fake_log(scale: float, with_estimates: bool = True) -> SimpleNamespace:
+def fake_log(scale: float, with_estimates: bool = True) -> SimulationLog:
     t = np.linspace(0.0, 1.0, 201)
     q_d = np.column_stack([np.sin(t), np.cos(t)])
     q = q_d + scale * np.column_stack([np.exp(-t), -np.exp(-2 * t)])
     tau = np.column_stack([3 * np.sin(5 * t), -2 * np.cos(5 * t)])
     a_hat = np.outer(1 - np.exp(-5 * t), [0.1, 0.03, 0.03, 0.0]) if with_estimates else None
-    return SimpleNamespace(
+    zeros = np.zeros_like(q)
+    return SimulationLog(
         t=t,
         q=q,
+        v=zeros,
         q_d=q_d,
+        v_d=zeros,
+        a_d=zeros,
         tau_applied=tau,
         tau_cmd=1.1 * tau,
         a_hat=a_hat,
         a_true=np.array([0.1, 0.03, 0.03, 0.0]) if with_estimates else None,
-        parameter_names=["a1", "a2", "a3", "a4"],
+        parameter_names=["a1", "a2", "a3", "a4"] if with_estimates else None,
     )
 
 
@@ -135,7 +139,8 @@ def test_many_parameters_show_the_error_norm_instead_of_a_legend():
 
 def test_prismatic_joints_are_shown_in_mm_and_newtons():
     logs = {"PD": fake_log(0.02, False)}
-    fig = plot_tracking_errors(logs, prismatic=[False, True])
+    logs["PD"].linear_joints = np.array([False, True])  # as simulate() records it
+    fig = plot_tracking_errors(logs)
     axes = fig.get_axes()
     assert [ax.get_ylabel() for ax in axes] == ["joint 1 error (deg)", "joint 2 error (mm)"]
     log = logs["PD"]
@@ -145,13 +150,11 @@ def test_prismatic_joints_are_shown_in_mm_and_newtons():
     np.testing.assert_allclose(
         axes[1].get_lines()[0].get_ydata(), 1e3 * (log.q[:, 1] - log.q_d[:, 1]), rtol=1e-12
     )
-    fig = plot_torques(logs, prismatic=[False, True])
+    fig = plot_torques(logs)
     assert [ax.get_ylabel() for ax in fig.get_axes()] == [
         "joint 1 torque (N.m)",
         "joint 2 force (N)",
     ]
-    with pytest.raises(InvalidInputError, match="one entry per joint"):
-        plot_tracking_errors(logs, prismatic=[True])
 
 
 def test_unknown_figure_format_and_mismatched_logs_are_clear_errors(tmp_path):

@@ -32,6 +32,57 @@ def test_error_metrics_in_degrees_over_windows():
         log.max_error_mm()
 
 
+def test_units_per_joint_prismatic_in_mm_and_no_deg_metric_holds_mm(tmp_path):
+    # joint 1 revolute (rad), joint 2 prismatic (m): 2 deg and 3 mm at the second row
+    e = np.array([[0.0, 0.0], [np.deg2rad(2.0), 0.003], [0.0, -0.001]])
+    log = hand_log(e)
+    assert log.error_units == ["deg", "deg"]
+    log.linear_joints = np.array([False, True])
+    assert log.error_units == ["deg", "mm"]
+    np.testing.assert_allclose(log.max_error(), [2.0, 3.0], rtol=1e-14)
+    np.testing.assert_allclose(log.final_error(), [0.0, 1.0], rtol=1e-14)
+    np.testing.assert_allclose(
+        log.rms_error(), [np.sqrt(4 / 3), np.sqrt((9 + 1) / 3)], rtol=1e-14
+    )
+    with pytest.raises(
+        InvalidInputError, match=r"joint\(s\) \[1\] .* prismatic.*max_error\(\)"
+    ):
+        log.max_error_deg()
+    with pytest.raises(InvalidInputError, match="prismatic"):
+        log.final_error_deg()
+    log.save(tmp_path / "log.npz")
+    back = SimulationLog.load(tmp_path / "log.npz")
+    assert back.error_units == ["deg", "mm"]
+    np.testing.assert_array_equal(back.linear_joints, [False, True])
+    assert "deg; mm for prismatic joints" in back.summary()
+    log.linear_joints = np.array([True])
+    with pytest.raises(InvalidInputError, match=r"linear_joints must have shape \(2,\)"):
+        log.check()
+
+
+def test_windows_include_a_sample_within_1e_9_s_of_their_ends():
+    # sample times k / rate are rounded: 3 * 0.1 = 0.30000000000000004 > 0.3
+    e = np.deg2rad([[0.0], [1.0], [2.0], [5.0]])
+    log = hand_log(e)
+    assert log.t[3] > 0.3
+    np.testing.assert_allclose(log.max_error(0.3), [5.0], rtol=1e-14)
+    np.testing.assert_allclose(log.max_error(0.0, 0.1), [1.0], rtol=1e-14)
+
+
+def test_error_at_peak_torque_and_settling_time():
+    t = np.linspace(0, 1, 11)
+    e = np.deg2rad(np.column_stack([np.where(t < 0.45, 2.0, 0.5), np.full(11, 0.5)]))
+    log = hand_log(e, t)
+    # joint 1 is above 1 deg until t = 0.4, below from t = 0.5 on; joint 2 never above
+    np.testing.assert_allclose(log.settling_time(1.0), [0.5, 0.0])
+    np.testing.assert_allclose(log.settling_time(0.4), [1.0, 1.0])  # above at the end
+    np.testing.assert_allclose(log.error_at(0.42), [2.0, 0.5], rtol=1e-14)  # row t = 0.4
+    log.tau_applied = np.column_stack([np.sin(7 * t), -3.0 * t])
+    log.tau_cmd = 2.0 * log.tau_applied
+    np.testing.assert_allclose(log.peak_torque(), [np.abs(np.sin(7 * t)).max(), 3.0])
+    np.testing.assert_allclose(log.peak_torque(0.0, 0.5, applied=False)[1], 3.0)
+
+
 def run_adaptive_scaled():
     plant = PlanarTwoLink()
     base = QuinticTrajectory([0.2, 1.0], [1.2, 2.0], 0.4)

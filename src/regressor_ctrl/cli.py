@@ -592,7 +592,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             progress.finish()
             raise RegressorCtrlError(f"{err}; {_divergence_hint(args)}") from err
         progress.finish()
-        summary = run_summary(log, prismatic)
+        summary = run_summary(log)
         _print_summary(summary)
         if out is not None:
             label = {"pd": "PD", "computed-torque": "computed torque", "adaptive": "adaptive"}
@@ -604,7 +604,6 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
                 label=label[args.controller],
                 mark_times=[0.5 * args.duration] if args.trajectory == "quintic" else [],
                 torque_limit=args.torque_limit,
-                prismatic=prismatic,
             )
             print(f"wrote {', '.join(written)} to {out}/")
     return 0
@@ -703,11 +702,12 @@ def _print_summary(summary: dict[str, Any]) -> None:
     note = f"; joint(s) {', '.join(map(str, mm))}: mm and N" if mm else ""
     if note:
         print(f"units: deg and N.m{note} (prismatic)")
-    print(f"max |e| (deg)             {_fmt(summary['max_error_deg'])}")
-    print(f"max |e| 2nd half (deg)    {_fmt(summary['max_error_deg_second_half'])}")
-    print(f"rms e (deg)               {_fmt(summary['rms_error_deg'])}")
-    print(f"final |e| (deg)           {_fmt(summary['final_error_deg'])}")
-    print(f"peak |tau| (N.m)          {_fmt(summary['peak_torque'], 2)}")
+    u = "deg/mm" if mm else "deg"
+    print(f"{f'max |e| ({u})':<26}{_fmt(summary['max_error'])}")
+    print(f"{f'max |e| 2nd half ({u})':<26}{_fmt(summary['max_error_second_half'])}")
+    print(f"{f'rms e ({u})':<26}{_fmt(summary['rms_error'])}")
+    print(f"{f'final |e| ({u})':<26}{_fmt(summary['final_error'])}")
+    print(f"{'peak |tau| (N.m)':<26}{_fmt(summary['peak_torque'], 2)}")
     if "a_hat_final" in summary:
         estimates = summary["a_hat_final"]
         names = summary["parameter_names"] or [f"a{i + 1}" for i in range(len(estimates))]

@@ -4,9 +4,9 @@ matplotlib is an optional dependency (``pip install regressor_ctrl[plot]``), imp
 a figure is made. The functions build :class:`matplotlib.figure.Figure` objects directly
 (no ``pyplot`` state, no GUI backend: files are written with the Agg renderer, and a
 figure returned in a notebook is shown inline). Each takes
-:class:`~regressor_ctrl.simulation.SimulationLog` objects (anything with the same
-attributes works) and, with ``path``, saves the figure (format from the suffix: .png,
-.pdf, .svg).
+:class:`~regressor_ctrl.simulation.SimulationLog` objects (their error metrics and units
+are the log's own: :meth:`~regressor_ctrl.simulation.SimulationLog.error_display`)
+and, with ``path``, saves the figure (format from the suffix: .png, .pdf, .svg).
 
 Units at this edge: errors and angles in degrees (mm for prismatic joints and Cartesian
 errors), torques in N.m (forces in N), time in s.
@@ -81,33 +81,15 @@ def _mark_times(ax: Any, times: Sequence[float]) -> None:
         ax.axvline(t, color="0.5", linestyle=":", linewidth=1)
 
 
-def _prismatic_mask(prismatic: Sequence[bool] | None, n: int) -> np.ndarray:
-    if prismatic is None:
-        return np.zeros(n, dtype=bool)
-    mask = np.asarray(prismatic, dtype=bool)
-    if mask.shape != (n,):
-        raise InvalidInputError(
-            f"prismatic must have one entry per joint ({n}), got shape {mask.shape}"
-        )
-    return mask
+def _errors(log: Any) -> tuple[np.ndarray, list[str], list[str] | None]:
+    """``(error, unit per column, axis labels)`` from the log's own display units.
 
-
-def _errors(
-    log: Any, prismatic: Sequence[bool] | None = None
-) -> tuple[np.ndarray, list[str], list[str] | None]:
-    """``(error, unit per column, axis labels)``.
-
-    Joint errors in deg (mm for the prismatic joints), or Cartesian errors in mm.
+    :meth:`SimulationLog.error_display`: joint errors in deg (mm for prismatic joints),
+    Cartesian errors in mm (axis labels then ``"<frame> x", "y", "z"``).
     """
-    frame = getattr(log, "frame", None)
-    x = getattr(log, "x", None)
-    if frame is not None and x is not None:
-        err = 1e3 * (np.asarray(x) - np.asarray(log.q_d))
-        return err, ["mm"] * err.shape[1], [f"{frame} x", "y", "z"]
-    e = np.asarray(log.q) - np.asarray(log.q_d)
-    mask = _prismatic_mask(prismatic, e.shape[1])
-    err = np.where(mask, 1e3 * e, np.rad2deg(e))
-    return err, ["mm" if m else "deg" for m in mask], None
+    err = log.error_display()
+    labels = None if log.frame is None else [f"{log.frame} x", "y", "z"]
+    return err, list(log.error_units), labels
 
 
 def _per_joint_figure(
@@ -159,12 +141,11 @@ def plot_tracking_errors(
     title: str | None = None,
     joint_names: Sequence[str] | None = None,
     mark_times: Sequence[float] = (),
-    prismatic: Sequence[bool] | None = None,
 ):
     """Tracking error ``q - q_d`` (deg) vs time, one panel per joint, one line per log.
 
     For a Cartesian log (``log.frame`` set) the error is ``x - x_d`` in mm, one panel per
-    world axis. Prismatic joints (``prismatic``) have their error in mm.
+    world axis. Prismatic joints (the log's ``linear_joints``) have their error in mm.
 
     Parameters
     ----------
@@ -180,21 +161,18 @@ def plot_tracking_errors(
         Panel labels (default "joint 1", ...).
     mark_times : sequence of float
         Times (s) marked by dotted vertical lines (e.g. the end of the motion).
-    prismatic : sequence of bool, optional
-        One entry per joint, True for a prismatic joint (error in m, shown in mm);
-        default: all revolute.
 
     Returns
     -------
     matplotlib.figure.Figure
     """
     _check_logs(logs)
-    first_err, units, axis_labels = _errors(next(iter(logs.values())), prismatic)
+    first_err, units, axis_labels = _errors(next(iter(logs.values())))
     n = first_err.shape[1]
     labels = axis_labels or _joint_labels(n, joint_names)
     fig = _per_joint_figure(
         logs,
-        lambda log: _errors(log, prismatic)[0],
+        lambda log: _errors(log)[0],
         [f"{label} error ({unit})" for label, unit in zip(labels, units, strict=True)],
         linewidth=1.2,
         mark_times=mark_times,
@@ -300,11 +278,10 @@ def plot_torques(
     title: str | None = None,
     joint_names: Sequence[str] | None = None,
     mark_times: Sequence[float] = (),
-    prismatic: Sequence[bool] | None = None,
 ):
     """Joint torques (N.m) vs time, one panel per joint, one line per log.
 
-    Prismatic joints (``prismatic``) are labelled as forces (N).
+    Prismatic joints (the first log's ``linear_joints``) are labelled as forces (N).
 
     Parameters
     ----------
@@ -323,8 +300,6 @@ def plot_torques(
         Panel labels.
     mark_times : sequence of float
         Times (s) marked by dotted vertical lines.
-    prismatic : sequence of bool, optional
-        One entry per joint, True for a prismatic joint (a force, N); default: none.
 
     Returns
     -------
@@ -332,8 +307,10 @@ def plot_torques(
     """
     _check_logs(logs)
     attr = "tau_applied" if applied else "tau_cmd"
-    n = np.asarray(getattr(next(iter(logs.values())), attr)).shape[1]
-    mask = _prismatic_mask(prismatic, n)
+    first = next(iter(logs.values()))
+    n = np.asarray(getattr(first, attr)).shape[1]
+    linear = getattr(first, "linear_joints", None)
+    mask = np.zeros(n, dtype=bool) if linear is None else np.asarray(linear, dtype=bool)
     limits = None
     if torque_limit is not None:
         limits = np.broadcast_to(np.asarray(torque_limit, dtype=float), (n,))

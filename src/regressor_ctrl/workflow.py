@@ -5,7 +5,7 @@
 - :func:`demo_trajectory`: the command line's quintic or two-harmonic sinusoid, with the
   amplitude in degrees (millimetres for prismatic joints);
 - :func:`run_summary`: the errors, peak torques and estimates of a run, with their units
-  per joint (from :meth:`regressor_ctrl.simulation.SimulationLog.error_units`);
+  per joint (:attr:`regressor_ctrl.simulation.SimulationLog.error_units`);
 - :func:`write_run`: ``log.npz``, ``summary.json`` and the figures of a run;
 - :func:`prepare_output_folder`, :class:`ProgressBar`, :func:`viewer_session` and
   :func:`chain_callbacks`: the output folder, the progress bar and the live viewer.
@@ -290,25 +290,28 @@ def demo_trajectory(
 
 
 # --- summary and files -------------------------------------------------------------------
-def run_summary(log: Any, prismatic: np.ndarray) -> dict[str, Any]:
-    """Errors per joint in deg (mm for ``prismatic`` joints), peak torques, estimates."""
-    e = np.asarray(log.q) - np.asarray(log.q_d)
-    err = np.where(prismatic, 1e3 * e, np.rad2deg(e))
+def run_summary(log: Any) -> dict[str, Any]:
+    """Errors, peak torques and estimates of a run, as JSON values.
+
+    The errors are per joint in the log's display units (``error_units``: deg, mm for
+    prismatic joints; :meth:`regressor_ctrl.simulation.SimulationLog.error_display`):
+    ``max_error``, ``max_error_second_half`` (from the middle row on), ``rms_error``,
+    ``final_error``; ``peak_torque`` (N.m, N for prismatic joints); for an adaptive run
+    ``a_hat_final``, ``parameter_names`` and ``a_true``.
+    """
     half = len(log.t) // 2
     out: dict[str, Any] = {
-        "max_error_deg": np.abs(err).max(axis=0).tolist(),
-        "max_error_deg_second_half": np.abs(err[half:]).max(axis=0).tolist(),
-        "rms_error_deg": np.sqrt(np.mean(err**2, axis=0)).tolist(),
-        "final_error_deg": np.abs(err[-1]).tolist(),
-        "peak_torque": np.abs(np.asarray(log.tau_applied)).max(axis=0).tolist(),
-        "error_units": ["mm" if p else "deg" for p in prismatic],
+        "max_error": log.max_error().tolist(),
+        "max_error_second_half": log.max_error(float(log.t[half])).tolist(),
+        "rms_error": log.rms_error().tolist(),
+        "final_error": log.final_error().tolist(),
+        "peak_torque": log.peak_torque().tolist(),
+        "error_units": log.error_units,
     }
-    a_hat = getattr(log, "a_hat", None)
-    if a_hat is not None:
-        out["a_hat_final"] = _clean(np.asarray(a_hat)[-1])
-        out["parameter_names"] = list(getattr(log, "parameter_names", []) or [])
-        a_true = getattr(log, "a_true", None)
-        out["a_true"] = None if a_true is None else _clean(a_true)
+    if log.a_hat is not None:
+        out["a_hat_final"] = _clean(np.asarray(log.a_hat)[-1])
+        out["parameter_names"] = list(log.parameter_names or [])
+        out["a_true"] = None if log.a_true is None else _clean(log.a_true)
     return out
 
 
@@ -328,7 +331,6 @@ def write_run(
     label: str,
     mark_times: Sequence[float] = (),
     torque_limit: Any = None,
-    prismatic: np.ndarray | None = None,
 ) -> list[str]:
     """Write ``log.npz``, ``summary.json`` and the figures of one run into ``out``.
 
@@ -343,16 +345,8 @@ def write_run(
     )
     logs = {label: log}
     marks = list(mark_times)
-    plot_tracking_errors(
-        logs, out / "tracking_errors.png", mark_times=marks, prismatic=prismatic
-    )
-    plot_torques(
-        logs,
-        out / "torques.png",
-        torque_limit=torque_limit,
-        mark_times=marks,
-        prismatic=prismatic,
-    )
+    plot_tracking_errors(logs, out / "tracking_errors.png", mark_times=marks)
+    plot_torques(logs, out / "torques.png", torque_limit=torque_limit, mark_times=marks)
     written = ["log.npz", "summary.json", "tracking_errors.png", "torques.png"]
     if getattr(log, "a_hat", None) is not None:
         plot_parameter_estimates(log, out / "parameter_estimates.png", mark_times=marks)

@@ -58,7 +58,6 @@ from .runs import (
     admissible_states,
     build_plant,
     run_case_study,
-    settling_time,
     summarize_run,
     true_paper_parameters,
 )
@@ -74,7 +73,6 @@ __all__ = [
     "build_plant",
     "computed_torque_gains",
     "run_case_study",
-    "settling_time",
     "summarize_run",
     "true_paper_parameters",
 ]

@@ -67,11 +67,16 @@ class RunResult:
     a_true: np.ndarray
     log: Any = field(repr=False, compare=False)
 
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready dictionary (lists of floats; the keys of issue 5 plus a few more)."""
+    def to_dict(self, motion_time: float = 0.5) -> dict[str, Any]:
+        """JSON-ready dictionary (lists of floats; the keys of issue 5 plus a few more).
+
+        The regulation-phase key names its window by the ``motion_time`` (s) it starts
+        at: ``"max_error_deg_after_0.5s"`` for the default run (the documented schema),
+        ``"max_error_deg_after_0.4s"`` for ``motion_time=0.4``.
+        """
         return {
             "max_error_deg": self.max_error_deg.tolist(),
-            "max_error_deg_after_0.5s": self.max_error_deg_after.tolist(),
+            f"max_error_deg_after_{motion_time:g}s": self.max_error_deg_after.tolist(),
             "final_error_deg": self.final_error_deg.tolist(),
             "a_hat_final": self.a_hat_final.tolist(),
             "a_true": self.a_true.tolist(),
@@ -178,7 +183,7 @@ class CaseStudyResults:
         k1, k2 = computed_torque_gains(c, DRAWING_PARAMETERS)
         return {
             "scenarios": {
-                s: {k: run.to_dict() for k, run in runs.items()}
+                s: {k: run.to_dict(c.motion_time) for k, run in runs.items()}
                 for s, runs in self.runs.items()
             },
             "paper_findings": self.findings(),
@@ -204,6 +209,11 @@ class CaseStudyResults:
             },
             "parameter_names": ["a1", "a2", "a3", "a4"],
             "units": {"errors": "deg", "torques": "N.m", "parameters": "kg.m^2"},
+            "windows_s": {
+                "max_error_deg": [0.0, c.motion_time],
+                f"max_error_deg_after_{c.motion_time:g}s": [c.motion_time, c.duration],
+                "error_end_of_motion_deg": c.motion_time,
+            },
             "wall_time_s": self.wall_time,
         }
 

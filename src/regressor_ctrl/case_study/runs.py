@@ -23,29 +23,9 @@ __all__ = [
     "admissible_states",
     "build_plant",
     "run_case_study",
-    "settling_time",
     "summarize_run",
     "true_paper_parameters",
 ]
-
-
-def settling_time(t: np.ndarray, err_deg: np.ndarray, tol_deg: float = 1.0) -> np.ndarray:
-    """Per joint, the first sample time after which ``|err| < tol_deg`` until the end (s).
-
-    ``t`` has shape (N,), ``err_deg`` (N, n). 0 if the error is always below the tolerance,
-    ``t[-1]`` if it is above it at the last sample.
-    """
-    out = np.zeros(err_deg.shape[1])
-    for j in range(err_deg.shape[1]):
-        above = np.flatnonzero(np.abs(err_deg[:, j]) >= tol_deg)
-        if above.size:
-            out[j] = t[min(above[-1] + 1, t.size - 1)]
-    return out
-
-
-def _window_max(t: np.ndarray, err: np.ndarray, t0: float, t1: float) -> np.ndarray:
-    mask = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
-    return np.abs(err[mask]).max(axis=0)
 
 
 def summarize_run(
@@ -57,28 +37,25 @@ def summarize_run(
     a_true: np.ndarray,
 ) -> RunResult:
     """Compute the :class:`RunResult` metrics of a :class:`SimulationLog`."""
-    t = np.asarray(log.t)
-    err = np.rad2deg(np.asarray(log.q) - np.asarray(log.q_d))
-    i_end = int(np.argmin(np.abs(t - config.motion_time)))
-    limit = config.plant_imperfections.torque_limit
+    imp = config.plant_imperfections
     tau_cmd = np.asarray(log.tau_cmd)
-    if limit is None:
-        saturated = np.zeros(err.shape[1])
+    if imp.torque_limit is None:
+        saturated = np.zeros(tau_cmd.shape[1])
     else:
-        gain = config.plant_imperfections.gain_error
-        gain = 1.0 + (0.0 if gain is None else np.asarray(gain))
-        saturated = np.mean(np.abs(gain * tau_cmd) > np.asarray(limit) + 1e-12, axis=0)
+        gain = 1.0 + (0.0 if imp.gain_error is None else np.asarray(imp.gain_error))
+        limit = np.asarray(imp.torque_limit)
+        saturated = np.mean(np.abs(gain * tau_cmd) > limit + 1e-12, axis=0)
     return RunResult(
         scenario=scenario,
         controller=controller,
-        max_error_deg=_window_max(t, err, 0.0, config.motion_time),
-        max_error_deg_after=_window_max(t, err, config.motion_time, config.duration),
-        error_end_of_motion_deg=np.abs(err[i_end]),
-        final_error_deg=np.abs(err[-1]),
-        rms_error_deg=np.sqrt(np.mean(err**2, axis=0)),
-        peak_torque=np.abs(np.asarray(log.tau_applied)).max(axis=0),
+        max_error_deg=log.max_error_deg(0.0, config.motion_time),
+        max_error_deg_after=log.max_error_deg(config.motion_time, config.duration),
+        error_end_of_motion_deg=log.error_at(config.motion_time),
+        final_error_deg=log.final_error_deg(),
+        rms_error_deg=log.rms_error_deg(),
+        peak_torque=log.peak_torque(),
         saturated_fraction=np.asarray(saturated, dtype=float),
-        settling_time=settling_time(t, err),
+        settling_time=log.settling_time(1.0),
         a_hat_final=np.asarray(a_hat_final, dtype=float),
         a_true=np.asarray(a_true, dtype=float),
         log=log,

@@ -19,8 +19,13 @@ from typing import Any
 import numpy as np
 
 from ..exceptions import InvalidInputError
+from .units import display_scale, display_units
 
 __all__ = ["SimulationLog"]
+
+#: Slack (s) of the metric windows: a sample time within it of a window's end counts as
+#: inside (sample times are ``k / control_rate``, rounded).
+WINDOW_SLACK = 1e-9
 
 _ARRAY_FIELDS = (
     "t", "q", "v", "q_d", "v_d", "a_d", "tau_cmd", "tau_applied",
@@ -63,6 +68,9 @@ class SimulationLog:
         Frame a Cartesian trajectory was tracking; ``None`` in joint space.
     joint_names : list of str, optional
         Names of the plant's joints.
+    linear_joints : numpy.ndarray of bool, shape (nv,), optional
+        True where the joint coordinate is a length (prismatic joint: m, errors shown in
+        mm); ``None`` means every coordinate is an angle (rad, errors shown in deg).
     control_rate, plant_rate : float
         Rates of the controller and of the integrator (Hz).
     extras : dict of str to numpy.ndarray
@@ -88,6 +96,7 @@ class SimulationLog:
     x: np.ndarray | None = None
     frame: str | None = None
     joint_names: list[str] | None = None
+    linear_joints: np.ndarray | None = None
     control_rate: float = float("nan")
     plant_rate: float = float("nan")
     extras: dict[str, np.ndarray] = field(default_factory=dict)
@@ -131,9 +140,77 @@ class SimulationLog:
             )
         return self.a_hat - self.a_true
 
-    # --- windowed metrics ---------------------------------------------------------------
+    # --- metrics in display units (deg for angles, mm for lengths) -------------------------
+    @property
+    def error_units(self) -> list[str]:
+        """Unit of each column of :meth:`error_display`: ``"deg"`` or ``"mm"``.
+
+        Joint space: ``"mm"`` for the :attr:`linear_joints` (prismatic), ``"deg"`` for the
+        others; Cartesian: ``"mm"`` for the three axes.
+        """
+        if self.frame is not None:
+            return ["mm"] * int(np.shape(self.q_d)[1])
+        return display_units(self._linear())
+
+    def _linear(self) -> np.ndarray:
+        if self.linear_joints is None:
+            return np.zeros(self.nv, dtype=bool)
+        return np.asarray(self.linear_joints, dtype=bool)
+
+    def error_display(self) -> np.ndarray:
+        """Tracking error in display units, shape ``(N, dim)`` (see :attr:`error_units`).
+
+        Joint space: ``q - q_d`` in deg (mm for prismatic joints); Cartesian: ``x - x_d``
+        in mm.
+        """
+        if self.frame is not None:
+            return 1e3 * self.error()
+        return display_scale(self.q - self.q_d, self._linear())
+
+    def max_error(self, t_start: float = 0.0, t_end: float = np.inf) -> np.ndarray:
+        """``max |e|`` per column over ``t_start <= t <= t_end``, in :attr:`error_units`."""
+        return np.abs(self.error_display()[self._window(t_start, t_end)]).max(axis=0)
+
+    def rms_error(self, t_start: float = 0.0, t_end: float = np.inf) -> np.ndarray:
+        """RMS of the error per column over the window, in :attr:`error_units`."""
+        e = self.error_display()[self._window(t_start, t_end)]
+        return np.sqrt(np.mean(e**2, axis=0))
+
+    def final_error(self) -> np.ndarray:
+        """``|e|`` at the last row, in :attr:`error_units`."""
+        return np.abs(self.error_display()[-1])
+
+    def error_at(self, t: float) -> np.ndarray:
+        """``|e|`` at the row nearest to time ``t`` (s), in :attr:`error_units`."""
+        return np.abs(self.error_display()[int(np.argmin(np.abs(self.t - t)))])
+
+    def settling_time(self, tolerance: float = 1.0) -> np.ndarray:
+        """Per column, the first row time after which ``|e| < tolerance`` to the end (s).
+
+        ``tolerance`` is in :attr:`error_units` (default 1 deg or 1 mm). 0 if the error is
+        always below it; ``t[-1]`` if it is above it at the last row.
+        """
+        err = self.error_display()
+        out = np.zeros(err.shape[1])
+        for j in range(err.shape[1]):
+            above = np.flatnonzero(np.abs(err[:, j]) >= tolerance)
+            if above.size:
+                out[j] = self.t[min(above[-1] + 1, self.t.size - 1)]
+        return out
+
+    def peak_torque(
+        self, t_start: float = 0.0, t_end: float = np.inf, *, applied: bool = True
+    ) -> np.ndarray:
+        """``max |tau|`` per joint over the window (N.m; N for prismatic joints).
+
+        ``applied``: the torque the actuators applied (else the controller's command).
+        """
+        tau = self.tau_applied if applied else self.tau_cmd
+        return np.abs(tau[self._window(t_start, t_end)]).max(axis=0)
+
+    # --- windowed metrics in named units ---------------------------------------------------
     def _window(self, t_start: float, t_end: float) -> np.ndarray:
-        mask = (self.t >= t_start) & (self.t <= t_end)
+        mask = (self.t >= t_start - WINDOW_SLACK) & (self.t <= t_end + WINDOW_SLACK)
         if not mask.any():
             raise InvalidInputError(
                 f"no sample in the window [{t_start:g}, {t_end:g}] s; the log covers "
@@ -141,13 +218,18 @@ class SimulationLog:
             )
         return mask
 
-    def _joint_error(self, kind: str) -> np.ndarray:
+    def _angular_only(self, kind: str) -> None:
         if self.frame is not None:
             raise InvalidInputError(
                 f"this log tracked the Cartesian frame {self.frame!r}; use {kind}_mm() for "
                 "the position error in millimetres"
             )
-        return self.q - self.q_d
+        if self._linear().any():
+            joints = np.flatnonzero(self._linear()).tolist()
+            raise InvalidInputError(
+                f"joint(s) {joints} of this log are prismatic (errors in mm): use {kind}(), "
+                "whose units per joint are error_units"
+            )
 
     def _cart_error(self, kind: str) -> np.ndarray:
         if self.frame is None:
@@ -155,32 +237,37 @@ class SimulationLog:
         return self.error()
 
     def max_error_deg(self, t_start: float = 0.0, t_end: float = np.inf) -> np.ndarray:
-        """``max |q - q_d|`` per joint over ``t_start <= t <= t_end`` (deg), ``(nv,)``."""
-        e = self._joint_error("max_error")[self._window(t_start, t_end)]
-        return np.rad2deg(np.abs(e).max(axis=0))
+        """``max |q - q_d|`` per joint over ``t_start <= t <= t_end`` (deg), ``(nv,)``.
+
+        Joint-space logs of revolute joints only (else :meth:`max_error`).
+        """
+        self._angular_only("max_error")
+        return self.max_error(t_start, t_end)
 
     def rms_error_deg(self, t_start: float = 0.0, t_end: float = np.inf) -> np.ndarray:
         """RMS of ``q - q_d`` per joint over the window (deg), shape ``(nv,)``."""
-        e = self._joint_error("rms_error")[self._window(t_start, t_end)]
-        return np.rad2deg(np.sqrt(np.mean(e * e, axis=0)))
+        self._angular_only("rms_error")
+        return self.rms_error(t_start, t_end)
 
     def final_error_deg(self) -> np.ndarray:
         """``|q - q_d|`` at the last row (deg), shape ``(nv,)``."""
-        return np.rad2deg(np.abs(self._joint_error("final_error")[-1]))
+        self._angular_only("final_error")
+        return self.final_error()
 
     def max_error_mm(self, t_start: float = 0.0, t_end: float = np.inf) -> np.ndarray:
         """``max |x - x_d|`` per axis over the window (mm), shape ``(3,)``."""
-        e = self._cart_error("max_error")[self._window(t_start, t_end)]
-        return 1e3 * np.abs(e).max(axis=0)
+        self._cart_error("max_error")
+        return self.max_error(t_start, t_end)
 
     def rms_error_mm(self, t_start: float = 0.0, t_end: float = np.inf) -> np.ndarray:
         """RMS of ``x - x_d`` per axis over the window (mm), shape ``(3,)``."""
-        e = self._cart_error("rms_error")[self._window(t_start, t_end)]
-        return 1e3 * np.sqrt(np.mean(e * e, axis=0))
+        self._cart_error("rms_error")
+        return self.rms_error(t_start, t_end)
 
     def final_error_mm(self) -> np.ndarray:
         """``|x - x_d|`` at the last row (mm), shape ``(3,)``."""
-        return 1e3 * np.abs(self._cart_error("final_error")[-1])
+        self._cart_error("final_error")
+        return self.final_error()
 
     # --- self-check and summary -----------------------------------------------------------
     def check(self) -> SimulationLog:
@@ -222,6 +309,11 @@ class SimulationLog:
             )
         if self.frame is not None and (self.x is None or self.x.shape[1] != 3):
             raise InvalidInputError("Cartesian log: x must have shape (N, 3)")
+        if self.linear_joints is not None and np.shape(self.linear_joints) != (nv,):
+            raise InvalidInputError(
+                f"SimulationLog.linear_joints must have shape ({nv},), got "
+                f"{np.shape(self.linear_joints)}"
+            )
         if self.a_hat is not None:
             m = self.a_hat.shape[1]
             if self.parameter_names is not None and len(self.parameter_names) != m:
@@ -250,16 +342,17 @@ class SimulationLog:
             lines.append(f"  {key}: {val}")
         names = self.joint_names or [f"joint {i}" for i in range(self.nv)]
         if self.frame is None:
-            mx, rms = self.max_error_deg(t_start, t_end), self.rms_error_deg(t_start, t_end)
-            fin = self.final_error_deg()
-            lines.append(f"  tracking error (deg) over [{t_start:g}, {t_end:g}] s:")
+            mx, rms = self.max_error(t_start, t_end), self.rms_error(t_start, t_end)
+            fin = self.final_error()
+            unit = "deg; mm for prismatic joints" if self._linear().any() else "deg"
+            lines.append(f"  tracking error ({unit}) over [{t_start:g}, {t_end:g}] s:")
             for i, nm in enumerate(names):
                 lines.append(
                     f"    {nm:>16s}: max {mx[i]:8.4f}  rms {rms[i]:8.4f}  final {fin[i]:8.4f}"
                 )
         else:
-            mx, rms = self.max_error_mm(t_start, t_end), self.rms_error_mm(t_start, t_end)
-            fin = self.final_error_mm()
+            mx, rms = self.max_error(t_start, t_end), self.rms_error(t_start, t_end)
+            fin = self.final_error()
             lines.append(
                 f"  {self.frame} position error (mm) over [{t_start:g}, {t_end:g}] s:"
             )
@@ -301,6 +394,9 @@ class SimulationLog:
             "format": "regressor_ctrl.SimulationLog/1",
             "parameter_names": self.parameter_names,
             "joint_names": self.joint_names,
+            "linear_joints": None
+            if self.linear_joints is None
+            else np.asarray(self.linear_joints, dtype=bool).tolist(),
             "frame": self.frame,
             "control_rate": self.control_rate,
             "plant_rate": self.plant_rate,
@@ -333,4 +429,6 @@ class SimulationLog:
                     "metadata"):  # fmt: skip
             if key in known and header.get(key) is not None:
                 kwargs[key] = header[key]
+        if header.get("linear_joints") is not None:
+            kwargs["linear_joints"] = np.asarray(header["linear_joints"], dtype=bool)
         return cls(**kwargs, extras=extras)

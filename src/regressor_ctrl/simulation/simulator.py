@@ -58,6 +58,7 @@ from ..loop import ControlLoop, SafetyLimits
 from .imperfections import Imperfections
 from .log import SimulationLog
 from .plant import Friction, Plant, RK4Plant, steps_per_period
+from .units import linear_coordinates
 
 __all__ = ["simulate"]
 
@@ -333,10 +334,12 @@ def simulate(
         if rec.A_hat is not None:
             pn = getattr(controller, "parameter_names", None)
             names = None if pn is None else [str(x) for x in pn]
+        linear = linear_coordinates(model)
         return rec.build(
             n, parameter_names=names,
             a_true=a_true_value if rec.A_hat is not None else None, frame=frame,
             joint_names=None if joint_names is None else [str(x) for x in joint_names],
+            linear_joints=linear if linear.any() else None,
             control_rate=control_rate, plant_rate=rate,
             metadata={
                 "plant": _describe(model), "controller": _describe(controller),
