@@ -380,8 +380,9 @@ def _reduced_standard_regressor(model, q, x, a):
 def test_polarization_identities_extend_to_the_reduced_regressor(name):
     """C_r(q, x) y = G^T (H_t Gdot(x) y + C_t(G x) G y) is symmetric in (x, y): Gdot(x) y
     = -K Jdot(G x) G y with Jdot a Hessian (symmetric), and the tree's Christoffel C_t(x) y
-    is symmetric. Hence REFERENCE.md's identities hold for the reduced system, built from
-    raw Pinocchio regressors with the velocity product in the acceleration slot:
+    is symmetric. Hence the identities of docs/derivations.md (sections 1, 3) hold for the
+    reduced system, built from raw Pinocchio regressors with the velocity product in the
+    acceleration slot:
         Y_SL = Y(q, 0, ar) + 1/4 [Y(q, v + vr, 0) - Y(q, v - vr, 0)]
         Y_SL = 4/3 Y(q, v + 3/16 vr, ar) - 1/3 Y(q, 2 v - 3/8 vr, ar)."""
     model = load(name)

@@ -145,7 +145,7 @@ def test_fast_path_is_refused_for_multi_dof_joints(multi_dof_tree, rng):
 
 
 def test_polarisation_does_not_hold_for_spherical_joints(multi_dof_tree, rng):
-    # The REFERENCE's warning: the fast formula is O(1) wrong on multi-DoF joints; the
+    # docs/derivations.md, section 1: the fast formula is O(1) wrong on multi-DoF joints; the
     # general path is what makes those models exact.
     m = multi_dof_tree
     sl = SlotineLiRegressor(m.pinocchio_model)
@@ -221,7 +221,8 @@ def test_motion_action_matrix_matches_pinocchio(rng):
 
 
 def test_fast_path_matches_the_reference_polarisation_formulas(ur5, rng):
-    # Two other exact forms (REFERENCE.md), from the raw regressor Y_P(q, w, a):
+    # Two other exact forms (docs/derivations.md, section 1), from the raw regressor
+    # Y_P(q, w, a):
     #   3 calls: Y_P(q, 0, ar) + 1/4 [Y_P(q, v + vr, 0) - Y_P(q, v - vr, 0)]
     #   2 calls: 4/3 Y_P(q, v + 3/16 vr, ar) - 1/3 Y_P(q, 2 v - 3/8 vr, ar)
     # (in the 3-call bracket the gravity columns cancel: g - g = 0).

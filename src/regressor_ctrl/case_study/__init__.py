@@ -31,8 +31,8 @@ is the ``large_load`` run).
 The run: a quintic from ``q_s = [20, 100]`` deg to ``q_e = [70, 160]`` deg in 0.5 s, then
 0.5 s of regulation at ``q_e``. (The paper prints ``q_e = [70, 100]`` deg, which would put
 the relative angle ``q2 - q1`` at 30 deg, outside the linkage's 39..139 deg range; see
-``REFERENCE.md``. The chosen end point keeps ``q2 - q1`` at 80..90 deg and moves both
-joints, so all four parameters are excited.)
+``docs/derivations.md``, section 5. The chosen end point keeps ``q2 - q1`` at 80..90 deg
+and moves both joints, so all four parameters are excited.)
 
 The plant is the reduced closed-chain model of ``urdf/mit_arm.urdf`` (the four-bar closed
 by constraint reduction); its true ``a`` (the values the adaptive estimates should reach)

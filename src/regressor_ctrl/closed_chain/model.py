@@ -15,7 +15,8 @@ reduced ``C_r`` is skew-consistent: ``dH_r/dt - 2 C_r = (Gdot^T H_t G - G^T H_t 
 + G^T (dH_t/dt - 2 C_t) G`` is skew-symmetric. It is moreover symmetric in its two
 velocity arguments, ``C_r(q, x) y == C_r(q, y) x`` (``Gdot(x) y = -K Jdot(G x) G y`` with
 ``Jdot`` a Hessian, and the tree's Christoffel ``C_t`` is symmetric), so ``C_r`` is the
-Christoffel matrix of ``H_r`` and REFERENCE.md's polarization identities hold for the
+Christoffel matrix of ``H_r`` and the polarization identities (``docs/derivations.md``,
+sections 1 and 3) hold for the
 reduced system when the velocity product ``Gdot(x) x`` is put in the acceleration slot:
 ``Y_r = Y_r(q, 0, ar) + [Y_r(q, v + vr, 0) - Y_r(q, v - vr, 0)] / 4`` with
 ``Y_r(q, x, a) = G^T Y_pin(qt, G x, G a + Gdot(x) x)`` (tested). The actuated joints are

@@ -26,7 +26,8 @@ below; the followers are dependent joints). ``k`` independent joints (index set
   the null space of ``J`` from its SVD (rank fixed at construction). ``E_i G = I``.
 - **Accelerations**: ``at = G a + Gdot(v) v``. Differentiating ``J G = 0`` gives
   ``J Gdot(v) w = -Jdot(vt) G w`` with ``E_i Gdot = 0``, hence
-  ``Gdot(v) w = -E_d^T J_d^+ Jdot(G v) G w``. ``Jdot(x) y = \sum_k \partial_k J\, x_k y`` is
+  ``Gdot(v) w = -E_d^T J_d^+ Jdot(G v) G w`` (``docs/derivations.md``, section 3).
+  ``Jdot(x) y = \sum_k \partial_k J\, x_k y`` is
   the second derivative of ``Phi`` (a Hessian), symmetric in ``(x, y)``; ``Jdot(x) x`` is the
   classical acceleration of ``p_A - p_B`` at zero joint acceleration (the "drift"), so
   ``Jdot(x) y = [drift(x + y) - drift(x - y)] / 4`` (polarization). The fast path takes

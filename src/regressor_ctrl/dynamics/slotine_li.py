@@ -17,10 +17,10 @@ Fast path (trees of 1-DoF joints: revolute, continuous, prismatic, helical)
     .. math::  Y = Y_P(q, \dot q + t, \ddot q_r) - Y_P^{0}(q, \dot q - t, 0)
 
     where :math:`Y_P^{0}` is the raw regressor of the same model with zero gravity:
-    :math:`C(\dot q + t)(\dot q + t) - C(\dot q - t)(\dot q - t) = 4 C(\dot q) t`.
-    Two raw calls and four vector/matrix operations; exact up to rounding (the
-    rounding error relative to :math:`C \dot q_r` grows like
-    :math:`\epsilon\,|\dot q| / |\dot q_r|`).
+    :math:`C(\dot q + t)(\dot q + t) - C(\dot q - t)(\dot q - t) = 4 C(\dot q) t`
+    (derived in ``docs/derivations.md``, section 1). Two raw calls and four vector/matrix
+    operations; exact up to rounding (the rounding error relative to :math:`C \dot q_r`
+    grows like :math:`\epsilon\,|\dot q| / |\dot q_r|`).
 
 General path (any mix of 1-DoF, spherical, planar, translation and free-flyer joints)
     A Newton-Euler form. With the body twist :math:`V_i = J_i \dot q`, the reference

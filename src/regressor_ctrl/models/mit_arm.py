@@ -16,7 +16,8 @@ With ``c = cos(q2 - q1)``, ``s = sin(q2 - q1)``, ``h = a3 c + a4 s`` and
 so that ``Y @ a == H ar + C(q, v) vr``. The parameters are
 ``a = [a1, a2, a3, a4]`` (kg.m^2), see :func:`paper_parameters`.
 
-Sign errors of the printed paper (the derivation from H wins; ``tests/test_models_mit_arm.py``
+Sign errors of the printed paper (the derivation from H wins, ``docs/derivations.md``,
+section 2; ``tests/test_models_mit_arm.py``
 pins the derived form against the Christoffel symbols, ``dH/dt - 2C`` skew-symmetry and a
 finite-difference Euler-Lagrange check):
 

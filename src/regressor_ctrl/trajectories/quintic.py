@@ -85,8 +85,9 @@ class QuinticTrajectory(TrajectoryBase):
     Notes
     -----
     The paper's experiment: ``QuinticTrajectory(np.deg2rad([20, 100]),
-    np.deg2rad([70, 160]), 0.5)`` (see ``REFERENCE.md`` for why the printed end point
-    ``[70, 100]`` deg is replaced), held from 0.5 s to 1 s.
+    np.deg2rad([70, 160]), 0.5)`` (see ``docs/derivations.md``, section 5, for why the
+    printed end point ``[70, 100]`` deg is replaced), held from 0.5 s to 1 s. The
+    coefficients are derived in section 4 there.
 
     Examples
     --------
