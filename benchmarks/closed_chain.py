@@ -3,7 +3,7 @@
 All in this process, median of 7 runs:
 
 - closed-form regressor (``PaperArmModel.regressor``, 4 parameters): the baseline;
-- reduced regressor of ``urdf/mit_arm.urdf`` (40 tree parameters), (a) along a trajectory
+- reduced regressor of ``mit_arm.urdf`` (40 tree parameters), (a) along a trajectory
   (new ``q`` every call, 1 ms steps at ~2 rad/s, as a 200 Hz..1 kHz controller sees it: the
   closure solve is warm-started) and (b) at a cached ``q`` (the solve is a look-up);
 - the tree regressor alone (4 joints) for reference;
@@ -87,7 +87,7 @@ def main() -> None:
     t_cf_fd = median_us(lambda: closed.forward_dynamics(next_q(), v, vr), n)
     rows.append(("closed-form forward dynamics", t_cf_fd))
 
-    print("MIT arm: reduced closed chain (urdf/mit_arm.urdf) vs closed form, median us/call")
+    print("MIT arm: reduced closed chain (mit_arm.urdf) vs closed form, median us/call")
     for label, us in rows:
         print(f"  {label:<52s} {us:8.1f} us   {us / t_cf:6.1f} x closed form")
     print(

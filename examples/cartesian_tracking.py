@@ -3,7 +3,7 @@
 The Cartesian variant of the Slotine-Li controller (paper, implementation aspects):
 ``qr_dot = J^-1 (x_d_dot + Lambda (x_d - x))`` with the matching ``qr_ddot``, and the same
 law ``tau = Y a_hat - K_D s``, ``a_hat_dot = -Gamma Y^T s``. The plant is the reduced
-closed-chain MIT arm of urdf/mit_arm.urdf; the controller adapts the paper's four
+closed-chain MIT arm of mit_arm.urdf; the controller adapts the paper's four
 parameters from ``a_hat(0) = 0``. With ``--robot panda`` a 7-DoF Panda with an unknown
 2 kg payload tracks a circle with its hand (redundant: a null-space term holds the
 posture).

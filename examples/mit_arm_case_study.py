@@ -3,7 +3,7 @@
 PD, computed torque and Slotine-Li adaptive control track a 0.5 s quintic from
 q_s = [20, 100] deg to q_e = [70, 160] deg, then regulate for 0.5 s, with no load, a
 0.6 kg load at the tip, and the load again with the adaptive controller warm-started.
-The plant is the reduced closed-chain model of urdf/mit_arm.urdf with the real arm's
+The plant is the reduced closed-chain model of mit_arm.urdf with the real arm's
 imperfections (friction, 0.045 deg encoders, tachometer noise, 9 N.m saturation, 200 Hz).
 
     python examples/mit_arm_case_study.py                 # about 12 s

@@ -119,7 +119,7 @@ def test_estimates_move_towards_the_true_parameters(results):
 def test_true_parameters_of_the_urdf_plant_match_the_drawing_and_the_load_formula():
     config = CaseStudyConfig()
     _, a_no_load = build_plant(config)
-    # urdf/mit_arm.urdf was designed so that a equals the drawing values within 1 %
+    # mit_arm.urdf was designed so that a equals the drawing values within 1 %
     np.testing.assert_allclose(a_no_load, DRAWING_PARAMETERS, rtol=0, atol=0.01 * 0.11)
     # A point mass m at the tip of link 2 (delta = 0) adds m [l1^2, l2^2, l1 l2, 0]
     # (paper's formulas with J = 0): an independent check of the payload on the reduced

@@ -134,7 +134,10 @@ def test_simulate_mit_arm_urdf_with_payload_writes_log_summary_and_figures(capsy
     # former plain Gamma = 1: the cap slows the mass, the most excited direction), max
     # error 0.56 deg (0.61 before), 0.41 deg over the second half.
     assert summary["a_true"][0] == pytest.approx(0.3)
-    assert 0.0 < summary["a_hat_final"][0] < 0.6
+    # 0.057 kg is the measured figure (plant at 10x the control rate): a bound of 0..0.6
+    # would pass for any estimate of the right sign; +-0.01 kg catches a change of the
+    # law, the gain design or the payload map (adapting nothing leaves 0).
+    assert summary["a_hat_final"][0] == pytest.approx(0.057, abs=0.01)
     assert max(summary["max_error"]) < 1.0
     with np.load(out / "log.npz") as data:
         assert data["q"].shape[1] == 2
@@ -229,7 +232,7 @@ def test_simulate_viz_shows_the_run_and_stops_the_viewer(capsys):
     from regressor_ctrl.viz import MeshcatViewer
 
     with MeshcatViewer(mit_arm_model()) as viewer:
-        assert _meshcat_children() == [viewer._server_proc.pid]
+        assert _meshcat_children() == [viewer.server_pid]
     assert _meshcat_children() == []
 
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import filecmp
 import re
 from pathlib import Path
 
@@ -108,9 +107,11 @@ def test_loop_closure_rejects_non_finite_points():
         LoopClosure("x", "a", (0, 0, 0), "b", (0, np.nan, 0))
 
 
-def test_packaged_copy_of_the_mit_arm_urdf_is_identical():
-    packaged = Path(__file__).parents[1] / "src" / "regressor_ctrl" / "data" / "mit_arm.urdf"
-    assert Path(MIT_ARM_URDF).is_file()
-    assert filecmp.cmp(
-        packaged, Path(__file__).parents[1] / "urdf" / "mit_arm.urdf", shallow=False
-    )
+def test_the_mit_arm_urdf_is_one_file_found_through_importlib_resources():
+    from importlib import resources
+
+    packaged = resources.files("regressor_ctrl").joinpath("data", "mit_arm.urdf")
+    assert Path(MIT_ARM_URDF) == Path(str(packaged)) and Path(MIT_ARM_URDF).is_file()
+    assert "<loop_closure" in Path(MIT_ARM_URDF).read_text(encoding="utf-8")
+    root = Path(__file__).parents[1]
+    assert not (root / "urdf" / "mit_arm.urdf").exists()  # no second copy to drift

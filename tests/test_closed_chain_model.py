@@ -66,7 +66,7 @@ def test_from_urdf_returns_the_reduced_mit_arm_in_paper_coordinates():
 def test_two_closures_give_the_union_of_independent_joints_then_the_loop_free_ones():
     """two_loop_arm: closures skewed_fourbar (declares "shoulder crank") and wrist_fourbar
     ("crank wrist"), plus the loop-free tool_roll declared nowhere. Documented order of
-    q (closure.py, urdf/README.md): the union of the lists in order of first appearance,
+    q (closure.py, docs/urdf.md): the union of the lists in order of first appearance,
     then the loop-free tree joints. The dynamics identities, Hdot - 2C skew, Euler-Lagrange,
     constraintDynamics and the RK4 loop-closure tests run on this case through ALL."""
     model = RobotModel.from_urdf(CASES["two_loop_arm"])

@@ -148,7 +148,8 @@ def test_full_gamma_estimates_converge_in_continuous_time():
     gamma = random_spd(4, rng, cond=10.0, lo=0.05)
     plant = PaperArmModel(A_TRUE)
     ctrl = AdaptiveController(PaperArmModel(), Lambda=[20.0, 15.0], Kd=2.0, Gamma=gamma)
-    assert not ctrl.law._diag  # the Gamma @ g branch of the law runs
+    # a full Gamma: the law's Gamma @ g branch (not the diagonal shortcut) runs
+    assert np.abs(ctrl.Gamma - np.diag(np.diag(ctrl.Gamma))).max() > 0.01
     log = run_continuous(plant, ctrl, PE_REF, 6.0, 2e-3, np.zeros(4))
     rel = np.linalg.norm(log["a_hat"] - A_TRUE, axis=1) / np.linalg.norm(A_TRUE)
     # Measured: relative parameter error 1 at t = 0, 0.039 at 3 s, 0.0044 at 6 s (the

@@ -7,13 +7,13 @@ import pytest
 
 from _control_helpers import TwoLinkGravityArm, run_sampled
 from regressor_ctrl.control import AdaptiveController, CartesianAdaptiveController
-from regressor_ctrl.control.cartesian import SingularJacobianError
 from regressor_ctrl.exceptions import (
     GainError,
     InvalidInputError,
     ModelError,
     NonFiniteError,
     ShapeError,
+    SingularJacobianError,
     UnknownNameError,
 )
 from regressor_ctrl.models.mit_arm import PaperArmModel
@@ -85,6 +85,18 @@ def test_redundant_jacobian_reference_acceleration_is_exact_on_panda(
         )
 
 
+class _WithoutJdotMatrix:
+    """A model seen without its ``frame_jacobian_dot`` (everything else forwarded)."""
+
+    def __init__(self, model):
+        self._m = model
+
+    def __getattr__(self, name):
+        if name == "frame_jacobian_dot":
+            raise AttributeError(name)
+        return getattr(self._m, name)
+
+
 def test_jdot_matrix_of_the_model_gives_the_same_reference_as_polarisation(panda_with_payload):
     # RobotModel / ClosedChainModel.frame_jacobian_dot (one call) against the fallback
     # that builds Jdot from frame_jacobian_dot_v by polarisation (2 nv calls): the same
@@ -100,13 +112,16 @@ def test_jdot_matrix_of_the_model_gives_the_same_reference_as_polarisation(panda
         (mit, "end_effector", {"axes": (0, 1)}, np.array([D(45.0), D(134.0)])),
     ]
     for model, frame, kwargs, q0 in cases:
+        assert callable(model.frame_jacobian_dot)  # the model's own Jdot is used
         ctrl = CartesianAdaptiveController(model, frame, 10.0, 5.0, 1.0, **kwargs)
-        assert ctrl._jdot_matrix is not None  # the model's own Jdot is found
+        # the same model without frame_jacobian_dot: the polarisation fallback
+        fallback = CartesianAdaptiveController(
+            _WithoutJdotMatrix(model), frame, 10.0, 5.0, 1.0, **kwargs
+        )
         q, v = q0 + rng.normal(0, 0.05, q0.size), rng.normal(0, 1.0, q0.size)
         desired = (ctrl.task_position(q) + 0.01, np.full(ctrl.r, 0.1), np.full(ctrl.r, -0.2))
         qr_dot, qr_ddot = ctrl.reference(q, v, *desired)
-        ctrl._jdot_matrix = None  # force the polarisation fallback
-        qr_dot_p, qr_ddot_p = ctrl.reference(q, v, *desired)
+        qr_dot_p, qr_ddot_p = fallback.reference(q, v, *desired)
         np.testing.assert_array_equal(qr_dot, qr_dot_p)
         np.testing.assert_allclose(
             qr_ddot, qr_ddot_p, rtol=0, atol=1e-11 * np.abs(qr_ddot).max()
@@ -287,7 +302,7 @@ def test_runs_in_the_simulator_with_a_3d_cartesian_trajectory():
 
 
 def test_simulated_mit_arm_urdf_tracks_a_3d_circle_with_a_planar_controller_unwrapped():
-    # The reduced closed-chain MIT arm of urdf/mit_arm.urdf as the plant; the simulator
+    # The reduced closed-chain MIT arm of mit_arm.urdf as the plant; the simulator
     # hands the planar (axes=(0, 1)) controller the circle's 3-D references directly.
     from regressor_ctrl import AdaptationOptions, RobotModel, simulate
     from regressor_ctrl.models.mit_arm import MIT_ARM_URDF

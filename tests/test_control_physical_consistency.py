@@ -152,7 +152,7 @@ def test_option_needs_ten_vector_blocks(planar_arm_urdf, planar_arm):
         AdaptiveController(viscous, Lambda=5.0, Kd=1.0, Gamma=1.0, options=opts)
     # the two bodies of the arm are accepted, a Gamma coupling them is not
     ctrl = AdaptiveController(planar_arm, Lambda=5.0, Kd=1.0, Gamma=1.0, options=opts)
-    assert ctrl.law._n_blocks == 2
+    assert ctrl.law.inertial_blocks == 2
     G = np.eye(20)
     G[0, 10] = G[10, 0] = 0.1
     with pytest.raises(GainError, match="block-diagonal"):

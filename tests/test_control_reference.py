@@ -20,10 +20,12 @@ def test_values_match_the_paper_definitions():
     e, e_dot = tracking_error(q, v, q_d, v_d)
     np.testing.assert_array_equal(e, [0.5 - 0.4, 1.0 - 1.1])
     np.testing.assert_array_equal(e_dot, [0.2, -0.4])
+    # by hand: Lambda e = [20 (0.1) + 1 (-0.1), 1 (0.1) + 15 (-0.1)] = [1.9, -1.4] and
+    # Lambda e_dot = [20 (0.2) + 1 (-0.4), 1 (0.2) + 15 (-0.4)] = [3.6, -5.8]
     qr_dot = reference_velocity(v_d, e, LAMBDA)
-    np.testing.assert_allclose(qr_dot, v_d - LAMBDA @ e, rtol=1e-15)
+    np.testing.assert_allclose(qr_dot, [0.0 - 1.9, 0.3 + 1.4], rtol=1e-14)
     np.testing.assert_allclose(
-        reference_acceleration(a_d, e_dot, LAMBDA), a_d - LAMBDA @ e_dot
+        reference_acceleration(a_d, e_dot, LAMBDA), [1.0 - 3.6, 2.0 + 5.8], rtol=1e-14
     )
     s = sliding_variable(e_dot, e, LAMBDA)
     # s = e_dot + Lambda e = v - qr_dot  (eq. (8), both forms)

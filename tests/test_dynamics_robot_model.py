@@ -648,7 +648,7 @@ def test_identity_holds_on_every_example_robot(rng):
 
 
 def test_a_name_shared_by_a_link_and_its_joint_resolves_to_the_link():
-    # urdf/mit_arm.urdf names both a joint and a link "coupler" (and "crank"): Pinocchio's
+    # mit_arm.urdf names both a joint and a link "coupler" (and "crank"): Pinocchio's
     # getFrameId(name) raises on such names; the link's frame is at its joint's origin.
     from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 

@@ -283,7 +283,6 @@ def test_urdf_gives_the_drawing_parameters_within_one_percent(reduced):
     a = paper_parameters(**_urdf_physical_quantities(reduced))
     np.testing.assert_allclose(paper_parameters_of(reduced), a, rtol=1e-13, atol=1e-16)
     # chosen values reproduce a1..a3 to 0.031 % and a4 = 0 exactly (delta = 0)
-    np.testing.assert_allclose(a[:3], DRAWING_PARAMETERS[:3], rtol=1e-2)
     np.testing.assert_allclose(a[:3], DRAWING_PARAMETERS[:3], rtol=4e-4)
     assert a[3] == 0.0
 
@@ -376,7 +375,7 @@ def test_rotor_inertia_keeps_four_base_parameters(reduced):
 
     names = reduced.parameter_names
     pm = reduced.pinocchio_model
-    rotor = 0.006  # kg.m^2, urdf/mit_arm.urdf
+    rotor = 0.006  # kg.m^2, mit_arm.urdf
     assert pm.inertias[pm.getJointId("shoulder")].inertia[2, 2] > rotor  # merged in
     with_armature = RobotModel.from_urdf(MIT_ARM_URDF, extra_columns=("armature",))
     an = with_armature.parameter_names

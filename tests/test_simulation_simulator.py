@@ -95,7 +95,13 @@ def test_adaptive_controller_state_is_logged_with_true_parameters():
     log = simulate(plant, ctrl, traj, 8.0)
     assert log.a_hat.shape == (log.n_samples, 3) and log.s.shape == (log.n_samples, 2)
     assert log.parameter_names == ["a1", "a2", "a3"]
-    np.testing.assert_array_equal(log.a_hat[0], ctrl.a_hat * 0 + log.a_hat[0])
+    # each row is the controller's estimate after that step: at t = 0 the run starts on
+    # the trajectory (s = 0), so the first update leaves a_hat(0) = 0; the last row is
+    # the controller's final state
+    np.testing.assert_array_equal(log.s[0], np.zeros(2))
+    np.testing.assert_array_equal(log.a_hat[0], np.zeros(3))
+    assert np.all(log.a_hat[1] != 0.0)
+    np.testing.assert_array_equal(log.a_hat[-1], ctrl.a_hat)
     np.testing.assert_allclose(log.a_true, plant.parameters)  # a_true="auto"
     # s is e_dot + lambda e of the measured (here exact) state
     e, ed = log.q - log.q_d, log.v - log.v_d

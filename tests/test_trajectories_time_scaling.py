@@ -71,7 +71,7 @@ def test_chain_rule_derivatives_are_exact(runs):
     # v_d = p'(sigma) r, a_d = p''(sigma) r^2 + p'(sigma) r_dot at a slowing instant
     k = int(np.argmin(log.extras["time_scale_rate"]))
     t = log.t[k] - 0.0025
-    sigma, r, rd = traj._state(t)
+    sigma, r, rd = traj.path_time(t), traj.rate(t), traj.rate_derivative(t)
     _, dp, ddp = base(sigma)
     _, v, a = traj(t)
     np.testing.assert_allclose(v, dp * r, rtol=1e-15)
@@ -83,13 +83,13 @@ def test_slows_when_pushing_and_holds_the_rate_when_braking():
     base = QuinticTrajectory([0.0], [1.0], 1.0)
     traj = TimeScaledTrajectory(base, 1.0, threshold=0.5, rate_slope=4.0)
     traj.observe(0.3, [0.75])  # rho = 0.75: margin u = 0.5, torque along the motion
-    assert traj._state(0.31)[2] == pytest.approx(-2.0)
+    assert traj.rate_derivative(0.31) == pytest.approx(-2.0)
     traj.observe(0.4, [-0.75])  # braking: hold the rate reached
     r = traj.rate(0.4)
     assert r == pytest.approx(1.0 - 2.0 * 0.1)
     assert traj.rate(0.6) == pytest.approx(r)
     traj.observe(0.6, [0.1])  # low torque: recover towards 1 with time constant 0.2 s
-    assert traj._state(0.61)[2] == pytest.approx((1.0 - r) / 0.2)
+    assert traj.rate_derivative(0.61) == pytest.approx((1.0 - r) / 0.2)
     assert traj.rate(5.0) == 1.0  # and stops at 1
     traj.reset()
     assert traj.rate(0.5) == 1.0 and traj.path_time(0.5) == 0.5
@@ -98,7 +98,7 @@ def test_slows_when_pushing_and_holds_the_rate_when_braking():
 def test_rate_stops_at_min_rate():
     traj = TimeScaledTrajectory(QuinticTrajectory([0.0], [1.0], 1.0), 1.0, min_rate=0.5)
     traj.observe(0.1, [5.0])  # u = 1: slope -10 /s, reaches 0.5 after 0.05 s
-    assert traj.rate(0.2) == 0.5 and traj._state(0.2)[2] == 0.0
+    assert traj.rate(0.2) == 0.5 and traj.rate_derivative(0.2) == 0.0
     # sigma = 0.1 + 0.05 (1 + 0.5)/2 + 0.5 (0.2 - 0.15)
     assert traj.path_time(0.2) == pytest.approx(0.1 + 0.0375 + 0.025, rel=1e-14)
 
@@ -108,7 +108,7 @@ def test_cartesian_base_keeps_its_frame():
     traj = TimeScaledTrajectory(base, [9.0, 9.0])
     assert traj.frame == "end_effector" and traj.dim == 3
     traj.observe(0.2, [9.0, 0.0])  # no braking test in task space: slows down
-    assert traj._state(0.21)[2] < 0
+    assert traj.rate_derivative(0.21) < 0
 
 
 def test_bad_inputs():

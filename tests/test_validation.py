@@ -87,3 +87,14 @@ def test_models_refuse_complex_states_instead_of_dropping_the_imaginary_part():
     q = np.array([0.3, 1.7])
     with pytest.raises(DtypeError, match="v must be a real-valued"):
         model.regressor(q, np.array([0.1 + 0.5j, 0.2]), np.zeros(2), np.zeros(2))
+
+
+def test_bounded_limits_is_the_one_joint_limit_test():
+    from regressor_ctrl._validation import bounded_limits
+
+    big = np.finfo(float).max  # Pinocchio's "no limit"
+    lo = np.array([-1.0, -np.inf, -big, 0.5, 0.0, np.nan, -1e9])
+    hi = np.array([1.0, 1.0, big, 0.5, -1.0, 1.0, 1e9])
+    np.testing.assert_array_equal(
+        bounded_limits(lo, hi), [True, False, False, False, False, False, True]
+    )

@@ -44,6 +44,15 @@ TWO_LINK_URDF = f"""<?xml version="1.0"?>
 """
 
 
+def _alive(pid: int) -> bool:
+    """Whether process ``pid`` is still running (a zombie counts as ended)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except FileNotFoundError:
+        return False
+
+
 @pytest.fixture
 def two_link_urdf(tmp_path: Path) -> Path:
     path = tmp_path / "two_link.urdf"
@@ -90,9 +99,9 @@ def test_viewer_starts_without_browser_displays_and_always_stops(
                 viewer.display([0.1, 0.2, 0.3])
     finally:
         if viewer is not None:
-            proc = viewer._server_proc
+            pid = viewer.server_pid
             viewer.close()
-            assert proc.poll() is not None, "meshcat server still running after close()"
+            assert not _alive(pid), "meshcat server still running after close()"
             viewer.close()  # idempotent
             assert not viewer.is_running
 
@@ -103,9 +112,9 @@ def test_viewer_context_manager_stops_server_on_error(two_link_model):
             pytest.raises(RuntimeError, match="boom"),
             MeshcatViewer(two_link_model) as viewer,
         ):
-            proc = viewer._server_proc
+            pid = viewer.server_pid
             raise RuntimeError("boom")
-        assert proc.poll() is not None
+        assert not _alive(pid)
 
 
 def test_replay_shows_every_frame_of_a_log_and_live_callback_throttles(two_link_model):

@@ -6,9 +6,33 @@ from typing import Any
 
 import numpy as np
 
-from .exceptions import DtypeError, GainError, NonFiniteError, ShapeError
+from .exceptions import DtypeError, GainError, InvalidInputError, NonFiniteError, ShapeError
 
-__all__ = ["as_gain_matrix", "as_real_array", "as_vector", "check_finite"]
+__all__ = [
+    "LIMIT_SENTINEL",
+    "as_broadcast",
+    "as_gain_matrix",
+    "as_positive_gain",
+    "as_real_array",
+    "as_scalar",
+    "as_vector",
+    "bounded_limits",
+    "check_finite",
+]
+
+#: Joint limits at or beyond this magnitude mean "no limit" (Pinocchio stores a missing
+#: limit as +-inf or as the largest float).
+LIMIT_SENTINEL = 1e10
+
+
+def bounded_limits(lower: Any, upper: Any) -> np.ndarray:
+    """Return the mask of coordinates with usable limits (the package's one limit test).
+
+    True where both limits are finite, below :data:`LIMIT_SENTINEL` in magnitude, and
+    ``lower < upper``; same shape as the inputs.
+    """
+    lo, hi = np.asarray(lower, dtype=np.float64), np.asarray(upper, dtype=np.float64)
+    return (np.abs(lo) < LIMIT_SENTINEL) & (np.abs(hi) < LIMIT_SENTINEL) & (lo < hi)
 
 
 def check_finite(name: str, x: np.ndarray) -> np.ndarray:
@@ -91,3 +115,85 @@ def as_gain_matrix(name: str, gain: Any, size: int, *, allow_zero: bool = False)
         need = "positive semi-definite" if allow_zero else "positive definite"
         raise GainError(name, arr, f"must be {need} (smallest eigenvalue {eig_min:.3g})")
     return arr
+
+
+def _sign_rule(positive: bool, non_negative: bool) -> str:
+    return "positive " if positive else "non-negative " if non_negative else ""
+
+
+def as_scalar(
+    name: str, x: Any, *, positive: bool = False, non_negative: bool = False
+) -> float:
+    """Return ``x`` as a finite float (``> 0`` if ``positive``, ``>= 0`` if ``non_negative``).
+
+    Raises
+    ------
+    InvalidInputError
+        ``"<name> must be a [positive |non-negative ]finite number, got <x>"``: not a
+        real number (bool, complex, string, array), NaN/inf, or of the wrong sign.
+    """
+    rule = _sign_rule(positive, non_negative)
+    message = f"{name} must be a {rule}finite number, got {x!r}"
+    if isinstance(x, (bool, np.bool_)) or np.ndim(x) != 0:
+        raise InvalidInputError(message)
+    try:
+        kind = np.asarray(x).dtype.kind
+        val = float(x)
+    except (TypeError, ValueError):
+        raise InvalidInputError(message) from None
+    if kind not in "fiu" or not np.isfinite(val):
+        raise InvalidInputError(message)
+    if (positive and not val > 0) or (non_negative and not val >= 0):
+        raise InvalidInputError(message)
+    return val
+
+
+def as_broadcast(
+    name: str,
+    x: Any,
+    size: int | None,
+    *,
+    positive: bool = False,
+    non_negative: bool = False,
+) -> np.ndarray:
+    """Return a scalar or a vector as a finite float64 vector of shape ``(size,)``.
+
+    A scalar (or a single-entry vector) is repeated ``size`` times (one value per joint,
+    per coordinate, ...); with
+    ``size=None`` any 1-D length is accepted (a scalar gives shape ``(1,)``). Sign rules as
+    for :func:`as_scalar`.
+
+    Raises
+    ------
+    DtypeError, ShapeError
+        Not real-valued, or neither a scalar nor a vector of ``size`` entries.
+    InvalidInputError
+        NaN/inf or an entry of the wrong sign (the message lists the values).
+    """
+    expected = ("n",) if size is None else (size,)
+    arr = as_real_array(name, x, expected)
+    if arr.ndim == 0 or (size is not None and arr.shape == (1,)):
+        arr = np.full(1 if size is None else size, float(arr.reshape(-1)[0]))
+    elif arr.ndim != 1 or (size is not None and arr.shape != (size,)):
+        raise ShapeError(name, expected, arr.shape, hint="give a scalar or one value each")
+    else:
+        arr = arr.copy()
+    bad = ~np.isfinite(arr)
+    if positive:
+        bad |= ~(arr > 0)
+    elif non_negative:
+        bad |= ~(arr >= 0)
+    if np.any(bad):
+        rule = _sign_rule(positive, non_negative)
+        raise InvalidInputError(f"{name} must be {rule}finite numbers, got {arr.tolist()}")
+    return arr
+
+
+def as_positive_gain(name: str, x: Any) -> float:
+    """Return a scalar gain as a positive finite float, else :class:`GainError`."""
+    if np.ndim(x) != 0:
+        raise GainError(name, x, "must be a positive scalar")
+    try:
+        return as_scalar(name, x, positive=True)
+    except InvalidInputError:
+        raise GainError(name, x, "must be a positive finite scalar") from None

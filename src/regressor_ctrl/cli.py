@@ -122,7 +122,7 @@ def build_parser() -> argparse.ArgumentParser:
         description=(
             "Reproduce section 4 of Slotine & Li (1988) in simulation: PD, computed torque "
             "and adaptive control of the MIT arm (reduced closed-chain model of "
-            "urdf/mit_arm.urdf) with the real arm's imperfections, with no load, a large "
+            "mit_arm.urdf) with the real arm's imperfections, with no load, a large "
             "load, and the large load with the adaptive controller warm-started. Prints "
             "the table of errors (deg) and parameter estimates."
         ),

@@ -28,6 +28,7 @@ __all__ = [
     "RegressorCtrlError",
     "ShapeError",
     "SimulationDivergedError",
+    "SingularJacobianError",
     "UnderdeterminedClosureError",
     "UnknownNameError",
     "UnknownRobotError",
@@ -166,6 +167,28 @@ class UnknownRobotError(UnknownNameError):
 # --- models ---------------------------------------------------------------------------
 class ModelError(RegressorCtrlError):
     """A robot model cannot be built or used as asked."""
+
+
+class SingularJacobianError(ModelError):
+    """The frame Jacobian lost rank: the Cartesian reference is not defined there.
+
+    Attributes
+    ----------
+    q : numpy.ndarray
+        Configuration (rad) where it happened.
+    frame : str
+        The controlled frame.
+    cond : float
+        Condition number of the Jacobian there (inf if it is rank-deficient).
+    """
+
+    def __init__(self, q: Any, frame: str, cond: float):
+        self.q, self.frame, self.cond = q, frame, cond
+        super().__init__(
+            f"the Jacobian of frame {frame!r} is singular at q = {[float(x) for x in q]} "
+            f"(condition number of J {cond:.3g}); keep the Cartesian trajectory away "
+            "from singular configurations"
+        )
 
 
 class UrdfError(ModelError):

@@ -25,6 +25,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
+from ._validation import bounded_limits
 from .exceptions import InvalidInputError
 from .simulation.units import linear_coordinates
 
@@ -244,7 +245,7 @@ def start_configuration(model: Any) -> np.ndarray:
     limits = getattr(model, "position_limits", None)  # RobotModel (closed chains: none)
     if limits is not None and model.nq == model.nv:
         lo, hi = (np.asarray(x, dtype=float) for x in limits)
-        bounded = np.isfinite(lo) & np.isfinite(hi) & (np.abs(lo) < 1e10) & (np.abs(hi) < 1e10)
+        bounded = bounded_limits(lo, hi)
         mid = 0.5 * (np.where(bounded, lo, 0.0) + np.where(bounded, hi, 0.0))  # no inf - inf
         q0 = np.where(bounded, mid, q0)
     return q0

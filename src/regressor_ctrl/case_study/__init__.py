@@ -34,7 +34,7 @@ the relative angle ``q2 - q1`` at 30 deg, outside the linkage's 39..139 deg rang
 ``docs/derivations.md``, section 5. The chosen end point keeps ``q2 - q1`` at 80..90 deg
 and moves both joints, so all four parameters are excited.)
 
-The plant is the reduced closed-chain model of ``urdf/mit_arm.urdf`` (the four-bar closed
+The plant is the reduced closed-chain model of ``mit_arm.urdf`` (the four-bar closed
 by constraint reduction); its true ``a`` (the values the adaptive estimates should reach)
 is the exact linear map of the plant's parameters, checked against the plant's own
 dynamics, by :func:`true_paper_parameters`.

@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from .._validation import as_scalar, as_vector
 from ..exceptions import InvalidInputError
 from ..simulation import Imperfections
 
@@ -36,35 +37,21 @@ LARGE_LOAD_MASS: float = 0.6
 
 #: Simulated plants and their descriptions.
 _PLANTS: dict[str, str] = {
-    "reduced": "reduced closed-chain model of urdf/mit_arm.urdf",
+    "reduced": "reduced closed-chain model of mit_arm.urdf",
     "closed_form": "closed-form paper model with the URDF's parameters",
-    "constraint": "constraint dynamics (Pinocchio) of the closed tree of urdf/mit_arm.urdf",
-    "mujoco": "MuJoCo: the closed tree of urdf/mit_arm.urdf, the four-bar a connect equality",
+    "constraint": "constraint dynamics (Pinocchio) of the closed tree of mit_arm.urdf",
+    "mujoco": "MuJoCo: the closed tree of mit_arm.urdf, the four-bar a connect equality",
 }
 
 _LOAD_LINK = "end_effector"
 
 
-def _number(name: str, value: Any) -> float:
-    """``float(value)``, finite, or an InvalidInputError naming ``name``."""
-    try:
-        out = float(value)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"{name} must be a number, got {value!r}") from None
-    if not np.isfinite(out):
-        raise InvalidInputError(f"{name} must be a finite number, got {value!r}")
-    return out
-
-
-def _joint_pair(name: str, value: Any) -> np.ndarray:
-    """Two finite numbers (one per joint), shape ``(2,)``, or an InvalidInputError."""
-    try:
-        out = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        out = np.empty(0)
-    if out.shape != (2,) or not np.all(np.isfinite(out)):
+def _joint_pair(name: str, value: Any, *, positive: bool = False) -> np.ndarray:
+    """Two finite numbers (joint 1, joint 2), shape ``(2,)``; ``> 0`` with ``positive``."""
+    out = as_vector(name, value, 2)
+    if positive and not np.all(out > 0):
         raise InvalidInputError(
-            f"{name} must be two finite numbers (joint 1, joint 2), got {value!r}"
+            f"{name} must be positive (one value per joint), got {tuple(value)!r}"
         )
     return out
 
@@ -136,22 +123,15 @@ class CaseStudyConfig:
             )
         scalars = ("motion_time", "duration", "control_rate", "plant_rate", "Gamma", "kd")
         for name in (*scalars, "adaptive_kd"):
-            value = _number(name, getattr(self, name))
-            if not value > 0:
-                raise InvalidInputError(f"{name} must be a positive number, got {value!r}")
-        if not _number("load_mass", self.load_mass) >= 0:
-            raise InvalidInputError(f"load_mass must be >= 0 kg, got {self.load_mass!r}")
+            as_scalar(name, getattr(self, name), positive=True)
+        as_scalar("load_mass", self.load_mass, non_negative=True)
         if self.duration < self.motion_time:
             raise InvalidInputError(
                 f"duration ({self.duration} s) must be at least motion_time "
                 f"({self.motion_time} s)"
             )
         for name in ("kp", "Lambda"):
-            if not np.all(_joint_pair(name, getattr(self, name)) > 0):
-                raise InvalidInputError(
-                    f"{name} must be positive (one value per joint), got "
-                    f"{getattr(self, name)!r}"
-                )
+            _joint_pair(name, getattr(self, name), positive=True)
         for name in ("q_start_deg", "q_end_deg"):
             q1, q2 = _joint_pair(name, getattr(self, name))
             (lo1, hi1), (lo, hi) = SHOULDER_RANGE_DEG, ELBOW_RANGE_DEG

@@ -87,7 +87,7 @@ def true_paper_parameters(
     """Return the paper's ``a = [a1, a2, a3, a4]`` (kg.m^2) of a 2-DoF MIT-arm model.
 
     Exact, with no fit: a :class:`~regressor_ctrl.models.mit_arm.PaperArmModel` gives its
-    own parameters; a model built from ``urdf/mit_arm.urdf`` (the reduced closed chain,
+    own parameters; a model built from ``mit_arm.urdf`` (the reduced closed chain,
     possibly with other inertias or a payload on ``link2``) gives
     :func:`~regressor_ctrl.models.mit_arm.paper_parameters_of` (the linear map of its
     parameter vector). The result is then checked against the plant's own dynamics:
@@ -135,7 +135,7 @@ def true_paper_parameters(
         except UnknownNameError as err:
             raise ModelError(
                 "true_paper_parameters needs a PaperArmModel or a model of "
-                f"urdf/mit_arm.urdf (bodies link1, link2, crank, coupler): {err}"
+                f"mit_arm.urdf (bodies link1, link2, crank, coupler): {err}"
             ) from err
     paper = PaperArmModel(a)
     pi = np.asarray(plant.parameters)

@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .._validation import as_vector
+from .._validation import as_vector, bounded_limits
 from ..dynamics.mimic import MimicJoint
 from ..exceptions import InvalidInputError, ModelError
 from .closure import LoopClosure
@@ -517,7 +517,7 @@ class ClosedChainModel:
         red = self.reduction
         lo = red.lower[red.independent]
         hi = red.upper[red.independent]
-        bounded = np.isfinite(lo) & np.isfinite(hi) & (np.abs(lo) < 1e10) & (np.abs(hi) < 1e10)
+        bounded = bounded_limits(lo, hi)
         lo = np.where(bounded, lo, -np.pi)
         hi = np.where(bounded, hi, np.pi)
         for _ in range(max_tries):

@@ -45,7 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .._validation import as_vector
+from .._validation import as_vector, bounded_limits
 from ..dynamics.mimic import MimicJoint
 from ..exceptions import (
     ClosureError,
@@ -318,11 +318,8 @@ class LoopReduction:
             raise ClosureError(f"independent joints {declared} contain duplicates")
         return declared
 
-    def loop_joint_indices(self) -> set[int]:
-        """Return the indices (in ``qt``) of the joints that move a closure's points apart."""
-        return self._loop_joints()
-
     def _loop_joints(self) -> set[int]:
+        """Return the indices (in ``qt``) of the joints that move a closure's points apart."""
         out: set[int] = set()
         for fa, fb in self._point_frames:
             ja, jb = self.model.frames[fa].parentJoint, self.model.frames[fb].parentJoint
@@ -332,8 +329,7 @@ class LoopReduction:
 
     def _default_reference(self) -> np.ndarray:
         lo, hi = self.lower, self.upper
-        finite = np.isfinite(lo) & np.isfinite(hi) & (np.abs(lo) < 1e10) & (np.abs(hi) < 1e10)
-        return np.where(finite, 0.5 * (lo + hi), 0.0)
+        return np.where(bounded_limits(lo, hi), 0.5 * (lo + hi), 0.0)
 
     def _length_scale(self) -> float:
         total = sum(

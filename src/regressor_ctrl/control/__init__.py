@@ -7,10 +7,11 @@ satisfying :class:`regressor_ctrl.protocol.DynamicsModel`.
 
 from __future__ import annotations
 
+from ..exceptions import SingularJacobianError
 from .adaptation import AdaptationLaw, AdaptationOptions
 from .adaptive import AdaptiveController
 from .base import Controller
-from .cartesian import CartesianAdaptiveController, SingularJacobianError
+from .cartesian import CartesianAdaptiveController
 from .computed_torque import ComputedTorqueController
 from .gain_design import excitation_matrix, rate_limited_gamma
 from .pd import PDController

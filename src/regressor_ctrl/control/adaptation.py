@@ -252,6 +252,11 @@ class AdaptationLaw:
             raise InvalidInputError(f"{name} must be finite, got {arr.tolist()}")
         return arr.copy()
 
+    @property
+    def inertial_blocks(self) -> int:
+        """Number of 10-vector blocks projected onto the physically consistent set (0: off)."""
+        return self._n_blocks
+
     # --- state ------------------------------------------------------------------------
     def reset(self) -> None:
         """Back to ``a_hat0``, the options' frozen mask, no sample held."""

@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import as_gain_matrix, as_vector
+from .._validation import as_gain_matrix, as_positive_gain, as_vector
 from ..dynamics.inertial import INERTIAL_SUFFIXES, N_INERTIAL
 from ..exceptions import GainError, InvalidInputError
 from ._parameters import as_parameterization
@@ -49,16 +49,6 @@ from .robust import SlidingModeTerm
 __all__ = ["AdaptiveController"]
 
 _VARIANTS = ("joint", "remark3")
-
-
-def positive_scalar(name: str, x: Any) -> float:
-    """Return ``x`` as a positive finite float or raise :class:`GainError`."""
-    if np.ndim(x) != 0:
-        raise GainError(name, x, "must be a positive scalar (lam of K_D = lam H_hat)")
-    val = float(x)
-    if not np.isfinite(val) or val <= 0:
-        raise GainError(name, x, "must be a positive finite scalar")
-    return val
 
 
 def _inertial_blocks(param: Any) -> int | None:
@@ -184,7 +174,7 @@ class AdaptiveController(ControllerBase):
                 raise GainError(
                     "lam", lam, 'is required with variant="remark3" (K_D = lam H_hat, 1/s)'
                 )
-            self.lam = positive_scalar("lam", lam)
+            self.lam = as_positive_gain("lam", lam)
             self.Kd = None
         if robust is not None:
             if not isinstance(robust, SlidingModeTerm):

@@ -43,34 +43,16 @@ from typing import Any
 import numpy as np
 
 from .._validation import as_gain_matrix, as_vector
-from ..exceptions import InvalidInputError, ModelError, ShapeError
+from ..exceptions import InvalidInputError, ModelError, ShapeError, SingularJacobianError
 from ..protocol import KinematicModel
 from .adaptation import AdaptationOptions
 from .adaptive import AdaptiveController
 from .base import StepInputs, check_step_inputs
 from .robust import SlidingModeTerm
 
-__all__ = ["CartesianAdaptiveController", "SingularJacobianError"]
+__all__ = ["CartesianAdaptiveController"]
 
 _DESIRED = ("x_d", "xd_dot", "xd_ddot")
-
-
-class SingularJacobianError(ModelError):
-    """The frame Jacobian lost rank: the Cartesian reference is not defined there.
-
-    Attributes
-    ----------
-    q : numpy.ndarray
-        Configuration (rad) where it happened.
-    """
-
-    def __init__(self, q: np.ndarray, frame: str, cond: float):
-        self.q = q
-        super().__init__(
-            f"the Jacobian of frame {frame!r} is singular at q = {q.tolist()} "
-            f"(condition number of J {cond:.3g}); keep the Cartesian trajectory away "
-            "from singular configurations"
-        )
 
 
 class CartesianAdaptiveController(AdaptiveController):

@@ -13,20 +13,10 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import InvalidInputError, ShapeError
+from .._validation import as_broadcast
+from ..exceptions import ShapeError
 
 __all__ = ["SlidingModeTerm"]
-
-
-def _non_negative(name: str, x: Any, *, positive: bool = False) -> np.ndarray:
-    arr = np.atleast_1d(np.asarray(x, dtype=np.float64))
-    if arr.ndim != 1:
-        raise ShapeError(name, ("nv",), arr.shape, hint="a scalar or one value per joint")
-    bad = ~np.isfinite(arr) | ((arr <= 0) if positive else (arr < 0))
-    if np.any(bad):
-        need = "positive" if positive else "non-negative"
-        raise InvalidInputError(f"{name} must be finite and {need}, got {arr.tolist()}")
-    return arr
 
 
 class SlidingModeTerm:
@@ -47,8 +37,10 @@ class SlidingModeTerm:
     """
 
     def __init__(self, eta: Any, boundary_layer: Any = 0.0) -> None:
-        self.eta = _non_negative("eta", eta)
-        self.boundary_layer = _non_negative("boundary_layer", boundary_layer)
+        self.eta = as_broadcast("eta", eta, None, non_negative=True)
+        self.boundary_layer = as_broadcast(
+            "boundary_layer", boundary_layer, None, non_negative=True
+        )
         sizes = {self.eta.size, self.boundary_layer.size} - {1}
         if len(sizes) > 1:
             raise ShapeError(

@@ -12,7 +12,7 @@
   Paper values (section 3.1): link lengths 0.37 m / 0.34 m, masses 0.9 kg / 0.6 kg,
   elbow range 39..139 deg, 9 N.m per motor, horizontal plane.
   Chosen values (the paper gives none) make a = [a1..a4] equal the drawing values
-  [0.11, 0.0285, 0.033, 0] kg.m^2 to 0.03 %; see urdf/README.md for the derivation.
+  [0.11, 0.0285, 0.033, 0] kg.m^2 to 0.03 %; see docs/urdf.md for the derivation.
 -->
 <robot name="mit_arm">
   <material name="frame"><color rgba="0.35 0.35 0.38 1"/></material>
@@ -183,7 +183,7 @@
     </visual>
   </link>
 
-  <!-- Loop closure (regressor_ctrl schema, see urdf/README.md): the point xyz of link1
+  <!-- Loop closure (regressor_ctrl schema, see docs/urdf.md): the point xyz of link1
        (in that link's frame) coincides with the point xyz of link2 (in its frame);
        the independent joints are the actuated coordinates, in the order of q. -->
   <loop_closure name="fourbar">

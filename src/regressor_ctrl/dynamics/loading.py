@@ -304,7 +304,6 @@ def load_urdf(
     *,
     locked_joints: Sequence[str] = (),
     floating_base: bool = False,
-    package_dirs: Sequence[str] | None = None,
 ) -> LoadedUrdf:
     """Parse a URDF file or string into a Pinocchio model.
 
@@ -319,9 +318,6 @@ def load_urdf(
     floating_base : bool
         Add a 6-DoF free-flyer root joint (``pinocchio.JointModelFreeFlyer``) named
         ``"root_joint"``.
-    package_dirs : sequence of str, optional
-        Unused by the dynamics (meshes are not loaded); accepted for symmetry with the
-        visualisation loaders.
 
     Returns
     -------
@@ -338,7 +334,6 @@ def load_urdf(
     MimicJointError
         A mimic follower locked while its leader stays free (every such follower listed).
     """
-    del package_dirs  # meshes are not needed for dynamics
     doc = parse_urdf(urdf)
     try:
         if floating_base:

@@ -40,10 +40,8 @@ from ..exceptions import (
     ShapeError,
     UnknownNameError,
 )
-from .inertial import INERTIAL_SUFFIXES
 
 __all__ = [
-    "INERTIAL_PARAMETER_NAMES",
     "LinkAttachment",
     "Payload",
     "add_payload",
@@ -51,10 +49,6 @@ __all__ = [
     "inertial_transform_matrix",
     "link_attachment",
 ]
-
-#: Names of the 10 inertial parameters of one body, in Pinocchio's order
-#: (``m, mcx, mcy, mcz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz``; same as ``INERTIAL_SUFFIXES``).
-INERTIAL_PARAMETER_NAMES: tuple[str, ...] = INERTIAL_SUFFIXES
 
 # (row, col) of the 3x3 rotational inertia for entries 4..9 of the 10-vector.
 _INERTIA_INDEX = ((0, 0), (0, 1), (1, 1), (0, 2), (1, 2), (2, 2))
@@ -280,7 +274,7 @@ class Payload:
         """Return the 10-vector ``[m, m c, I_O]`` about the link frame origin, shape (10,).
 
         ``I_O = I_c + m (|c|^2 1 - c c^T)`` (parallel-axis theorem); Pinocchio's order
-        (:data:`INERTIAL_PARAMETER_NAMES`).
+        (:data:`regressor_ctrl.dynamics.inertial.INERTIAL_SUFFIXES`).
         """
         m, c = self.mass, self.com
         I_O = self.inertia + m * (float(c @ c) * np.eye(3) - np.outer(c, c))

@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .._validation import as_vector, check_finite
+from .._validation import as_vector, bounded_limits, check_finite
 from ..exceptions import (
     DtypeError,
     InvalidInputError,
@@ -85,11 +85,6 @@ def _vector(name: str, x: Any, size: int) -> np.ndarray:
     if arr.dtype.kind not in _REAL_KINDS:
         raise DtypeError(name, arr.dtype, (size,))
     return as_vector(name, arr, size)
-
-
-def _unbounded(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Mask of coordinates without usable limits (infinite, huge sentinel, or empty)."""
-    return ~((np.abs(lo) < 1e10) & (np.abs(hi) < 1e10)) | (lo >= hi)
 
 
 class RobotModel:
@@ -236,7 +231,6 @@ class RobotModel:
         extra_columns: Iterable[str] = (),
         floating_base: bool = False,
         gravity: Any = None,
-        package_dirs: Sequence[str] | None = None,
     ) -> Any:
         """Load a URDF file or XML string.
 
@@ -252,8 +246,6 @@ class RobotModel:
             Add a free-flyer root joint ``"root_joint"`` (6 DoF, general regressor path).
         gravity : array_like, shape (3,), optional
             Gravity in the world frame (m/s^2); default ``(0, 0, -9.81)``.
-        package_dirs : sequence of str, optional
-            Accepted for symmetry with the viewers (meshes are not loaded).
 
         Returns
         -------
@@ -273,7 +265,6 @@ class RobotModel:
             urdf,
             locked_joints=locked_joints,
             floating_base=floating_base,
-            package_dirs=package_dirs,
         )
         if "<loop_closure" in loaded.xml_text:
             from regressor_ctrl.closed_chain import ClosedChainModel, parse_loop_closures
@@ -839,7 +830,7 @@ class RobotModel:
             if nqj == nvj:
                 sl = slice(iq, iq + nqj)
                 a, b = lo[sl].copy(), hi[sl].copy()
-                unbounded = _unbounded(a, b)
+                unbounded = ~bounded_limits(a, b)
                 a[unbounded], b[unbounded] = -np.pi, np.pi
                 q[sl] = rng.uniform(a, b)
                 continue
@@ -850,7 +841,7 @@ class RobotModel:
                 ntr = 3 if kind == "JointModelFreeFlyer" else 2
                 sl = slice(iq, iq + ntr)
                 a, b = lo[sl].copy(), hi[sl].copy()
-                unbounded = _unbounded(a, b)
+                unbounded = ~bounded_limits(a, b)
                 a[unbounded], b[unbounded] = -1.0, 1.0
                 q[sl] = rng.uniform(a, b)
         return q if self._mimic is None else self._mimic.reduced_configuration(q)

@@ -31,6 +31,7 @@ The printed C(1,2) and C(2,1) agree with the derivation.
 from __future__ import annotations
 
 import math
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -64,7 +65,7 @@ LINK_LENGTHS: tuple[float, float] = (0.37, 0.34)
 ELBOW_RANGE_DEG: tuple[float, float] = (39.0, 139.0)
 
 #: Range of the shoulder angle ``q1`` in degrees. The paper gives none; this is the
-#: shoulder joint's limit in ``urdf/mit_arm.urdf`` (chosen, see urdf/README.md).
+#: shoulder joint's limit in ``mit_arm.urdf`` (chosen, see docs/urdf.md).
 SHOULDER_RANGE_DEG: tuple[float, float] = (-90.0, 180.0)
 
 _PARAMETER_NAMES = ["a1", "a2", "a3", "a4"]
@@ -87,20 +88,14 @@ _FRAMES = ("end_effector", "elbow")
 
 
 def mit_arm_urdf_path() -> Path:
-    """Path of the MIT arm URDF.
+    """Return the MIT arm URDF's path (package data ``regressor_ctrl/data/mit_arm.urdf``).
 
-    The repository's ``urdf/mit_arm.urdf`` when running from a source checkout, else the
-    copy shipped as package data (``regressor_ctrl/data/mit_arm.urdf``; a test checks the
-    two files are identical).
+    Found through :mod:`importlib.resources` (the one copy; documented in ``docs/urdf.md``).
     """
-    here = Path(__file__).resolve()
-    repo_file = here.parents[3] / "urdf" / "mit_arm.urdf"
-    if repo_file.is_file():
-        return repo_file
-    return here.parents[1] / "data" / "mit_arm.urdf"
+    return Path(str(resources.files("regressor_ctrl").joinpath("data", "mit_arm.urdf")))
 
 
-#: Path of the MIT arm URDF (see :func:`mit_arm_urdf_path`).
+#: Path of the MIT arm's URDF (the four-bar declared as a ``<loop_closure>``).
 MIT_ARM_URDF: Path = mit_arm_urdf_path()
 
 
@@ -185,7 +180,7 @@ def paper_parameter_map(model: Any) -> np.ndarray:
     Parameters
     ----------
     model : ClosedChainModel or RobotModel
-        Built from ``urdf/mit_arm.urdf`` (bodies ``link1``, ``link2``, ``crank``,
+        Built from ``mit_arm.urdf`` (bodies ``link1``, ``link2``, ``crank``,
         ``coupler``; joints ``shoulder``, ``elbow``, ``crank``, ``coupler``), possibly with
         other inertial values or a payload merged into ``link2``.
 

@@ -19,8 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from ..dynamics.inertial import INERTIAL_SUFFIXES
 from ..dynamics.payload import (
-    INERTIAL_PARAMETER_NAMES,
     inertial_parameter_block,
     inertial_transform_matrix,
     link_attachment,
@@ -71,7 +71,7 @@ def payload_parameters(model: Any, link: str) -> Parameterization:
         model=model,
         selection=S,
         offset=np.array(model.parameters, dtype=float),
-        names=[f"payload@{link}.{n}" for n in INERTIAL_PARAMETER_NAMES],
+        names=[f"payload@{link}.{n}" for n in INERTIAL_SUFFIXES],
         coordinate_map=P,
         kind="payload",
     )

@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from .._validation import as_broadcast
 from ..exceptions import InvalidInputError, ShapeError
 
 __all__ = ["MIT_ARM_ENCODER_RESOLUTION", "Imperfections"]
@@ -48,23 +49,10 @@ MIT_ARM_ENCODER_RESOLUTION: float = float(np.deg2rad(180.0 / 4000.0))
 
 
 def _per_joint(name: str, value: Any, nv: int, *, positive: bool = False) -> np.ndarray:
-    arr = np.asarray(value, dtype=np.float64)
-    try:
-        arr = np.broadcast_to(arr, (nv,)).copy()
-    except ValueError:
-        raise ShapeError(
-            f"Imperfections.{name}",
-            (nv,),
-            arr.shape,
-            hint="give a scalar or one value per joint",
-        ) from None
-    if not np.all(np.isfinite(arr)):
-        raise InvalidInputError(f"Imperfections.{name} must be finite, got {value!r}")
-    if positive and np.any(arr <= 0):
-        raise InvalidInputError(f"Imperfections.{name} must be positive, got {value!r}")
-    if not positive and np.any(arr < 0):
-        raise InvalidInputError(f"Imperfections.{name} must be non-negative, got {value!r}")
-    return arr
+    """One value per joint (a scalar is repeated), finite, ``> 0`` or ``>= 0``."""
+    return as_broadcast(
+        f"Imperfections.{name}", value, nv, positive=positive, non_negative=not positive
+    )
 
 
 @dataclass(frozen=True, eq=False)

@@ -229,6 +229,10 @@ class TimeScaledTrajectory(TrajectoryBase):
         """``r(t) = dsigma/dt`` in ``[min_rate, 1]``."""
         return self._state(_time(t))[1]
 
+    def rate_derivative(self, t: float) -> float:
+        """``dr/dt`` at time ``t`` (1/s): the slope set by the last observation, or 0."""
+        return self._state(_time(t))[2]
+
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return the desired ``(q_d, v_d, a_d)`` at time ``t`` by the chain rule.
 

@@ -70,7 +70,7 @@ class _TreeView:
             return
         source = model
         if hasattr(model, "tree_configuration"):  # closed chain: draw the whole tree
-            tree = getattr(model, "tree", None) or getattr(model, "tree_model", None)
+            tree = getattr(model, "tree", None)
             source = tree if tree is not None else model
             self.to_tree = model.tree_configuration
         else:
@@ -212,6 +212,11 @@ class MeshcatViewer:
     def is_running(self) -> bool:
         """Whether this viewer's own server process is alive."""
         return self._server_proc is not None and self._server_proc.poll() is None
+
+    @property
+    def server_pid(self) -> int | None:
+        """Process id of this viewer's own meshcat server (None if it has none)."""
+        return None if self._server_proc is None else int(self._server_proc.pid)
 
     def close(self) -> None:
         """Stop the Meshcat server this viewer started (idempotent, never raises)."""
