@@ -522,11 +522,11 @@ class RobotModel:
         for m in self._mimic.followers.values():
             iq_f = model.idx_qs[model.getJointId(m.follower)]
             iq_l = model.idx_qs[model.getJointId(m.leader)]
-            if _unbounded(lo[iq_f : iq_f + 1], hi[iq_f : iq_f + 1])[0] or m.multiplier == 0:
+            if not bounded_limits(lo[iq_f], hi[iq_f]) or m.multiplier == 0:
                 continue
             a, b = (lo[iq_f] - m.offset) / m.multiplier, (hi[iq_f] - m.offset) / m.multiplier
             a, b = min(a, b), max(a, b)
-            leader_free = _unbounded(lo[iq_l : iq_l + 1], hi[iq_l : iq_l + 1])[0]
+            leader_free = not bounded_limits(lo[iq_l], hi[iq_l])
             new_lo = a if leader_free else max(lo[iq_l], a)
             new_hi = b if leader_free else min(hi[iq_l], b)
             if new_lo < new_hi:  # an empty intersection keeps the leader's own range
