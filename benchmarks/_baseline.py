@@ -33,6 +33,7 @@ import numpy as np
 
 import regressor_ctrl as rc
 from regressor_ctrl.case_study import CaseStudyConfig, run_case_study
+from regressor_ctrl.models.mit_arm import PaperArmModel
 
 PANDA_Q0 = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 _FIELDS = ("t", "q", "v", "q_meas", "v_meas", "q_d", "v_d", "a_d", "tau_cmd",
@@ -109,7 +110,7 @@ def panda_cartesian() -> dict[str, np.ndarray]:
 
 
 def time_scaled() -> dict[str, np.ndarray]:
-    model = rc.PaperArmModel()
+    model = PaperArmModel()
     base = rc.QuinticTrajectory(np.deg2rad([20.0, 100.0]), np.deg2rad([70.0, 160.0]), 0.2)
     traj = rc.TimeScaledTrajectory(base, 9.0)
     ctrl = rc.ComputedTorqueController(model, 40.0, 400.0)

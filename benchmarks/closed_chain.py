@@ -20,8 +20,8 @@ import timeit
 
 import numpy as np
 
-from regressor_ctrl import MIT_ARM_URDF, PaperArmModel
 from regressor_ctrl.dynamics import RobotModel
+from regressor_ctrl.models.mit_arm import MIT_ARM_URDF, PaperArmModel
 
 
 def median_us(fn, number: int, repeat: int = 7) -> float:

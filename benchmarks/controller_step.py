@@ -14,10 +14,10 @@ import numpy as np
 from regressor_ctrl import (
     AdaptiveController,
     CartesianAdaptiveController,
-    PaperArmModel,
     RobotModel,
     payload_parameters,
 )
+from regressor_ctrl.models.mit_arm import PaperArmModel
 
 
 def best_us(fn, number: int = 2000, repeat: int = 7) -> float:

@@ -28,10 +28,8 @@ import timeit
 import numpy as np
 
 from regressor_ctrl import (
-    MIT_ARM_URDF,
     AdaptiveController,
     Imperfections,
-    PaperArmModel,
     QuinticTrajectory,
     RobotModel,
     SinusoidTrajectory,
@@ -39,6 +37,7 @@ from regressor_ctrl import (
     payload_parameters,
     simulate,
 )
+from regressor_ctrl.models.mit_arm import MIT_ARM_URDF, PaperArmModel
 
 Q_S, Q_E = np.deg2rad([20.0, 100.0]), np.deg2rad([70.0, 160.0])
 PANDA_Q0 = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])

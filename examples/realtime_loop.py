@@ -129,8 +129,9 @@ def serve_plant(port: int, duration: float, rate: float, fault: str, fault_at: f
 # --- the controller process ----------------------------------------------------------------
 def run(duration: float, rate: float, fault: str, fault_at: float, max_age: float) -> dict:
     """Start the robot process, serve its measurements, return the statistics."""
-    from regressor_ctrl import MIT_ARM_URDF, AdaptiveController, PaperArmModel, RobotModel
+    from regressor_ctrl import AdaptiveController, RobotModel
     from regressor_ctrl.loop import ControlLoop, SafetyLimits
+    from regressor_ctrl.models.mit_arm import MIT_ARM_URDF, PaperArmModel
 
     urdf_arm = RobotModel.from_urdf(MIT_ARM_URDF)
     model = PaperArmModel()

@@ -84,7 +84,7 @@ def floating_arm() -> RobotModel:
 @cache
 def mit_arm() -> RobotModel:
     """The MIT arm's URDF with its four-bar closed (a ClosedChainModel, 2 DoF)."""
-    from regressor_ctrl import MIT_ARM_URDF
+    from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
     return RobotModel.from_urdf(MIT_ARM_URDF)
 

@@ -3,9 +3,10 @@
 import numpy as np
 import pytest
 
-from regressor_ctrl import MIT_ARM_URDF, AdaptiveController, RobotModel
+from regressor_ctrl import AdaptiveController, RobotModel
 from regressor_ctrl.exceptions import InvalidInputError, ModelError, ShapeError
 from regressor_ctrl.loop import ControlLoop, SafetyLimits
+from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 from regressor_ctrl.simulation import simulate
 from regressor_ctrl.trajectories import QuinticTrajectory
 from simulation_support import PD, Constant, UnitInertia

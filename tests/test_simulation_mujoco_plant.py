@@ -31,6 +31,7 @@ from regressor_ctrl.exceptions import (
     UnknownNameError,
     UnsupportedJointError,
 )
+from regressor_ctrl.models.mit_arm import MIT_ARM_URDF, PaperArmModel
 from regressor_ctrl.simulation.integrator import rk4_step
 
 pytest.importorskip("mujoco", reason="mujoco (extra `mujoco`) is needed for the MuJoCo plant")
@@ -165,7 +166,7 @@ def test_a_floor_stops_a_falling_arm(ur5):
 
 
 def test_the_mit_arms_four_bar_is_a_soft_equality_close_to_the_reduced_plant():
-    arm = rc.RobotModel.from_urdf(rc.MIT_ARM_URDF)
+    arm = rc.RobotModel.from_urdf(MIT_ARM_URDF)
     plant = MujocoPlant.from_model(arm)
     assert plant.mj_model.neq == 1 and plant.closure_solref == (2e-4, 1.0)
     q0, v0, tau = np.deg2rad([20.0, 100.0]), np.array([0.5, 1.0]), np.array([0.1, 0.1])
@@ -179,7 +180,7 @@ def test_the_mit_arms_four_bar_is_a_soft_equality_close_to_the_reduced_plant():
     # tests/test_models_mit_arm.py) and 20 times faster than the URDF reduction
     from regressor_ctrl.models.mit_arm import paper_parameters_of
 
-    paper = rc.PaperArmModel(paper_parameters_of(arm))
+    paper = PaperArmModel(paper_parameters_of(arm))
     qr, vr = q0.copy(), v0.copy()
     for _ in range(2000):
         qr, vr = rk4_step(lambda a, b: paper.forward_dynamics(a, b, tau), qr, vr, 2.5e-4)
@@ -219,7 +220,7 @@ def test_an_mjcf_with_a_free_joint_is_refused_for_a_fixed_base(tmp_path):
 
 
 def test_bad_options():
-    arm = rc.RobotModel.from_urdf(rc.MIT_ARM_URDF)
+    arm = rc.RobotModel.from_urdf(MIT_ARM_URDF)
     with pytest.raises(InvalidInputError, match="integer multiple of the MuJoCo timestep"):
         MujocoPlant.from_model(arm, timestep=3e-4).substeps(5e-3)
     with pytest.raises(InvalidInputError, match="integrator"):

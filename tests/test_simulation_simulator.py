@@ -288,7 +288,8 @@ def test_other_bad_arguments():
 
 
 def test_closed_chain_plant_on_constraint_dynamics_matches_the_reduced_model():
-    from regressor_ctrl import MIT_ARM_URDF, RobotModel
+    from regressor_ctrl import RobotModel
+    from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
     arm = RobotModel.from_urdf(MIT_ARM_URDF)  # closed four-bar, reduced to 2 coordinates
     traj = QuinticTrajectory(Q_S, Q_E, 0.5)
@@ -304,8 +305,9 @@ def test_closed_chain_plant_on_constraint_dynamics_matches_the_reduced_model():
 
 
 def test_closed_chain_driven_out_of_its_range_stops_with_time():
-    from regressor_ctrl import MIT_ARM_URDF, RobotModel
+    from regressor_ctrl import RobotModel
     from regressor_ctrl.exceptions import ConfigurationOutOfRangeError
+    from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
     arm = RobotModel.from_urdf(MIT_ARM_URDF)
     traj = QuinticTrajectory(Q_S, Q_S, 0.5)  # hold q_s = [20, 100] deg: elbow at 80 deg

@@ -9,9 +9,11 @@ The public API is re-exported here (see ``__all__``); the subpackages show the l
   (:func:`all_parameters`, :func:`base_parameters`, :func:`payload_parameters`);
 - :mod:`regressor_ctrl.closed_chain`: loops declared in the URDF (``<loop_closure>``),
   reduced to independent coordinates (:class:`ClosedChainModel`);
-- :mod:`regressor_ctrl.models`: the paper's closed-form MIT arm (:class:`PaperArmModel`);
+- :mod:`regressor_ctrl.models.mit_arm`: the paper's MIT arm, a validated special case
+  (``PaperArmModel``, ``DRAWING_PARAMETERS``, ``MIT_ARM_URDF``; imported from there);
 - :mod:`regressor_ctrl.control`: PD, computed torque, Slotine-Li adaptive (joint and
-  Cartesian), adaptation options, sliding-mode term;
+  Cartesian), adaptation options, sliding-mode term, the rate-limited adaptation gain
+  (:func:`rate_limited_gamma`);
 - :mod:`regressor_ctrl.trajectories` and :mod:`regressor_ctrl.simulation`: desired
   motions, :func:`simulate` with the real arm's imperfections, :class:`SimulationLog`,
   the :class:`Plant` protocol and the built-in :class:`RK4Plant`;
@@ -28,7 +30,7 @@ Every model satisfies :class:`DynamicsModel`; every deliberate error derives fro
 from __future__ import annotations
 
 from . import exceptions
-from .closed_chain import ClosedChainModel, LoopClosure, parse_loop_closures
+from .closed_chain import ClosedChainModel
 from .control import (
     AdaptationOptions,
     AdaptiveController,
@@ -37,19 +39,12 @@ from .control import (
     Controller,
     PDController,
     SlidingModeTerm,
+    rate_limited_gamma,
 )
 from .dynamics import RobotModel
 from .dynamics.payload import Payload, add_payload
 from .exceptions import RegressorCtrlError
 from .loop import ControlLoop, SafetyLimits
-from .models.mit_arm import (
-    DRAWING_PARAMETERS,
-    MIT_ARM_URDF,
-    PaperArmModel,
-    paper_parameter_map,
-    paper_parameters,
-    paper_parameters_of,
-)
 from .parameterization import (
     Parameterization,
     all_parameters,
@@ -74,8 +69,6 @@ from .trajectories import (
 __version__ = "0.1.0"
 
 __all__ = [
-    "DRAWING_PARAMETERS",
-    "MIT_ARM_URDF",
     "AdaptationOptions",
     "AdaptiveController",
     "CartesianAdaptiveController",
@@ -91,10 +84,8 @@ __all__ = [
     "DynamicsModel",
     "Imperfections",
     "KinematicModel",
-    "LoopClosure",
     "MultiSegment",
     "PDController",
-    "PaperArmModel",
     "Parameterization",
     "Payload",
     "Plant",
@@ -113,10 +104,40 @@ __all__ = [
     "all_parameters",
     "base_parameters",
     "exceptions",
-    "paper_parameter_map",
-    "paper_parameters",
-    "paper_parameters_of",
-    "parse_loop_closures",
     "payload_parameters",
+    "rate_limited_gamma",
     "simulate",
 ]
+
+
+#: Names that used to be re-exported here, and where they live now. The paper's MIT arm
+#: is one validated special case, not the generic API: its constants and model live in
+#: :mod:`regressor_ctrl.models.mit_arm`; the loop-closure parser in
+#: :mod:`regressor_ctrl.closed_chain`.
+_MOVED = {
+    "DRAWING_PARAMETERS": "regressor_ctrl.models.mit_arm",
+    "MIT_ARM_URDF": "regressor_ctrl.models.mit_arm",
+    "PaperArmModel": "regressor_ctrl.models.mit_arm",
+    "paper_parameter_map": "regressor_ctrl.models.mit_arm",
+    "paper_parameters": "regressor_ctrl.models.mit_arm",
+    "paper_parameters_of": "regressor_ctrl.models.mit_arm",
+    "LoopClosure": "regressor_ctrl.closed_chain",
+    "parse_loop_closures": "regressor_ctrl.closed_chain",
+}
+
+
+def __getattr__(name: str) -> object:
+    """Resolve a moved name with a :class:`DeprecationWarning` (removed in 0.3)."""
+    if name in _MOVED:
+        import importlib
+        import warnings
+
+        module = _MOVED[name]
+        warnings.warn(
+            f"regressor_ctrl.{name} moved to {module}.{name}; import it from there "
+            "(the top-level alias goes in version 0.3)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return getattr(importlib.import_module(module), name)
+    raise AttributeError(f"module 'regressor_ctrl' has no attribute {name!r}")
