@@ -3,6 +3,8 @@
 #   make test         run the test suite
 PYTHON ?= python3
 VENV   ?= .venv
+# extra pip arguments, e.g. PIP_ARGS='pin==4.1.0' (the lowest supported, see .ci/run)
+PIP_ARGS ?=
 BIN     = $(VENV)/bin
 
 .PHONY: case-study test lint bench install
@@ -10,7 +12,7 @@ BIN     = $(VENV)/bin
 $(BIN)/.installed: pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[all]'
+	$(BIN)/python -m pip install --quiet -e '.[all]' $(PIP_ARGS)
 	touch $@
 
 install: $(BIN)/.installed
@@ -22,7 +24,7 @@ test: $(BIN)/.installed
 	$(BIN)/python -m pytest
 
 lint: $(BIN)/.installed
-	$(BIN)/ruff check . && $(BIN)/ruff format --check .
+	$(BIN)/ruff check . && $(BIN)/ruff format --check . && $(BIN)/mypy
 
 bench: $(BIN)/.installed
 	for f in benchmarks/*.py; do $(BIN)/python $$f || exit 1; done

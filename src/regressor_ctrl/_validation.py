@@ -42,7 +42,7 @@ def check_finite(name: str, x: np.ndarray) -> np.ndarray:
     return x
 
 
-def as_real_array(name: str, x: Any, expected: tuple[int, ...]) -> np.ndarray:
+def as_real_array(name: str, x: Any, expected: tuple[Any, ...]) -> np.ndarray:
     """Return ``x`` as a float64 array; only real (float or integer) data is accepted.
 
     Booleans, complex numbers, strings and objects are refused rather than cast: a complex
@@ -170,7 +170,7 @@ def as_broadcast(
     InvalidInputError
         NaN/inf or an entry of the wrong sign (the message lists the values).
     """
-    expected = ("n",) if size is None else (size,)
+    expected: tuple[Any, ...] = ("n",) if size is None else (size,)
     arr = as_real_array(name, x, expected)
     if arr.ndim == 0 or (size is not None and arr.shape == (1,)):
         arr = np.full(1 if size is None else size, float(arr.reshape(-1)[0]))

@@ -46,7 +46,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -404,9 +404,10 @@ def run_law(
         diverged = True
         if log is None:
             raise
-    err = estimate_error(case, log.a_hat)
+    a_hat, s_all = cast(np.ndarray, log.a_hat), cast(np.ndarray, log.s)  # adaptive runs
+    err = estimate_error(case, a_hat)
     half = log.t >= 0.5 * case.duration
-    s = log.s[half] if not diverged else log.s
+    s = s_all[half] if not diverged else s_all
     return LawRun(
         case=case.name,
         law=law,
@@ -416,7 +417,7 @@ def run_law(
         time_to_5pct=math.inf if diverged else time_below(log.t, err),
         rms_s_second_half=float(np.sqrt(np.mean(np.sum(s * s, axis=1)))),
         max_error_deg=float(np.rad2deg(np.abs(log.q - log.q_d).max())),
-        n_inconsistent=int(sum(_inconsistent(case, a) for a in log.a_hat)),
+        n_inconsistent=int(sum(_inconsistent(case, a) for a in a_hat)),
         final_error=float(err[-1]),
         us_per_step=1e6 * timed.seconds / max(timed.calls, 1),
         t=log.t,

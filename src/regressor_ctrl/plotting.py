@@ -16,11 +16,16 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .exceptions import InvalidInputError
+
+if TYPE_CHECKING:  # annotations only
+    from .simulation import SimulationLog
+
 
 __all__ = [
     "plot_parameter_estimates",
@@ -65,7 +70,7 @@ def save_figure(fig: Any, path: str | os.PathLike, *, dpi: int = 120) -> None:
     fig.savefig(path, dpi=dpi)
 
 
-def _check_logs(logs: Mapping[str, Any]) -> None:
+def _check_logs(logs: Mapping[str, SimulationLog]) -> None:
     if not isinstance(logs, Mapping) or not logs:
         raise InvalidInputError("logs must be a non-empty mapping {label: SimulationLog}")
 
@@ -93,7 +98,7 @@ def _errors(log: Any) -> tuple[np.ndarray, list[str], list[str] | None]:
 
 
 def _per_joint_figure(
-    logs: Mapping[str, Any],
+    logs: Mapping[str, SimulationLog],
     series: Callable[[Any], np.ndarray],
     ylabels: Sequence[str],
     *,
@@ -135,7 +140,7 @@ def _finish(fig: Any, title: str | None, path: str | os.PathLike | None):
 
 
 def plot_tracking_errors(
-    logs: Mapping[str, Any],
+    logs: Mapping[str, SimulationLog],
     path: str | os.PathLike | None = None,
     *,
     title: str | None = None,
@@ -182,10 +187,10 @@ def plot_tracking_errors(
 
 
 def plot_parameter_estimates(
-    log: Any,
+    log: SimulationLog,
     path: str | os.PathLike | None = None,
     *,
-    a_true: Sequence[float] | None = None,
+    a_true: ArrayLike | None = None,
     parameter_names: Sequence[str] | None = None,
     title: str | None = None,
     mark_times: Sequence[float] = (),
@@ -233,6 +238,8 @@ def plot_parameter_estimates(
     m = a_hat.shape[1]
     if a_true is None:
         a_true = getattr(log, "a_true", None)
+    if a_true is not None:
+        a_true = np.asarray(a_true, dtype=float)
     names = parameter_names or getattr(log, "parameter_names", None)
     names = (
         list(names)
@@ -270,10 +277,10 @@ def plot_parameter_estimates(
 
 
 def plot_torques(
-    logs: Mapping[str, Any],
+    logs: Mapping[str, SimulationLog],
     path: str | os.PathLike | None = None,
     *,
-    torque_limit: float | Sequence[float] | None = None,
+    torque_limit: ArrayLike | None = None,
     applied: bool = True,
     title: str | None = None,
     joint_names: Sequence[str] | None = None,

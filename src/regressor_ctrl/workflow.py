@@ -21,13 +21,18 @@ import tempfile
 import time
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
-from typing import Any, TextIO
+from typing import TYPE_CHECKING, Any, TextIO
 
 import numpy as np
 
 from ._validation import bounded_limits
 from .exceptions import InvalidInputError
 from .simulation.units import linear_coordinates
+
+if TYPE_CHECKING:  # annotations only
+    from .protocol import DynamicsModel
+    from .simulation import SimulationLog
+
 
 __all__ = [
     "ProgressBar",
@@ -252,7 +257,7 @@ def start_configuration(model: Any) -> np.ndarray:
 
 
 def demo_trajectory(
-    model: Any, kind: str, amplitude: float, duration: float, q0: np.ndarray
+    model: DynamicsModel, kind: str, amplitude: float, duration: float, q0: np.ndarray
 ) -> Any:
     """Return the command line's desired motion from ``q0``.
 
@@ -291,7 +296,7 @@ def demo_trajectory(
 
 
 # --- summary and files -------------------------------------------------------------------
-def run_summary(log: Any) -> dict[str, Any]:
+def run_summary(log: SimulationLog) -> dict[str, Any]:
     """Errors, peak torques and estimates of a run, as JSON values.
 
     The errors are per joint in the log's display units (``error_units``: deg, mm for
@@ -325,7 +330,7 @@ def _clean(x: Any) -> list[float]:
 
 def write_run(
     out: Path,
-    log: Any,
+    log: SimulationLog,
     summary: dict[str, Any],
     *,
     command: dict[str, Any],

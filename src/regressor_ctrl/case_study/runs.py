@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -19,6 +19,11 @@ from .config import (
 )
 from .report import CaseStudyResults, RunResult
 
+if TYPE_CHECKING:  # annotations only
+    from ..protocol import DynamicsModel
+    from ..simulation import SimulationLog
+
+
 __all__ = [
     "admissible_states",
     "build_plant",
@@ -31,7 +36,7 @@ __all__ = [
 def summarize_run(
     scenario: str,
     controller: str,
-    log: Any,
+    log: SimulationLog,
     config: CaseStudyConfig,
     a_hat_final: np.ndarray,
     a_true: np.ndarray,
@@ -82,7 +87,7 @@ def admissible_states(
 
 
 def true_paper_parameters(
-    plant: Any, *, n_checks: int = 8, seed: int = 0, tol: float = 1e-10
+    plant: DynamicsModel, *, n_checks: int = 8, seed: int = 0, tol: float = 1e-10
 ) -> np.ndarray:
     """Return the paper's ``a = [a1, a2, a3, a4]`` (kg.m^2) of a 2-DoF MIT-arm model.
 
@@ -143,7 +148,7 @@ def true_paper_parameters(
     for x in admissible_states(n_checks, seed):
         taus.append(plant.regressor(*x) @ pi)
         gaps.append(paper.regressor(*x) @ a - taus[-1])
-    residual = float(np.linalg.norm(gaps) / max(np.linalg.norm(taus), 1e-300))
+    residual = float(np.linalg.norm(gaps)) / max(float(np.linalg.norm(taus)), 1e-300)
     if residual > tol:
         raise ModelError(
             f"the plant's dynamics are not of the paper's 4-parameter form (relative "
@@ -152,7 +157,9 @@ def true_paper_parameters(
     return a
 
 
-def build_plant(config: CaseStudyConfig, *, load_mass: float = 0.0) -> tuple[Any, np.ndarray]:
+def build_plant(
+    config: CaseStudyConfig, *, load_mass: float = 0.0
+) -> tuple[DynamicsModel, np.ndarray]:
     """Return ``(plant, a_true)`` for one scenario.
 
     Parameters
@@ -302,7 +309,7 @@ def run_case_study(
         else:
             ct_parameters, a_hat0 = np.asarray(DRAWING_PARAMETERS), np.zeros(4)
         k1, k2 = computed_torque_gains(config, ct_parameters)
-        controllers: Mapping[str, tuple[Any, np.ndarray]] = {
+        controllers: Mapping[str, tuple[Any, np.ndarray | None]] = {
             "pd": (PDController(Kp=list(config.kp), Kd=config.kd), np.zeros(0)),
             "computed_torque": (
                 ComputedTorqueController(controller_model, k1, k2, parameters=ct_parameters),

@@ -118,11 +118,12 @@ def parse_loop_closures(xml_text: str) -> list[LoopClosure]:
         ends = []
         for tag in ("link1", "link2"):
             end = element.find(tag)
-            if end is None or not end.get("name"):
+            link = None if end is None else end.get("name")
+            if end is None or not link:
                 raise ClosureError(
                     f'loop closure {name!r} needs <{tag} name="LINK" xyz="x y z"/>'
                 )
-            ends.append((end.get("name"), _xyz(end, name)))
+            ends.append((link, _xyz(end, name)))
         independent: tuple[str, ...] = ()
         indep = element.find("independent")
         if indep is not None:

@@ -243,7 +243,7 @@ class AdaptationLaw:
     def _per_parameter(
         self, name: str, x: Any, *, dtype: type = np.float64, finite: bool = True
     ) -> np.ndarray:
-        arr = np.asarray(x, dtype=dtype)
+        arr: np.ndarray = np.asarray(x, dtype=dtype)
         if arr.ndim == 0:
             return np.full(self.m, arr, dtype=dtype)
         if arr.shape != (self.m,):

@@ -34,17 +34,22 @@ A parameterisation ``pi = pi_known + S a`` (all, base or payload parameters) ent
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validation import as_gain_matrix, as_positive_gain, as_vector
 from ..dynamics.inertial import INERTIAL_SUFFIXES, N_INERTIAL
 from ..exceptions import GainError, InvalidInputError
+from ..protocol import DynamicsModel
 from ._parameters import as_parameterization
 from .adaptation import AdaptationLaw, AdaptationOptions
 from .base import ControllerBase, StepInputs
 from .robust import SlidingModeTerm
+
+if TYPE_CHECKING:  # the layer below, for annotations only
+    from ..parameterization import Parameterization
 
 __all__ = ["AdaptiveController"]
 
@@ -135,16 +140,16 @@ class AdaptiveController(ControllerBase):
 
     def __init__(
         self,
-        parameterization: Any,
-        Lambda: Any,
-        Kd: Any,
-        Gamma: Any,
-        a_hat0: Any = None,
+        parameterization: Parameterization | DynamicsModel,
+        Lambda: ArrayLike,
+        Kd: ArrayLike | None,
+        Gamma: ArrayLike,
+        a_hat0: ArrayLike | None = None,
         options: AdaptationOptions | None = None,
         robust: SlidingModeTerm | None = None,
         variant: str = "joint",
         *,
-        lam: Any = None,
+        lam: float | None = None,
     ) -> None:
         if variant not in _VARIANTS:
             raise InvalidInputError(f"variant must be one of {_VARIANTS}, got {variant!r}")
@@ -210,12 +215,12 @@ class AdaptiveController(ControllerBase):
     @classmethod
     def remark3(
         cls,
-        parameterization: Any,
-        Lambda: Any,
-        lam: Any,
-        Gamma: Any,
+        parameterization: Parameterization | DynamicsModel,
+        Lambda: ArrayLike,
+        lam: float,
+        Gamma: ArrayLike,
         *,
-        a_hat0: Any = None,
+        a_hat0: ArrayLike | None = None,
         options: AdaptationOptions | None = None,
         robust: SlidingModeTerm | None = None,
     ) -> AdaptiveController:
@@ -259,7 +264,7 @@ class AdaptiveController(ControllerBase):
         self.law.reset()
         self.s = np.zeros(self.nv)
 
-    def freeze(self, mask: Any = True) -> None:
+    def freeze(self, mask: ArrayLike = True) -> None:
         """Freeze all estimates (``True``) or those where ``mask`` (shape ``(m,)``) is true."""
         m = np.broadcast_to(np.asarray(mask, dtype=bool), (self.n_coordinates,))
         self.law.set_frozen(self.law.frozen | m)

@@ -38,17 +38,22 @@ along the motion (away from singularities), otherwise :class:`SingularJacobianEr
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validation import as_gain_matrix, as_vector
 from ..exceptions import InvalidInputError, ModelError, ShapeError, SingularJacobianError
-from ..protocol import KinematicModel
+from ..protocol import DynamicsModel, KinematicModel
 from .adaptation import AdaptationOptions
 from .adaptive import AdaptiveController
 from .base import StepInputs, check_step_inputs
 from .robust import SlidingModeTerm
+
+if TYPE_CHECKING:  # the layer below, for annotations only
+    from ..parameterization import Parameterization
 
 __all__ = ["CartesianAdaptiveController"]
 
@@ -105,20 +110,20 @@ class CartesianAdaptiveController(AdaptiveController):
 
     def __init__(
         self,
-        parameterization: Any,
+        parameterization: Parameterization | DynamicsModel,
         frame: str,
-        Lambda_x: Any,
-        Kd: Any,
-        Gamma: Any,
+        Lambda_x: ArrayLike,
+        Kd: ArrayLike | None,
+        Gamma: ArrayLike,
         *,
-        axes: Any = (0, 1, 2),
-        null_space_gain: Any = None,
-        q_null: Any = None,
-        a_hat0: Any = None,
+        axes: Sequence[int] = (0, 1, 2),
+        null_space_gain: ArrayLike | None = None,
+        q_null: ArrayLike | None = None,
+        a_hat0: ArrayLike | None = None,
         options: AdaptationOptions | None = None,
         robust: SlidingModeTerm | None = None,
         variant: str = "joint",
-        lam: Any = None,
+        lam: float | None = None,
     ) -> None:
         super().__init__(
             parameterization,
@@ -131,7 +136,7 @@ class CartesianAdaptiveController(AdaptiveController):
             variant=variant,
             lam=lam,
         )
-        self.Lambda = None  # the joint-space Lambda is not used
+        self.Lambda = None  # type: ignore[assignment]  # no joint-space Lambda here
         model = self.model
         if not isinstance(model, KinematicModel):
             raise ModelError(

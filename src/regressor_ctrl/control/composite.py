@@ -44,11 +44,11 @@ torque makes ``W a = y`` false and biases the estimates (``tests`` show both).
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
-from .._validation import as_gain_matrix
+from .._validation import as_gain_matrix, as_scalar
 from ..dynamics.momentum import (
     coriolis_transpose_regressor,
     dissipation_regressor,
@@ -68,15 +68,7 @@ _TORQUES = ("commanded", "applied")
 
 
 def _positive(name: str, x: Any, unit: str) -> float:
-    try:
-        val = float(x)
-    except (TypeError, ValueError):
-        raise InvalidInputError(
-            f"{name} must be a positive number ({unit}), got {x!r}"
-        ) from None
-    if not (math.isfinite(val) and val > 0):
-        raise InvalidInputError(f"{name} must be a positive finite number ({unit}), got {x!r}")
-    return val
+    return as_scalar(f"{name} ({unit})" if unit else name, x, positive=True)
 
 
 class PredictionErrorFilter:
@@ -282,7 +274,7 @@ class CompositeAdaptiveController(AdaptiveController):
         self.source = source
         r = self.filter.n_rows
         if R is None:
-            Kinv = np.linalg.inv(self.Kd)
+            Kinv = np.linalg.inv(cast(np.ndarray, self.Kd))
             R = Kinv if source != "energy" else np.mean(np.diag(Kinv))
         self.R = as_gain_matrix("R", R, r)
         self.forgetting = _positive("forgetting", forgetting, "1/s")

@@ -11,14 +11,19 @@ obeys ``e_ddot + k1 e_dot + k2 e = 0``.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validation import as_gain_matrix, as_vector
 from ._parameters import as_parameterization
 from .base import ControllerBase, StepInputs
 from .reference import tracking_error
+
+if TYPE_CHECKING:  # annotations only
+    from ..parameterization import Parameterization
+    from ..protocol import DynamicsModel
 
 __all__ = ["ComputedTorqueController"]
 
@@ -54,7 +59,11 @@ class ComputedTorqueController(ControllerBase):
     """
 
     def __init__(
-        self, model: Any, k1: Any, k2: Any, parameters: np.ndarray | None = None
+        self,
+        model: DynamicsModel | Parameterization,
+        k1: ArrayLike,
+        k2: ArrayLike,
+        parameters: ArrayLike | None = None,
     ) -> None:
         param = as_parameterization(model)
         self.model = param.model

@@ -49,7 +49,7 @@ Composite + natural (``prediction=``): the gradient becomes ``g = Y^T s + W^T R 
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -255,9 +255,9 @@ class NaturalAdaptiveController(AdaptiveController):
             self.R = as_gain_matrix(
                 "R",
                 (
-                    np.linalg.inv(self.Kd)
+                    np.linalg.inv(cast(np.ndarray, self.Kd))
                     if prediction.n_rows > 1
-                    else np.mean(1 / np.diag(self.Kd))
+                    else np.mean(1 / np.diag(cast(np.ndarray, self.Kd)))
                 )
                 if R is None
                 else R,

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validation import as_gain_matrix
 from ._gains import infer_size
@@ -39,7 +38,7 @@ class PDController(ControllerBase):
     The paper's gains: ``PDController(Kp=[40.0, 30.0], Kd=2.0)``.
     """
 
-    def __init__(self, Kp: Any, Kd: Any, *, nv: int | None = None) -> None:
+    def __init__(self, Kp: ArrayLike, Kd: ArrayLike, *, nv: int | None = None) -> None:
         self.nv = infer_size(nv, Kp=Kp, Kd=Kd)
         self.Kp = as_gain_matrix("Kp", Kp, self.nv)
         self.Kd = as_gain_matrix("Kd", Kd, self.nv)

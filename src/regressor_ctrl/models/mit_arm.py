@@ -92,7 +92,7 @@ def mit_arm_urdf_path() -> Path:
 
     Found through :mod:`importlib.resources` (the one copy; documented in ``docs/urdf.md``).
     """
-    return Path(str(resources.files("regressor_ctrl").joinpath("data", "mit_arm.urdf")))
+    return Path(str(resources.files("regressor_ctrl") / "data" / "mit_arm.urdf"))
 
 
 #: Path of the MIT arm's URDF (the four-bar declared as a ``<loop_closure>``).

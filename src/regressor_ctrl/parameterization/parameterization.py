@@ -93,12 +93,13 @@ class Parameterization:
         object.__setattr__(self, "coordinate_map", _frozen_copy(np.asarray(P, dtype=float)))
         self.check()
         # Hot-path layout: only the rows of S that are non-zero matter.
-        rows = np.flatnonzero(np.any(S != 0.0, axis=1))
-        block = S[rows]
+        nonzero = np.flatnonzero(np.any(S != 0.0, axis=1))
+        block = S[nonzero]
         p, m = S.shape
         is_selection = block.shape == (m, m) and np.array_equal(block, np.eye(m))
-        if rows.size and np.array_equal(rows, np.arange(rows[0], rows[-1] + 1)):
-            rows = slice(int(rows[0]), int(rows[-1]) + 1)  # a view, no gather
+        rows: np.ndarray | slice = nonzero
+        if nonzero.size and np.array_equal(nonzero, np.arange(nonzero[0], nonzero[-1] + 1)):
+            rows = slice(int(nonzero[0]), int(nonzero[-1]) + 1)  # a view, no gather
         object.__setattr__(self, "_rows", rows)
         object.__setattr__(self, "_block", None if is_selection else _frozen_copy(block))
         object.__setattr__(self, "_identity", is_selection and m == p)

@@ -249,7 +249,7 @@ class _Resolved:
 
     def friction(self, v: np.ndarray) -> np.ndarray:
         """Plant friction torque opposing the motion (N.m)."""
-        out = 0.0 if self.viscous is None else self.viscous * v
+        out: np.ndarray = np.zeros_like(v) if self.viscous is None else self.viscous * v
         if self.coulomb is not None:
             out = out + self.coulomb * np.tanh(v * (1.0 / self.coulomb_velocity))
         return out

@@ -44,11 +44,11 @@ import math
 import sys
 from collections import deque
 from collections.abc import Callable
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from .._validation import as_vector
+from .._validation import as_scalar, as_vector
 from ..exceptions import (
     InvalidInputError,
     ModelError,
@@ -60,17 +60,15 @@ from .log import SimulationLog
 from .plant import Friction, Plant, RK4Plant, steps_per_period
 from .units import linear_coordinates
 
+if TYPE_CHECKING:  # annotations only
+    from ..protocol import DynamicsModel
+    from ..trajectories import CartesianTrajectory, Trajectory
+
 __all__ = ["simulate"]
 
 
 def _positive(name: str, x: Any) -> float:
-    try:
-        val = float(x)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"{name} must be a positive number, got {x!r}") from None
-    if not (math.isfinite(val) and val > 0):
-        raise InvalidInputError(f"{name} must be a positive finite number, got {x!r}")
-    return val
+    return as_scalar(name, x, positive=True)
 
 
 def _describe(obj: Any) -> str:
@@ -173,9 +171,9 @@ class _Recorder:
 
 
 def simulate(
-    plant: Any,
+    plant: DynamicsModel | Plant,
     controller: Callable[..., np.ndarray],
-    trajectory: Any,
+    trajectory: Trajectory | CartesianTrajectory,
     duration: float,
     *,
     control_rate: float = 200.0,

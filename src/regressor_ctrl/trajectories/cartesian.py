@@ -18,6 +18,7 @@ from collections.abc import Sequence
 from typing import Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validation import as_vector
 from ..exceptions import InvalidInputError, ShapeError
@@ -74,7 +75,7 @@ class CartesianTrajectory(TrajectoryBase):
         return self.profile(t)
 
 
-def _point(name: str, x: np.ndarray) -> np.ndarray:
+def _point(name: str, x: ArrayLike) -> np.ndarray:
     return as_vector(name, x, 3)
 
 
@@ -237,12 +238,12 @@ class CartesianCircle(CartesianTrajectory):
 
     def __init__(
         self,
-        center: np.ndarray,
+        center: ArrayLike,
         radius: float,
         duration: float,
         frame: str,
         *,
-        normal: np.ndarray = (0.0, 0.0, 1.0),
+        normal: ArrayLike = (0.0, 0.0, 1.0),
         turns: float = 1.0,
         start_angle: float = 0.0,
         t0: float = 0.0,

@@ -21,6 +21,7 @@ evaluated on its interval only.
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._validation import as_vector
 from ..exceptions import InvalidInputError
@@ -97,15 +98,15 @@ class QuinticTrajectory(TrajectoryBase):
 
     def __init__(
         self,
-        q_start: np.ndarray,
-        q_end: np.ndarray,
+        q_start: ArrayLike,
+        q_end: ArrayLike,
         duration: float,
         t0: float = 0.0,
         *,
-        v_start: np.ndarray | None = None,
-        v_end: np.ndarray | None = None,
-        a_start: np.ndarray | None = None,
-        a_end: np.ndarray | None = None,
+        v_start: ArrayLike | None = None,
+        v_end: ArrayLike | None = None,
+        a_start: ArrayLike | None = None,
+        a_end: ArrayLike | None = None,
     ) -> None:
         qs = np.atleast_1d(np.asarray(q_start, dtype=np.float64))
         dim = qs.size
@@ -120,7 +121,7 @@ class QuinticTrajectory(TrajectoryBase):
         self.t0 = _time(t0)
         zeros = np.zeros(dim)
 
-        def bc(name: str, x: np.ndarray | None) -> np.ndarray:
+        def bc(name: str, x: ArrayLike | None) -> np.ndarray:
             return zeros.copy() if x is None else as_vector(name, x, dim).copy()
 
         self.v_start, self.v_end = bc("v_start", v_start), bc("v_end", v_end)

@@ -19,6 +19,7 @@ from collections.abc import Sequence
 from typing import Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..exceptions import InvalidInputError, ShapeError
 from .base import Trajectory, TrajectoryBase, _time
@@ -56,7 +57,7 @@ class MultiSegment(TrajectoryBase):
     def __init__(
         self,
         segments: Sequence[Trajectory],
-        durations: Sequence[float],
+        durations: ArrayLike,
         t0: float = 0.0,
         *,
         check_continuity: bool = True,

@@ -363,7 +363,7 @@ class MeshcatViewer:
         """
         if fps <= 0:
             raise InvalidInputError(f"fps must be positive, got {fps}")
-        state = {"next": -np.inf, "start": None}
+        state: dict[str, Any] = {"next": -np.inf, "start": None}
 
         def callback(t: float, q: Any, *args: Any, q_d: Any = None, **kwargs: Any) -> None:
             if t < state["next"]:
