@@ -69,10 +69,10 @@ def panda_speed(duration: float = 1.0) -> None:
 
 
 def mit_arm_speed() -> None:
-    from regressor_ctrl.models.mit_arm import paper_parameters_of
+    from regressor_ctrl.models.mit_arm import MIT_ARM_URDF, PaperArmModel, paper_parameters_of
 
-    arm = rc.RobotModel.from_urdf(rc.MIT_ARM_URDF)
-    closed_form = rc.PaperArmModel(paper_parameters_of(arm))
+    arm = rc.RobotModel.from_urdf(MIT_ARM_URDF)
+    closed_form = PaperArmModel(paper_parameters_of(arm))
     imp = rc.Imperfections.mit_arm()
     no_friction = imp.replace(viscous=None, coulomb=None)
     q_s, q_e = np.deg2rad([20.0, 100.0]), np.deg2rad([70.0, 160.0])
@@ -80,9 +80,7 @@ def mit_arm_speed() -> None:
     mj = MujocoPlant.from_model(arm, friction=Friction.from_imperfections(imp, 2))
 
     def run(plant, rate=None):
-        ctrl = rc.AdaptiveController(
-            rc.PaperArmModel(), Lambda=[20.0, 15.0], Kd=2.0, Gamma=0.2
-        )
+        ctrl = rc.AdaptiveController(PaperArmModel(), Lambda=[20.0, 15.0], Kd=2.0, Gamma=0.2)
         if rate is None:  # MuJoCo: friction is the plant's
             return lambda: simulate(plant, ctrl, traj, 1.0, imperfections=no_friction, q0=q_s)
         return lambda: simulate(

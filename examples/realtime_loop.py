@@ -14,7 +14,7 @@ This process is the controller: for each measurement it calls
 ``tau = loop.step(t, q, v, stamp=stamp)`` of a :class:`regressor_ctrl.loop.ControlLoop`
 holding the paper's Slotine-Li adaptive controller (``a_hat(0) = 0``) and a sinusoidal
 reference, with the safety layer of :class:`regressor_ctrl.loop.SafetyLimits` (limits
-from ``urdf/mit_arm.urdf``, a measurement age watchdog (``--max-age``, default 20 ms:
+from the packaged ``mit_arm.urdf``, a measurement age watchdog (``--max-age``, default 20 ms:
 on a quiet machine a 1 kHz loop keeps its measurements under 1 ms old, but a shared one
 can deschedule either process for several ms),
 braking damping from the

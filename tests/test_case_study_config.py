@@ -31,7 +31,7 @@ def test_config_rejects_bad_values():
         CaseStudyConfig(plant="bullet")
     with pytest.raises(InvalidInputError, match="needs plant='mujoco'"):
         CaseStudyConfig(frictionloss=0.05)
-    with pytest.raises(InvalidInputError, match="frictionloss must be >= 0"):
+    with pytest.raises(InvalidInputError, match="frictionloss must be a non-negative"):
         CaseStudyConfig(plant="mujoco", frictionloss=-0.1)
     with pytest.raises(InvalidInputError):
         CaseStudyConfig(duration=0.2)  # shorter than the motion

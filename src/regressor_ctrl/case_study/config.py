@@ -146,10 +146,7 @@ class CaseStudyConfig:
                     f"{q2 - q1:g} deg is outside the linkage's range {lo:g}..{hi:g} deg "
                     "(q2 is the ABSOLUTE angle of link 2)"
                 )
-        if not _number("frictionloss", self.frictionloss) >= 0:
-            raise InvalidInputError(
-                f"frictionloss must be >= 0 N.m, got {self.frictionloss!r}"
-            )
+        as_scalar("frictionloss", self.frictionloss, non_negative=True)
         if self.frictionloss > 0 and self.plant != "mujoco":
             raise InvalidInputError(
                 f"frictionloss ({self.frictionloss:g} N.m) is MuJoCo's dry friction: it needs "

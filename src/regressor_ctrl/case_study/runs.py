@@ -224,7 +224,8 @@ def _simulate(
 ) -> Any:
     from ..simulation import simulate
 
-    imperfections, plant_rate = config.imperfections, config.plant_rate
+    imperfections = config.imperfections
+    plant_rate: float | None = config.plant_rate
     if config.plant == "mujoco":  # the friction is the plant's, its rate MuJoCo's
         plant_rate = None
         if imperfections is not None:
