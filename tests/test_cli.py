@@ -441,15 +441,25 @@ class _Timeout(BaseException):
 @pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc to list processes")
 def test_case_study_viz_shows_every_run_and_stops_the_viewer(capsys, monkeypatch):
     # Through the real command: the viewer starts without a browser (its address on
-    # stderr), every run is drawn (no real-time pacing: 5 s instead of 9 s of motion),
-    # and the server is stopped at the end (stdin is not a tty: no prompt). SIGALRM
-    # bounds the test at 120 s; the viewer is stopped however main() ends.
+    # stderr), every run is drawn (no real-time pacing), and the server is stopped at the
+    # end (stdin is not a tty: no prompt). SIGALRM bounds the test at 120 s; the viewer is
+    # stopped however main() ends. The runs are the library's (the full case study is
+    # tested once per session): only the two large-load scenarios are simulated here,
+    # which keeps the warm scenario's reuse of the large-load PD run in view.
     pytest.importorskip("meshcat")
+    import functools
     import signal
     import webbrowser
 
+    import regressor_ctrl.case_study as cs
+
     opened = []
     monkeypatch.setattr(webbrowser, "open", lambda *a, **k: opened.append(a) or True)
+    monkeypatch.setattr(
+        cs,
+        "run_case_study",
+        functools.partial(cs.run_case_study, scenarios=["large_load_warm"]),
+    )
 
     def on_alarm(signum, frame):
         raise _Timeout
@@ -472,11 +482,11 @@ def test_case_study_viz_shows_every_run_and_stops_the_viewer(capsys, monkeypatch
     lines = [ln.split() for ln in captured.err.splitlines()]
     shown = [(w[1], w[3]) for w in lines if w[:1] == ["showing"]]
     done = [(w[0], w[1]) for w in lines if w[2:3] == ["done"]]
-    # every simulated run was drawn: 8 of the 9 (the warm scenario reuses the large-load
+    # every simulated run was drawn: 5 of the 6 (the warm scenario reuses the large-load
     # PD run, reported done but not simulated again)
-    assert len(done) == 9 and len(shown) == 8
+    assert len(done) == 6 and len(shown) == 5
     assert shown == [run for run in done if run != ("large_load_warm", "pd")]
-    assert {sc for sc, _ in shown} == {"no_load", "large_load", "large_load_warm"}
+    assert {sc for sc, _ in shown} == {"large_load", "large_load_warm"}
     assert "large_load_warm" in captured.out and "paper findings" in captured.out
 
 
