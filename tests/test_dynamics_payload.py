@@ -7,8 +7,8 @@ import pinocchio as pin
 import pytest
 
 from parameterization_support import example_robot, planar_arm
+from regressor_ctrl.dynamics.inertial import INERTIAL_SUFFIXES
 from regressor_ctrl.dynamics.payload import (
-    INERTIAL_PARAMETER_NAMES,
     Payload,
     add_payload,
     inertial_parameter_block,
@@ -91,7 +91,7 @@ def test_payload_dynamic_parameters_match_pinocchio() -> None:
     expected = pin.Inertia(MASS, COM, INERTIA).toDynamicParameters()
     assert _rel(payload.dynamic_parameters(), expected) < 1e-15
     assert payload.to_pinocchio().isApprox(pin.Inertia(MASS, COM, INERTIA))
-    assert len(INERTIAL_PARAMETER_NAMES) == 10
+    assert len(INERTIAL_SUFFIXES) == 10
 
 
 def test_payload_point_mass_default() -> None:
