@@ -28,8 +28,12 @@ def fenced_blocks(text: str) -> list[tuple[str, str, str]]:
 
 
 def python_blocks(text: str) -> list[str]:
-    """The ```python blocks, in order: the API tour, run by the tests."""
-    return [body for lang, body, _ in fenced_blocks(text) if lang == "python"]
+    """The ```python blocks not marked "not run", in order: the API tour, run by the tests."""
+    return [
+        body
+        for lang, body, before in fenced_blocks(text)
+        if lang == "python" and not NOT_RUN.fullmatch(before)
+    ]
 
 
 def _shell_commands(body: str) -> list[list[str]]:
@@ -64,10 +68,10 @@ def test_every_readme_code_block_runs_in_the_tests_or_says_why_not():
     checked = {"bash": _check_shell_block, "xml": _check_xml_block}
     kinds = []
     for lang, body, before in fenced_blocks(README):
-        if lang == "python":
-            kinds.append("python")  # run by test_readme_python_tour_runs_in_order
-        elif NOT_RUN.fullmatch(before):
+        if NOT_RUN.fullmatch(before):
             kinds.append("marked")
+        elif lang == "python":
+            kinds.append("python")  # run by test_readme_python_tour_runs_in_order
         else:
             assert lang in checked, f"```{lang} block neither checked nor marked: {body!r}"
             checked[lang](body)

@@ -68,7 +68,9 @@ _TORQUES = ("commanded", "applied")
 
 
 def _positive(name: str, x: Any, unit: str) -> float:
-    return as_scalar(f"{name} ({unit})" if unit else name, x, positive=True)
+    """``x`` as a positive finite float (``unit`` documents the caller's unit)."""
+    del unit
+    return as_scalar(name, x, positive=True)
 
 
 class PredictionErrorFilter:
