@@ -29,6 +29,8 @@ __all__ = [
     "ShapeError",
     "SimulationDivergedError",
     "SingularJacobianError",
+    "SweepError",
+    "SweepSpecError",
     "UnderdeterminedClosureError",
     "UnknownNameError",
     "UnknownRobotError",
@@ -373,3 +375,24 @@ class SimulationDivergedError(RegressorCtrlError):
         super().__init__(
             f"simulation diverged at t = {time:.4f} s on joint(s) {self.joints}: {reason}"
         )
+
+
+# --- sweeps -----------------------------------------------------------------------------
+class SweepSpecError(InvalidInputError):
+    """A sweep description (TOML file or dictionary) has a bad or unknown key.
+
+    Attributes
+    ----------
+    key : str
+        Dotted path of the offending key, e.g. ``"controllers[1].gamma"``.
+    reason : str
+        What is wrong and what to write instead.
+    """
+
+    def __init__(self, key: str, reason: str):
+        self.key, self.reason = key, reason
+        super().__init__(f"sweep spec: {key}: {reason}")
+
+
+class SweepError(RegressorCtrlError):
+    """A sweep cannot run or continue (output folder, resume mismatch, workers lost)."""
