@@ -36,7 +36,7 @@ from typing import Any
 
 from ..exceptions import SweepError
 
-__all__ = ["BACKENDS", "THREAD_ENV", "default_workers", "map_tasks"]
+__all__ = ["BACKENDS", "THREAD_ENV", "default_workers", "map_tasks", "thread_settings"]
 
 #: Backend names.
 BACKENDS: tuple[str, ...] = ("serial", "local", "dask", "ray")
@@ -52,8 +52,22 @@ THREAD_ENV: dict[str, str] = {
 }
 
 
+def thread_settings(task: Any) -> dict[str, Any]:
+    """Return ``run_id``, ``pid`` and the :data:`THREAD_ENV` variables of this process.
+
+    A diagnostic to map over a backend instead of
+    :func:`~regressor_ctrl.sweep.runs.run_task`: it shows the thread settings a worker runs
+    with (``None`` for a variable that is not set).
+    """
+    return {
+        "run_id": task.run_id,
+        "pid": os.getpid(),
+        **{k: os.environ.get(k) for k in THREAD_ENV},
+    }
+
+
 def default_workers() -> int:
-    """Number of CPUs this process may use (``os.sched_getaffinity`` when available)."""
+    """Return the number of CPUs this process may use (``os.sched_getaffinity``)."""
     try:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # pragma: no cover - macOS, Windows
@@ -114,9 +128,10 @@ def map_tasks(
     return _ray(fn, tasks, n, ray_address, max_retries)
 
 
-# --- local processes ----------------------------------------------------------------------------
-def _local(fn: Callable[[Any], dict[str, Any]], tasks: Sequence[Any], workers: int,
-           max_retries: int) -> Iterator[dict[str, Any]]:  # fmt: skip
+# --- local processes --------------------------------------------------------------------
+def _local(
+    fn: Callable[[Any], dict[str, Any]], tasks: Sequence[Any], workers: int, max_retries: int
+) -> Iterator[dict[str, Any]]:
     try:
         from joblib.externals.loky import ProcessPoolExecutor
     except ImportError:
@@ -126,7 +141,9 @@ def _local(fn: Callable[[Any], dict[str, Any]], tasks: Sequence[Any], workers: i
     pending = {t.run_id: t for t in tasks}
     lost = 0
     while pending:
-        pool = ProcessPoolExecutor(max_workers=min(workers, len(pending)), env=dict(THREAD_ENV))
+        pool = ProcessPoolExecutor(
+            max_workers=min(workers, len(pending)), env=dict(THREAD_ENV)
+        )
         broken = False
         futures = {pool.submit(fn, t): rid for rid, t in pending.items()}
         try:
@@ -154,9 +171,13 @@ def _local(fn: Callable[[Any], dict[str, Any]], tasks: Sequence[Any], workers: i
                 )
 
 
-# --- Dask -----------------------------------------------------------------------------------------
-def _dask(fn: Callable[[Any], dict[str, Any]], tasks: Sequence[Any], workers: int,
-          scheduler: str | None) -> Iterator[dict[str, Any]]:  # fmt: skip
+# --- Dask -------------------------------------------------------------------------------
+def _dask(
+    fn: Callable[[Any], dict[str, Any]],
+    tasks: Sequence[Any],
+    workers: int,
+    scheduler: str | None,
+) -> Iterator[dict[str, Any]]:
     try:
         from distributed import Client, LocalCluster, as_completed
     except ImportError:
@@ -180,7 +201,9 @@ def _dask(fn: Callable[[Any], dict[str, Any]], tasks: Sequence[Any], workers: in
             try:
                 client = stack.enter_context(Client(scheduler, timeout="30s"))
             except OSError as err:
-                raise SweepError(f"cannot reach the Dask scheduler {scheduler}: {err}") from None
+                raise SweepError(
+                    f"cannot reach the Dask scheduler {scheduler}: {err}"
+                ) from None
         keys = [f"regressor-ctrl-run-{t.run_id}-{id(tasks)}" for t in tasks]
         futures = client.map(fn, tasks, key=keys, pure=False)
         try:
@@ -190,13 +213,20 @@ def _dask(fn: Callable[[Any], dict[str, Any]], tasks: Sequence[Any], workers: in
             client.cancel(futures)
 
 
-# --- Ray ---------------------------------------------------------------------------------------------
-def _ray(fn: Callable[[Any], dict[str, Any]], tasks: Sequence[Any], workers: int,
-         address: str | None, max_retries: int) -> Iterator[dict[str, Any]]:  # fmt: skip
+# --- Ray --------------------------------------------------------------------------------
+def _ray(
+    fn: Callable[[Any], dict[str, Any]],
+    tasks: Sequence[Any],
+    workers: int,
+    address: str | None,
+    max_retries: int,
+) -> Iterator[dict[str, Any]]:
     try:
         import ray
     except ImportError:
-        raise SweepError("the ray backend needs ray: pip install 'regressor_ctrl[ray]'") from None
+        raise SweepError(
+            "the ray backend needs ray: pip install 'regressor_ctrl[ray]'"
+        ) from None
     started = False
     if not ray.is_initialized():
         kw: dict[str, Any] = {

@@ -49,8 +49,9 @@ class ProgressBar:
     this session times the runs left.
     """
 
-    def __init__(self, total: int, *, done: int = 0, stream: TextIO | None = None,
-                 label: str = "sweep") -> None:  # fmt: skip
+    def __init__(
+        self, total: int, *, done: int = 0, stream: TextIO | None = None, label: str = "sweep"
+    ) -> None:
         self.total, self.done, self.label = total, done, label
         self.stream = sys.stderr if stream is None else stream
         self._start_done = done
@@ -63,18 +64,21 @@ class ProgressBar:
     def _clock(seconds: float) -> str:
         if not math.isfinite(seconds):
             return "--:--"
-        s = int(round(seconds))
-        return f"{s // 3600}:{s // 60 % 60:02d}:{s % 60:02d}" if s >= 3600 else \
-            f"{s // 60:02d}:{s % 60:02d}"  # fmt: skip
+        s = round(seconds)
+        return (
+            f"{s // 3600}:{s // 60 % 60:02d}:{s % 60:02d}"
+            if s >= 3600
+            else f"{s // 60:02d}:{s % 60:02d}"
+        )
 
     def text(self) -> str:
-        """The current progress line."""
+        """Return the current progress line."""
         elapsed = time.perf_counter() - self._t0
         new = self.done - self._start_done
         left = self.total - self.done
         eta = elapsed / new * left if new > 0 else math.inf
         frac = self.done / self.total if self.total else 1.0
-        bar = "#" * int(round(20 * frac))
+        bar = "#" * round(20 * frac)
         return (
             f"{self.label} [{bar:<20}] {self.done}/{self.total} runs {100 * frac:3.0f}% "
             f"elapsed {self._clock(elapsed)} ETA {self._clock(eta if left else 0.0)}"
@@ -233,13 +237,17 @@ def run_sweep(
                     f"{journal} belongs to another spec (digest "
                     f"{header.get('sweep_digest')!r}, this spec {digest!r}); use another --out"
                 )
+            # rewrite the journal without a line cut by the interruption, then append
+            tmp = journal.with_suffix(".tmp")
+            tmp.write_text("".join(_dumps(r) + "\n" for r in [header, *rows]), "utf-8")
+            os.replace(tmp, journal)
             journal_file = open(journal, "a", encoding="utf-8")  # noqa: SIM115
-            # a partial last line (interrupted write) would glue onto the next row
-            journal_file.write("\n")
         else:
             journal_file = open(journal, "w", encoding="utf-8")  # noqa: SIM115
-            journal_file.write(_dumps({"sweep_digest": digest, "name": spec.name,
-                                       "n_runs": len(tasks)}) + "\n")  # fmt: skip
+            journal_file.write(
+                _dumps({"sweep_digest": digest, "name": spec.name, "n_runs": len(tasks)})
+                + "\n"
+            )
             journal_file.flush()
     done_ids = {int(r["run_id"]) for r in rows}
     rows = [r for r in rows if int(r["run_id"]) < len(tasks)]
@@ -247,13 +255,20 @@ def run_sweep(
     bar = None
     if progress:
         stream = progress if not isinstance(progress, bool) else None
-        bar = ProgressBar(len(tasks), done=len(tasks) - len(todo), stream=stream,
-                          label=spec.name)  # fmt: skip
+        bar = ProgressBar(
+            len(tasks), done=len(tasks) - len(todo), stream=stream, label=spec.name
+        )
     started = time.perf_counter()
     try:
-        for row in map_tasks(run_task, todo, backend=backend, workers=workers,
-                             scheduler=scheduler, ray_address=ray_address,
-                             max_retries=max_retries):  # fmt: skip
+        for row in map_tasks(
+            run_task,
+            todo,
+            backend=backend,
+            workers=workers,
+            scheduler=scheduler,
+            ray_address=ray_address,
+            max_retries=max_retries,
+        ):
             if journal_file is not None:
                 journal_file.write(_dumps(row) + "\n")
                 journal_file.flush()
@@ -288,8 +303,16 @@ def run_sweep(
         (out / "spec.json").write_text(
             json.dumps(spec.to_dict(), indent=2, default=str) + "\n", "utf-8"
         )
-        files = [out / n for n in ("results.parquet", "results.csv", "paired.csv",
-                                   "summary.json", "spec.json")]  # fmt: skip
+        files = [
+            out / n
+            for n in (
+                "results.parquet",
+                "results.csv",
+                "paired.csv",
+                "summary.json",
+                "spec.json",
+            )
+        ]
         if figures:
             files += save_figures(table, out)
     return SweepResults(spec=spec, table=table, paired=paired, summary=summary, files=files)

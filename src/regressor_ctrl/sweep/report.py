@@ -71,29 +71,47 @@ def paired_statistics(table: Any) -> Any:
     """
     import pandas as pd
 
-    columns = ["adaptive", "reference", "metric", *_GROUP, "payload_mass", "n_seeds",
-               "n_diverged", "mean_diff", "ci_low", "ci_high", "share_adaptive_better"]  # fmt: skip
+    columns = [
+        "adaptive",
+        "reference",
+        "metric",
+        *_GROUP,
+        "payload_mass",
+        "n_seeds",
+        "n_diverged",
+        "mean_diff",
+        "ci_low",
+        "ci_high",
+        "share_adaptive_better",
+    ]
     if table.empty:
         return pd.DataFrame(columns=columns)
     out = []
     for a, r in _pairs(table):
         left = table[table["controller"] == a].set_index("scenario_id")
         right = table[table["controller"] == r].set_index("scenario_id")
-        both = left.join(right[[*METRICS, "diverged"]], rsuffix="_ref", how="inner")
+        both = left.join(right[[*METRICS, "diverged"]].add_suffix("_ref"), how="inner")
         for keys, grp in both.groupby(_GROUP, sort=True):
             bad = grp["diverged"] | grp["diverged_ref"]
             ok = grp[~bad]
             for metric in METRICS:
                 d = (ok[metric] - ok[f"{metric}_ref"]).to_numpy(dtype=float)
                 mean, lo, hi = _t_interval(d)
-                out.append({
-                    "adaptive": a, "reference": r, "metric": metric,
-                    **dict(zip(_GROUP, keys, strict=True)),
-                    "payload_mass": float(grp["payload_mass"].iloc[0]),
-                    "n_seeds": int(d.size), "n_diverged": int(bad.sum()),
-                    "mean_diff": mean, "ci_low": lo, "ci_high": hi,
-                    "share_adaptive_better": float(np.mean(d < 0)) if d.size else math.nan,
-                })  # fmt: skip
+                out.append(
+                    {
+                        "adaptive": a,
+                        "reference": r,
+                        "metric": metric,
+                        **dict(zip(_GROUP, keys, strict=True)),
+                        "payload_mass": float(grp["payload_mass"].iloc[0]),
+                        "n_seeds": int(d.size),
+                        "n_diverged": int(bad.sum()),
+                        "mean_diff": mean,
+                        "ci_low": lo,
+                        "ci_high": hi,
+                        "share_adaptive_better": float(np.mean(d < 0)) if d.size else math.nan,
+                    }
+                )
     return pd.DataFrame(out, columns=columns)
 
 
@@ -102,7 +120,7 @@ def summarize(spec: Any, table: Any, paired: Any) -> dict[str, Any]:
     out: dict[str, Any] = {
         "name": spec.name,
         "digest": spec.digest(),
-        "n_runs": int(len(table)),
+        "n_runs": len(table),
         "n_scenarios": int(table["scenario_id"].nunique()) if len(table) else 0,
         "controllers": {},
         "paired": [],
@@ -112,36 +130,48 @@ def summarize(spec: Any, table: Any, paired: Any) -> dict[str, Any]:
     for name, grp in table.groupby("controller", sort=False):
         ok = grp[~grp["diverged"]]
         out["controllers"][str(name)] = {
-            "runs": int(len(grp)),
+            "runs": len(grp),
             "diverged": int(grp["diverged"].sum()),
             "max_error_deg_median": float(ok["max_error_deg"].median()) if len(ok) else None,
             "max_error_deg_p90": float(ok["max_error_deg"].quantile(0.9)) if len(ok) else None,
             "rms_error_deg_median": float(ok["rms_error_deg"].median()) if len(ok) else None,
             "estimate_error_median": float(ok["estimate_error"].median())
-            if "estimate_error" in ok and ok["estimate_error"].notna().any() else None,
-        }  # fmt: skip
+            if "estimate_error" in ok and ok["estimate_error"].notna().any()
+            else None,
+        }
     for a, r in _pairs(table):
         left = table[table["controller"] == a].set_index("scenario_id")
         right = table[table["controller"] == r].set_index("scenario_id")
-        both = left.join(right[[*METRICS, "diverged"]], rsuffix="_ref", how="inner")
+        both = left.join(right[[*METRICS, "diverged"]].add_suffix("_ref"), how="inner")
         ok = both[~(both["diverged"] | both["diverged_ref"])]
         for metric in METRICS:
             d = (ok[metric] - ok[f"{metric}_ref"]).to_numpy(dtype=float)
             groups = (ok[metric] - ok[f"{metric}_ref"]).groupby([ok[g] for g in _GROUP]).mean()
             sample = groups.to_numpy(dtype=float) if len(groups) > 1 else d
-            mean, lo, hi = _t_interval(sample)
-            sel = paired[(paired["adaptive"] == a) & (paired["reference"] == r)
-                         & (paired["metric"] == metric)]  # fmt: skip
-            out["paired"].append({
-                "adaptive": a, "reference": r, "metric": metric, "n_pairs": int(d.size),
-                "n_groups": int(len(groups)), "mean_diff": float(d.mean()) if d.size else None,
-                "ci_low": _finite(lo), "ci_high": _finite(hi),
-                "interval_over": "scenario groups" if len(groups) > 1 else "seeds",
-                "share_pairs_adaptive_better": float(np.mean(d < 0)) if d.size else None,
-                "share_groups_significantly_better": float(np.mean(sel["ci_high"] < 0))
-                if len(sel) and sel["ci_high"].notna().any() else None,
-                "n_pairs_diverged": int(len(both) - len(ok)),
-            })  # fmt: skip
+            _, lo, hi = _t_interval(sample)
+            sel = paired[
+                (paired["adaptive"] == a)
+                & (paired["reference"] == r)
+                & (paired["metric"] == metric)
+            ]
+            out["paired"].append(
+                {
+                    "adaptive": a,
+                    "reference": r,
+                    "metric": metric,
+                    "n_pairs": int(d.size),
+                    "n_groups": len(groups),
+                    "mean_diff": float(d.mean()) if d.size else None,
+                    "ci_low": _finite(lo),
+                    "ci_high": _finite(hi),
+                    "interval_over": "scenario groups" if len(groups) > 1 else "seeds",
+                    "share_pairs_adaptive_better": float(np.mean(d < 0)) if d.size else None,
+                    "share_groups_significantly_better": float(np.mean(sel["ci_high"] < 0))
+                    if len(sel) and sel["ci_high"].notna().any()
+                    else None,
+                    "n_pairs_diverged": int(len(both) - len(ok)),
+                }
+            )
     return out
 
 
@@ -193,15 +223,23 @@ def save_figures(table: Any, folder: str | Path) -> list[Path]:
     fig.savefig(p)
     paths.append(p)
 
-    adaptive = [n for n in names if (table.loc[table["controller"] == n, "controller_kind"]
-                                     == "adaptive").all()]  # fmt: skip
+    adaptive = [
+        n
+        for n in names
+        if (table.loc[table["controller"] == n, "controller_kind"] == "adaptive").all()
+    ]
     if adaptive:
         fig = Figure(figsize=(9.0, 3.6), dpi=100)
         axes = fig.subplots(1, 2)
         for n in adaptive:
             grp = table[(table["controller"] == n) & ~table["diverged"]]
-            axes[0].scatter(grp["payload_mass"], grp["estimate_error"], s=6, alpha=0.6,
-                            label=n.replace("_", " "))  # fmt: skip
+            axes[0].scatter(
+                grp["payload_mass"],
+                grp["estimate_error"],
+                s=6,
+                alpha=0.6,
+                label=n.replace("_", " "),
+            )
         axes[0].set_xlabel("payload mass (kg)")
         axes[0].set_ylabel("||a_hat - a|| / ||a|| at the end")
         axes[0].set_title("adaptive estimate error vs payload mass", fontsize=9)
@@ -210,16 +248,23 @@ def save_figures(table: Any, folder: str | Path) -> list[Path]:
         for a, r in _pairs(table):
             left = table[table["controller"] == a].set_index("scenario_id")
             right = table[table["controller"] == r].set_index("scenario_id")
-            both = left.join(right[["max_error_deg", "diverged"]], rsuffix="_ref")
+            both = left.join(
+                right[["max_error_deg", "diverged"]].add_suffix("_ref"), how="inner"
+            )
             both = both[~(both["diverged"] | both["diverged_ref"])]
-            axes[1].scatter(both["payload_mass"], both["max_error_deg"]
-                            - both["max_error_deg_ref"], s=6, alpha=0.5,
-                            label=f"{a} - {r}".replace("_", " "))  # fmt: skip
+            axes[1].scatter(
+                both["payload_mass"],
+                both["max_error_deg"] - both["max_error_deg_ref"],
+                s=6,
+                alpha=0.5,
+                label=f"{a} - {r}".replace("_", " "),
+            )
         axes[1].axhline(0.0, color="k", lw=0.8)
         axes[1].set_xlabel("payload mass (kg)")
         axes[1].set_ylabel("paired difference of max error (deg)")
-        axes[1].set_title("adaptive - reference, same scenario and noise (<0: adaptive "
-                          "better)", fontsize=9)  # fmt: skip
+        axes[1].set_title(
+            "adaptive - reference, same scenario and noise (<0: adaptive better)", fontsize=9
+        )
         axes[1].grid(True, alpha=0.3)
         axes[1].legend(fontsize=7)
         fig.tight_layout()

@@ -124,7 +124,7 @@ def expand(spec: SweepSpec) -> list[RunTask]:
     ]
 
 
-# --- models (cached per process: a worker loads the robot once) -------------------------------
+# --- models (cached per process: a worker loads the robot once) -------------------------
 @functools.lru_cache(maxsize=8)
 def _nominal(robot: Any) -> Any:
     from ..dynamics import RobotModel
@@ -188,8 +188,9 @@ def _vec(x: Any) -> Any:
     return np.asarray(x, dtype=float) if isinstance(x, tuple) else x
 
 
-def _matched_gains(model: Any, parameters: np.ndarray, lam: Any, kd: Any,
-                   q0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
+def _matched_gains(
+    model: Any, parameters: np.ndarray, lam: Any, kd: Any, q0: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """``k1 = lambda + kd / d``, ``k2 = lambda kd / d``, ``d = diag(H_hat(q0))``."""
     from ..models.mit_arm import PaperArmModel
 
@@ -202,9 +203,10 @@ def _matched_gains(model: Any, parameters: np.ndarray, lam: Any, kd: Any,
     return lam + kd / d, lam * kd / d
 
 
-def _build_controller(spec: SweepSpec, ctrl: ControllerSpec, q0: np.ndarray,
-                      warm: np.ndarray | None = None) -> Any:  # fmt: skip
-    """The controller of ``ctrl`` (``warm``: estimates to start from / use as parameters)."""
+def _build_controller(
+    spec: SweepSpec, ctrl: ControllerSpec, q0: np.ndarray, warm: np.ndarray | None = None
+) -> Any:
+    """Build the controller of ``ctrl`` (``warm``: estimates to start from / use as fixed)."""
     from ..control import (
         AdaptationOptions,
         AdaptiveController,
@@ -303,7 +305,7 @@ def check_spec(spec: SweepSpec) -> None:
             raise SweepSpecError(f"controllers[{i}] ({ctrl.name})", str(err)) from None
 
 
-# --- one run -------------------------------------------------------------------------------
+# --- one run ----------------------------------------------------------------------------
 def _window_max(t: np.ndarray, err: np.ndarray, t0: float, t1: float) -> np.ndarray:
     mask = (t >= t0 - 1e-9) & (t <= t1 + 1e-9)
     return np.abs(err[mask]).max(axis=0)
@@ -318,8 +320,14 @@ def _settling(t: np.ndarray, err_deg: np.ndarray, tol: float = 1.0) -> np.ndarra
     return out
 
 
-def _simulate(spec: SweepSpec, sc: Scenario, plant: Any, controller: Any,
-              trajectory: Any, imperfections: Any) -> Any:  # fmt: skip
+def _simulate(
+    spec: SweepSpec,
+    sc: Scenario,
+    plant: Any,
+    controller: Any,
+    trajectory: Any,
+    imperfections: Any,
+) -> Any:
     from ..simulation import simulate
 
     q0 = np.asarray(trajectory(0.0)[0], dtype=float)
@@ -404,8 +412,14 @@ def _metrics(spec: SweepSpec, log: Any, imperfections: Any) -> dict[str, float]:
 
 
 def _nan_metrics(spec: SweepSpec, nv: int) -> dict[str, float]:
-    names = ["max_error_deg", "rms_error_deg", "final_error_deg", "peak_torque",
-             "saturation", "settling_time"]  # fmt: skip
+    names = [
+        "max_error_deg",
+        "rms_error_deg",
+        "final_error_deg",
+        "peak_torque",
+        "saturation",
+        "settling_time",
+    ]
     if spec.effective_split_time() is not None:
         names += ["max_error_motion_deg", "max_error_after_deg"]
     out = {f"{n}_{j + 1}": math.nan for n in names for j in range(nv)}
@@ -413,8 +427,9 @@ def _nan_metrics(spec: SweepSpec, nv: int) -> dict[str, float]:
     return out
 
 
-def _estimate_columns(names: list[str], a_hat: np.ndarray | None,
-                      a_true: np.ndarray | None) -> dict[str, float]:  # fmt: skip
+def _estimate_columns(
+    names: list[str], a_hat: np.ndarray | None, a_true: np.ndarray | None
+) -> dict[str, float]:
     out: dict[str, float] = {}
     for i, n in enumerate(names):
         out[f"a_hat.{n}"] = math.nan if a_hat is None else float(a_hat[i])

@@ -147,7 +147,7 @@ _IMPERFECTION_FIELDS = (
 )
 
 
-# --- reading helpers ----------------------------------------------------------------------
+# --- reading helpers --------------------------------------------------------------------
 def _join(path: str, key: str) -> str:
     return f"{path}.{key}" if path else key
 
@@ -182,10 +182,11 @@ def _int(value: Any, key: str, *, minimum: int = 0) -> int:
 
 
 def _numbers(value: Any, key: str, *, length: int | None = None) -> tuple[float, ...]:
-    """A number or a list of numbers, as a tuple (one entry for a number)."""
+    """Return a number or a list of numbers as a tuple (one entry for a number)."""
     items = value if isinstance(value, (list, tuple)) else [value]
-    out = tuple(_number(v, f"{key}[{i}]" if len(items) > 1 else key) for i, v in
-                enumerate(items))  # fmt: skip
+    out = tuple(
+        _number(v, f"{key}[{i}]" if len(items) > 1 else key) for i, v in enumerate(items)
+    )
     if not out:
         raise SweepSpecError(key, "must not be empty")
     if length is not None and len(out) != length:
@@ -208,15 +209,17 @@ def _bool(value: Any, key: str) -> bool:
 
 
 def _gain(value: Any, key: str) -> float | tuple[float, ...]:
-    """A positive number or a list of positive numbers (one per joint or parameter)."""
+    """Return a positive number, or a tuple of them (one per joint or parameter)."""
     vals = _numbers(value, key)
     for i, v in enumerate(vals):
         if not v > 0:
-            raise SweepSpecError(key if len(vals) == 1 else f"{key}[{i}]", f"must be > 0, got {v!r}")
+            raise SweepSpecError(
+                key if len(vals) == 1 else f"{key}[{i}]", f"must be > 0, got {v!r}"
+            )
     return vals[0] if not isinstance(value, (list, tuple)) else vals
 
 
-# --- distributions --------------------------------------------------------------------------
+# --- distributions ----------------------------------------------------------------------
 @dataclass(frozen=True)
 class Distribution:
     """A payload quantity: fixed, a grid of values, or uniform between two bounds.
@@ -268,14 +271,18 @@ def _distribution(value: Any, key: str, dim: int | None) -> Distribution:
         if isinstance(value, (list, tuple)):
             if not value:
                 raise SweepSpecError(key, "a grid must not be empty")
-            return Distribution("grid", tuple(point(v, f"{key}[{i}]") for i, v in enumerate(value)))
+            return Distribution(
+                "grid", tuple(point(v, f"{key}[{i}]") for i, v in enumerate(value))
+            )
         return Distribution("fixed", (point(value, key),))
     if isinstance(value, (list, tuple)) and value and isinstance(value[0], (list, tuple)):
-        return Distribution("grid", tuple(point(v, f"{key}[{i}]") for i, v in enumerate(value)))
+        return Distribution(
+            "grid", tuple(point(v, f"{key}[{i}]") for i, v in enumerate(value))
+        )
     return Distribution("fixed", (point(value, key),))
 
 
-# --- the parts of a sweep ---------------------------------------------------------------------
+# --- the parts of a sweep ---------------------------------------------------------------
 @dataclass(frozen=True)
 class RobotSpec:
     """The robot: ``name`` (``"mit_arm"`` or example-robot-data) or a ``urdf`` file."""
@@ -332,8 +339,13 @@ class PayloadSpec:
                     d.draw(rng) if d is not None and d.is_random else c
                     for d, c in zip(parts, combo, strict=True)
                 ]
-                out.append((float(vals[0]), tuple(vals[1]), None if vals[2] is None
-                            else tuple(vals[2])))  # fmt: skip
+                out.append(
+                    (
+                        float(vals[0]),
+                        tuple(vals[1]),
+                        None if vals[2] is None else tuple(vals[2]),
+                    )
+                )
         return out
 
 
@@ -359,10 +371,11 @@ class TrajectorySpec:
             return QuinticTrajectory(
                 np.deg2rad(s["q_start_deg"]), np.deg2rad(s["q_end_deg"]), s["motion_time"]
             )
+        column = (-1, 1)  # one sinusoid per joint
         return SinusoidTrajectory(
-            amplitudes=np.deg2rad(s["amplitude_deg"]),
-            frequencies=np.asarray(s["frequency_hz"], dtype=float),
-            phases=np.deg2rad(s["phase_deg"]),
+            amplitudes=np.deg2rad(s["amplitude_deg"]).reshape(column),
+            frequencies=np.asarray(s["frequency_hz"], dtype=float).reshape(column),
+            phases=np.deg2rad(s["phase_deg"]).reshape(column),
             offset=np.deg2rad(s["offset_deg"]),
         )
 
@@ -450,8 +463,13 @@ class SweepSpec:
 
     # --- construction -------------------------------------------------------------------
     @classmethod
-    def from_dict(cls, data: Mapping[str, Any], *, base_dir: str | os.PathLike | None = None,
-                  name: str | None = None) -> SweepSpec:  # fmt: skip
+    def from_dict(
+        cls,
+        data: Mapping[str, Any],
+        *,
+        base_dir: str | os.PathLike | None = None,
+        name: str | None = None,
+    ) -> SweepSpec:
         """Parse and check a spec (the TOML content as a dictionary).
 
         Parameters
@@ -482,7 +500,7 @@ class SweepSpec:
         return payload_ss, noise_ss
 
     def noise_seeds(self) -> list[int]:
-        """The noise seeds: explicit ``values``, or one per child of the noise sequence.
+        """Return the noise seeds: ``values``, or one per child of the noise sequence.
 
         A spawned child gives ``int(child.generate_state(1)[0])`` (a 32-bit integer that
         seeds ``numpy.random.default_rng`` in the simulator).
@@ -508,17 +526,29 @@ class SweepSpec:
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
     def to_dict(self) -> dict[str, Any]:
-        """The parsed spec as plain values (every default written out)."""
+        """Return the parsed spec as plain values (every default written out)."""
         out = dataclasses.asdict(self)
         out.pop("source")
         return out
 
 
-# --- the parser -------------------------------------------------------------------------------
+# --- the parser -------------------------------------------------------------------------
 _TOP_KEYS = (
-    "name", "seed", "duration", "control_rate", "plant_rate", "split_time", "max_velocity",
-    "robot", "payload", "trajectory", "trajectories", "imperfections", "seeds", "controllers",
-)  # fmt: skip
+    "name",
+    "seed",
+    "duration",
+    "control_rate",
+    "plant_rate",
+    "split_time",
+    "max_velocity",
+    "robot",
+    "payload",
+    "trajectory",
+    "trajectories",
+    "imperfections",
+    "seeds",
+    "controllers",
+)
 
 
 def _parse(data: Mapping[str, Any], base_dir: Path, name: str | None) -> SweepSpec:
@@ -532,7 +562,8 @@ def _parse(data: Mapping[str, Any], base_dir: Path, name: str | None) -> SweepSp
         ratio = plant_rate / control_rate
         if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
             raise SweepSpecError(
-                "plant_rate", f"must be an integer multiple of control_rate, got {plant_rate:g}"
+                "plant_rate",
+                f"must be an integer multiple of control_rate, got {plant_rate:g}",
             )
     split_time = data.get("split_time")
     if split_time is not None:
@@ -547,8 +578,9 @@ def _parse(data: Mapping[str, Any], base_dir: Path, name: str | None) -> SweepSp
         raw = data["trajectories"]
         if not isinstance(raw, list) or not raw:
             raise SweepSpecError("trajectories", "must be a non-empty array of tables")
-        trajectories = tuple(_parse_trajectory(t, f"trajectories[{i}]", None)
-                             for i, t in enumerate(raw))  # fmt: skip
+        trajectories = tuple(
+            _parse_trajectory(t, f"trajectories[{i}]", None) for i, t in enumerate(raw)
+        )
     elif "trajectory" in data:
         trajectories = (_parse_trajectory(data["trajectory"], "trajectory", "default"),)
     else:
@@ -559,8 +591,9 @@ def _parse(data: Mapping[str, Any], base_dir: Path, name: str | None) -> SweepSp
     if isinstance(imp_raw, list):
         if not imp_raw:
             raise SweepSpecError("imperfections", "must not be empty")
-        imps = tuple(_parse_imperfections(t, f"imperfections[{i}]", None)
-                     for i, t in enumerate(imp_raw))  # fmt: skip
+        imps = tuple(
+            _parse_imperfections(t, f"imperfections[{i}]", None) for i, t in enumerate(imp_raw)
+        )
     else:
         imps = (_parse_imperfections(imp_raw, "imperfections", None),)
     _unique([i.name for i in imps], "imperfections")
@@ -607,7 +640,9 @@ def _parse_robot(raw: Any, base_dir: Path) -> RobotSpec:
         raise SweepSpecError("robot", "give exactly one of robot.name and robot.urdf")
     locked = raw.get("locked_joints", [])
     if not isinstance(locked, list) or not all(isinstance(j, str) for j in locked):
-        raise SweepSpecError("robot.locked_joints", f"must be a list of joint names, got {locked!r}")
+        raise SweepSpecError(
+            "robot.locked_joints", f"must be a list of joint names, got {locked!r}"
+        )
     if "urdf" in raw:
         path = Path(_string(raw["urdf"], "robot.urdf"))
         path = path if path.is_absolute() else base_dir / path
@@ -615,8 +650,9 @@ def _parse_robot(raw: Any, base_dir: Path) -> RobotSpec:
             raise SweepSpecError("robot.urdf", f"no such file: {path}")
         if "plant" in raw:
             raise SweepSpecError("robot.plant", "only for robot.name = 'mit_arm'")
-        return RobotSpec(name=None, urdf=str(path.resolve()), plant="model",
-                         locked_joints=tuple(locked))  # fmt: skip
+        return RobotSpec(
+            name=None, urdf=str(path.resolve()), plant="model", locked_joints=tuple(locked)
+        )
     name = _string(raw["name"], "robot.name")
     if name == "mit_arm":
         if locked:
@@ -640,10 +676,11 @@ def _parse_payload(raw: Any) -> PayloadSpec:
         link=_string(raw["link"], "payload.link"),
         mass=_distribution(raw["mass"], "payload.mass", None),
         com=_distribution(raw.get("com", [0.0, 0.0, 0.0]), "payload.com", 3),
-        inertia=None if "inertia" not in raw else _distribution(raw["inertia"],
-                                                                "payload.inertia", 3),
+        inertia=None
+        if "inertia" not in raw
+        else _distribution(raw["inertia"], "payload.inertia", 3),
         samples=_int(raw.get("samples", 1), "payload.samples", minimum=1),
-    )  # fmt: skip
+    )
     if spec.inertia is not None:
         for i, v in enumerate(spec.inertia.values):
             if min(v) < 0:
@@ -674,8 +711,9 @@ def _parse_trajectory(raw: Any, key: str, default_name: str | None) -> Trajector
         settings["q_start_deg"] = _numbers(raw["q_start_deg"], f"{key}.q_start_deg")
         n = len(settings["q_start_deg"])
         settings["q_end_deg"] = _numbers(raw["q_end_deg"], f"{key}.q_end_deg", length=n)
-        settings["motion_time"] = _number(raw["motion_time"], f"{key}.motion_time",
-                                          positive=True)  # fmt: skip
+        settings["motion_time"] = _number(
+            raw["motion_time"], f"{key}.motion_time", positive=True
+        )
     else:
         for k in ("amplitude_deg", "frequency_hz"):
             if k not in raw:
@@ -685,7 +723,9 @@ def _parse_trajectory(raw: Any, key: str, default_name: str | None) -> Trajector
         for k in ("frequency_hz", "offset_deg", "phase_deg"):
             vals = _numbers(raw.get(k, 0.0), f"{key}.{k}")
             if len(vals) not in (1, n):
-                raise SweepSpecError(f"{key}.{k}", f"must have 1 or {n} numbers, got {len(vals)}")
+                raise SweepSpecError(
+                    f"{key}.{k}", f"must have 1 or {n} numbers, got {len(vals)}"
+                )
             settings[k] = vals if len(vals) == n else vals * n
         if not all(f > 0 for f in settings["frequency_hz"]):
             raise SweepSpecError(f"{key}.frequency_hz", "must be > 0")
@@ -720,7 +760,9 @@ def _parse_seeds(raw: Any) -> tuple[tuple[int, ...] | None, int | None]:
         return None, _int(raw["count"], "seeds.count", minimum=1)
     vals = raw["values"]
     if not isinstance(vals, list) or not vals:
-        raise SweepSpecError("seeds.values", f"must be a non-empty list of integers, got {vals!r}")
+        raise SweepSpecError(
+            "seeds.values", f"must be a non-empty list of integers, got {vals!r}"
+        )
     out = tuple(_int(v, f"seeds.values[{i}]") for i, v in enumerate(vals))
     if len(set(out)) != len(out):
         raise SweepSpecError("seeds.values", f"has repeated seeds {list(out)}")
@@ -754,21 +796,31 @@ def _parse_controllers(raw: Any, robot: RobotSpec) -> tuple[ControllerSpec, ...]
             if not isinstance(gv, list) or not gv:
                 raise SweepSpecError(f"{key}.grid.{gk}", "must be a non-empty list of values")
             if gk in table:
-                raise SweepSpecError(f"{key}.grid.{gk}", f"{gk} is also given as a fixed value")
+                raise SweepSpecError(
+                    f"{key}.grid.{gk}", f"{gk} is also given as a fixed value"
+                )
         combos = list(itertools.product(*grid.values())) if grid else [()]
         for combo in combos:
             swept = dict(zip(grid.keys(), combo, strict=True))
             merged = {**table, **swept}
             gains = _parse_gains(kind, merged, key, robot, swept)
-            options = _parse_options(merged.get("options", {}), f"{key}.options") \
-                if kind == "adaptive" else {}  # fmt: skip
-            label = name if not swept else name + "[" + ",".join(
-                f"{k}={_fmt(v)}" for k, v in swept.items()) + "]"  # fmt: skip
+            options = (
+                _parse_options(merged.get("options", {}), f"{key}.options")
+                if kind == "adaptive"
+                else {}
+            )
+            label = (
+                name
+                if not swept
+                else name + "[" + ",".join(f"{k}={_fmt(v)}" for k, v in swept.items()) + "]"
+            )
             warm = table.get("warm_from")
             if warm is not None:
                 warm = _string(warm, f"{key}.warm_from")
                 if kind == "pd":
-                    raise SweepSpecError(f"{key}.warm_from", "a PD controller has no parameters")
+                    raise SweepSpecError(
+                        f"{key}.warm_from", "a PD controller has no parameters"
+                    )
                 src = base.get(warm)
                 if src is None:
                     raise SweepSpecError(
@@ -776,8 +828,15 @@ def _parse_controllers(raw: Any, robot: RobotSpec) -> tuple[ControllerSpec, ...]
                         f"{warm!r} is not an adaptive controller defined above "
                         f"(known: {sorted(base)})",
                     )
-            spec = ControllerSpec(name=label, kind=kind, gains=gains, options=options,
-                                  warm_from=warm, swept=swept, base_name=name)  # fmt: skip
+            spec = ControllerSpec(
+                name=label,
+                kind=kind,
+                gains=gains,
+                options=options,
+                warm_from=warm,
+                swept=swept,
+                base_name=name,
+            )
             out.append(spec)
             if kind == "adaptive" and not swept and warm is None:
                 base[label] = spec
@@ -789,8 +848,9 @@ def _fmt(v: Any) -> str:
     return json.dumps(v) if not isinstance(v, float) else f"{v:g}"
 
 
-def _parse_gains(kind: str, t: Mapping[str, Any], key: str, robot: RobotSpec,
-                 swept: Mapping[str, Any]) -> dict[str, Any]:  # fmt: skip
+def _parse_gains(
+    kind: str, t: Mapping[str, Any], key: str, robot: RobotSpec, swept: Mapping[str, Any]
+) -> dict[str, Any]:
     def where(k: str) -> str:
         return f"{key}.grid.{k}" if k in swept else f"{key}.{k}"
 
@@ -806,17 +866,21 @@ def _parse_gains(kind: str, t: Mapping[str, Any], key: str, robot: RobotSpec,
         explicit = "k1" in t or "k2" in t
         matched = "Lambda" in t or "Kd" in t
         if explicit == matched:
-            raise SweepSpecError(key, "give either k1 and k2, or Lambda and Kd (matched gains)")
+            raise SweepSpecError(
+                key, "give either k1 and k2, or Lambda and Kd (matched gains)"
+            )
         names = ("k1", "k2") if explicit else ("Lambda", "Kd")
         for k in names:
             gains[k] = need(k)
-        gains["parameters"] = _parameters(t.get("parameters", "nominal"), where("parameters"),
-                                          ("nominal",))  # fmt: skip
+        gains["parameters"] = _parameters(
+            t.get("parameters", "nominal"), where("parameters"), ("nominal",)
+        )
     else:
         for k in ("Lambda", "Kd", "Gamma"):
             gains[k] = need(k)
-        gains["a_hat0"] = _parameters(t.get("a_hat0", "zeros"), where("a_hat0"),
-                                      ("zeros", "nominal"))  # fmt: skip
+        gains["a_hat0"] = _parameters(
+            t.get("a_hat0", "zeros"), where("a_hat0"), ("zeros", "nominal")
+        )
         adapt = t.get("adapt", "paper" if robot.is_mit_arm else "payload")
         choices = ("paper",) if robot.is_mit_arm else ("payload", "all", "base")
         gains["adapt"] = _string(adapt, where("adapt"), choices)
@@ -837,8 +901,11 @@ def _parse_options(raw: Any, key: str) -> dict[str, Any]:
         if k in ("discrete", "stop_on_sign_change", "physical_consistency"):
             out[k] = _bool(v, k_path)
         elif k == "frozen":
-            out[k] = _bool(v, k_path) if isinstance(v, bool) else tuple(
-                _bool(x, f"{k_path}[{i}]") for i, x in enumerate(v))  # fmt: skip
+            out[k] = (
+                _bool(v, k_path)
+                if isinstance(v, bool)
+                else tuple(_bool(x, f"{k_path}[{i}]") for i, x in enumerate(v))
+            )
         elif k == "bounds":
             if not isinstance(v, list) or len(v) != 2:
                 raise SweepSpecError(k_path, "must be [lower, upper] (numbers or lists)")
@@ -869,7 +936,7 @@ def _option_kwargs(options: Mapping[str, Any]) -> dict[str, Any]:
     return kw
 
 
-# --- files --------------------------------------------------------------------------------------
+# --- files ------------------------------------------------------------------------------
 def _toml_module() -> Any:
     if sys.version_info >= (3, 11):
         import tomllib
