@@ -373,6 +373,10 @@ def build_parser() -> argparse.ArgumentParser:
         "time; shorter runs print none",
     )
     sim.set_defaults(func=_cmd_simulate)
+
+    from .sweep.command import add_parser as add_sweep_parser
+
+    add_sweep_parser(sub, fmt)
     return parser
 
 
