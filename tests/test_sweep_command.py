@@ -4,9 +4,9 @@ import json
 
 import pandas as pd
 import pytest
-from sweep_support import small_sweep
 
 from regressor_ctrl.cli import main
+from sweep_support import small_sweep
 
 
 def _toml(data: dict) -> str:
