@@ -28,7 +28,7 @@ def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentP
 def test_every_option_of_every_command_is_documented():
     parser = build_parser()
     subs = _subparsers(parser)
-    assert set(subs) == {"case-study", "simulate"}
+    assert set(subs) == {"case-study", "simulate", "sweep"}
     for name, sub in subs.items():
         assert sub.description, name
         for action in sub._actions:
