@@ -33,16 +33,14 @@ METRICS = {  # sweep column -> RunResult attribute (both per joint)
 }
 
 
-def test_case_study_nine_runs_through_the_sweep():
+def test_case_study_nine_runs_through_the_sweep(case_study_closed_form):
     """The case-study file reproduces the nine runs (closed form) to 1e-12.
 
     Measured: every metric and every final estimate is bit-identical (difference 0): the
     sweep builds the same plant, controllers, gains and noise seed as the case study. The
     case study's large_load_warm PD run is its large_load one (PD has nothing to warm).
     """
-    from regressor_ctrl.case_study import CaseStudyConfig, run_case_study
-
-    reference = run_case_study(CaseStudyConfig(plant="closed_form"))
+    reference = case_study_closed_form
     spec = load_spec(CASE_STUDY_TOML)
     rows = {(r["payload_mass"], r["controller"]): r for r in map(run_task, expand(spec))}
     assert len(rows) == 10  # 2 payloads x 5 controllers (2 warm no-load runs extra)

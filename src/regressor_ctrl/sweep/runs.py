@@ -276,6 +276,14 @@ def check_spec(spec: SweepSpec) -> None:
     except RegressorCtrlError as err:
         raise SweepSpecError("robot", str(err)) from None
     nv = int(nominal.nv)
+    from ..simulation.units import linear_coordinates
+
+    if np.any(linear_coordinates(nominal)):
+        raise SweepSpecError(
+            "robot",
+            f"{spec.robot.label} has prismatic joints; sweep rows report joint errors in "
+            "degrees, so only robots with revolute joints can be swept for now",
+        )
     if spec.payload.link is not None:
         names = getattr(nominal, "link_names", None) or getattr(nominal, "frame_names", None)
         try:
