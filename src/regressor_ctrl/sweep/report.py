@@ -262,9 +262,7 @@ def save_figures(table: Any, folder: str | Path) -> list[Path]:
         axes[1].axhline(0.0, color="k", lw=0.8)
         axes[1].set_xlabel("payload mass (kg)")
         axes[1].set_ylabel("paired difference of max error (deg)")
-        axes[1].set_title(
-            "adaptive - reference, same scenario and noise (<0: adaptive better)", fontsize=9
-        )
+        axes[1].set_title("paired: adaptive - reference (< 0: adaptive better)", fontsize=9)
         axes[1].grid(True, alpha=0.3)
         axes[1].legend(fontsize=7)
         fig.tight_layout()
