@@ -134,8 +134,11 @@ def _nominal(robot: Any) -> Any:
         return RobotModel.from_urdf(MIT_ARM_URDF)
     if robot.urdf is not None:
         return RobotModel.from_urdf(robot.urdf, locked_joints=list(robot.locked_joints))
-    kw = {"locked_joints": list(robot.locked_joints)} if robot.locked_joints else {}
-    return RobotModel.from_example_robot_data(robot.name, **kw)
+    if robot.locked_joints:
+        return RobotModel.from_example_robot_data(
+            robot.name, locked_joints=list(robot.locked_joints)
+        )
+    return RobotModel.from_example_robot_data(robot.name)
 
 
 @functools.lru_cache(maxsize=8)
@@ -155,7 +158,7 @@ def _parameterization(robot: Any, adapt: str, link: str | None) -> Any:
     if adapt == "paper":
         return all_parameters(model)
     if adapt == "payload":
-        return payload_parameters(model, link)
+        return payload_parameters(model, str(link))
     return all_parameters(model) if adapt == "all" else base_parameters(model)
 
 
@@ -167,7 +170,7 @@ def _plant(spec: SweepSpec, sc: Scenario) -> tuple[Any, Any]:
         from ..dynamics import add_payload
 
         inertia = None if sc.inertia is None else np.diag(sc.inertia)
-        loaded = add_payload(nominal, spec.payload.link, sc.mass, sc.com, inertia)
+        loaded = add_payload(nominal, str(spec.payload.link), sc.mass, sc.com, inertia)
     if spec.robot.is_mit_arm and spec.robot.plant == "closed_form":
         from ..models.mit_arm import PaperArmModel, paper_parameters_of
 
@@ -306,6 +309,7 @@ def check_spec(spec: SweepSpec) -> None:
                 key, f"has {q.size} joints; the robot {spec.robot.label} has {nv}"
             )
         q0 = q if q0 is None else q0
+    assert q0 is not None  # the parser requires at least one trajectory
     for i, ctrl in enumerate(spec.controllers):
         try:
             _build_controller(spec, ctrl, q0)
@@ -500,7 +504,7 @@ def run_task(task: RunTask) -> dict[str, Any]:
     nv = int(plant.nv)
     row.update(_nan_metrics(spec, nv) if log is None else _metrics(spec, log, imp))
     a_hat = None
-    if log is not None and ctrl.kind == "adaptive":
-        a_hat = np.array(controller.a_hat, dtype=float)
+    if log is not None and controller is not None and ctrl.kind == "adaptive":
+        a_hat = np.asarray(controller.a_hat, dtype=np.float64).copy()
     row.update(_estimate_columns(names, a_hat, a_true))
     return row

@@ -517,7 +517,7 @@ class SweepSpec:
         times = {t.motion_time for t in self.trajectories}
         if len(times) == 1 and None not in times:
             (t,) = times
-            return t if t < self.duration else None
+            return t if t is not None and t < self.duration else None
         return None
 
     def digest(self) -> str:
