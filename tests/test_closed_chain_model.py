@@ -201,6 +201,18 @@ def test_forward_dynamics_inverts_inverse_dynamics(name):
         )
 
 
+@pytest.mark.parametrize("name", ALL)
+def test_unchecked_forward_dynamics_equal_the_checked_ones(name):
+    model = load(name)
+    plant = model.constraint_plant()
+    for q, v, _, a in random_states(model, 3, seed=16):
+        tau = model.inverse_dynamics(q, v, a)
+        assert np.array_equal(model.forward_dynamics_unchecked(q, v, tau),
+                              model.forward_dynamics(q, v, tau))  # fmt: skip
+        assert np.array_equal(plant.forward_dynamics_unchecked(q, v, tau),
+                              plant.forward_dynamics(q, v, tau))  # fmt: skip
+
+
 def _torque(model, q0, q, v):
     """Gravity compensation + PD towards q0 + 0.3 rad: a lively motion (peak speed
     ~4 rad/s) that stays inside the linkage's range."""

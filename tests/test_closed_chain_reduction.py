@@ -306,3 +306,36 @@ def test_reference_assembly_outside_the_joint_limits_is_reported():
         ClosureNotSatisfiableError, match="closes near the reference configuration only with"
     ):
         RobotModel.from_urdf(text)
+
+
+def _svd_kinematics(red, q, qt):
+    """The SVD route's G and Jd_pinv at a solved qt (the reference computation)."""
+    return red._kinematics(np.array(q, dtype=float), np.array(qt, dtype=float))
+
+
+@pytest.mark.parametrize("name", ALL)
+def test_fixed_partition_equals_the_svd_route(name):
+    # G is unique (J G = 0, E_i G = I), so both routes agree to rounding (measured <= 4e-15
+    # on G, 2e-14 on Jd_pinv @ b); the fixed rows are 2 of each closure's 3 (the planar
+    # loops' out-of-plane row is dropped)
+    model = fresh(name)
+    red = model.reduction
+    assert red.partition_rows is not None and len(red.partition_rows) == red.rank
+    for q, *_ in random_states(model, 12, seed=5):
+        kin = red.solve(q)
+        ref = _svd_kinematics(red, q, kin.qt)
+        np.testing.assert_allclose(kin.G, ref.G, rtol=0, atol=1e-12)
+        b = kin.J @ np.random.default_rng(0).normal(size=red.n)  # in range(J)
+        np.testing.assert_allclose(kin.Jd_pinv @ b, ref.Jd_pinv @ b, rtol=0, atol=1e-11)
+        np.testing.assert_allclose(kin.J[:, red.dependent] @ (kin.Jd_pinv @ b), b, atol=1e-12)
+
+
+def test_smooth_path_stays_on_the_fixed_partition_and_big_jumps_use_the_svd_route():
+    model = fresh("skewed_arm")
+    red = model.reduction
+    q0 = model.neutral_configuration()
+    for t in np.linspace(0.0, 0.2, 50):  # steps of 4e-3 rad << max_step = 0.2 rad
+        red.solve(q0 + np.array([t, t]))  # both links turn: the elbow angle is kept
+    assert red.svd_solves == 0
+    red.solve(q0 + np.array([0.5, 0.5]))  # 0.3 rad away: continuation in steps
+    assert red.svd_solves == 1

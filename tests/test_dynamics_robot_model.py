@@ -128,6 +128,23 @@ def test_forward_dynamics_inverts_inverse_dynamics(fixture, request, rng):
     assert _close(a_back, a, np.abs(a).max()) < 1e-11
 
 
+@pytest.mark.parametrize("fixture", MODEL_FIXTURES)
+def test_unchecked_kernels_are_the_checked_ones(fixture, request, rng):
+    # the simulator's inner loop: same Pinocchio calls without validation, bit for bit;
+    # crba's binding returns the full matrix, lower triangle copied from the upper one
+    model: RobotModel = request.getfixturevalue(fixture)
+    pm, pd = model.pinocchio_model, model.pinocchio_model.createData()
+    for _ in range(3):
+        q, v, _, a = _state(model, rng)
+        tau = model.inverse_dynamics(q, v, a)
+        assert np.array_equal(model.forward_dynamics_unchecked(q, v, tau),
+                              model.forward_dynamics(q, v, tau))  # fmt: skip
+        assert np.array_equal(model.inverse_dynamics_unchecked(q, v, a), tau)
+        M = pin.crba(pm, pd, q)
+        assert np.array_equal(M, np.triu(M) + np.triu(M, 1).T)
+        assert np.array_equal(model.mass_matrix_unchecked(q), model.mass_matrix(q))
+
+
 def test_parameters_are_the_urdf_inertias_with_readable_names(panda):
     pm = panda.pinocchio_model
     assert panda.nv == 7 and panda.n_params == 70 == len(panda.parameter_names)

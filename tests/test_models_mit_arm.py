@@ -151,6 +151,16 @@ def test_forward_dynamics_inverts_inverse_dynamics():
     np.testing.assert_array_equal(model.gravity(np.zeros(2)), np.zeros(2))
 
 
+def test_unchecked_forward_dynamics_is_cramers_rule_of_the_same_equations():
+    # explicit 2x2 inverse vs LAPACK's solve: equal to rounding (measured 4e-16 relative)
+    model = PaperArmModel(A_TEST)
+    for q, v, _, a in _states(10, seed=6):
+        tau = model.inverse_dynamics(q, v, a)
+        a_fast = model.forward_dynamics_unchecked(q, v, tau)
+        np.testing.assert_allclose(a_fast, model.forward_dynamics(q, v, tau), rtol=1e-13,
+                                   atol=1e-13)  # fmt: skip
+
+
 def test_with_parameters_returns_an_independent_copy():
     model = PaperArmModel()
     other = model.with_parameters(A_TEST)

@@ -343,13 +343,32 @@ class ClosedChainModel:
 
         ``q, v, tau`` have shape ``(k,)`` (rad, rad/s, N.m); returns shape ``(k,)``.
         """
-        kin = self._kin(q)
-        v, tau = self._v("v", v), self._v("tau", tau)
-        bias_t = self.tree.inverse_dynamics(
-            kin.qt, kin.G @ v, self.reduction.velocity_product(kin, v, v)
-        )
-        Hr = kin.G.T @ self.tree.mass_matrix(kin.qt) @ kin.G
-        return np.linalg.solve(0.5 * (Hr + Hr.T), tau - kin.G.T @ bias_t)
+        q, v, tau = self._v("q", q), self._v("v", v), self._v("tau", tau)
+        return self.forward_dynamics_unchecked(q, v, tau)
+
+    def forward_dynamics_unchecked(
+        self, q: np.ndarray, v: np.ndarray, tau: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`forward_dynamics` for float64 ``(k,)`` arrays, not validated.
+
+        The simulator's inner loop: the same equations with the tree's unchecked kernels.
+        """
+        red, tree = self.reduction, self.tree
+        kin = red.solve_unchecked(q)
+        G, qt = kin.G, kin.qt
+        GT = G.T
+        vt = G @ v
+        idyn = getattr(tree, "inverse_dynamics_unchecked", tree.inverse_dynamics)
+        mass = getattr(tree, "mass_matrix_unchecked", tree.mass_matrix)
+        rhs = tau - GT @ idyn(qt, vt, red.velocity_product_unchecked(kin, vt))
+        Hr = GT @ mass(qt) @ G
+        if self._k == 2:  # symmetrised 2x2 solve by Cramer's rule (H_r is SPD)
+            (h00, h01), (h10, h11) = Hr.tolist()
+            h01 = 0.5 * (h01 + h10)
+            r0, r1 = rhs.tolist()
+            det = h00 * h11 - h01 * h01
+            return np.array([(h11 * r0 - h01 * r1) / det, (h00 * r1 - h01 * r0) / det])
+        return np.linalg.solve(0.5 * (Hr + Hr.T), rhs)
 
     # --- constraint dynamics (second, independent path) -------------------------------
     def _constraint_setup(self) -> tuple:
@@ -421,8 +440,15 @@ class ClosedChainModel:
                 "Pinocchio's constraintDynamics cannot express; simulate it with "
                 "dynamics='reduced'"
             )
-        kin = self._kin(q)
-        v, tau = self._v("v", v), self._v("tau", tau)
+        q, v, tau = self._v("q", q), self._v("v", v), self._v("tau", tau)
+        settings = pin.ProximalSettings(1e-12, float(mu), int(max_iter))
+        return self._constraint_fd(q, v, tau, settings, return_tree)
+
+    def _constraint_fd(
+        self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, settings: Any, return_tree: bool
+    ) -> np.ndarray:
+        """:meth:`constraint_forward_dynamics` for validated float64 ``(k,)`` arrays."""
+        kin = self.reduction.solve_unchecked(q)
         pm, data, cmodels, cdatas = self._constraint_setup()
         vt = kin.G @ v
         tau_t = np.zeros(self.reduction.n)
@@ -430,13 +456,12 @@ class ClosedChainModel:
         friction = getattr(self.tree, "friction", None)
         if friction is not None:
             tau_t = tau_t - friction(vt)
-        settings = pin.ProximalSettings(1e-12, float(mu), int(max_iter))
         at = np.array(
             pin.constraintDynamics(pm, data, kin.qt, vt, tau_t, cmodels, cdatas, settings)
         )
         if not np.all(np.isfinite(at)):
             raise ModelError(
-                f"constraintDynamics returned non-finite accelerations (mu = {mu}); "
+                f"constraintDynamics returned non-finite accelerations (mu = {settings.mu}); "
                 "raise mu (1e-8..1e-6)"
             )
         return at if return_tree else at[self.reduction.independent]
@@ -542,6 +567,7 @@ class ConstraintDynamicsPlant:
             raise InvalidInputError(f"mu must be positive (1e-8..1e-6), got {mu!r}")
         self.model = model
         self.mu = float(mu)
+        self._settings: Any = None
 
     def __getattr__(self, name: str) -> Any:
         if name == "model":  # not yet set (e.g. during unpickling)
@@ -582,6 +608,15 @@ class ConstraintDynamicsPlant:
         ``q, v, tau`` have shape ``(k,)`` (rad, rad/s, N.m).
         """
         return self.model.constraint_forward_dynamics(q, v, tau, mu=self.mu)
+
+    def forward_dynamics_unchecked(
+        self, q: np.ndarray, v: np.ndarray, tau: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`forward_dynamics` for float64 ``(k,)`` arrays, not validated."""
+        settings = self._settings
+        if settings is None:
+            settings = self._settings = pin.ProximalSettings(1e-12, self.mu, 50)
+        return self.model._constraint_fd(q, v, tau, settings, False)
 
     def with_parameters(self, pi: Any) -> ConstraintDynamicsPlant:
         """Return the same plant for the model with parameters ``pi``."""

@@ -22,8 +22,26 @@ below; the followers are dependent joints). ``k`` independent joints (index set
   a planar loop does no harm). The branch is kept by continuation: starting from the last
   solution (or the reference configuration), the independent joints are moved in steps of
   at most ``max_step`` with a first-order predictor ``qt += G dq`` and Newton corrections.
-- **Velocities**: ``vt = G(q) v`` with ``G = N (E_i N)^{-1}``, ``N`` an orthonormal basis of
-  the null space of ``J`` from its SVD (rank fixed at construction). ``E_i G = I``.
+- **Velocities**: ``vt = G(q) v`` with ``E_i G = I`` and ``J G = 0``. Two routes give this
+  unique ``G``:
+
+  * the **fixed partition** (the fast route, used wherever it is well conditioned): at
+    construction, ``r = rank J`` rows of ``J`` are chosen once (the subset whose square
+    block ``J_{d,r}`` over the dependent columns is best conditioned at the reference
+    assembly; for a planar loop closed in 3-D this drops the redundant row). Then
+    ``G = [I; -J_{d,r}^{-1} J_{i,r}]`` (dependent rows), the dependent solve operator is
+    ``J_{d,r}^{-1}`` on the chosen rows, and the position Newton steps solve
+    ``J_{d,r} dq_d = -Phi_r``, the Jacobian and residual coming from one kinematics pass,
+    warm-started by the predictor ``qt + G dq`` from the last solution;
+  * the **SVD route** (the general one): ``G = N (E_i N)^{-1}``, ``N`` an orthonormal
+    basis of the null space of ``J`` from its SVD, least-squares Newton steps. It is used
+    when no row subset is well conditioned at the reference (``cond(J_{d,r}) >= 1e6``:
+    :attr:`LoopReduction.partition_rows` is then ``None``), and at any configuration where
+    the fixed partition fails: its 1-norm condition estimate
+    ``|J_r(q_ref)|_1 |J_{d,r}^{-1}|_1`` reaches 1e6, its Newton iteration does not converge,
+    the full residual (every row, the dropped ones included) stays above the tolerance,
+    or the step from the last solution exceeds ``max_step`` (continuation in steps).
+    :attr:`LoopReduction.svd_solves` counts those configurations.
 - **Accelerations**: ``at = G a + Gdot(v) v``. Differentiating ``J G = 0`` gives
   ``J Gdot(v) w = -Jdot(vt) G w`` with ``E_i Gdot = 0``, hence
   ``Gdot(v) w = -E_d^T J_d^+ Jdot(G v) G w`` (``docs/derivations.md``, section 3).
@@ -67,6 +85,36 @@ _RANK_RTOL = 1e-8
 _COND_MAX = 1e8
 #: Number of solved configurations kept (a controller evaluates at q and q_d, say).
 _CACHE_SIZE = 8
+#: The fixed partition is used while cond(J_{d,r}) (1-norm estimate) stays below this.
+_COND_FIXED = 1e6
+#: At most this many row subsets are tried when choosing the fixed partition.
+_MAX_SUBSETS = 500
+
+
+def _inverse_if_well_conditioned(A: np.ndarray, scale: float) -> np.ndarray | None:
+    """``A^-1`` if ``scale |A^-1|_1 < 1e6`` (explicit for 1x1 and 2x2), else ``None``.
+
+    ``scale`` is the 1-norm of the chosen rows of ``J`` at the reference assembly, so the
+    test bounds the condition number of ``A`` relative to the whole rows (a block that is
+    small compared with the independent columns is a dead centre too).
+    """
+    n = A.shape[0]
+    if n == 2:
+        (a, b), (c, d) = A.tolist()
+        det = a * d - b * c
+        if det == 0.0:
+            return None
+        inv = [[d / det, -b / det], [-c / det, a / det]]
+        norm_inv = max(abs(inv[0][0]) + abs(inv[1][0]), abs(inv[0][1]) + abs(inv[1][1]))
+        return np.array(inv) if scale * norm_inv < _COND_FIXED else None
+    if n == 1:
+        a = float(A[0, 0])
+        return np.array([[1.0 / a]]) if a != 0.0 and scale / abs(a) < _COND_FIXED else None
+    try:
+        inv = np.linalg.inv(A)
+    except np.linalg.LinAlgError:
+        return None
+    return inv if scale * np.abs(inv).sum(axis=0).max() < _COND_FIXED else None
 
 
 @dataclass(frozen=True)
@@ -239,6 +287,22 @@ class LoopReduction:
         ref = self._kinematics(qt0[self.independent].copy(), qt0)
         self.reference_kinematics = ref
         self._cache: OrderedDict[bytes, ReducedKinematics] = OrderedDict()
+        #: Rows of ``J`` of the fixed partition (``None``: the SVD route only).
+        self.partition_rows: np.ndarray | None = self._choose_rows(J0)
+        #: Configurations solved by the SVD route since construction (see module doc).
+        self.svd_solves = 0
+        self._floor = 1e-15 * self.length_scale  # round-off level of the point positions
+        self._zero_n = np.zeros(self.n)
+        self._dep_lower = self.lower[self.dependent] - 1e-9  # the margin of the check
+        self._dep_upper = self.upper[self.dependent] + 1e-9
+        if self.partition_rows is not None:
+            rows = self.partition_rows
+            self._ix_d = np.ix_(rows, self.dependent)
+            self._ix_i = np.ix_(rows, self.independent)
+            self._G0 = np.zeros((self.n, self.k))
+            self._G0[self.independent] = np.eye(self.k)
+            self._K0 = np.zeros((len(self.dependent), self.m))
+            self._row_norm = float(np.abs(J0[rows]).sum(axis=0).max())
 
     # --- construction helpers -------------------------------------------------------
     def _mimic_rows(self, mimic: Sequence[MimicJoint]) -> None:
@@ -291,6 +355,23 @@ class LoopReduction:
                 )
             )
         return ids[0], ids[1]
+
+    def _choose_rows(self, J0: np.ndarray) -> np.ndarray | None:
+        """Return the best-conditioned square row block of ``J_d`` (None if none is good)."""
+        from itertools import combinations, islice
+
+        r, nd = self.rank, len(self.dependent)
+        if r != nd or nd == 0:
+            return None
+        Jd = J0[:, self.dependent]
+        best, best_cond = None, np.inf
+        for rows in islice(combinations(range(J0.shape[0]), r), _MAX_SUBSETS):
+            cond = float(np.linalg.cond(Jd[list(rows)]))
+            if cond < best_cond:
+                best, best_cond = rows, cond
+        if best is None or not best_cond < _COND_FIXED:
+            return None
+        return np.array(best, dtype=int)
 
     def _independent_names(self, independent_joints: Sequence[str] | None) -> list[str]:
         if independent_joints is None:
@@ -524,6 +605,74 @@ class LoopReduction:
                 return None, str(exc).split("linkage's range: ", 1)[-1]
         return state, ""
 
+    def _jacobian_and_residual(self, qt: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Return ``(J, Phi)`` at ``qt`` from one kinematics pass.
+
+        The same as :meth:`constraint_jacobian` and :meth:`closure_residual`.
+        """
+        model, data = self.model, self.data
+        pin.computeJointJacobians(model, data, qt)
+        pin.updateFramePlacements(model, data)
+        oMf = data.oMf
+        if len(self._point_frames) == 1 and not self.mimic:
+            ((a, b),) = self._point_frames
+            J = (
+                pin.getFrameJacobian(model, data, a, _LWA)[:3]
+                - pin.getFrameJacobian(model, data, b, _LWA)[:3]
+            )
+            return J, oMf[a].translation - oMf[b].translation
+        J = self._jacobian_from_data()  # with the mimic rows
+        gaps = [oMf[a].translation - oMf[b].translation for a, b in self._point_frames]
+        return J, np.concatenate([*gaps, self._mimic_A @ qt - self._mimic_b])
+
+    def _solve_fixed(
+        self, start: ReducedKinematics, q: np.ndarray
+    ) -> ReducedKinematics | None:
+        """Newton on the fixed partition from ``start``; ``None`` where it does not apply."""
+        rows = self.partition_rows
+        if rows is None:
+            return None
+        dep, ind = self.dependent, self.independent
+        dq = q - start.q
+        if not max(map(abs, dq.tolist())) <= self.max_step:
+            return None
+        qt = start.qt + start.G @ dq
+        qt[ind] = q
+        J, r = self._jacobian_and_residual(qt)
+        ix_d = self._ix_d
+        polished = False
+        for _ in range(30):
+            res = math.sqrt(float(r @ r))
+            if res <= self.tol:
+                if polished or res <= self._floor:
+                    break
+                polished = True
+            try:
+                step = np.linalg.solve(J[ix_d], -r[rows])
+            except np.linalg.LinAlgError:
+                return None
+            biggest = np.abs(step).max()
+            if biggest > 0.5:
+                step *= 0.5 / biggest
+            qt = qt.copy()
+            qt[dep] += step
+            J, r = self._jacobian_and_residual(qt)
+        else:
+            return None
+        if not res <= self.tol:
+            return None
+        Jd_inv = _inverse_if_well_conditioned(J[ix_d], self._row_norm)
+        if Jd_inv is None:
+            return None
+        G = self._G0.copy()
+        G[dep] = -(Jd_inv @ J[self._ix_i])
+        K = self._K0.copy()
+        K[:, rows] = Jd_inv
+        q = q.copy()
+        for arr in (q, qt, J, G, K):
+            arr.setflags(write=False)
+        return ReducedKinematics(q=q, qt=qt, J=J, G=G, Jd_pinv=K)
+
     def solve(self, q: np.ndarray) -> ReducedKinematics:
         """Assemble the loop at independent coordinates ``q`` (shape ``(k,)``).
 
@@ -540,13 +689,32 @@ class LoopReduction:
             assembly), it is at a singular configuration, or a dependent joint would leave
             its limits (when ``check_limits``).
         """
-        q = as_vector("q", q, self.k)
+        return self.solve_unchecked(as_vector("q", q, self.k))
+
+    def solve_unchecked(self, q: np.ndarray) -> ReducedKinematics:
+        """:meth:`solve` for a finite float64 ``q`` of shape ``(k,)`` (not validated)."""
         key = q.tobytes()
-        hit = self._cache.get(key)
+        cache = self._cache
+        hit = cache.get(key)
         if hit is not None:
-            self._cache.move_to_end(key)
+            cache.move_to_end(key)
             return hit
-        last = next(reversed(self._cache.values())) if self._cache else None
+        last = next(reversed(cache.values())) if cache else None
+        state = self._solve_fixed(self.reference_kinematics if last is None else last, q)
+        if state is None:
+            self.svd_solves += 1
+            state = self._solve_svd(q, last)
+        if self.check_limits:
+            qd = state.qt[self.dependent]
+            if (qd < self._dep_lower).any() or (qd > self._dep_upper).any():
+                self._check_dependent_limits(q, state.qt)
+        cache[key] = state
+        if len(cache) > _CACHE_SIZE:
+            cache.popitem(last=False)
+        return state
+
+    def _solve_svd(self, q: np.ndarray, last: ReducedKinematics | None) -> ReducedKinematics:
+        """Solve by the SVD route with continuation (see the module docstring)."""
         state = None
         starts = (
             [self.reference_kinematics] if last is None else [last, self.reference_kinematics]
@@ -562,11 +730,6 @@ class LoopReduction:
                 f"{reason}; independent joints {self.independent_names} = "
                 f"{np.round(np.rad2deg(q), 3).tolist()} deg if revolute",
             )
-        if self.check_limits:
-            self._check_dependent_limits(q, state.qt)
-        self._cache[key] = state
-        if len(self._cache) > _CACHE_SIZE:
-            self._cache.popitem(last=False)
         return state
 
     def _check_dependent_limits(self, q: np.ndarray, qt: np.ndarray) -> None:
@@ -600,6 +763,28 @@ class LoopReduction:
         Jdot = self.jacobian_time_variation(kin.qt, kin.G @ v)
         out = np.zeros(self.n)
         out[self.dependent] = -kin.Jd_pinv @ (Jdot @ (kin.G @ w))
+        return out
+
+    def velocity_product_unchecked(self, kin: ReducedKinematics, vt: np.ndarray) -> np.ndarray:
+        """``Gdot(v) v`` for ``vt = G v`` (float64 ``(n,)``, not validated), shape ``(n,)``.
+
+        From the drift: ``Gdot(v) v = -E_d^T K Jdot(vt) vt`` with ``Jdot(vt) vt`` the
+        classical acceleration of ``p_A - p_B`` at zero joint acceleration (one kinematics
+        pass; equal to :meth:`velocity_product` with ``w = v`` to rounding).
+        """
+        model, data = self.model, self.data
+        pin.forwardKinematics(model, data, kin.qt, vt, self._zero_n)
+        acc = pin.getFrameClassicalAcceleration
+        if len(self._point_frames) == 1 and not self.mimic:
+            ((a, b),) = self._point_frames
+            drift = acc(model, data, a, _LWA).linear - acc(model, data, b, _LWA).linear
+        else:  # the mimic rows are linear: no drift
+            drift = np.concatenate([*(acc(model, data, a, _LWA).linear
+                                      - acc(model, data, b, _LWA).linear
+                                      for a, b in self._point_frames),
+                                    np.zeros(len(self.mimic))])  # fmt: skip
+        out = np.zeros(self.n)
+        out[self.dependent] = -(kin.Jd_pinv @ drift)
         return out
 
     def velocity_map_derivative(self, kin: ReducedKinematics, v: np.ndarray) -> np.ndarray:

@@ -624,10 +624,14 @@ class RobotModel:
         return f
 
     def mass_matrix(self, q: Any) -> np.ndarray:
-        """Inertia matrix ``H(q)`` (incl. armature), shape ``(nv, nv)``, symmetric."""
-        q = self._q(q)
-        M = pin.crba(self.pinocchio_model, self.pinocchio_data, q)
-        return self._reduce_matrix(np.triu(M) + np.triu(M, 1).T)
+        """Inertia matrix ``H(q)`` (incl. armature), shape ``(nv, nv)``, symmetric.
+
+        Pinocchio 4's ``crba`` binding returns a new, full matrix whose lower triangle is
+        the copy of the upper one (exactly symmetric: tested), so it is used as is.
+        """
+        return self._reduce_matrix(
+            pin.crba(self.pinocchio_model, self.pinocchio_data, self._q(q))
+        )
 
     def coriolis_matrix(self, q: Any, v: Any) -> np.ndarray:
         """Skew-consistent Coriolis matrix ``C(q, v)``, shape ``(nv, nv)``.
@@ -673,14 +677,44 @@ class RobotModel:
         if self._mimic is None:
             if f is not None:
                 tau = tau - f
-            return np.array(pin.aba(model, data, q, v, tau))
+            return pin.aba(model, data, q, v, tau)  # the binding returns a new array
         # H_r a = tau - G^T (C_t v_t + g_t + f_t): ABA cannot carry the coupling
         bias = np.array(pin.rnea(model, data, q, v, np.zeros(self._nv_t)))
         if f is not None:
             bias = bias + f
-        M = pin.crba(model, data, q)
-        Hr = self._reduce_matrix(np.triu(M) + np.triu(M, 1).T)
+        Hr = self._reduce_matrix(pin.crba(model, data, q))
         return np.linalg.solve(Hr, tau - self._reduce(bias))
+
+    def forward_dynamics_unchecked(
+        self, q: np.ndarray, v: np.ndarray, tau: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`forward_dynamics` without input validation (the simulator's inner loop).
+
+        ``q`` (``(nq,)``, normalised), ``v``, ``tau`` (``(nv,)``) must be float64 arrays;
+        the result is a new array. A model with mimic joints takes the checked path.
+        """
+        if self._mimic is not None:
+            return self.forward_dynamics(q, v, tau)
+        f = self._friction(v)
+        if f is not None:
+            tau = tau - f
+        return pin.aba(self.pinocchio_model, self.pinocchio_data, q, v, tau)
+
+    def inverse_dynamics_unchecked(
+        self, q: np.ndarray, v: np.ndarray, a: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`inverse_dynamics` without input validation (float64 arrays assumed)."""
+        if self._mimic is not None:
+            return self.inverse_dynamics(q, v, a)
+        tau = pin.rnea(self.pinocchio_model, self.pinocchio_data, q, v, a)
+        f = self._friction(v)
+        return tau if f is None else tau + f
+
+    def mass_matrix_unchecked(self, q: np.ndarray) -> np.ndarray:
+        """:meth:`mass_matrix` without input validation (a float64 ``q`` assumed)."""
+        if self._mimic is not None:
+            return self.mass_matrix(q)
+        return pin.crba(self.pinocchio_model, self.pinocchio_data, q)
 
     def with_parameters(self, pi: Any) -> RobotModel:
         """Independent copy with parameter vector ``pi`` (shape ``(p,)``).

@@ -362,6 +362,26 @@ class PaperArmModel:
         rhs = tau - self.coriolis_matrix(q, v) @ as_vector("v", v, 2)
         return np.linalg.solve(self.mass_matrix(q), rhs)
 
+    def forward_dynamics_unchecked(
+        self, q: np.ndarray, v: np.ndarray, tau: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`forward_dynamics` for float64 ``(2,)`` arrays, not validated.
+
+        The same ``H a = tau - C v`` solved by Cramer's rule, ``det H = a1 a2 - h^2 > 0``
+        (the simulator's inner loop; equal to :meth:`forward_dynamics` to rounding).
+        """
+        q1, q2 = q.tolist()
+        v1, v2 = v.tolist()
+        t1, t2 = tau.tolist()
+        c, s = math.cos(q2 - q1), math.sin(q2 - q1)
+        a1, a2, a3, a4 = self._a.tolist()
+        h = a3 * c + a4 * s
+        hp = -a3 * s + a4 * c
+        r1 = t1 - hp * v2 * v2  # tau - C v, C v = [h' v2^2, -h' v1^2]
+        r2 = t2 + hp * v1 * v1
+        det = a1 * a2 - h * h
+        return np.array([(a2 * r1 - h * r2) / det, (a1 * r2 - h * r1) / det])
+
     # --- configurations -----------------------------------------------------------
     def neutral_configuration(self) -> np.ndarray:
         """``q = [0, 90 deg]``: elbow at a right angle (inside the linkage's range)."""

@@ -134,7 +134,9 @@ class RK4Plant:
     ----------
     model : DynamicsModel
         The true system (its own parameters), ``nq == nv``; its ``forward_dynamics(q, v,
-        tau)`` is called 4 times per RK4 step.
+        tau)`` is called 4 times per RK4 step, or ``forward_dynamics_unchecked`` when it
+        has one (the same without input validation: the plant's state and torques are
+        finite float64 arrays of shape ``(nv,)``, checked after every step).
     rate : float
         Integration rate (Hz): each :meth:`step` of ``dt`` seconds takes
         ``round(rate * dt)`` RK4 steps, which must be an integer.
@@ -204,6 +206,8 @@ class RK4Plant:
                 f"{type(friction).__name__}"
             )
         self.model = model
+        # validation once at the boundary: the state and torques inside are float64 (nv,)
+        self._fd = getattr(model, "forward_dynamics_unchecked", model.forward_dynamics)
         self.rate = rate
         self.friction = friction
         self.max_velocity = max_velocity
@@ -262,7 +266,7 @@ class RK4Plant:
         self, tau: np.ndarray, substeps: int, h: float, t0: float
     ) -> tuple[np.ndarray, np.ndarray]:
         """``substeps`` RK4 steps of ``h`` from time ``t0``; the state is kept (no copy)."""
-        fd = self.model.forward_dynamics
+        fd = self._fd
         friction = self.friction
         if friction is None:
 
