@@ -116,7 +116,7 @@ def test_simulate_drives_a_plant_object_like_the_model():
     ref = simulate(UnitInertia(2), PD([20.0, 20.0], [5.0, 5.0]), traj, 1.0)
     log = simulate(ExactDoubleIntegrator(2), PD([20.0, 20.0], [5.0, 5.0]), traj, 1.0)
     assert np.abs(log.q - ref.q).max() < 1e-13
-    assert np.isnan(log.plant_rate) and ref.plant_rate == 2000.0
+    assert np.isnan(log.plant_rate) and ref.plant_rate == 200.0  # RK4 exact: 1 step
 
 
 def test_simulate_refuses_what_a_plant_object_owns():
@@ -136,3 +136,31 @@ def test_a_plant_object_that_diverges_ends_the_run_with_the_log():
         simulate(NaNAfter(1, 3), Constant([1.0]), traj, 0.1)
     assert info.value.time == pytest.approx(4 * 0.005)
     assert info.value.log.n_samples == 4  # t = 0 .. 0.015 s, all finite
+
+
+def test_default_plant_rate_rule():
+    from regressor_ctrl.simulation.plant import default_plant_rate
+    from regressor_ctrl.trajectories import CartesianCircle, SinusoidTrajectory
+
+    # held torque on unit inertias: RK4 is exact, e(1) = 0, so one step per period
+    traj = QuinticTrajectory([0.0, 0.0], [1.0, -0.5], 1.0)
+    assert default_plant_rate(UnitInertia(2), 200.0, traj, 1.0) == 200.0
+    # a pendulum swinging at 3 Hz: the error constant grows like (omega dt)^4, so the
+    # rule asks for more steps, and for more still under a tighter tolerance
+    swing = SinusoidTrajectory([[1.0]], [[3.0]], offset=[0.0])
+    rates = [default_plant_rate(Pendulum(), 200.0, swing, 2.0, tol=tol)
+             for tol in (1e-6, 1e-9, 1e-12)]  # fmt: skip
+    assert rates[0] < rates[1] < rates[2] <= 16 * 200.0
+    assert all(r % 200.0 == 0 for r in rates)
+    # no joint-space desired state: the former default
+    circle = CartesianCircle([0.5, 0.0, 0.0], 0.1, 1.0, "tip")
+    assert default_plant_rate(Pendulum(), 200.0, circle, 1.0) == 2000.0
+
+
+def test_simulate_uses_the_rule_by_default():
+    from regressor_ctrl.simulation.plant import default_plant_rate
+    from regressor_ctrl.trajectories import SinusoidTrajectory
+
+    swing = SinusoidTrajectory([[1.0]], [[3.0]], offset=[0.0])
+    log = simulate(Pendulum(), PD([50.0], [5.0]), swing, 0.2)
+    assert log.plant_rate == default_plant_rate(Pendulum(), 200.0, swing, 0.2) > 200.0

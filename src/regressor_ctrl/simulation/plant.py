@@ -40,7 +40,7 @@ from .._validation import as_vector
 from ..exceptions import InvalidInputError, ModelError, SimulationDivergedError
 from .integrator import rk4_step
 
-__all__ = ["Friction", "Plant", "RK4Plant"]
+__all__ = ["Friction", "Plant", "RK4Plant", "default_plant_rate"]
 
 
 @runtime_checkable
@@ -305,3 +305,151 @@ class RK4Plant:
                     )
         self._q, self._v = q, v
         return q, v
+
+
+#: Position error (rad) the default plant rate aims at over a whole run, and the safety
+#: factor between it and the step-doubling probe's bound (see :func:`default_plant_rate`).
+PLANT_RATE_TOLERANCE = 1e-9
+PROBE_SAFETY_FACTOR = 30.0
+#: Largest number of RK4 steps per control period the default rule picks.
+MAX_SUBSTEPS = 16
+_N_PROBES = 8
+
+
+def _torque_along(model: Any, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """Inverse dynamics ``H a + C v + g`` of ``model`` (N.m), its own or from the regressor."""
+    inverse = getattr(model, "inverse_dynamics", None)
+    if inverse is not None:
+        return np.asarray(inverse(q, v, a), dtype=np.float64)
+    return np.asarray(model.regressor(q, v, v, a), dtype=np.float64) @ np.asarray(
+        model.parameters, dtype=np.float64
+    )
+
+
+def default_plant_rate(
+    model: Any,
+    control_rate: float,
+    trajectory: Any,
+    duration: float,
+    *,
+    friction: Any = None,
+    tol: float = PLANT_RATE_TOLERANCE,
+) -> float:
+    r"""Return the integration rate :func:`~regressor_ctrl.simulation.simulate` defaults to.
+
+    **Accuracy rule** (step doubling at start-up). At ``K = min(8, N)`` instants ``t_i``
+    spread over the run (``N`` control periods of ``dt``), start from the desired state
+    ``(q_d(t_i), v_d(t_i))`` and hold the torque that makes the model follow the desired
+    motion, ``tau_i = H a_d + C v_d + g`` (plus the plant friction). Integrating one
+    period with ``m`` and with ``2m`` RK4 steps gives the error estimate of the ``m``-step
+    result (Richardson, RK4 is 4th order):
+
+    .. math::  e(m) = \tfrac{16}{15} \max_i \big(|q_m - q_{2m}|_\infty
+               + dt\,|v_m - v_{2m}|_\infty\big)
+
+    The rule takes the smallest ``m`` (at most :data:`MAX_SUBSTEPS` = 16) with
+    ``e(m) <= tol / (30 N)``: the errors of the ``N`` periods add up to ``tol / 30``
+    (default :data:`PLANT_RATE_TOLERANCE` = 1e-9 rad). ``m`` is predicted from ``e(1) ~ C``
+    and ``e(m) ~ C / m^4``, then checked and raised until it passes. The rate is
+    ``m * control_rate``.
+
+    The probe follows the desired motion, not the closed loop, whose feedback, friction
+    near zero speed and sensor noise amplify integration errors: the safety factor 30
+    (:data:`PROBE_SAFETY_FACTOR`) is calibrated on the case study, where the closed loop
+    differed from a converged run (plant at 8 kHz) by 17 to 30 times the probe's bound
+    (1.7e-8 rad at 600 Hz, 5e-9 at 800 Hz). Measured with the rule: the MIT-arm case
+    study (200 Hz control) gets 1 kHz, 1.9e-9 rad from the converged run (2 kHz:
+    1.1e-10); the Panda payload run at 1 kHz control gets 2 kHz, 5e-13 rad from 10 kHz.
+    Feedback gains stiff enough to matter at the plant's own time scale (``K_D / H`` near
+    ``1 / dt``) need a higher ``plant_rate`` given explicitly. A Cartesian trajectory (no
+    joint-space desired state) or a model without inverse dynamics or regressor gets the
+    former default, ``10 * control_rate``.
+
+    Parameters
+    ----------
+    model : DynamicsModel
+        The plant's model.
+    control_rate : float
+        Control rate (Hz).
+    trajectory : Trajectory
+        The joint-space desired motion (a Cartesian one: see above).
+    duration : float
+        Simulated time (s).
+    friction : callable, optional
+        The plant friction ``friction(v) -> tau`` (N.m).
+    tol : float
+        Position error allowed over the run (rad).
+
+    Returns
+    -------
+    float
+        ``m * control_rate`` (Hz).
+    """
+    dt = 1.0 / control_rate
+    n_periods = max(1, math.floor(duration * control_rate * (1.0 + 1e-9)))
+    nv = int(model.nv)
+    joint_space = not isinstance(getattr(trajectory, "frame", None), str)
+    if not joint_space or not (
+        hasattr(model, "inverse_dynamics") or hasattr(model, "regressor")
+    ):
+        return 10.0 * control_rate
+    fd = getattr(model, "forward_dynamics_unchecked", model.forward_dynamics)
+    probes = []
+    n_probes = min(_N_PROBES, n_periods)
+    try:
+        for i in range(n_probes):
+            t_i = i * n_periods * dt / n_probes
+            qd, vd, ad = (np.array(x, dtype=np.float64) for x in trajectory(t_i))
+            if not qd.shape == vd.shape == ad.shape == (nv,):
+                return 10.0 * control_rate  # the loop's set-up reports the shapes
+            tau = _torque_along(model, qd, vd, ad)
+            if friction is not None:
+                tau = tau + friction(vd)
+            probes.append((qd, vd, tau))
+    except (TypeError, ValueError, ModelError):  # the loop's set-up reports bad trajectories
+        return 10.0 * control_rate
+    limit = tol / PROBE_SAFETY_FACTOR / n_periods
+    cache: dict[int, list[tuple[np.ndarray, np.ndarray]]] = {}
+
+    def run(m: int) -> list[tuple[np.ndarray, np.ndarray]]:
+        if m not in cache:
+            out = []
+            for q, v, tau in probes:
+                if friction is None:
+
+                    def f(qs, vs, tau=tau):
+                        return fd(qs, vs, tau)
+                else:
+
+                    def f(qs, vs, tau=tau):
+                        return fd(qs, vs, tau - friction(vs))
+
+                h = dt / m
+                with np.errstate(all="ignore"):
+                    for _ in range(m):
+                        q, v = rk4_step(f, q, v, h)
+                out.append((q, v))
+            cache[m] = out
+        return cache[m]
+
+    def error(m: int) -> float:
+        worst = 0.0
+        for (q1, v1), (q2, v2) in zip(run(m), run(2 * m), strict=True):
+            e = float(np.abs(q1 - q2).max() + dt * np.abs(v1 - v2).max())
+            worst = max(worst, e if math.isfinite(e) else math.inf)
+        return 16.0 / 15.0 * worst
+
+    try:
+        e1 = error(1)
+        if e1 <= limit:
+            return control_rate
+        m = (
+            2
+            if not math.isfinite(e1)
+            else min(MAX_SUBSTEPS, max(2, math.ceil((e1 / limit) ** 0.25)))
+        )
+        while m < MAX_SUBSTEPS and not error(m) <= limit:
+            m = min(MAX_SUBSTEPS, m + max(1, m // 4))
+    except (ModelError, np.linalg.LinAlgError, InvalidInputError):
+        return 10.0 * control_rate  # e.g. a desired state a closed chain cannot reach
+    return m * control_rate

@@ -57,7 +57,7 @@ from ..exceptions import (
 from ..loop import ControlLoop, SafetyLimits
 from .imperfections import Imperfections
 from .log import SimulationLog
-from .plant import Friction, Plant, RK4Plant, steps_per_period
+from .plant import Friction, Plant, RK4Plant, default_plant_rate, steps_per_period
 from .units import linear_coordinates
 
 if TYPE_CHECKING:  # annotations only
@@ -78,6 +78,8 @@ def _describe(obj: Any) -> str:
 
 def _build_plant(
     plant: Any,
+    trajectory: Any,
+    duration: float,
     dynamics: str,
     control_rate: float,
     plant_rate: float | None,
@@ -124,7 +126,10 @@ def _build_plant(
                 "dynamics='reduced' for other models"
             )
         plant = make_plant()
-    rate = 10.0 * control_rate if plant_rate is None else _positive("plant_rate", plant_rate)
+    if plant_rate is None:
+        rate = default_plant_rate(plant, control_rate, trajectory, duration, friction=friction)
+    else:
+        rate = _positive("plant_rate", plant_rate)
     steps_per_period(1.0 / control_rate, rate)  # the rate check, before anything runs
     rk4 = RK4Plant(plant, rate, friction=friction, max_velocity=max_velocity)
     return rk4, plant, rate
@@ -213,7 +218,11 @@ def simulate(
         Controller rate (Hz); default 200 (the paper's).
     plant_rate : float, optional
         Integration rate of the built-in plant (Hz), an integer multiple of
-        ``control_rate``; default ``10 * control_rate``. Not for a :class:`Plant` object.
+        ``control_rate``. Default: chosen at start-up by the accuracy rule of
+        :func:`~regressor_ctrl.simulation.plant.default_plant_rate` (step doubling along
+        the desired motion, the smallest rate keeping the integration error of the run
+        under 1e-9 rad, at most 16x the control rate; 10x for a Cartesian trajectory).
+        Not for a :class:`Plant` object.
     imperfections : Imperfections, optional
         Actuator, friction and sensor imperfections; default none (ideal). Friction acts
         inside the plant: with a :class:`Plant` object give it to the plant instead.
@@ -284,20 +293,20 @@ def simulate(
         raise InvalidInputError(
             f"imperfections must be an Imperfections instance, got {type(imp).__name__}"
         )
-    nv = int(plant.nv)
-    res = imp.resolve(nv)
-    stepped, model, rate = _build_plant(
-        plant, dynamics, control_rate, plant_rate, Friction.from_imperfections(imp, nv),
-        max_velocity,
-    )  # fmt: skip
     if n_periods < 1:
         raise InvalidInputError(
             f"duration ({duration:g} s) is shorter than one control period ({dt:g} s)"
         )
+    nv = int(plant.nv)
+    res = imp.resolve(nv)
+    loop = ControlLoop(controller, trajectory, nv=nv, safety=safety, period=dt)
+    friction = Friction.from_imperfections(imp, nv)
+    stepped, model, rate = _build_plant(
+        plant, trajectory, duration, dynamics, control_rate, plant_rate, friction, max_velocity
+    )
     n_rows = n_periods + 1
 
     # --- the loop (controller side) and the trajectory --------------------------------
-    loop = ControlLoop(controller, trajectory, nv=nv, safety=safety, period=dt)
     frame = loop.traj_hooks.frame
     cartesian = frame is not None
     if cartesian:
