@@ -18,7 +18,7 @@ from closed_chain_cases import (
 )
 from regressor_ctrl.closed_chain import ClosedChainModel, ConstraintDynamicsPlant
 from regressor_ctrl.dynamics import RobotModel
-from regressor_ctrl.exceptions import InvalidInputError, ShapeError
+from regressor_ctrl.exceptions import InvalidInputError, ModelError, ShapeError
 from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 from regressor_ctrl.protocol import DynamicsModel, KinematicModel
 
@@ -209,6 +209,10 @@ def test_unchecked_forward_dynamics_equal_the_checked_ones(name):
         tau = model.inverse_dynamics(q, v, a)
         assert np.array_equal(model.forward_dynamics_unchecked(q, v, tau),
                               model.forward_dynamics(q, v, tau))  # fmt: skip
+        if model.reduction.mimic:  # constraintDynamics cannot couple mimic joints
+            with pytest.raises(ModelError, match="mimic"):
+                plant.forward_dynamics_unchecked(q, v, tau)
+            continue
         assert np.array_equal(plant.forward_dynamics_unchecked(q, v, tau),
                               plant.forward_dynamics(q, v, tau))  # fmt: skip
 

@@ -70,8 +70,11 @@ class CaseStudyConfig:
         Length of each run (s).
     control_rate : float
         Controller rate (Hz).
-    plant_rate : float
-        Integration rate of the plant (Hz), a multiple of ``control_rate``.
+    plant_rate : float or None
+        Integration rate of the plant (Hz), a multiple of ``control_rate``; ``None``
+        (default): the simulator's accuracy rule
+        (:func:`regressor_ctrl.simulation.plant.default_plant_rate`), which picks 1 kHz
+        here (5 RK4 steps per 200 Hz period; 1.9e-9 rad from a converged run).
     kp, kd : PD gains (N.m/rad, N.m.s/rad).
     Lambda, adaptive_kd, Gamma : adaptive gains: ``Lambda`` per joint (1/s), ``K_D``
         (N.m.s/rad), the scalar adaptation gain ``Gamma`` (``Gamma I``).
@@ -102,7 +105,7 @@ class CaseStudyConfig:
     motion_time: float = 0.5
     duration: float = 1.0
     control_rate: float = 200.0
-    plant_rate: float = 2000.0
+    plant_rate: float | None = None
     kp: tuple[float, float] = (40.0, 30.0)
     kd: float = 2.0
     Lambda: tuple[float, float] = (20.0, 15.0)
@@ -123,6 +126,8 @@ class CaseStudyConfig:
             )
         scalars = ("motion_time", "duration", "control_rate", "plant_rate", "Gamma", "kd")
         for name in (*scalars, "adaptive_kd"):
+            if name == "plant_rate" and self.plant_rate is None:
+                continue  # the simulator's accuracy rule
             as_scalar(name, getattr(self, name), positive=True)
         as_scalar("load_mass", self.load_mass, non_negative=True)
         if self.duration < self.motion_time:

@@ -110,6 +110,14 @@ class CaseStudyResults:
     plant: str
     wall_time: float = 0.0
 
+    @property
+    def plant_rate_used(self) -> float:
+        """The plant's integration rate of the runs (Hz): the config's, or the rule's."""
+        if self.config.plant == "mujoco" or self.config.plant_rate is not None:
+            return float(_plant_rate(self.config))
+        run = next(iter(next(iter(self.runs.values())).values()))
+        return float(run.log.plant_rate)
+
     def __getitem__(self, key: str) -> dict[str, RunResult]:
         return self.runs[key]
 
@@ -195,7 +203,7 @@ class CaseStudyResults:
                 "motion_time_s": c.motion_time,
                 "duration_s": c.duration,
                 "control_rate_hz": c.control_rate,
-                "plant_rate_hz": _plant_rate(c),
+                "plant_rate_hz": self.plant_rate_used,
                 "frictionloss_nm": c.frictionloss,
                 "pd": {"kp": list(c.kp), "kd": c.kd},
                 "computed_torque": {
@@ -306,7 +314,7 @@ class CaseStudyResults:
 
 
 def _plant_rate(config: CaseStudyConfig) -> float:
-    """Integration rate (Hz): the config's, or MuJoCo's own for the MuJoCo plant."""
+    """Integration rate (Hz): the config's (not None), or MuJoCo's own for its plant."""
     if config.plant == "mujoco":
         from ..simulation.mujoco_plant import DEFAULT_TIMESTEP
 

@@ -433,13 +433,6 @@ class ClosedChainModel:
         """
         if not mu > 0:
             raise InvalidInputError(f"mu must be positive (1e-8..1e-6), got {mu!r}")
-        if self.reduction.mimic:
-            raise ModelError(
-                f"{self.name!r} couples mimic joints "
-                f"({', '.join(m.follower for m in self.reduction.mimic)}), which "
-                "Pinocchio's constraintDynamics cannot express; simulate it with "
-                "dynamics='reduced'"
-            )
         q, v, tau = self._v("q", q), self._v("v", v), self._v("tau", tau)
         settings = pin.ProximalSettings(1e-12, float(mu), int(max_iter))
         return self._constraint_fd(q, v, tau, settings, return_tree)
@@ -448,6 +441,13 @@ class ClosedChainModel:
         self, q: np.ndarray, v: np.ndarray, tau: np.ndarray, settings: Any, return_tree: bool
     ) -> np.ndarray:
         """:meth:`constraint_forward_dynamics` for validated float64 ``(k,)`` arrays."""
+        if self.reduction.mimic:
+            raise ModelError(
+                f"{self.name!r} couples mimic joints "
+                f"({', '.join(m.follower for m in self.reduction.mimic)}), which "
+                "Pinocchio's constraintDynamics cannot express; simulate it with "
+                "dynamics='reduced'"
+            )
         kin = self.reduction.solve_unchecked(q)
         pm, data, cmodels, cdatas = self._constraint_setup()
         vt = kin.G @ v
