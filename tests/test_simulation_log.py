@@ -103,7 +103,7 @@ def test_save_load_round_trip(tmp_path):
         np.testing.assert_array_equal(getattr(back, name), getattr(log, name), err_msg=name)
     assert back.x is None and back.frame is None
     assert back.parameter_names == log.parameter_names == ["a1", "a2", "a3"]
-    assert back.control_rate == 200.0 and back.plant_rate == 2000.0
+    assert back.control_rate == 200.0 and back.plant_rate == log.plant_rate  # (the rule's)
     assert back.metadata == log.metadata
     np.testing.assert_array_equal(
         back.extras["time_scale_rate"], log.extras["time_scale_rate"]

@@ -9,6 +9,7 @@ from regressor_ctrl.exceptions import (
 )
 from regressor_ctrl.models import PaperArmModel
 from regressor_ctrl.simulation import simulate
+from regressor_ctrl.simulation.plant import default_plant_rate
 from regressor_ctrl.trajectories import (
     CartesianCircle,
     QuinticTrajectory,
@@ -47,7 +48,9 @@ def test_log_rows_are_the_control_instants():
     log = simulate(PaperArmModel(), PD([40, 30], [2, 2]), traj, 1.0, control_rate=200.0)
     assert log.n_samples == 201
     np.testing.assert_allclose(log.t, np.arange(201) / 200.0, rtol=0, atol=1e-15)
-    assert log.control_rate == 200.0 and log.plant_rate == 2000.0
+    # the default plant rate is the accuracy rule's (measured: 5 RK4 steps per period)
+    assert log.control_rate == 200.0 and log.plant_rate == 1000.0
+    assert log.plant_rate == default_plant_rate(PaperArmModel(), 200.0, traj, 1.0)
     # starts on the trajectory by default
     np.testing.assert_array_equal(log.q[0], Q_S)
     np.testing.assert_array_equal(log.v[0], 0.0)
@@ -163,7 +166,9 @@ def test_divergence_stops_with_time_and_joint():
     assert "joint(s) [0]" in str(err) and "max_velocity" in str(err)
     # the log up to the last control instant before it is attached, finite
     log = err.log.check()
-    assert log.t[-1] <= err.time < log.t[-1] + 1 / 200
+    # (unit inertias under a held torque: the rule takes one RK4 step per period, so the
+    # failing step ends at the next control instant)
+    assert log.t[-1] < err.time <= log.t[-1] + 1 / 200
     assert np.abs(log.v[-1, 0]) < 1e3
 
 

@@ -259,7 +259,8 @@ def build_parser() -> argparse.ArgumentParser:
         type=_positive_float,
         default=None,
         metavar="HZ",
-        help="integration rate, a multiple of the control rate (default 10x, the library's)",
+        help="integration rate, a multiple of the control rate (default: the library's "
+        "accuracy rule, at most 16x)",
     )
     sim.add_argument(
         "--plant",
