@@ -4,9 +4,9 @@ For each chain (links of 0.3 m alternating between z and y axes, 1 kg each, writ
 URDF here): ``RobotModel.regressor`` (us), one raw ``computeJointTorqueRegressor`` call
 (us), the adaptive controller's step adapting all ``10 N`` parameters (us), and the
 simulated seconds per wall-clock second of a 0.5 s adaptive run (1 kHz control, the
-default plant rate, a small sinusoid around a bent posture). Times are medians over 7
-interleaved rounds of the mean over many calls (the machine is shared: the ratios
-between columns are what carries over).
+default plant rate, a small sinusoid around a bent posture). Times are the best of 30
+interleaved rounds of about 1 ms of calls each (the machine is shared: the minimum is the
+least disturbed, and the ratios between columns are what carries over).
 
 Run: ``PYTHONPATH=src python benchmarks/scaling.py``
 """
@@ -44,22 +44,25 @@ def chain_urdf(n: int) -> str:
     return f'<robot name="chain{n}">{"".join(links)}{"".join(joints)}</robot>'
 
 
-def interleaved(fns: dict, number: int, rounds: int = 7) -> dict:
-    """Median per-call time (us) of each function over rounds that time them all in turn.
+def interleaved(fns: dict, rounds: int = 30) -> dict:
+    """Best per-call time (us) of each function over rounds that time them all in turn.
 
-    A load change on the shared machine hits every function of a round alike; the ratios
-    reported are medians of the per-round ratios.
+    Each timing covers about 1 ms of calls, short enough to run within one time slice of
+    a shared machine; the minimum over the rounds is the least disturbed. The ratios are
+    those of the minima.
     """
-    times: dict = {k: [] for k in fns}
-    for fn in fns.values():
+    number = {}
+    for k, fn in fns.items():
         fn()
+        once = timeit.timeit(fn, number=3) / 3
+        number[k] = max(3, int(1e-3 / max(once, 1e-7)))
+    times: dict = {k: [] for k in fns}
     for _ in range(rounds):
         for k, fn in fns.items():
-            times[k].append(timeit.timeit(fn, number=number) / number * 1e6)
-    out = {k: float(np.median(t)) for k, t in times.items()}
-    t_reg = np.asarray(times["regressor"])
-    out["regressor/raw"] = float(np.median(t_reg / np.asarray(times["raw"])))
-    out["step/regressor"] = float(np.median(np.asarray(times["step"]) / t_reg))
+            times[k].append(timeit.timeit(fn, number=number[k]) / number[k] * 1e6)
+    out = {k: float(np.min(t)) for k, t in times.items()}
+    out["regressor/raw"] = out["regressor"] / out["raw"]
+    out["step/regressor"] = out["step"] / out["regressor"]
     return out
 
 
@@ -72,7 +75,6 @@ def main() -> None:
         q0 = np.where(np.arange(n) % 2 == 1, 0.3, 0.0)
         v, vr, ar = rng.normal(scale=0.3, size=(3, n))
         pm, pd = model.pinocchio_model, model.pinocchio_model.createData()
-        number = max(100, 2000 // n)
         ctrl = rc.AdaptiveController(model, Lambda=10.0, Kd=5.0, Gamma=0.01)
         clock = [0.0]
 
@@ -87,7 +89,6 @@ def main() -> None:
                 "raw": lambda: jtr(pm, pd, q0, v, ar),  # noqa: B023
                 "step": step,
             },
-            number,
         )
         traj = rc.SinusoidTrajectory(np.full((n, 1), 0.1), np.full((n, 1), 0.5), offset=q0)
         sim = rc.AdaptiveController(model, Lambda=10.0, Kd=5.0, Gamma=0.01)
