@@ -52,7 +52,8 @@ def _arrays(log) -> dict[str, np.ndarray]:
 
 
 def case_study(plant: str) -> dict[str, dict[str, np.ndarray]]:
-    results = run_case_study(CaseStudyConfig(plant=plant))
+    # the 0.1.0 default plant rate, explicit: like with like across the default-rate change
+    results = run_case_study(CaseStudyConfig(plant=plant, plant_rate=2000.0))
     return {
         f"case_study_{plant}_{scenario}_{name}": _arrays(run.log)
         for scenario, runs in results.runs.items()

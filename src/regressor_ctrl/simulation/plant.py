@@ -97,8 +97,21 @@ class Friction:
             return None
         return cls(res.viscous, res.coulomb, res.coulomb_velocity)
 
+    def __post_init__(self) -> None:
+        # For a few joints Python floats beat numpy's per-call overhead (the RK4 plant
+        # calls this 4 times per step): precomputed coefficient lists.
+        vis, cou = self.viscous, self.coulomb
+        small = vis is not None and cou is not None and vis.size <= 4
+        lists = (vis.tolist(), cou.tolist()) if small else None  # type: ignore[union-attr]
+        object.__setattr__(self, "_lists", lists)
+
     def __call__(self, v: np.ndarray) -> np.ndarray:
         """Friction torque opposing the motion (N.m), shape ``(nv,)``."""
+        lists = self._lists
+        if lists is not None:
+            inv, tanh = 1.0 / self.coulomb_velocity, math.tanh
+            pairs = zip(*lists, v.tolist(), strict=True)
+            return np.array([fv * x + fc * tanh(x * inv) for fv, fc, x in pairs])
         out = 0.0 if self.viscous is None else self.viscous * v
         if self.coulomb is not None:
             out = out + self.coulomb * np.tanh(v * (1.0 / self.coulomb_velocity))
@@ -267,22 +280,28 @@ class RK4Plant:
     ) -> tuple[np.ndarray, np.ndarray]:
         """``substeps`` RK4 steps of ``h`` from time ``t0``; the state is kept (no copy)."""
         fd = self._fd
-        friction = self.friction
-        if friction is None:
-
-            def f(qs: np.ndarray, vs: np.ndarray) -> np.ndarray:
-                return fd(qs, vs, tau)
-        else:
-
-            def f(qs: np.ndarray, vs: np.ndarray) -> np.ndarray:
-                return fd(qs, vs, tau - friction(vs))
-
+        fr = self.friction
         q, v = self._q, self._v
         vmax2, nv = self._vmax2, self._nv
+        # rk4_step inlined (the same operations in the same order, so the same bits: the
+        # tests check it), its step-size factors computed once per period
+        h2 = 0.5 * h
+        h22, hh2, h6, hs = h2 * h2, h * h2, h * h / 6.0, h / 6.0
         with np.errstate(over="ignore", invalid="ignore"):  # the state is checked below
             for j in range(substeps):
                 try:
-                    q, v = rk4_step(f, q, v, h)
+                    a1 = fd(q, v, tau if fr is None else tau - fr(v))
+                    hv2 = h2 * v
+                    q_mid = q + hv2
+                    v2 = v + h2 * a1
+                    a2 = fd(q_mid, v2, tau if fr is None else tau - fr(v2))
+                    v3 = v + h2 * a2
+                    a3 = fd(q_mid + h22 * a1, v3, tau if fr is None else tau - fr(v3))
+                    q_full = q_mid + hv2
+                    v4 = v + h * a3
+                    a4 = fd(q_full + hh2 * a2, v4, tau if fr is None else tau - fr(v4))
+                    s23 = a2 + a3
+                    q, v = q_full + h6 * (a1 + s23), v + hs * (a1 + a4 + 2.0 * s23)
                 except (ModelError, np.linalg.LinAlgError) as exc:
                     # e.g. a closed chain driven out of its range, a singular inertia
                     raise SimulationDivergedError(
