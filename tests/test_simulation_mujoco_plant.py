@@ -277,7 +277,10 @@ def adaptive_run(model, plant, q0, duration=2.0):
     # adaptation rates capped at 2 Lambda along the trajectory (light distal links)
     Gamma = rc.control.rate_limited_gamma(param, traj, Kd, np.linspace(0.0, duration, 41))
     controller = rc.AdaptiveController(param, Lambda=10.0, Kd=Kd, Gamma=Gamma)
-    return rc.simulate(plant, controller, traj, duration, control_rate=1000.0)
+    # the built-in plant at MuJoCo's 10 kHz (explicit: its default rate is the accuracy
+    # rule's, 2-4 kHz here), so that both integrate with the same step
+    rate = None if isinstance(plant, MujocoPlant) else 1e4
+    return rc.simulate(plant, controller, traj, duration, control_rate=1000.0, plant_rate=rate)
 
 
 @pytest.mark.parametrize("name", sorted(MATCHED_ROBOTS))
