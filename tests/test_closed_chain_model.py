@@ -376,7 +376,7 @@ def test_bad_shapes_and_parameters_raise():
     q = model.neutral_configuration()
     with pytest.raises(ShapeError, match=r"v must have shape \(2,\)"):
         model.regressor(q, np.zeros(3), np.zeros(2), np.zeros(2))
-    with pytest.raises(InvalidInputError, match="mu must be positive"):
+    with pytest.raises(InvalidInputError, match="mu must be a positive"):
         model.constraint_forward_dynamics(q, np.zeros(2), np.zeros(2), mu=0.0)
     with pytest.raises(InvalidInputError, match="needs q"):
         model.friction(np.zeros(2))
@@ -470,7 +470,7 @@ def test_constraint_plant_delegates_and_follows_new_parameters():
     assert not np.allclose(
         heavier.forward_dynamics(q, v, tau), plant.forward_dynamics(q, v, tau)
     )
-    with pytest.raises(InvalidInputError, match="mu must be positive"):
+    with pytest.raises(InvalidInputError, match="mu must be a positive"):
         model.constraint_plant(mu=-1.0)
 
 

@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .._validation import as_vector, bounded_limits
+from .._validation import as_scalar, as_vector, bounded_limits
 from ..dynamics.mimic import MimicJoint
 from ..exceptions import InvalidInputError, ModelError
 from .closure import LoopClosure
@@ -431,8 +431,7 @@ class ClosedChainModel:
         numpy.ndarray
             ``a`` (shape ``(k,)``) or ``at`` (shape ``(n,)``).
         """
-        if not mu > 0:
-            raise InvalidInputError(f"mu must be positive (1e-8..1e-6), got {mu!r}")
+        mu = as_scalar("mu", mu, positive=True)  # typically 1e-8..1e-6
         q, v, tau = self._v("q", q), self._v("v", v), self._v("tau", tau)
         settings = pin.ProximalSettings(1e-12, float(mu), int(max_iter))
         return self._constraint_fd(q, v, tau, settings, return_tree)
@@ -563,8 +562,7 @@ class ConstraintDynamicsPlant:
     """
 
     def __init__(self, model: ClosedChainModel, *, mu: float = 1e-8) -> None:
-        if not mu > 0:
-            raise InvalidInputError(f"mu must be positive (1e-8..1e-6), got {mu!r}")
+        mu = as_scalar("mu", mu, positive=True)  # typically 1e-8..1e-6
         self.model = model
         self.mu = float(mu)
         self._settings: Any = None

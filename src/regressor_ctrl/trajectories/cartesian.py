@@ -20,7 +20,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_vector
+from .._validation import as_scalar, as_vector
 from ..exceptions import InvalidInputError, ShapeError
 from .base import Trajectory, TrajectoryBase
 from .quintic import QuinticTrajectory
@@ -249,9 +249,7 @@ class CartesianCircle(CartesianTrajectory):
         t0: float = 0.0,
     ) -> None:
         c = _point("center", center)
-        r = float(radius)
-        if not (np.isfinite(r) and r > 0):
-            raise InvalidInputError(f"radius must be positive (m), got {radius!r}")
+        r = as_scalar("radius", radius, positive=True)  # m
         n = _point("normal", normal)
         nn = float(np.linalg.norm(n))
         if nn == 0:

@@ -23,8 +23,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_vector
-from ..exceptions import InvalidInputError
+from .._validation import as_scalar, as_vector
 from .base import TrajectoryBase, _time
 
 __all__ = ["QuinticTrajectory", "quintic_coefficients"]
@@ -112,11 +111,7 @@ class QuinticTrajectory(TrajectoryBase):
         dim = qs.size
         self.q_start = as_vector("q_start", qs, dim).copy()
         self.q_end = as_vector("q_end", q_end, dim).copy()
-        T = float(duration)
-        if not (np.isfinite(T) and T > 0):
-            raise InvalidInputError(
-                f"duration must be a positive number of seconds, got {duration!r}"
-            )
+        T = as_scalar("duration", duration, positive=True)  # s
         self.duration = T
         self.t0 = _time(t0)
         zeros = np.zeros(dim)

@@ -21,6 +21,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._validation import as_broadcast
 from ..exceptions import InvalidInputError, ShapeError
 from .base import Trajectory, TrajectoryBase, _time
 from .quintic import QuinticTrajectory
@@ -72,8 +73,7 @@ class MultiSegment(TrajectoryBase):
                 f"MultiSegment: {len(segs)} segments but {durs.size} durations; give one "
                 "duration per segment"
             )
-        if not np.all(np.isfinite(durs) & (durs > 0)):
-            raise InvalidInputError(f"segment durations must be positive (s), got {durs}")
+        durs = as_broadcast("segment durations", durs, durs.size, positive=True)  # s
         dim = int(segs[0].dim)
         for k, seg in enumerate(segs):
             if int(seg.dim) != dim:
@@ -155,8 +155,7 @@ class MultiSegment(TrajectoryBase):
             raise InvalidInputError(
                 f"{n} waypoints need {n - 1} leg durations, got {durs.size}"
             )
-        if not np.all(np.isfinite(durs) & (durs > 0)):
-            raise InvalidInputError(f"leg durations must be positive (s), got {durs}")
+        durs = as_broadcast("leg durations", durs, durs.size, positive=True)  # s
         if isinstance(via_velocities, str):
             if via_velocities == "zero":
                 V = np.zeros_like(W)

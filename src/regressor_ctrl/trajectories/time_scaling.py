@@ -50,6 +50,7 @@ from bisect import bisect_right
 
 import numpy as np
 
+from .._validation import as_broadcast, as_scalar
 from ..exceptions import InvalidInputError, ShapeError
 from .base import Trajectory, TrajectoryBase, _time
 from .cartesian import is_cartesian
@@ -101,13 +102,7 @@ class TimeScaledTrajectory(TrajectoryBase):
             #: frame of a Cartesian base trajectory (so the simulator treats this one alike)
             self.frame = base.frame  # type: ignore[attr-defined]
         self._power_test = not is_cartesian(base)
-        lim = np.atleast_1d(np.asarray(torque_limit, dtype=np.float64))
-        if lim.ndim != 1:
-            raise ShapeError("torque_limit", ("n_joints",), lim.shape)
-        if not np.all(np.isfinite(lim) & (lim > 0)):
-            raise InvalidInputError(
-                f"torque_limit must be positive (N.m), got {torque_limit!r}"
-            )
+        lim = as_broadcast("torque_limit", torque_limit, None, positive=True)  # N.m
         self.torque_limit = lim
         self._inv_limit = 1.0 / lim
         if not 0.0 < threshold < 1.0:
@@ -115,8 +110,7 @@ class TimeScaledTrajectory(TrajectoryBase):
         if not 0.0 < min_rate <= 1.0:
             raise InvalidInputError(f"min_rate must be in (0, 1], got {min_rate!r}")
         for name, val in (("rate_slope", rate_slope), ("recovery_time", recovery_time)):
-            if not (np.isfinite(val) and val > 0):
-                raise InvalidInputError(f"{name} must be positive, got {val!r}")
+            as_scalar(name, val, positive=True)
         self.threshold = float(threshold)
         self.min_rate = float(min_rate)
         self.rate_slope = float(rate_slope)
