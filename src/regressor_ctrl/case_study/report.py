@@ -319,6 +319,7 @@ def _plant_rate(config: CaseStudyConfig) -> float:
         from ..simulation.mujoco_plant import DEFAULT_TIMESTEP
 
         return 1.0 / DEFAULT_TIMESTEP
+    assert config.plant_rate is not None  # the caller (plant_rate_used) checked it
     return config.plant_rate
 
 

@@ -104,9 +104,9 @@ def _inverse_if_well_conditioned(A: np.ndarray, scale: float) -> np.ndarray | No
         det = a * d - b * c
         if det == 0.0:
             return None
-        inv = [[d / det, -b / det], [-c / det, a / det]]
-        norm_inv = max(abs(inv[0][0]) + abs(inv[1][0]), abs(inv[0][1]) + abs(inv[1][1]))
-        return np.array(inv) if scale * norm_inv < _COND_FIXED else None
+        rows = [[d / det, -b / det], [-c / det, a / det]]
+        norm_inv = max(abs(rows[0][0]) + abs(rows[1][0]), abs(rows[0][1]) + abs(rows[1][1]))
+        return np.array(rows) if scale * norm_inv < _COND_FIXED else None
     if n == 1:
         a = float(A[0, 0])
         return np.array([[1.0 / a]]) if a != 0.0 and scale / abs(a) < _COND_FIXED else None

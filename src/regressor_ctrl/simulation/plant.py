@@ -107,7 +107,7 @@ class Friction:
 
     def __call__(self, v: np.ndarray) -> np.ndarray:
         """Friction torque opposing the motion (N.m), shape ``(nv,)``."""
-        lists = self._lists
+        lists = self._lists  # type: ignore[attr-defined]  # set in __post_init__
         if lists is not None:
             inv, tanh = 1.0 / self.coulomb_velocity, math.tanh
             pairs = zip(*lists, v.tolist(), strict=True)
