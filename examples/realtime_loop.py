@@ -32,6 +32,7 @@ robot's missed deadlines, the fault and the arm's speed before and after it.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import socket
 import struct
@@ -126,6 +127,21 @@ def serve_plant(port: int, duration: float, rate: float, fault: str, fault_at: f
     sock.close()
 
 
+def _receive(sock: socket.socket, size: int) -> bytes:
+    """Next datagram, skipping the errors of commands sent after the robot closed its socket.
+
+    On a connected UDP socket a datagram that reached no socket (the robot stopped while
+    a late command was in flight) comes back as ``ConnectionRefusedError`` on a later
+    call; the datagrams the robot sent before closing (its STOP and its report) are still
+    queued, so reading goes on.
+    """
+    while True:
+        try:
+            return sock.recv(size)
+        except ConnectionRefusedError:
+            continue
+
+
 # --- the controller process ----------------------------------------------------------------
 def run(duration: float, rate: float, fault: str, fault_at: float, max_age: float) -> dict:
     """Start the robot process, serve its measurements, return the statistics."""
@@ -156,12 +172,12 @@ def run(duration: float, rate: float, fault: str, fault_at: float, max_age: floa
         sock.connect(addr)
         epoch = None
         while True:
-            data = sock.recv(65536)
+            data = _receive(sock, 65536)
             if len(data) != MEAS.size:
                 continue
             k, stamp, *x = MEAS.unpack(data)
             if k == STOP:
-                report = json.loads(sock.recv(1 << 20).decode())
+                report = json.loads(_receive(sock, 1 << 20).decode())
                 break
             if epoch is None:
                 epoch = stamp
@@ -170,7 +186,8 @@ def run(duration: float, rate: float, fault: str, fault_at: float, max_age: floa
             tau = loop.step(t, np.array(x[:NV]), np.array(x[NV:]), stamp=stamp - epoch)
             if was_running and loop.stopped:
                 fault_speed = k
-            sock.send(CMD.pack(k, *tau))
+            with contextlib.suppress(ConnectionRefusedError):  # the robot has stopped
+                sock.send(CMD.pack(k, *tau))
         child.wait(timeout=30.0)
     finally:
         if child.poll() is None:
