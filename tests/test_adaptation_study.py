@@ -99,3 +99,37 @@ def test_time_below_and_error_coordinates():
     np.testing.assert_allclose(
         err, np.linalg.norm(case.a_prior - case.a_true) / np.linalg.norm(case.a_true)
     )
+
+
+def test_simulate_law_builder_priors_and_gains(panda, planar_arm):
+    from regressor_ctrl.adaptation_study import (
+        adaptive_controller_for_law,
+        natural_prior_and_gamma,
+    )
+    from regressor_ctrl.control import AdaptationOptions
+    from regressor_ctrl.control.natural import euclidean_gain_at
+    from regressor_ctrl.dynamics import is_physically_consistent
+    from regressor_ctrl.parameterization import base_parameters, payload_parameters
+
+    param = payload_parameters(panda, "panda_link7")
+    Gamma = np.linspace(1.0, 2.0, 10)
+    prior, gamma = natural_prior_and_gamma(param, Gamma)
+    # the carrying body's own 10-vector: link7's mass, consistent
+    assert abs(prior[0] - panda.parameters[60]) < 1e-12
+    assert is_physically_consistent(prior)
+    # natural's Euclidean gain at the prior equals Gamma on the mass
+    assert abs(euclidean_gain_at(prior, gamma[0])[0, 0] - 1.0) < 1e-12
+    gains = {"Lambda": 5.0, "Kd": 2.0, "Gamma": 0.5}
+    ctrl = adaptive_controller_for_law("natural", planar_arm, **gains)
+    np.testing.assert_array_equal(ctrl.prior, planar_arm.parameters)
+    assert ctrl.gamma.shape == (2,)
+    composite = adaptive_controller_for_law("composite", planar_arm, **gains)
+    assert (composite.source, composite.gain) == ("momentum", "bgf")
+    with pytest.raises(InvalidInputError, match="not base parameters"):
+        adaptive_controller_for_law("natural", base_parameters(planar_arm), **gains)
+    with pytest.raises(InvalidInputError, match="belong to the tracking law"):
+        adaptive_controller_for_law(
+            "composite", planar_arm, **gains, options=AdaptationOptions(dead_zone=0.1)
+        )
+    with pytest.raises(InvalidInputError, match="law must be one of"):
+        adaptive_controller_for_law("gradient", planar_arm, **gains)

@@ -246,3 +246,38 @@ def test_mujoco_friction_loss_gives_the_papers_static_friction_steady_state(resu
     assert run.final_error_deg.max() > 10 * smooth.max()
     late = run.log.t >= 0.8  # at rest: joint 2 does not move over the last 0.2 s
     assert np.ptp(run.log.q[late, 1]) < np.deg2rad(1e-4)
+
+
+# --- other adaptation laws (CaseStudyConfig.law) ----------------------------------------
+def _paper_error(run) -> float:
+    return float(np.linalg.norm(run.a_hat_final - run.a_true) / np.linalg.norm(run.a_true))
+
+
+def test_composite_law_keeps_the_findings_and_estimates_better(case_study_closed_form):
+    # closed-form plant, large load: relative error of the final a_hat, tracking 30 %
+    # (the shared closed-form run), composite with BGF 19.6 % (measured)
+    config = CaseStudyConfig(plant="closed_form", law="composite")
+    res = run_case_study(config, scenarios=["large_load"])
+    composite = res["large_load"]["adaptive"]
+    tracking = case_study_closed_form["large_load"]["adaptive"]
+    assert _paper_error(composite) < 0.8 * _paper_error(tracking)
+    assert np.all(whole_run_max(composite) < 1.5)  # measured 1.00, 1.37 deg
+    assert res.findings()["adaptive_best_large_load"]
+
+
+def test_natural_law_warm_start_continues_from_the_full_estimate():
+    # natural adapts the URDF's 40 parameters from the file's (no-load) values; the warm
+    # run starts from the large-load run's 40-vector (not from its 4-parameter image):
+    # measured final errors 32 % after the large-load run, 6.2 % after the warm run
+    config = CaseStudyConfig(plant="closed_form", law="natural")
+    res = run_case_study(config, scenarios=["large_load_warm"])
+    first, warm = res["large_load"]["adaptive"], res["large_load_warm"]["adaptive"]
+    assert first.a_hat_final.shape == (4,)
+    assert _paper_error(warm) < 0.1 < _paper_error(first)
+    assert np.all(whole_run_max(warm) < 0.5)  # measured 0.22, 0.34 deg
+    assert res.findings()["warm_adaptive_within_1deg"]
+
+
+def test_unknown_law_is_rejected():
+    with pytest.raises(InvalidInputError, match="law must be one of"):
+        CaseStudyConfig(law="gradient")

@@ -595,3 +595,37 @@ def test_an_mjcf_robot_runs_on_both_plants(capsys):
     assert builtin[0].startswith("robot: three_link_arm (3 DoF)")
     results = builtin[builtin.index(next(ln for ln in builtin if "max |e|" in ln)) :]
     assert results == mujoco[-len(results) :]
+
+
+# --- --law (issue 12) --------------------------------------------------------------------
+@pytest.mark.parametrize(
+    ("law", "label"),
+    [("composite", "composite adaptive (momentum prediction, BGF gain)"),
+     ("natural", "natural (log-det) adaptive on all 20 parameters")],
+)  # fmt: skip
+def test_simulate_law_option_builds_the_law(capsys, law, label):
+    argv = ["simulate", "double_pendulum", "--duration", "0.1", "--law", law]
+    assert main([*argv, "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert label in out and "max |e| (deg)" in out
+
+
+def test_simulate_natural_on_a_payload_uses_the_carrying_body_as_prior(capsys):
+    argv = ["simulate", "panda", "--payload-link", "panda_link7", "--duration", "0.05"]
+    assert main([*argv, "--law", "natural", "--no-progress"]) == 0
+    assert "prior: the carrying body's own 10-vector" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("extra", "needle"),
+    [(["--law", "natural", "--physical"], "--physical is the projection of the tracking law"),
+     (["--law", "composite", "--controller", "pd"], "use it with --controller adaptive")],
+)  # fmt: skip
+def test_simulate_law_conflicts_are_one_line_errors(capsys, extra, needle):
+    line = _one_line_error(capsys, ["simulate", "double_pendulum", *extra], 1)
+    assert needle in line
+
+
+def test_case_study_rejects_an_unknown_law(capsys):
+    line = _one_line_error(capsys, ["case-study", "--law", "gradient"], 2)
+    assert "invalid choice: 'gradient'" in line

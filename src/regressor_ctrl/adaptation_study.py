@@ -54,12 +54,19 @@ from .exceptions import InvalidInputError
 
 __all__ = [
     "CASES",
+    "CASE_STUDY_LAWS",
     "LAWS",
+    "SIMULATE_LAWS",
     "TRAJECTORIES",
     "LawRun",
+    "PaperCoordinates",
     "StudyCase",
+    "adaptive_controller_for_law",
     "build_case",
+    "case_study_adaptive_controller",
     "make_controller",
+    "mit_arm_natural_gamma",
+    "natural_prior_and_gamma",
     "run_law",
 ]
 
@@ -129,16 +136,8 @@ def _mit_arm_case(duration: float) -> StudyCase:
     a_prior = true_paper_parameters(reduced)
     A = paper_parameter_map(reduced)
     gains = {"Lambda": [20.0, 15.0], "Kd": 2.0, "Gamma": 0.2}
-    # natural's gamma: its Euclidean gain at the prior, mapped to a (A G A^T), is at most
-    # Gamma = 0.2 on the diagonal (no coordinate of a adapts faster than the paper's)
-    from .control.natural import euclidean_gain_at
-
     pi0 = np.asarray(reduced.parameters)
-    G = np.zeros((pi0.size, pi0.size))
-    for b in range(pi0.size // 10):
-        sl = slice(10 * b, 10 * b + 10)
-        G[sl, sl] = euclidean_gain_at(pi0[sl], 1.0)
-    gamma = 0.2 / float(np.max(np.diag(A @ G @ A.T)))
+    gamma = mit_arm_natural_gamma(reduced, pi0, 0.2)
     omegas = np.array([[2.1, 5.3, 1.0], [2.1, 5.3, 3.7]])
     periodic = SinusoidTrajectory(
         np.deg2rad([[30.0, 15.0, 0.0], [30.0, 15.0, 35.0]]),
@@ -164,6 +163,192 @@ def _mit_arm_case(duration: float) -> StudyCase:
         natural_gamma=gamma,
         to_error_coordinates=lambda a: A @ a,
     )
+
+
+def mit_arm_natural_gamma(reduced: Any, prior: np.ndarray, Gamma: float) -> float:
+    """Natural's ``gamma`` on the MIT arm's URDF parameters, from the paper's scalar Gamma.
+
+    Its Euclidean gain at the prior, mapped to the paper's ``a`` (``A G A^T``, ``A`` the
+    paper-parameter map), is at most ``Gamma`` on the diagonal: no coordinate of ``a``
+    adapts faster than with the paper's law.
+    """
+    from .control.natural import euclidean_gain_at
+    from .models.mit_arm import paper_parameter_map
+
+    A = paper_parameter_map(reduced)
+    G = np.zeros((prior.size, prior.size))
+    for b in range(prior.size // 10):
+        sl = slice(10 * b, 10 * b + 10)
+        G[sl, sl] = euclidean_gain_at(prior[sl], 1.0)
+    return float(Gamma) / float(np.max(np.diag(A @ G @ A.T)))
+
+
+class PaperCoordinates:
+    """A controller adapting the MIT-arm URDF's parameters, seen in the paper's ``a``.
+
+    ``a_hat`` is ``A @ inner.a_hat`` (``A`` the paper-parameter map, shape (4,)), so that
+    logs, tables and figures compare it with the paper's four parameters;
+    :attr:`full_a_hat` is the inner estimate (all URDF parameters).
+    """
+
+    def __init__(self, inner: Any, A: np.ndarray) -> None:
+        self.inner, self.A = inner, np.asarray(A)
+        self.parameter_names = ["a1", "a2", "a3", "a4"]
+
+    def reset(self) -> None:
+        """Reset the inner controller."""
+        self.inner.reset()
+
+    def __call__(self, *args: Any) -> np.ndarray:
+        """One step of the inner controller: torques, shape ``(nv,)`` (N.m)."""
+        return self.inner(*args)
+
+    @property
+    def a_hat(self) -> np.ndarray:
+        """The paper's ``a`` of the inner estimate, shape ``(4,)`` (kg.m^2)."""
+        return self.A @ self.inner.a_hat
+
+    @property
+    def full_a_hat(self) -> np.ndarray:
+        """The inner estimate (all URDF parameters), shape ``(p,)``."""
+        return self.inner.a_hat
+
+    @property
+    def s(self) -> np.ndarray:
+        """The inner controller's sliding variable, shape ``(nv,)``."""
+        return self.inner.s
+
+    def __repr__(self) -> str:
+        return f"PaperCoordinates({self.inner!r})"
+
+
+#: Laws of the case study's adaptive controller (``CaseStudyConfig.law``, ``--law``).
+CASE_STUDY_LAWS = ("tracking", "composite", "natural")
+
+
+def case_study_adaptive_controller(
+    law: str, config: Any, controller_model: Any, a_hat0: np.ndarray, previous: Any = None
+) -> Any:
+    """Build the case study's adaptive controller for ``law`` (:data:`CASE_STUDY_LAWS`).
+
+    ``tracking``: the paper's law on ``a`` (``controller_model``, from ``a_hat0``);
+    ``composite``: momentum prediction with bounded-gain forgetting, ``P(0) = Gamma``;
+    ``natural``: all 40 parameters of the URDF's reduced closed chain, from the URDF's
+    (no-load) values, or from ``previous``'s final estimate (a warm start), seen through
+    :class:`PaperCoordinates`.
+    """
+    from .control import AdaptiveController
+    from .control.composite import CompositeAdaptiveController
+    from .control.natural import NaturalAdaptiveController
+
+    gains = {"Lambda": list(config.Lambda), "Kd": config.adaptive_kd}
+    if law == "tracking":
+        return AdaptiveController(controller_model, **gains, Gamma=config.Gamma, a_hat0=a_hat0)
+    if law == "composite":
+        return CompositeAdaptiveController(
+            controller_model, **gains, Gamma=config.Gamma, a_hat0=a_hat0, gain="bgf"
+        )
+    if law == "natural":
+        from .dynamics import RobotModel
+        from .models.mit_arm import MIT_ARM_URDF, paper_parameter_map
+
+        reduced = RobotModel.from_urdf(MIT_ARM_URDF)
+        prior = np.asarray(reduced.parameters, dtype=float)
+        if isinstance(previous, PaperCoordinates):
+            prior = previous.full_a_hat
+        gamma = mit_arm_natural_gamma(reduced, np.asarray(reduced.parameters), config.Gamma)
+        inner = NaturalAdaptiveController(reduced, **gains, gamma=gamma, a_hat0=prior)
+        return PaperCoordinates(inner, paper_parameter_map(reduced))
+    raise InvalidInputError(f"law must be one of {CASE_STUDY_LAWS}, got {law!r}")
+
+
+#: Laws of ``regressor-ctrl simulate --law``.
+SIMULATE_LAWS = ("tracking", "composite", "natural")
+
+
+def natural_prior_and_gamma(param: Any, Gamma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Default prior and per-body ``gamma`` of natural adaptation from a Euclidean ``Gamma``.
+
+    Prior: all parameters, the model's own (URDF) values; a payload, the 10-vector of the
+    body that carries it, in the payload's frame (a guess as heavy and as spread as that
+    body: consistent by construction). ``gamma_i``: natural's Euclidean gain at the prior
+    equals ``Gamma`` on each body's mass, ``gamma_i = Gamma_mm / [grad^2 f(prior_i)^-1]_mm``.
+    ``Gamma``: a scalar, ``(m,)`` or ``(m, m)`` for the same coordinates.
+    """
+    from .control.natural import euclidean_gain_at
+
+    m = len(param.names)
+    if getattr(param, "kind", "") == "payload":
+        prior = np.asarray(param.coordinate_map, dtype=float) @ np.asarray(
+            param.model.parameters, dtype=float
+        )
+    else:
+        prior = np.asarray(param.model.parameters, dtype=float)[:m]
+    G = np.asarray(Gamma, dtype=float)
+    diag = np.full(m, float(G)) if G.ndim == 0 else (G if G.ndim == 1 else np.diag(G))
+    gamma = np.array(
+        [
+            diag[i] / float(euclidean_gain_at(prior[i : i + 10], 1.0)[0, 0])
+            for i in range(0, m, 10)
+        ]
+    )
+    return prior, gamma
+
+
+def adaptive_controller_for_law(
+    law: str,
+    param: Any,
+    *,
+    Lambda: Any,
+    Kd: Any,
+    Gamma: Any,
+    a_hat0: Any = None,
+    options: Any = None,
+    prediction: str = "momentum",
+) -> Any:
+    """Build an adaptive controller of ``law`` (:data:`SIMULATE_LAWS`) (``simulate --law``).
+
+    ``tracking``: :class:`~regressor_ctrl.control.AdaptiveController` (with ``options``);
+    ``composite``: :class:`~regressor_ctrl.control.composite.CompositeAdaptiveController`
+    with the ``prediction`` source and bounded-gain forgetting from ``P(0) = Gamma``;
+    ``natural``: :class:`~regressor_ctrl.control.natural.NaturalAdaptiveController` on
+    ``param`` (a payload, or all parameters), with :func:`natural_prior_and_gamma`.
+
+    Raises
+    ------
+    InvalidInputError
+        Unknown law, options with a law other than tracking, or natural on base
+        parameters.
+    """
+    from .control import AdaptiveController
+    from .control.composite import CompositeAdaptiveController
+    from .control.natural import NaturalAdaptiveController
+
+    gains = {"Lambda": Lambda, "Kd": Kd}
+    if law == "tracking":
+        return AdaptiveController(param, **gains, Gamma=Gamma, a_hat0=a_hat0, options=options)
+    if options is not None and options != type(options)():
+        raise InvalidInputError(
+            f"adaptation options (dead zone, projection, ...) belong to the tracking law; "
+            f"the {law} law has its own consistency/robustness: drop them"
+        )
+    if law == "composite":
+        return CompositeAdaptiveController(
+            param, **gains, Gamma=Gamma, a_hat0=a_hat0, source=prediction, gain="bgf"
+        )
+    if law == "natural":
+        from .control._parameters import as_parameterization
+        from .control.adaptive import _inertial_blocks
+
+        param = as_parameterization(param)
+        if _inertial_blocks(param) is None:
+            raise InvalidInputError(
+                "natural adaptation needs 10-vector blocks (a payload, or all the "
+                "parameters of the robot): not base parameters"
+            )
+        prior, gamma = natural_prior_and_gamma(param, Gamma)
+        return NaturalAdaptiveController(param, **gains, gamma=gamma, a_hat0=prior)
+    raise InvalidInputError(f"law must be one of {SIMULATE_LAWS}, got {law!r}")
 
 
 def _panda_case(duration: float) -> StudyCase:

@@ -176,6 +176,14 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="print only the table (and, with --viz, the viewer's address)",
     )
+    cs.add_argument(
+        "--law",
+        choices=("tracking", "composite", "natural"),
+        default="tracking",
+        help="adaptation law of the adaptive controller: the paper's (tracking); composite "
+        "(momentum prediction, bounded-gain forgetting); natural (the URDF's 40 inertial "
+        "parameters in the log-det geometry, from the file's values; reported as a1..a4)",
+    )
     cs.set_defaults(func=_cmd_case_study)
 
     sim = sub.add_parser(
@@ -355,6 +363,24 @@ def build_parser() -> argparse.ArgumentParser:
         "physically consistent (pseudo-inertia positive definite), projecting it after "
         "each update in the metric Gamma^-1",
     )
+    sim.add_argument(
+        "--law",
+        choices=("tracking", "composite", "natural"),
+        default="tracking",
+        help="adaptation law of the adaptive controller: tracking (the paper's, "
+        "-Gamma Y^T s); composite (+ the error of an exact momentum/energy prediction, "
+        "least squares with bounded-gain forgetting from Gamma); natural (log-det "
+        "geometry, estimates physically consistent by construction; the payload, or all "
+        "parameters without "
+        "--payload-link). See docs/adaptation_laws.md",
+    )
+    sim.add_argument(
+        "--prediction",
+        choices=("momentum", "energy", "torque"),
+        default="momentum",
+        help="with --law composite: the prediction error's source (torque: filtered "
+        "dynamics with a finite-difference acceleration)",
+    )
     sim.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
     sim.add_argument("--out", metavar="DIR", help="write log.npz, summary.json and figures")
     sim.add_argument("--viz", action="store_true", help="show the run live in Meshcat")
@@ -394,7 +420,7 @@ def _cmd_case_study(args: argparse.Namespace) -> int:
     extra: dict[str, Any] = {"imperfections": None} if args.ideal else {}
     config = CaseStudyConfig(
         seed=args.seed, plant=args.plant.replace("-", "_"), load_mass=args.load_mass,
-        frictionloss=args.frictionloss, **extra,
+        frictionloss=args.frictionloss, law=args.law, **extra,
     )  # fmt: skip
 
     def mit_arm() -> tuple[Any, str]:
@@ -476,7 +502,7 @@ def _gain_text(args: argparse.Namespace) -> str:
 
 
 def _controller(args: argparse.Namespace, nominal: Any, trajectory: Any) -> tuple[Any, str]:
-    from .control import AdaptiveController, ComputedTorqueController, PDController
+    from .control import ComputedTorqueController, PDController
 
     kp, kd = _feedback_gains(args, nominal)
     if args.controller == "pd":
@@ -486,14 +512,21 @@ def _controller(args: argparse.Namespace, nominal: Any, trajectory: Any) -> tupl
         return ComputedTorqueController(nominal, 2 * lam, lam**2), (
             f"computed torque on the nominal model (k1 = {2 * lam:g}, k2 = {lam**2:g})"
         )
+    from .adaptation_study import adaptive_controller_for_law
     from .control.adaptation import AdaptationOptions
     from .control.gain_design import rate_limited_gamma
-    from .parameterization import base_parameters, payload_parameters
+    from .parameterization import all_parameters, base_parameters, payload_parameters
 
+    law = args.law
     if args.payload_link:
         param = payload_parameters(nominal, args.payload_link)
         a0 = np.zeros(param.n_coordinates)
         what = f"the {param.n_coordinates} payload parameters of {args.payload_link!r}"
+        if law == "natural":
+            a0, what = None, what + " (prior: the carrying body's own 10-vector)"
+    elif law == "natural":  # base parameters have no pseudo-inertia: all parameters
+        param, a0 = all_parameters(nominal), None
+        what = f"all {param.n_coordinates} parameters (prior: the file's values)"
     else:
         param = base_parameters(nominal)
         a0 = param.coordinates_of(nominal.parameters)
@@ -501,13 +534,19 @@ def _controller(args: argparse.Namespace, nominal: Any, trajectory: Any) -> tupl
     rate = _gamma_max_rate(args)
     times = np.linspace(0.0, args.duration, _GAMMA_SAMPLES)
     Gamma = rate_limited_gamma(param, trajectory, kd, times, gamma0=args.gamma0, max_rate=rate)
-    options = AdaptationOptions(physical_consistency=bool(args.physical))
-    controller = AdaptiveController(
-        param, Lambda=args.Lambda, Kd=kd, Gamma=Gamma, a_hat0=a0, options=options
-    )
+    options = AdaptationOptions(physical_consistency=True) if args.physical else None
+    controller = adaptive_controller_for_law(
+        law, param, Lambda=args.Lambda, Kd=kd, Gamma=Gamma, a_hat0=a0, options=options,
+        prediction=args.prediction,
+    )  # fmt: skip
     projected = ", projected onto the physically consistent set" if args.physical else ""
+    kind = {
+        "tracking": "Slotine-Li adaptive",
+        "natural": "natural (log-det) adaptive",
+        "composite": f"composite adaptive ({args.prediction} prediction, BGF gain)",
+    }[law]
     return controller, (
-        f"Slotine-Li adaptive on {what}{projected} (Lambda = {args.Lambda:g}, "
+        f"{kind} on {what}{projected} (Lambda = {args.Lambda:g}, "
         f"{_gain_text(args)}, Gamma = (M / {rate:g} + I / {args.gamma0:g})^-1, M the "
         "excitation along the trajectory)"
     )
@@ -525,6 +564,15 @@ def _gamma_max_rate(args: argparse.Namespace) -> float:
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from .simulation import Imperfections, simulate
 
+    if args.law != "tracking" and args.controller != "adaptive":
+        raise InvalidInputError(
+            f"--law {args.law} is an adaptation law: use it with --controller adaptive"
+        )
+    if args.physical and args.law != "tracking":
+        raise InvalidInputError(
+            "--physical is the projection of the tracking law; --law natural keeps the "
+            "estimate consistent by itself, --law composite has no projection: drop one"
+        )
     if args.physical and not (args.payload_link and args.controller == "adaptive"):
         raise InvalidInputError(
             "--physical projects the adaptive controller's payload estimate: give "

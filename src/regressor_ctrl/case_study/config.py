@@ -98,6 +98,11 @@ class CaseStudyConfig:
         smooth Coulomb term. Default 0.
     seed : int
         Seed of the sensor noise.
+    law : {"tracking", "composite", "natural"}
+        Adaptation law of the adaptive controller (see
+        :func:`regressor_ctrl.adaptation_study.case_study_adaptive_controller`): the
+        paper's (default), composite with bounded-gain forgetting, or natural on the
+        URDF's 40 parameters (estimates reported as the paper's ``a``).
     """
 
     q_start_deg: tuple[float, float] = (20.0, 100.0)
@@ -116,14 +121,18 @@ class CaseStudyConfig:
     plant: str = "reduced"
     seed: int = 0
     frictionloss: float = 0.0
+    law: str = "tracking"
 
     def __post_init__(self) -> None:
+        from ..adaptation_study import CASE_STUDY_LAWS
         from ..models.mit_arm import ELBOW_RANGE_DEG, SHOULDER_RANGE_DEG
 
         if self.plant not in _PLANTS:
             raise InvalidInputError(
                 f"plant must be one of {sorted(_PLANTS)}, got {self.plant!r}"
             )
+        if self.law not in CASE_STUDY_LAWS:
+            raise InvalidInputError(f"law must be one of {CASE_STUDY_LAWS}, got {self.law!r}")
         scalars = ("motion_time", "duration", "control_rate", "plant_rate", "Gamma", "kd")
         for name in (*scalars, "adaptive_kd"):
             if name == "plant_rate" and self.plant_rate is None:

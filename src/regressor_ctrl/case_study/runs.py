@@ -272,7 +272,8 @@ def run_case_study(
     -------
     CaseStudyResults
     """
-    from ..control import AdaptiveController, ComputedTorqueController, PDController
+    from ..adaptation_study import case_study_adaptive_controller
+    from ..control import ComputedTorqueController, PDController
     from ..models.mit_arm import DRAWING_PARAMETERS, PaperArmModel
     from ..trajectories import QuinticTrajectory
 
@@ -298,6 +299,7 @@ def run_case_study(
             config, load_mass=config.load_mass
         )
     runs: dict[str, dict[str, RunResult]] = {}
+    adaptive: dict[str, Any] = {}  # each scenario's adaptive controller (warm start)
     for scenario in (s for s in SCENARIOS if s in wanted):
         plant, a_true = plants[scenario]
         runs[scenario] = {}
@@ -317,16 +319,17 @@ def run_case_study(
                 np.asarray(ct_parameters, dtype=float),
             ),
             "adaptive": (
-                AdaptiveController(
+                case_study_adaptive_controller(
+                    config.law,
+                    config,
                     controller_model,
-                    Lambda=list(config.Lambda),
-                    Kd=config.adaptive_kd,
-                    Gamma=config.Gamma,
-                    a_hat0=a_hat0,
+                    a_hat0,
+                    previous=adaptive.get("large_load") if scenario.endswith("warm") else None,
                 ),
                 None,
             ),
         }
+        adaptive[scenario] = controllers["adaptive"][0]
         for name, (controller, fixed) in controllers.items():
             if name in runs[scenario]:
                 continue
