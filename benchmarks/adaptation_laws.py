@@ -6,7 +6,9 @@ velocity-noise level ``sigma`` (rad/s) and actuator bias (0 or +2 %: the motors 
 is the controller's own time (the mean over the run's calls) and its ratio to the paper's
 law in the same process (the ratio is what transfers between machines).
 
-Run: ``.venv/bin/python benchmarks/adaptation_laws.py [--quick] [--json out.json]``
+Run: ``.venv/bin/python benchmarks/adaptation_laws.py [--quick] [--json out.json]``;
+``--cost-only`` prints only the step-cost tables (best of 7 x 200 calls per law, the
+reliable cost figure on a shared machine; the in-run ``us/step`` column is a mean).
 (``--quick``: sigma = 0 without bias only, and no ``tracking_projected`` on the grid,
 whose ADMM projection costs ~11 ms per step; about 3 minutes on a quiet 2-core machine,
 the full grid about 25).
@@ -19,8 +21,16 @@ import json
 import math
 import sys
 import time
+import timeit
 
-from regressor_ctrl.adaptation_study import CASES, LAWS, TRAJECTORIES, build_case, run_law
+from regressor_ctrl.adaptation_study import (
+    CASES,
+    LAWS,
+    TRAJECTORIES,
+    build_case,
+    make_controller,
+    run_law,
+)
 from regressor_ctrl.exceptions import InvalidInputError
 
 SIGMAS = (0.0, 1e-3, 1e-2)
@@ -31,13 +41,55 @@ def _fmt_t(x: float | None) -> str:
     return "never" if x is None or not math.isfinite(x) else f"{x:.2f}"
 
 
+def step_costs(name: str, laws: list[str], number: int = 200, repeat: int = 7) -> None:
+    """Print each law's controller step time (best of ``repeat`` x ``number`` calls).
+
+    The controller is stepped along its case's periodic trajectory from the true state
+    (so every filter and gain update runs); the minimum over repeats is the least
+    disturbed by other processes. Ratios are against the tracking law, same process.
+    """
+    case = build_case(name)
+    traj = case.trajectories["periodic"]
+    dt = 1.0 / case.control_rate
+    print(f"\n### {name}: cost per control step (best of {repeat} x {number} calls)\n")
+    print("| law | us/step | cost vs tracking |")
+    print("|---|---|---|")
+    base = None
+    for law in laws:
+        try:
+            ctrl = make_controller(case, law)
+        except InvalidInputError:
+            continue
+        k = [0]
+        samples = [traj(i * dt) for i in range(number * (repeat + 1))]
+        applied = getattr(ctrl, "torque_source", "") == "applied"
+
+        def step(ctrl=ctrl, k=k, samples=samples, applied=applied):
+            q_d, v_d, a_d = samples[k[0]]
+            tau = ctrl(k[0] * dt, q_d, v_d, q_d, v_d, a_d)
+            if applied:
+                ctrl.observe_torque(tau)
+            k[0] += 1
+
+        ctrl.reset()
+        step()
+        best = min(timeit.repeat(step, number=number, repeat=repeat)) / number * 1e6
+        base = best if law == "tracking" else base
+        print(f"| {law} | {best:.0f} | {best / base:.1f} |", flush=True)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="sigma = 0, no bias only")
     ap.add_argument("--cases", nargs="*", default=list(CASES), choices=CASES)
     ap.add_argument("--laws", nargs="*", default=list(LAWS), choices=LAWS)
     ap.add_argument("--json", help="write every run's metrics to this file")
+    ap.add_argument("--cost-only", action="store_true", help="only the step-cost tables")
     args = ap.parse_args(argv)
+    if args.cost_only:
+        for name in args.cases:
+            step_costs(name, list(args.laws))
+        return 0
     sigmas, biases = ((0.0,), (0.0,)) if args.quick else (SIGMAS, BIASES)
     laws = [law for law in args.laws if not (args.quick and law == "tracking_projected")]
     rows = []

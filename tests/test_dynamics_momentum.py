@@ -163,3 +163,15 @@ def test_dissipation_row_is_friction_power(panda):
         momentum_regressors_newton_euler(model, q, v)
     # no friction columns: zero up to the rounding of the fast path's polarisation
     assert np.abs(dissipation_regressor(panda, q, v)).max() < 1e-12
+
+
+def test_momentum_pair_picks_newton_euler_where_it_applies(panda):
+    from regressor_ctrl.dynamics.momentum import momentum_pair, newton_euler_applies
+
+    assert newton_euler_applies(panda)
+    assert not newton_euler_applies(PaperArmModel())
+    assert not newton_euler_applies(load("mit_arm"))
+    q, v = next(_states(panda, 1, seed=7))
+    Y_p, Y_L = momentum_pair(panda, q, v)
+    assert _rel(Y_p, momentum_regressor(panda, q, v)) < 1e-12
+    assert _rel(Y_L, coriolis_transpose_regressor(panda, q, v)) < 1e-12

@@ -49,12 +49,7 @@ from typing import Any, cast
 import numpy as np
 
 from .._validation import as_gain_matrix, as_scalar
-from ..dynamics.momentum import (
-    coriolis_transpose_regressor,
-    dissipation_regressor,
-    energy_regressors,
-    momentum_regressor,
-)
+from ..dynamics.momentum import dissipation_regressor, energy_regressors, momentum_pair
 from ..exceptions import GainError, InvalidInputError, ModelError
 from .adaptive import AdaptiveController
 from .base import StepInputs
@@ -150,9 +145,8 @@ class PredictionErrorFilter:
         """Raw (unfiltered) signals at this sample: (differentiated, filtered-only)."""
         model = self.model
         if self.source == "momentum":
-            return self._cols(momentum_regressor(model, q, v)), self._cols(
-                coriolis_transpose_regressor(model, q, v)
-            )
+            Y_p, Y_L = momentum_pair(model, q, v)
+            return self._cols(Y_p), self._cols(Y_L)
         if self.source == "energy":
             t, u = energy_regressors(model, q, v)
             d = dissipation_regressor(model, q, v)

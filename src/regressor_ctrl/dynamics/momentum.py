@@ -57,8 +57,10 @@ __all__ = [
     "coriolis_transpose_regressor",
     "dissipation_regressor",
     "energy_regressors",
+    "momentum_pair",
     "momentum_regressor",
     "momentum_regressors_newton_euler",
+    "newton_euler_applies",
     "potential_energy_row",
 ]
 
@@ -143,12 +145,7 @@ def momentum_regressors_newton_euler(model: Any, q: np.ndarray, v: np.ndarray):
         Not a Pinocchio-tree :class:`RobotModel`, or a model with extra columns.
     """
     pm = getattr(model, "pinocchio_model", None)
-    if (
-        pm is None
-        or tuple(getattr(model, "extra_columns", ("?",)))
-        or hasattr(model, "reduction")  # a closed chain
-        or getattr(model, "mimic_joints", ())  # q is not the tree's
-    ):
+    if not newton_euler_applies(model):
         raise ModelError(
             "momentum_regressors_newton_euler needs a RobotModel (a Pinocchio tree) without "
             "extra columns or mimic couplings; use momentum_regressor / "
@@ -174,6 +171,32 @@ def momentum_regressors_newton_euler(model: Any, q: np.ndarray, v: np.ndarray):
     G = pin.computeJointTorqueRegressor(pm, data, q, z, z)
     Y_L = np.einsum("bjn,bjk->nbk", lhs, KV).reshape(nv, 10 * nb) - G
     return Y_p, Y_L
+
+
+def newton_euler_applies(model: Any) -> bool:
+    """Whether :func:`momentum_regressors_newton_euler` applies to ``model``.
+
+    True for a :class:`RobotModel` whose ``q`` is its Pinocchio tree's (no closed-chain
+    reduction, no mimic coupling) and without extra (rotor, friction) columns.
+    """
+    return not (
+        getattr(model, "pinocchio_model", None) is None
+        or tuple(getattr(model, "extra_columns", ("?",)))
+        or hasattr(model, "reduction")  # a closed chain
+        or getattr(model, "mimic_joints", ())  # q is not the tree's
+    )
+
+
+def momentum_pair(model: Any, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Return ``(Y_p, Y_L)``, both shape ``(nv, p)``, by the fastest exact construction.
+
+    Newton-Euler where it applies (:func:`newton_euler_applies`; 3.4x faster on the
+    Panda), else the regressor construction (:func:`momentum_regressor`,
+    :func:`coriolis_transpose_regressor`).
+    """
+    if newton_euler_applies(model):
+        return momentum_regressors_newton_euler(model, q, v)
+    return momentum_regressor(model, q, v), coriolis_transpose_regressor(model, q, v)
 
 
 def dissipation_regressor(model: Any, q: np.ndarray, v: np.ndarray) -> np.ndarray:
