@@ -247,3 +247,13 @@ def test_panda_payload_momentum_composite_with_offset(panda_with_payload):
     run_sampled(plant, probe, ref, 1.0, control_rate=1000.0, substeps=2)
     # |y| ~ 10..60 N.m (gravity); measured residual 1.2e-5 N.m at 1 kHz
     assert max(res[200:]) < 1e-4
+
+
+def test_set_a_hat_and_freeze():
+    ctrl = CompositeAdaptiveController(PaperArmModel(), **PAPER)
+    ctrl.set_a_hat([0.1, 0.02, 0.03, 0.0])
+    np.testing.assert_array_equal(ctrl.a_hat, [0.1, 0.02, 0.03, 0.0])
+    with pytest.raises(InvalidInputError, match="freeze/unfreeze belong to"):
+        ctrl.freeze()
+    with pytest.raises(InvalidInputError, match="freeze/unfreeze belong to"):
+        ctrl.unfreeze()

@@ -239,3 +239,16 @@ def test_natural_tracks_like_the_projected_law_without_leaving_the_set(panda_wit
     log = run_sampled(plant, paper, ref, 1.0, control_rate=1000.0, substeps=1)
     bad = sum(not is_physically_consistent(a) for a in log["a_hat"])
     assert bad > 100  # measured: 1000 of 1000 samples
+
+
+def test_set_a_hat_keeps_consistent_bodies_only(panda):
+    param = payload_parameters(panda, "panda_link7")
+    ctrl = NaturalAdaptiveController(param, Lambda=5.0, Kd=2.0, gamma=1.0, a_hat0=SPHERE)
+    other = pin.Inertia.FromBox(2.0, 0.1, 0.2, 0.3).toDynamicParameters()
+    ctrl.set_a_hat(other)
+    np.testing.assert_array_equal(ctrl.a_hat, other)
+    np.testing.assert_allclose(ctrl.J_hat[0], pseudo_inertia(other), atol=0)
+    with pytest.raises(InvalidInputError, match="not physically consistent"):
+        ctrl.set_a_hat(np.zeros(10))
+    with pytest.raises(InvalidInputError, match="freeze/unfreeze belong to"):
+        ctrl.freeze()

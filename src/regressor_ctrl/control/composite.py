@@ -48,7 +48,7 @@ from typing import Any, cast
 
 import numpy as np
 
-from .._validation import as_gain_matrix, as_scalar
+from .._validation import as_gain_matrix, as_scalar, as_vector
 from ..dynamics.momentum import dissipation_regressor, energy_regressors, momentum_pair
 from ..exceptions import GainError, InvalidInputError, ModelError
 from .adaptive import AdaptiveController
@@ -315,6 +315,19 @@ class CompositeAdaptiveController(AdaptiveController):
     def a_hat_dot(self) -> np.ndarray:
         """Continuous-time rate at the last sample, shape ``(m,)``."""
         return self._rate.copy()
+
+    def set_a_hat(self, a_hat: Any) -> None:
+        """Overwrite the estimate (shape ``(m,)``, finite); gain and filters are kept."""
+        self._a = as_vector("a_hat", a_hat, self._a.size).copy()
+
+    def freeze(self, mask: Any = True) -> None:
+        """Not available: freezing is an option of the tracking law's AdaptationLaw."""
+        raise InvalidInputError(
+            f"{type(self).__name__} has no frozen estimates: freeze/unfreeze belong to "
+            "AdaptiveController (the tracking law)"
+        )
+
+    unfreeze = freeze
 
     def observe_torque(self, tau: Any) -> None:
         """Report the torque actually applied over the period after the last step (N.m)."""

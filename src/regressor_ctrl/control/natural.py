@@ -302,6 +302,37 @@ class NaturalAdaptiveController(AdaptiveController):
         """The prior ``a_hat(0)``, shape ``(m,)``."""
         return self._a0.copy()
 
+    def set_a_hat(self, a_hat: Any) -> None:
+        """Overwrite the estimate (shape ``(m,)``); every block must be consistent.
+
+        Raises
+        ------
+        InvalidInputError
+            A block whose pseudo-inertia is not positive definite (the natural law's
+            state is the pseudo-inertia: it cannot hold an inconsistent body).
+        """
+        a = as_vector("a_hat", a_hat, self._a.size)
+        J = [
+            pseudo_inertia(a[N_INERTIAL * b : N_INERTIAL * (b + 1)])
+            for b in range(self.n_blocks)
+        ]
+        bad = [b for b, Jb in enumerate(J) if not np.linalg.eigvalsh(Jb)[0] > 0]
+        if bad:
+            raise InvalidInputError(
+                f"set_a_hat: block(s) {bad} not physically consistent; natural adaptation "
+                "keeps consistent bodies only"
+            )
+        self._a, self.J_hat = a.copy(), J
+
+    def freeze(self, mask: Any = True) -> None:
+        """Not available: freezing is an option of the tracking law's AdaptationLaw."""
+        raise InvalidInputError(
+            f"{type(self).__name__} has no frozen estimates: freeze/unfreeze belong to "
+            "AdaptiveController (the tracking law)"
+        )
+
+    unfreeze = freeze
+
     def observe_torque(self, tau: Any) -> None:
         """Report the torque applied over the period after the last step (N.m)."""
         self._tau_prev = np.array(tau, dtype=np.float64).reshape(self.nv)
