@@ -57,25 +57,26 @@ def test_mit_arm_only_natural_keeps_a_positive_definite_inertia(mit_runs):
 
 
 def test_panda_payload_composite_converges_where_tracking_does_not(panda_runs):
-    # measured: composite 5 % at 1.94 s, final 0.33 %; tracking never (12.2 % at 3 s)
+    # measured: composite 5 % at 0.70 s, final 0.39 %; tracking never (17.6 % at 3 s)
     tr, co = panda_runs["tracking"], panda_runs["composite_momentum"]
-    assert co.time_to_5pct < 2.3
-    assert math.isinf(tr.time_to_5pct) and tr.final_error > 0.08
+    assert co.time_to_5pct < 1.0
+    assert math.isinf(tr.time_to_5pct) and tr.final_error > 0.1
     assert co.final_error < 0.01
-    # ||s|| RMS over the second half: composite 3.6e-3, tracking 1.0e-2 rad/s
-    assert co.rms_s_second_half < 0.5 * tr.rms_s_second_half
+    # ||s|| RMS over the second half: composite 1.76e-2, tracking 4.16e-2 rad/s
+    assert co.rms_s_second_half < 0.6 * tr.rms_s_second_half
 
 
 def test_panda_natural_stays_consistent_but_adapts_slowly(panda_runs):
-    # natural: 0 inconsistent samples of 3000 (tracking 2838); but its first-moment rate
-    # is fixed by the prior's J (gain ~ J^2): final error 24 % and RMS s 4.2e-2 rad/s, 4x
-    # the tracking law's. Max tracking error about the same (0.246 vs 0.249 deg).
+    # natural: 0 inconsistent samples of 3000 (tracking 2824); but its first-moment rate
+    # is fixed by the prior's J (gain ~ J^2, gamma matched to Gamma on the mass): final
+    # error 48 %, RMS s 0.21 rad/s (5x the tracking law's) and max error 2.15 deg (tracking
+    # 0.46 deg): it tracks worse while the payload's first moment is still wrong.
     tr, na = panda_runs["tracking"], panda_runs["natural"]
     assert na.n_inconsistent == 0
     assert tr.n_inconsistent > 2000
-    assert 0.15 < na.final_error < 0.35
-    assert na.rms_s_second_half > 2.0 * tr.rms_s_second_half
-    assert na.max_error_deg < 1.2 * tr.max_error_deg
+    assert 0.35 < na.final_error < 0.6
+    assert na.rms_s_second_half > 3.0 * tr.rms_s_second_half
+    assert na.max_error_deg > 2.0 * tr.max_error_deg
 
 
 def test_laws_that_do_not_apply_raise():

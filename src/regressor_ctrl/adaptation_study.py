@@ -382,7 +382,11 @@ def _panda_case(duration: float) -> StudyCase:
         param=param,
         a_true=a_true,
         a_prior=prior,
-        gains={"Lambda": 10.0, "Kd": 20.0, "Gamma": Gamma},
+        # K_D = 2 lambda H(q0) (the command line's default): every mode of the velocity
+        # loop at lambda. A scalar K_D = 20 N.m.s/rad puts the light wrist (H_77 ~ 0.01
+        # kg.m^2) at the sampled loop's limit K_D dt / H_77 ~ 2: with noise and a +2 %
+        # actuator gain every law diverged there.
+        gains={"Lambda": 10.0, "Kd": 2.0 * 10.0 * panda.mass_matrix(PANDA_Q0), "Gamma": Gamma},
         control_rate=1000.0,
         plant_rate=2000.0,
         duration=duration,
