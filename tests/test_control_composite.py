@@ -182,6 +182,21 @@ def test_applied_torque_removes_the_saturation_bias():
     np.testing.assert_allclose(logs[0], logs[1], rtol=0, atol=1e-15)
 
 
+def test_simulate_feeds_the_applied_torque_through_the_loop_hook():
+    # no callback: simulate calls observe_applied_torque after each step; same run as
+    # with the explicit callback, and a commanded-torque controller ignores the hook
+    plant = PaperArmModel(A_TRUE)
+    imp = Imperfections(torque_limit=1.0)
+    runs = []
+    for torque, cb in (("applied", False), ("applied", True), ("commanded", False)):
+        ctrl = CompositeAdaptiveController(PaperArmModel(), **PAPER, gain="bgf", torque=torque)
+        callback = ctrl.simulation_callback if cb else None
+        runs.append(simulate(plant, ctrl, _pe_trajectory(), 0.5, imperfections=imp,
+                             callback=callback).a_hat)  # fmt: skip
+    np.testing.assert_array_equal(runs[0], runs[1])
+    assert np.abs(runs[0] - runs[2]).max() > 1e-4  # saturation: the two sources differ
+
+
 def test_applied_torque_must_be_reported():
     ctrl = CompositeAdaptiveController(PaperArmModel(), **PAPER, torque="applied")
     args = (np.array([0.5, 2.0]), np.zeros(2), np.array([0.5, 2.0]), np.zeros(2), np.zeros(2))

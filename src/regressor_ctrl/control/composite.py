@@ -36,7 +36,9 @@ Which torque drives the prediction (``torque=``): ``y`` filters the torque that 
 the arm. ``"commanded"`` uses the controller's own output (no sensor needed); it is
 right when the actuators deliver what is commanded (no saturation, no delay, calibrated
 gain). ``"applied"`` uses the torque the simulator (or a torque sensor, or a model of the
-drive: saturation, delay) reports through :meth:`CompositeAdaptiveController.observe_torque`;
+drive: saturation, delay) reports through :meth:`CompositeAdaptiveController.observe_torque`
+(:func:`~regressor_ctrl.simulation.simulate` does it by the loop hook
+``observe_applied_torque``);
 it is right whenever the two differ: with a saturated or delayed actuator, the commanded
 torque makes ``W a = y`` false and biases the estimates (``tests`` show both).
 """
@@ -333,6 +335,16 @@ class CompositeAdaptiveController(AdaptiveController):
         """Report the torque actually applied over the period after the last step (N.m)."""
         self._tau_prev = np.array(tau, dtype=np.float64).reshape(self.nv)
         self._tau_observed = True
+
+    def observe_applied_torque(self, tau: Any) -> None:
+        """Take the applied torque (N.m): the loop hook of :mod:`regressor_ctrl.loop.hooks`.
+
+        Recorded with ``torque="applied"``, ignored with ``"commanded"`` (which predicts
+        with the controller's own output). :func:`~regressor_ctrl.simulation.simulate`
+        calls it after every step, so no callback is needed.
+        """
+        if self.torque_source == "applied":
+            self.observe_torque(tau)
 
     def simulation_callback(self, t: float, q: Any, v: Any, *, tau: Any, **_: Any) -> None:
         """``simulate(..., callback=ctrl.simulation_callback)``: feeds the applied torque."""

@@ -338,6 +338,16 @@ class NaturalAdaptiveController(AdaptiveController):
         self._tau_prev = np.array(tau, dtype=np.float64).reshape(self.nv)
         self._tau_observed = True
 
+    def observe_applied_torque(self, tau: Any) -> None:
+        """Take the applied torque (N.m): the loop hook of :mod:`regressor_ctrl.loop.hooks`.
+
+        Recorded with ``torque="applied"``, ignored with ``"commanded"`` (which predicts
+        with the controller's own output). :func:`~regressor_ctrl.simulation.simulate`
+        calls it after every step, so no callback is needed.
+        """
+        if self.torque_source == "applied":
+            self.observe_torque(tau)
+
     def simulation_callback(self, t: float, q: Any, v: Any, *, tau: Any, **_: Any) -> None:
         """``simulate(..., callback=ctrl.simulation_callback)``: feeds the applied torque."""
         self.observe_torque(tau)

@@ -16,6 +16,10 @@ hook                       what the loop does with it
                            each step, shape ``(nv,)``, logged
 ``controller.set_a_hat``   :class:`EstimateSettable`: used by the safety layer to
                            hold the estimate inside its bounds
+``controller.observe_ap``  :class:`ObservesAppliedTorque`: told
+``plied_torque(tau)``      ``observe_applied_torque(tau_applied)`` after each step (the
+                           torque the actuators deliver over the coming period, after
+                           delay, gain error and saturation; composite adaptation)
 ``controller.parameteri``  :class:`Parameterized`: ``parameterization.coordinates_of(
 ``zation``                 pi)`` gives the true value of ``a_hat`` for a plant of
                            parameters ``pi`` (the log's ``a_true``)
@@ -44,6 +48,7 @@ __all__ = [
     "EstimateSettable",
     "Estimating",
     "HasSlidingVariable",
+    "ObservesAppliedTorque",
     "ObservingTrajectory",
     "Parameterized",
     "TrajectoryHooks",
@@ -83,6 +88,15 @@ class EstimateSettable(Protocol):
 
     def set_a_hat(self, a_hat: np.ndarray) -> None:
         """Replace the current estimate, shape ``(m,)``."""
+        ...
+
+
+@runtime_checkable
+class ObservesAppliedTorque(Protocol):
+    """A controller that uses the applied (not the commanded) torque, e.g. composite."""
+
+    def observe_applied_torque(self, tau: np.ndarray) -> None:
+        """Be told the torque applied over the period after the last step (N.m)."""
         ...
 
 
@@ -127,6 +141,7 @@ class ControllerHooks:
     estimating: bool
     sliding: bool
     set_a_hat: Callable[[np.ndarray], None] | None
+    observe_applied_torque: Callable[[np.ndarray], None] | None = None
 
 
 @dataclass(frozen=True)
@@ -147,11 +162,13 @@ def controller_hooks(controller: Any) -> ControllerHooks:
     """
     reset = getattr(controller, "reset", None)
     setter = getattr(controller, "set_a_hat", None)
+    applied = getattr(controller, "observe_applied_torque", None)
     return ControllerHooks(
         reset=reset if callable(reset) else None,
         estimating=getattr(controller, "a_hat", None) is not None,
         sliding=getattr(controller, "s", None) is not None,
         set_a_hat=setter if callable(setter) else None,
+        observe_applied_torque=applied if callable(applied) else None,
     )
 
 

@@ -370,6 +370,7 @@ def simulate(
     T, Q, V, QM, VM = rec.T, rec.Q, rec.V, rec.QM, rec.VM
     QD, VD, AD, TC, TA, X = rec.QD, rec.VD, rec.AD, rec.TC, rec.TA, rec.X
     step_loop, measure, actuate = loop.step, res.measure, res.actuate
+    observe_applied = loop.hooks.observe_applied_torque
     step_plant = stepped.step
     for k in range(n_rows):
         t = T[k]
@@ -386,6 +387,8 @@ def simulate(
         else:
             tau_eff = tau
         tau_app = actuate(tau_eff)
+        if observe_applied is not None:
+            observe_applied(tau_app)
 
         qd = loop.q_d
         Q[k], V[k], QM[k], VM[k] = q, v, qm, vm
