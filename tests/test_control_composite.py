@@ -272,3 +272,73 @@ def test_set_a_hat_and_freeze():
         ctrl.freeze()
     with pytest.raises(InvalidInputError, match="freeze/unfreeze belong to"):
         ctrl.unfreeze()
+
+
+# --- concurrent learning (history stack) -------------------------------------------------
+def test_lyapunov_rate_identity_with_a_history_stack():
+    # dV/dt = -s^T K_D s - e^T R e - sum_j e_j^T R e_j (constant gain, exact pairs)
+    rng = np.random.default_rng(11)
+    nominal = PaperArmModel()
+    plant = nominal.with_parameters(nominal.parameters * rng.uniform(0.5, 1.5, 4))
+    ctrl = CompositeAdaptiveController(
+        nominal, Lambda=[[20.0, 2.0], [2.0, 15.0]], Kd=[[2.0, 0.3], [0.3, 1.5]],
+        Gamma=np.diag(rng.uniform(0.1, 0.5, 4)), R=[[1.5, 0.2], [0.2, 0.7]], history=3,
+    )  # fmt: skip
+    a = plant.parameters
+    for _ in range(5):
+        q = np.array([0.4, 1.9]) + rng.normal(0, 0.3, 2)
+        v, q_d, v_d, a_d = (rng.normal(0, 1.0, 2) for _ in range(4))
+        a_hat = rng.normal(0, 0.2, 4)
+        W = rng.normal(size=(2, 4))
+        stack = [(Wj, Wj @ a) for Wj in rng.normal(size=(3, 2, 4))]
+        L = ctrl.Lambda
+        s = (v - v_d) + L @ (q - q_d)
+        tau, a_dot, _ = ctrl.continuous_law(
+            q, v, q_d, v_d, a_d, a_hat, W, W @ a, ctrl.Gamma, stack=stack
+        )
+        acc = plant.forward_dynamics(q, v, tau)
+        H, C = plant.mass_matrix(q), plant.coriolis_matrix(q, v)
+        a_t = a_hat - a
+        vdot = (
+            s @ H @ (acc - (a_d - L @ (v - v_d)))
+            + s @ C @ s
+            + a_t @ np.linalg.solve(ctrl.Gamma, a_dot)
+        )
+        e = W @ a_t
+        predicted = -(s @ ctrl.Kd @ s) - e @ ctrl.R @ e
+        predicted -= sum((Wj @ a_t) @ ctrl.R @ (Wj @ a_t) for Wj, _ in stack)
+        assert abs(vdot - predicted) < 1e-10 * abs(predicted)
+
+
+def test_history_stack_converges_on_point_to_point_moves():
+    # MIT arm, large load, back-and-forth quintic moves (not persistently exciting):
+    # composite BGF alone ends at 23 % error (6 s); with a stack of 10 pairs it reaches
+    # 5 % at 2.25 s and ends at 0.07 % (measured on 6 s; at 3 s, as here: 2.5 %).
+    # sigma_min of the stack never decreases.
+    from regressor_ctrl.adaptation_study import build_case, estimate_error
+
+    case = build_case("mit_arm", 3.0)
+    ctrl = CompositeAdaptiveController(
+        case.param, **PAPER, a_hat0=case.a_prior, gain="bgf", history=10
+    )
+    sig = []
+
+    def probe(t, *args):
+        tau = ctrl(t, *args)
+        sig.append(ctrl.stack_sigma_min)
+        return tau
+
+    log = run_sampled(case.plant, probe, case.trajectories["point_to_point"], 3.0,
+                      control_rate=200.0, substeps=4)  # fmt: skip
+    a_hat = np.array([ctrl.a_hat])
+    assert np.all(np.diff(sig) >= 0.0)
+    assert len(ctrl.stack) == 10 and ctrl.stack_sigma_min > 1.0  # measured 3.2
+    assert estimate_error(case, a_hat)[0] < 0.04
+    assert log["t"][-1] > 2.9
+
+
+def test_history_must_be_a_count():
+    with pytest.raises(InvalidInputError, match="history must be an integer"):
+        CompositeAdaptiveController(PaperArmModel(), **PAPER, history=-1)
+    with pytest.raises(InvalidInputError, match="history_interval"):
+        CompositeAdaptiveController(PaperArmModel(), **PAPER, history=3, history_interval=0)

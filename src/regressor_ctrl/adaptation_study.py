@@ -23,12 +23,14 @@ Laws (:data:`LAWS`): the paper's (``tracking``), with the physical-consistency p
 (``tracking_projected``; payload only), composite with bounded-gain forgetting and each
 prediction source (``composite_momentum``, ``composite_energy``, ``composite_torque``),
 momentum composite fed the applied instead of the commanded torque
-(``composite_momentum_applied``), the finite-difference-acceleration composite law with a
-constant gain (``fd_composite``: what a peer library ships), natural (``natural``) and
-natural with the momentum prediction (``natural_composite``). The same ``Gamma`` is the
-constant gain, the initial gain ``P(0)`` of BGF, and the scale of natural's ``gamma``
-(chosen so that its Euclidean gain at the prior matches ``Gamma`` on the mass of the
-payload, or is at most ``Gamma`` on each of the paper's ``a`` for the MIT arm).
+(``composite_momentum_applied``), momentum composite with a concurrent-learning stack of
+10 recorded pairs (``composite_momentum_history``), the finite-difference-acceleration
+composite law with a constant gain (``fd_composite``: what a peer library ships), natural
+(``natural``) and natural with the momentum prediction (``natural_composite``). The same
+``Gamma`` is the constant gain, the initial gain ``P(0)`` of BGF, and the scale of
+natural's ``gamma`` (chosen so that its Euclidean gain at the prior matches ``Gamma`` on
+the mass of the payload, or is at most ``Gamma`` on each of the paper's ``a`` for the MIT
+arm).
 
 Metrics (:class:`LawRun`): time after which the estimate error stays at or below 5 %
 (``inf``: never), RMS of ``||s||`` over the second half, max tracking error, number of
@@ -79,6 +81,7 @@ LAWS = (
     "composite_energy",
     "composite_torque",
     "composite_momentum_applied",
+    "composite_momentum_history",
     "fd_composite",
     "natural",
     "natural_composite",
@@ -437,6 +440,7 @@ def make_controller(case: StudyCase, law: str) -> Any:
         "composite_energy": ("energy", "bgf", "commanded"),
         "composite_torque": ("torque", "bgf", "commanded"),
         "composite_momentum_applied": ("momentum", "bgf", "applied"),
+        "composite_momentum_history": ("momentum", "bgf", "commanded"),
         "fd_composite": ("torque", "constant", "commanded"),
     }
     if law in comp:
@@ -449,6 +453,7 @@ def make_controller(case: StudyCase, law: str) -> Any:
             source=source,
             gain=gain,
             torque=torque,
+            history=10 if law.endswith("history") else 0,
         )
     if law in ("natural", "natural_composite"):
         from .control._parameters import as_parameterization

@@ -230,6 +230,16 @@ class CompositeAdaptiveController(AdaptiveController):
     gain_bound : float, optional
         ``k_0`` (units of ``P``); default ``||Gamma||_2`` (the gain never exceeds its
         initial size, and recovers toward it when the excitation stops).
+    history : int
+        Concurrent learning: keep up to ``history`` recorded pairs ``(W_j, y_j)`` and add
+        ``sum_j W_j^T R (W_j a_hat - y_j)`` to the gradient (0: off). A new pair is taken
+        every ``history_interval`` s; once the stack is full it replaces the stored pair
+        whose replacement most increases the smallest singular value ``sigma_min`` of
+        the stacked ``W_j``, and is dropped if none does: ``sigma_min`` never decreases
+        (:attr:`stack_sigma_min`). Past excitation keeps driving the estimate after the
+        motion stops exciting; ``dV/dt`` gains ``-sum_j e_j^T R e_j``.
+    history_interval : float, optional
+        Seconds between candidate pairs; default ``2 / bandwidth``.
     torque : {"commanded", "applied"}
         Which torque the prediction filters; with "applied", call
         :meth:`observe_torque` (or pass :meth:`simulation_callback` as ``simulate``'s
@@ -259,8 +269,13 @@ class CompositeAdaptiveController(AdaptiveController):
         gain_bound: float | None = None,
         torque: str = "commanded",
         robust: Any = None,
+        history: int = 0,
+        history_interval: float | None = None,
     ) -> None:
         super().__init__(parameterization, Lambda, Kd, Gamma, a_hat0=a_hat0, robust=robust)
+        if not (isinstance(history, (int, np.integer)) and history >= 0):
+            raise InvalidInputError(f"history must be an integer >= 0, got {history!r}")
+        self.history = int(history)
         if gain not in _GAINS:
             raise InvalidInputError(f"gain must be one of {_GAINS}, got {gain!r}")
         if torque not in _TORQUES:
@@ -269,6 +284,11 @@ class CompositeAdaptiveController(AdaptiveController):
         if bandwidth is None:
             bandwidth = float(np.linalg.eigvalsh(0.5 * (self.Lambda + self.Lambda.T))[0])
         self.filter = PredictionErrorFilter(self.parameterization, source, bandwidth)
+        self.history_interval = (
+            2.0 / self.filter.bandwidth
+            if history_interval is None
+            else _positive("history_interval", history_interval, "s")
+        )
         self.source = source
         r = self.filter.n_rows
         if R is None:
@@ -307,6 +327,11 @@ class CompositeAdaptiveController(AdaptiveController):
         self._tau_prev: np.ndarray | None = None
         self._tau_observed = True
         self.prediction_error = np.zeros(self.filter.n_rows)
+        m = self._a.size
+        self.stack: list[tuple[np.ndarray, np.ndarray]] = []
+        self.stack_sigma_min = 0.0
+        self._zrz, self._zry = np.zeros((m, m)), np.zeros(m)
+        self._next_record = -math.inf
 
     @property
     def a_hat(self) -> np.ndarray:
@@ -377,16 +402,20 @@ class CompositeAdaptiveController(AdaptiveController):
             if dt > 0:
                 WR = W0.T @ self.R
                 decay = math.exp(-self.forgetting_rate() * dt)
-                rhs = decay * (self._Pinv @ self._a) - dt * (g0 - WR @ y0)
-                lhs = decay * self._Pinv + dt * (WR @ W0)
-                lhs = 0.5 * (lhs + lhs.T)
-                self._a = np.linalg.solve(lhs, rhs)
+                rhs = decay * (self._Pinv @ self._a) - dt * (g0 - WR @ y0 - self._zry)
+                Pinv = decay * self._Pinv + dt * (WR @ W0)
+                Pinv = 0.5 * (Pinv + Pinv.T)
+                self._a = np.linalg.solve(Pinv + dt * self._zrz, rhs)
                 if self.gain == "bgf":
-                    self._Pinv = lhs
-                    self.P = np.linalg.inv(lhs)
+                    self._Pinv = Pinv
+                    self.P = np.linalg.inv(Pinv)
+        if self.history and t >= self._next_record and np.any(W):
+            self._record(W, y)
+            self._next_record = t + self.history_interval
         e = W @ self._a - y
         g = Y.T @ s
-        self._rate = -(self.P @ (g + W.T @ (self.R @ e)))
+        stack_term = self._zrz @ self._a - self._zry
+        self._rate = -(self.P @ (g + W.T @ (self.R @ e) + stack_term))
         self._held = (t, g, W, y)
         self.prediction_error = e
         self.s = s
@@ -396,6 +425,34 @@ class CompositeAdaptiveController(AdaptiveController):
         else:
             self._tau_observed = False
         return tau
+
+    # --- concurrent learning ----------------------------------------------------------
+    @staticmethod
+    def _sigma_min(pairs: list[tuple[np.ndarray, np.ndarray]], m: int) -> float:
+        Z = np.vstack([W for W, _ in pairs])
+        if Z.shape[0] < m:
+            return 0.0
+        return float(np.linalg.svd(Z, compute_uv=False)[m - 1])
+
+    def _record(self, W: np.ndarray, y: np.ndarray) -> None:
+        """Add ``(W, y)`` to the stack, or swap it in where that raises ``sigma_min``."""
+        m = self._a.size
+        pair = (W.copy(), y.copy())
+        if len(self.stack) < self.history:
+            self.stack.append(pair)
+        else:
+            best, where = self.stack_sigma_min, None
+            for i in range(len(self.stack)):
+                trial = [*self.stack[:i], pair, *self.stack[i + 1 :]]
+                sig = self._sigma_min(trial, m)
+                if sig > best:
+                    best, where = sig, i
+            if where is None:
+                return
+            self.stack[where] = pair
+        self.stack_sigma_min = self._sigma_min(self.stack, m)
+        self._zrz = sum(Wj.T @ self.R @ Wj for Wj, _ in self.stack)
+        self._zry = sum(Wj.T @ (self.R @ yj) for Wj, yj in self.stack)
 
     def continuous_law(  # type: ignore[override]
         self,
@@ -408,12 +465,14 @@ class CompositeAdaptiveController(AdaptiveController):
         W: np.ndarray | None = None,
         y: np.ndarray | None = None,
         P: np.ndarray | None = None,
+        stack: list[tuple[np.ndarray, np.ndarray]] | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Continuous-time law at explicit states: ``(tau, a_hat_dot, d/dt P^-1)``.
 
         Stateless. ``W`` (``(r, m)``), ``y`` (``(r,)``) and ``P`` (``(m, m)``) default to
         zero prediction and ``Gamma``. ``d/dt P^-1 = -lambda(P) P^-1 + W^T R W`` for
-        ``gain="bgf"``, ``0`` for the constant gain.
+        ``gain="bgf"``, ``0`` for the constant gain. ``stack``: recorded pairs
+        ``(W_j, y_j)`` whose errors join the gradient (concurrent learning).
         """
         x = self._check(q, v, q_d, v_d, a_d)
         a_hat = np.asarray(a_hat, dtype=np.float64)
@@ -424,7 +483,10 @@ class CompositeAdaptiveController(AdaptiveController):
         P = np.asarray(self.Gamma if P is None else P, dtype=np.float64)
         Y_full, Y, s = self._signals(x)
         e = W @ a_hat - y
-        a_dot = -(P @ (Y.T @ s + W.T @ (self.R @ e)))
+        grad = Y.T @ s + W.T @ (self.R @ e)
+        for Wj, yj in stack or ():
+            grad = grad + np.asarray(Wj).T @ (self.R @ (np.asarray(Wj) @ a_hat - yj))
+        a_dot = -(P @ grad)
         if self.gain == "constant":
             Pinv_dot = np.zeros((m, m))
         else:
