@@ -46,3 +46,32 @@ def test_controller_protocol_and_step(name):
         assert ctrl.a_hat.shape == (4,)
         assert ctrl.parameter_names == ["a1", "a2", "a3", "a4"]
         assert ctrl.s.shape == (2,)
+
+
+def test_check_step_inputs_hot_path_matches_the_general_path():
+    """Float64 arrays of the right shapes come back as they are; anything else is checked
+    argument by argument: NaN/inf anywhere, a finite overflow of the probe's sum, a wrong
+    dtype or shape all reach the same specific errors as before."""
+    from regressor_ctrl.control.base import check_step_inputs
+    from regressor_ctrl.exceptions import ShapeError
+
+    rng = np.random.default_rng(3)
+    x = [rng.normal(size=3) for _ in range(5)]
+    out = check_step_inputs(3, *x)
+    assert all(a is b for a, b in zip(out, x, strict=True))
+    # 1e308 + 1e308 overflows the probe's sum, yet every entry is finite: general path
+    big = [np.full(3, 1e308) for _ in range(5)]
+    assert all(
+        np.array_equal(a, b) for a, b in zip(check_step_inputs(3, *big), big, strict=True)
+    )
+    for i, bad in enumerate((np.nan, np.inf, -np.inf)):
+        y = [a.copy() for a in x]
+        y[i][1] = bad
+        with pytest.raises(NonFiniteError, match=("q", "v", "q_d")[i]):
+            check_step_inputs(3, *y)
+    f32 = [a.astype(np.float32) for a in x]
+    assert all(a.dtype == np.float64 for a in check_step_inputs(3, *f32))
+    with pytest.raises(ShapeError):
+        check_step_inputs(3, x[0], x[1], x[2], x[3], np.zeros(4))
+    cart = check_step_inputs(3, x[0], x[1], *(np.zeros(2),) * 3, m=2)
+    assert cart.q_d.shape == (2,)

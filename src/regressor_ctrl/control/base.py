@@ -27,6 +27,9 @@ from ..exceptions import InvalidInputError, NonFiniteError
 
 __all__ = ["Controller", "ControllerBase", "StepInputs"]
 
+_F64 = np.dtype(np.float64)
+_NDARRAY = np.ndarray
+
 
 @runtime_checkable
 class Controller(Protocol):
@@ -91,6 +94,21 @@ def check_step_inputs(
     offending argument.
     """
     m = n if m is None else m
+    # Hot path: five float64 ndarrays of the right shapes, returned as they are (what
+    # np.asarray gives them back as anyway). A NaN/inf entry makes the sum of all entries
+    # non-finite (inf - inf = nan; Python float sums never raise or warn); a finite sum
+    # that overflows falls through to the exact per-argument checks below. One sum over
+    # one list costs ~1 us against ~10 us for the general path (benchmarks/controller_step.py).
+    if (
+        type(q) is type(v) is type(q_d) is type(v_d) is type(a_d) is _NDARRAY
+        and q.dtype is v.dtype is q_d.dtype is v_d.dtype is a_d.dtype is _F64
+        and q.shape == v.shape == (n,)
+        and q_d.shape == v_d.shape == a_d.shape == (m,)
+        and math.isfinite(
+            sum(q.tolist() + v.tolist() + q_d.tolist() + v_d.tolist() + a_d.tolist())
+        )
+    ):
+        return StepInputs(q, v, q_d, v_d, a_d)
     names = ("q (measured)", "v (measured)", *desired)
     values = (q, v, q_d, v_d, a_d)
     sizes = (n, n, m, m, m)
