@@ -518,6 +518,7 @@ def _controller(args: argparse.Namespace, nominal: Any, trajectory: Any) -> tupl
     from .parameterization import all_parameters, base_parameters, payload_parameters
 
     law = args.law
+    a0: np.ndarray | None
     if args.payload_link:
         param = payload_parameters(nominal, args.payload_link)
         a0 = np.zeros(param.n_coordinates)

@@ -144,7 +144,7 @@ def momentum_regressors_newton_euler(model: Any, q: np.ndarray, v: np.ndarray):
     ModelError
         Not a Pinocchio-tree :class:`RobotModel`, or a model with extra columns.
     """
-    pm = getattr(model, "pinocchio_model", None)
+    pm: Any = getattr(model, "pinocchio_model", None)  # checked by newton_euler_applies
     if not newton_euler_applies(model):
         raise ModelError(
             "momentum_regressors_newton_euler needs a RobotModel (a Pinocchio tree) without "
