@@ -629,3 +629,35 @@ def test_simulate_law_conflicts_are_one_line_errors(capsys, extra, needle):
 def test_case_study_rejects_an_unknown_law(capsys):
     line = _one_line_error(capsys, ["case-study", "--law", "gradient"], 2)
     assert "invalid choice: 'gradient'" in line
+
+
+def test_base_parameter_tolerance_is_an_option(capsys, tmp_path):
+    # tests/data/rounded_arm.urdf (pi/2 written 1.570796325): 22 base parameters at the
+    # default tolerance, as for exact geometry; --base-rtol 1e-8 counts the direction
+    # the rounding opened (23)
+    from pathlib import Path
+
+    urdf = str(Path(__file__).parent / "data" / "rounded_arm.urdf")
+    argv = ["simulate", urdf, "--controller", "adaptive", "--duration", "0.05"]
+    assert main([*argv, "--no-progress"]) == 0
+    assert "the 22 base parameters" in capsys.readouterr().out
+    assert main([*argv, "--no-progress", "--base-rtol", "1e-8"]) == 0
+    assert "the 23 base parameters" in capsys.readouterr().out
+    _one_line_error(capsys, [*argv, "--base-rtol", "1.5"], 2)
+
+
+def test_warnings_are_printed_as_one_line(capsys, monkeypatch):
+    import warnings
+
+    from regressor_ctrl import cli
+    from regressor_ctrl.exceptions import MissingMeshWarning
+
+    def command(args):
+        warning = MissingMeshWarning("2 of 7 mesh files not found: 'a.stl' (l1)")
+        warnings.warn(warning, stacklevel=2)
+        return 0
+
+    monkeypatch.setattr(cli, "_cmd_simulate", command)
+    assert main(["simulate", "panda"]) == 0
+    err = capsys.readouterr().err
+    assert err == "regressor-ctrl: warning: 2 of 7 mesh files not found: 'a.stl' (l1)\n"

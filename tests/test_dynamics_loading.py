@@ -120,3 +120,24 @@ def test_panda_fingers_are_one_coordinate_and_locked_by_default():
     assert leader.nv == 7 and not leader.mimic_joints
     with pytest.raises(MimicJointError, match="panda_finger_joint2"):
         RobotModel.from_example_robot_data("panda", locked_joints=["panda_finger_joint2"])
+
+
+def test_undeclared_namespace_prefixes_in_a_gazebo_block_load_like_urdfdom(rng):
+    # tests/data/gazebo_prefixes.urdf = continuous_arm.urdf + a <gazebo> block with
+    # <sensor:camera>, <interface:camera>, xacro:if=... and no xmlns declaration:
+    # Pinocchio (urdfdom) parses it; the library must too, with the same model
+    import xml.etree.ElementTree as ET
+    from pathlib import Path
+
+    data = Path(__file__).parent / "data"
+    text = (data / "gazebo_prefixes.urdf").read_text()
+    with pytest.raises(ET.ParseError, match="unbound prefix"):
+        ET.fromstring(text)
+    model = RobotModel.from_urdf(data / "gazebo_prefixes.urdf")
+    same = RobotModel.from_urdf(data / "continuous_arm.urdf")
+    assert model.joint_names == same.joint_names and model.nv == 3
+    q = same.random_configuration(rng)
+    assert np.array_equal(model.mass_matrix(q), same.mass_matrix(q))
+    # a real syntax error is still reported as malformed XML
+    with pytest.raises(UrdfError, match="malformed XML"):
+        RobotModel.from_urdf(text.replace("</gazebo>", "</gazebo"))

@@ -161,7 +161,7 @@ def test_base_with_extra_columns_regroups_armature() -> None:
 
 
 class _NearlyDependent:
-    """A fake 1-DoF model whose second column is the first plus 1.5e-8 of noise."""
+    """A fake 1-DoF model whose second column is the first plus 1.5e-4 of noise."""
 
     nq = nv = 1
     n_params = 2
@@ -173,12 +173,15 @@ class _NearlyDependent:
 
     def regressor(self, q, v, vr, ar):
         x = float(np.cos(q[0]) + 2.0)
-        return np.array([[x, x * (1.0 + 1.5e-8 * self._rng.standard_normal())]])
+        return np.array([[x, x * (1.0 + 1.5e-4 * self._rng.standard_normal())]])
 
 
 def test_ambiguous_rank_raises() -> None:
-    with pytest.raises(ModelError, match="ambiguous numerical rank at rtol=1e-08"):
+    # noise at the tolerance: the second singular value sits next to rtol = 1e-4, and the
+    # message shows it and names both ways to set the tolerance
+    with pytest.raises(ModelError, match=r"ambiguous numerical rank at rtol=0\.0001") as err:
         base_parameters(_NearlyDependent(), n_samples=50)
+    assert "near the tolerance: " in str(err.value) and "--base-rtol" in str(err.value)
 
 
 @pytest.mark.parametrize(
@@ -234,3 +237,29 @@ def test_closed_chain_mit_arm_has_the_papers_four_parameters() -> None:
     # Measured: residual 3e-15 relative, cond(M) = 20 (M = a permutation with 0.05 scales).
     assert rel_err(Yp @ M, Yb) < 1e-10
     assert np.linalg.cond(M) < 1e3
+
+
+def test_geometry_rounded_to_1e9_gives_the_count_of_exact_geometry():
+    # tests/data/rounded_arm.urdf writes pi/2 as 1.570796325 (1.8e-9 rad off): its yaw
+    # axis is tilted, so the first link's mcx/mcy feel gravity at 1e-9 and a structural
+    # dependency breaks at 1.8e-8 (scaled singular value, measured). The defaults
+    # (rtol 1e-4, column_rtol 1e-7) count 22 for both files; the former rtol 1e-8 counted
+    # 23 for the rounded one.
+    import math
+    from pathlib import Path
+
+    from regressor_ctrl.dynamics import RobotModel
+
+    rounded = (Path(__file__).parent / "data" / "rounded_arm.urdf").read_text()
+    exact = rounded.replace("1.570796325", repr(math.pi / 2))
+    counts = [len(base_parameters(RobotModel.from_urdf(t)).names) for t in (rounded, exact)]
+    assert counts == [22, 22]
+    tight = base_parameters(RobotModel.from_urdf(rounded), rtol=1e-8)
+    assert len(tight.names) == 23 and tight.singular_values[22] < 1e-7
+    assert (tight.rtol, tight.column_rtol) == (1e-8, 1e-8)  # column_rtol <= rtol
+
+
+@pytest.mark.parametrize("bad", [0.0, 1.0, -1e-3, True, "1e-4"])
+def test_column_tolerance_is_validated(bad, planar_arm):
+    with pytest.raises(InvalidInputError, match="column_rtol must be a number in"):
+        base_parameters(planar_arm, column_rtol=bad)

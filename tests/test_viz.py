@@ -313,3 +313,37 @@ def test_mimic_followers_are_drawn_where_the_coupling_puts_them():
         q_tree = viewer.last_tree_q
     expected = [0.3, -0.8, 0.6, 1.1, 0.015, -0.015, 0.0175]  # wrist, roll, fingers, pad
     np.testing.assert_allclose(q_tree, expected, rtol=0, atol=1e-15)
+
+
+def test_missing_mesh_files_are_named_in_one_warning_and_a_stick_figure_fills_in(tmp_path):
+    from regressor_ctrl.exceptions import MissingMeshWarning
+
+    missing = "package://nowhere/meshes/link2.stl"
+    text = TWO_LINK_URDF.replace(
+        f'<geometry><box size="{L2} 0.04 0.04"/></geometry>',
+        f'<geometry><mesh filename="{missing}"/></geometry>',
+    )
+    path = tmp_path / "two_link_mesh.urdf"
+    path.write_text(text)
+    model = pin.buildModelFromUrdf(str(path))
+    with pytest.warns(MissingMeshWarning) as record:
+        geom = build_visual_model(model, urdf_path=path)
+    assert len(record) == 1
+    message = str(record[0].message)
+    assert "\n" not in message
+    assert f"1 of 1 mesh files of the URDF not found: '{missing}' (link2)" in message
+    assert "the shapes that were found, plus a stick figure" in message
+    names = [g.name for g in geom.geometryObjects]
+    assert any(n.startswith("link1") for n in names)  # the box that exists
+    assert "joint_j2" in names and not any(n.startswith("link2_") for n in names)
+    # nothing found at all: the stick figure alone, said so
+    only_mesh = text.replace(
+        f'<geometry><box size="{L1} 0.04 0.04"/></geometry>',
+        '<geometry><mesh filename="meshes/link1.dae"/></geometry>',
+    )
+    path.write_text(only_mesh)
+    with pytest.warns(MissingMeshWarning, match=r"2 of 2 .*drawing the robot as a stick"):
+        geom = build_visual_model(model, urdf_path=path)
+    assert all(
+        g.name.startswith(("joint_", "link_to_", "tip_of_")) for g in geom.geometryObjects
+    )

@@ -33,6 +33,7 @@ import difflib
 import math
 import os
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 from typing import Any, NoReturn
 
@@ -98,6 +99,7 @@ def _float_option(accept: Callable[[float], bool], what: str) -> Callable[[str],
 _positive_float = _float_option(lambda x: x > 0, "a positive number")
 _non_negative_float = _float_option(lambda x: x >= 0, "a non-negative number")
 _finite_float = _float_option(lambda x: True, "a finite number")
+_fraction = _float_option(lambda x: 0 < x < 1, "a number in (0, 1)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -381,6 +383,15 @@ def build_parser() -> argparse.ArgumentParser:
         help="with --law composite: the prediction error's source (torque: filtered "
         "dynamics with a finite-difference acceleration)",
     )
+    sim.add_argument(
+        "--base-rtol",
+        type=_fraction,
+        default=1e-4,
+        metavar="TOL",
+        help="relative rank tolerance of the base parameters the adaptive controller "
+        "adapts without --payload-link (regressor_ctrl.base_parameters(rtol=...)); the "
+        "default ignores dependencies broken only by geometry rounded in the file",
+    )
     sim.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
     sim.add_argument("--out", metavar="DIR", help="write log.npz, summary.json and figures")
     sim.add_argument("--viz", action="store_true", help="show the run live in Meshcat")
@@ -529,7 +540,7 @@ def _controller(args: argparse.Namespace, nominal: Any, trajectory: Any) -> tupl
         param, a0 = all_parameters(nominal), None
         what = f"all {param.n_coordinates} parameters (prior: the file's values)"
     else:
-        param = base_parameters(nominal)
+        param = base_parameters(nominal, rtol=args.base_rtol)
         a0 = param.coordinates_of(nominal.parameters)
         what = f"the {param.n_coordinates} base parameters (from the nominal values)"
     rate = _gamma_max_rate(args)
@@ -799,6 +810,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run ``regressor-ctrl``; return the exit status (0 success, 1 error, 2 usage)."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    shown = warnings.showwarning
+    warnings.showwarning = _one_line_warning
     try:
         status = int(args.func(args))
         sys.stdout.flush()  # a closed pipe shows here, not at interpreter exit
@@ -815,6 +828,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"{PROG}: interrupted", file=sys.stderr)
         return 130
+    finally:
+        warnings.showwarning = shown
+
+
+def _one_line_warning(message: Any, category: Any, *args: Any, **kwargs: Any) -> None:
+    """Print a warning as one line, ``regressor-ctrl: warning: ...`` (no source line)."""
+    print(f"{PROG}: warning: {_one_line(message)}", file=sys.stderr)
 
 
 if __name__ == "__main__":  # pragma: no cover

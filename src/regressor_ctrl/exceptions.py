@@ -21,6 +21,7 @@ __all__ = [
     "JointMappingError",
     "MimicJointError",
     "MissingDependencyError",
+    "MissingMeshWarning",
     "MjcfError",
     "ModelError",
     "MujocoCompileError",
@@ -396,3 +397,8 @@ class SweepSpecError(InvalidInputError):
 
 class SweepError(RegressorCtrlError):
     """A sweep cannot run or continue (output folder, resume mismatch, workers lost)."""
+
+
+# --- warnings ---------------------------------------------------------------------------
+class MissingMeshWarning(UserWarning):
+    """The viewer could not find some mesh files of a URDF (the message names them)."""

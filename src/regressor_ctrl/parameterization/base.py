@@ -18,7 +18,7 @@ Method
    ``random_configuration``, ``v, vr, ar`` standard normal; seeded, deterministic) into
    ``W`` (``n_samples nv x p``) and scale every column to unit norm (the choice does not
    then depend on units: kg against kg.m^2).
-2. Columns whose norm is below ``rtol`` times the largest one never act: they are
+2. Columns whose norm is below ``column_rtol`` times the largest one never act: they are
    dropped. The others are scanned in the model's parameter order; a column is kept in
    ``B`` when the component orthogonal to the columns already kept (modified
    Gram-Schmidt, re-orthogonalised) has norm above ``rtol``. This is QR with column
@@ -35,9 +35,23 @@ Method
 
 The structural dependencies are exact for every state, so the sampled singular values
 show a wide gap: measured with the defaults, the smallest kept one is 0.17 (Panda, 43 of
-70), 0.21 (UR5, 36 of 60), 0.43 (double pendulum, 6 of 20) and 0.79 (the closed-chain
-MIT arm, 4 of 40), the largest dropped one 1e-16 .. 1.5e-14. The default ``rtol = 1e-8``
-sits in the gap, six orders from either side.
+70), 0.21 (UR5, 36 of 60), 0.43 (double pendulum, 6 of 20), 0.79 (the closed-chain MIT
+arm, 4 of 40) and 0.05 (Baxter, 97), the largest dropped one 1e-16 .. 1.5e-14.
+
+Tolerances and rounded geometry. URDF files round their numbers: ``pi/2`` written as
+``1.570796325`` tilts an axis by ``delta = 1.8e-9`` rad, which breaks exact dependencies
+by amounts of order ``delta``. Two effects follow (measured on kinova, bravo7, so100,
+so101 with every ``k pi/2`` of their files written exactly and with ``delta`` = 1.8e-9,
+1e-8, 1e-7): columns that are exactly zero (a first link's ``mcx``, ``mcy``: gravity
+through a tilt) get norms ``~delta`` times the largest (7.8e-10 .. 1e-9 at 1.8e-9), while
+the smallest column that acts in exact geometry is 7.6e-5 (so100) and above; and
+near-dependent directions get scaled singular values 2e-8 .. 2e-6 at 1.8e-9 (6e-5 on
+kinova at 1e-7), while the smallest genuine one is 0.05. Hence the defaults: a column
+acts above ``column_rtol = 1e-7`` of the largest, and a direction counts above
+``rtol = 1e-4``: both sit in their gaps with a factor >= 50 (>= 100 for ``delta`` <=
+1e-8) on each side, and rounded files give the count of exact ones (tested). A
+direction at 1e-4 of the strongest is excited 1e-8 times as much (the adaptation rate
+goes with the squared singular value), so nothing identifiable in practice is lost.
 """
 
 from __future__ import annotations
@@ -68,12 +82,15 @@ class BaseParameterization(Parameterization):
         Singular values of the column-scaled sampled regressor, descending, divided by
         the largest: the gap after entry ``len(B) - 1`` shows how clear the rank is.
     rtol : float
-        Tolerance used.
+        Rank tolerance used.
+    column_rtol : float
+        Column-activity tolerance used.
     """
 
     independent: tuple[int, ...] = ()
     singular_values: np.ndarray = field(default_factory=lambda: np.zeros(0))
     rtol: float = 0.0
+    column_rtol: float = 0.0
 
     @property
     def regrouping(self) -> np.ndarray:
@@ -106,7 +123,8 @@ def base_parameters(
     *,
     n_samples: int | None = None,
     seed: int = 0,
-    rtol: float = 1e-8,
+    rtol: float = 1e-4,
+    column_rtol: float = 1e-7,
 ) -> BaseParameterization:
     """Parameterisation onto the base (identifiable) parameters ``beta = P pi``.
 
@@ -121,7 +139,12 @@ def base_parameters(
         Seed of the state sampler (the result is deterministic for a given seed, and the
         count does not depend on it when the states excite the robot).
     rtol : float
-        Relative rank tolerance, in (0, 1) (see the module docstring).
+        Relative rank tolerance on the column-scaled regressor, in (0, 1) (see the module
+        docstring: the default 1e-4 makes files with geometry rounded to ~1e-9 give the
+        count of exact geometry).
+    column_rtol : float
+        A column whose norm is below ``column_rtol`` times the largest does not act, in
+        (0, 1) (default 1e-7; used as ``min(column_rtol, rtol)``).
 
     Returns
     -------
@@ -134,7 +157,7 @@ def base_parameters(
     Raises
     ------
     InvalidInputError
-        ``n_samples < 1`` or ``rtol`` outside (0, 1).
+        ``n_samples < 1``, or ``rtol`` or ``column_rtol`` outside (0, 1).
     ModelError
         The rank is ambiguous at this tolerance (no clear gap), or no parameter acts.
     """
@@ -145,16 +168,20 @@ def base_parameters(
         raise InvalidInputError(f"n_samples must be a positive integer, got {n_samples!r}")
     if n_samples < 1:
         raise InvalidInputError(f"n_samples must be a positive integer, got {n_samples!r}")
-    if not (isinstance(rtol, (float, int)) and 0.0 < float(rtol) < 1.0):
-        raise InvalidInputError(f"rtol must be a number in (0, 1), got {rtol!r}")
+    for label, tol in (("rtol", rtol), ("column_rtol", column_rtol)):
+        if isinstance(tol, bool) or not (
+            isinstance(tol, (float, int)) and 0.0 < float(tol) < 1.0
+        ):
+            raise InvalidInputError(f"{label} must be a number in (0, 1), got {tol!r}")
     rtol = float(rtol)
+    column_rtol = min(float(column_rtol), rtol)
 
     rng = np.random.default_rng(seed)
     W = np.vstack([model.regressor(*_random_state(model, rng)) for _ in range(n_samples)])
     norms = np.linalg.norm(W, axis=0)
     if norms.max(initial=0.0) == 0.0:
         raise ModelError("no parameter of the model affects its torques (regressor is 0)")
-    active = np.flatnonzero(norms > rtol * norms.max())
+    active = np.flatnonzero(norms > column_rtol * norms.max())
     Wn = W[:, active] / norms[active]
 
     # Greedy, order-preserving pivoting (modified Gram-Schmidt, twice for stability).
@@ -173,10 +200,13 @@ def base_parameters(
     sv = sv / sv[0]
     rank = int(np.count_nonzero(sv > rtol))
     if rank != len(kept):
+        near = sv[(sv > rtol / 1e3) & (sv < rtol * 1e3)]
         raise ModelError(
             f"ambiguous numerical rank at rtol={rtol:g}: singular values give {rank}, "
-            f"column scan gives {len(kept)}; sample more states (n_samples > {n_samples}) "
-            "or choose rtol inside the gap of the singular values"
+            f"column scan gives {len(kept)} (singular values near the tolerance: "
+            f"{', '.join(f'{x:.1e}' for x in near[:6]) or 'none'}); choose rtol inside a "
+            "gap of the singular values (base_parameters(..., rtol=...), on the command "
+            "line --base-rtol), or sample more states (n_samples)"
         )
 
     B = np.array(kept, dtype=int)
@@ -214,4 +244,5 @@ def base_parameters(
         independent=tuple(int(b) for b in B),
         singular_values=sv,
         rtol=rtol,
+        column_rtol=column_rtol,
     )

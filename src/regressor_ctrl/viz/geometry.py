@@ -11,10 +11,13 @@ their centre of mass), so any model can be displayed.
 from __future__ import annotations
 
 import os
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
+
+from ..exceptions import MissingMeshWarning
 
 __all__ = ["build_visual_model", "package_dirs_for", "robot_reach", "stick_figure"]
 
@@ -58,8 +61,11 @@ def build_visual_model(
     -------
     pinocchio.GeometryModel
         The visual shapes; falls back to :func:`stick_figure` when the URDF has no
-        ``<visual>`` element, when neither text nor path is given, or when the meshes
-        cannot be found.
+        ``<visual>`` element or when neither text nor path is given. Mesh files that
+        cannot be found are left out and reported by one
+        :class:`~regressor_ctrl.exceptions.MissingMeshWarning` naming them and what is
+        drawn instead: the shapes that were found plus a stick figure, or the stick
+        figure alone when nothing was found.
     """
     import pinocchio as pin
 
@@ -70,14 +76,92 @@ def build_visual_model(
     dirs = list(package_dirs or [])
     if urdf_path is not None and os.path.isfile(urdf_path):
         dirs += package_dirs_for(urdf_path)
-    try:
-        geom = pin.buildGeomFromUrdfString(
-            model, xml_text, pin.GeometryType.VISUAL, None, dirs
+    base_dir = (
+        os.path.dirname(os.path.abspath(urdf_path))
+        if urdf_path is not None and os.path.isfile(urdf_path)
+        else None
+    )
+    xml_text, missing, n_meshes, n_visuals = _drop_missing_meshes(xml_text, dirs, base_dir)
+    geom = None
+    if n_visuals > len(missing):
+        try:
+            geom = pin.buildGeomFromUrdfString(
+                model, xml_text, pin.GeometryType.VISUAL, None, dirs
+            )
+        except (ValueError, RuntimeError):
+            geom = None  # e.g. an unreadable mesh file: the stick figure shows the motion
+    if missing:
+        shown = ", ".join(f"{m!r} ({link})" for link, m in missing[:3])
+        more = f" and {len(missing) - 3} more" if len(missing) > 3 else ""
+        instead = (
+            "the robot as a stick figure (spheres at the joints, cylinders along the links)"
+            if geom is None or geom.ngeoms == 0
+            else "the shapes that were found, plus a stick figure so that every link shows"
         )
-    except (ValueError, RuntimeError):
-        # Typically a mesh that cannot be found: the stick figure still shows the motion.
+        warnings.warn(
+            MissingMeshWarning(
+                f"{len(missing)} of {n_meshes} mesh files of the URDF not found: {shown}"
+                f"{more}; drawing {instead}. Pass package_dirs=[...] (the folder holding "
+                "the package) or urdf=... to find them"
+            ),
+            stacklevel=3,
+        )
+        if geom is not None and geom.ngeoms > 0:
+            for obj in stick_figure(model).geometryObjects:
+                geom.addGeometryObject(obj)
+            return geom
         return stick_figure(model)
-    return geom if geom.ngeoms > 0 else stick_figure(model)
+    return geom if geom is not None and geom.ngeoms > 0 else stick_figure(model)
+
+
+def _resolve_mesh(filename: str, dirs: Sequence[str], base_dir: str | None) -> bool:
+    """Whether a ``<mesh filename>`` can be found (``package://``, ``file://`` or a path)."""
+    name = filename.strip()
+    if name.startswith("package://"):
+        rest = name[len("package://") :]
+        roots = list(dirs) + os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep)
+        return any(r and os.path.isfile(os.path.join(r, rest)) for r in roots)
+    if name.startswith("file://"):
+        name = name[len("file://") :]
+    if os.path.isabs(name):
+        return os.path.isfile(name)
+    roots = ([base_dir] if base_dir else []) + list(dirs)
+    return any(os.path.isfile(os.path.join(r, name)) for r in roots)
+
+
+def _drop_missing_meshes(
+    xml_text: str, dirs: Sequence[str], base_dir: str | None
+) -> tuple[str, list[tuple[str, str]], int, int]:
+    """Remove the ``<visual>`` elements whose mesh file cannot be found.
+
+    Returns the URDF text (unchanged when nothing is missing), the missing meshes as
+    ``(link, filename)``, the number of mesh visuals and the number of visuals.
+    """
+    import xml.etree.ElementTree as ET
+
+    from ..dynamics.loading import parse_xml
+    from ..exceptions import UrdfError
+
+    try:
+        root = parse_xml(xml_text, "<visuals>")
+    except UrdfError:
+        return xml_text, [], 0, 1  # let Pinocchio report on it
+    missing: list[tuple[str, str]] = []
+    n_meshes = n_visuals = 0
+    for link in root.iter("link"):
+        for visual in list(link.findall("visual")):
+            n_visuals += 1
+            mesh = visual.find("geometry/mesh")
+            if mesh is None:
+                continue
+            n_meshes += 1
+            filename = mesh.get("filename", "")
+            if not _resolve_mesh(filename, dirs, base_dir):
+                missing.append((link.get("name", "?"), filename))
+                link.remove(visual)
+    if not missing:
+        return xml_text, [], n_meshes, n_visuals
+    return ET.tostring(root, encoding="unicode"), missing, n_meshes, n_visuals
 
 
 def _terminal_tip(model, joint: int) -> np.ndarray:
