@@ -20,6 +20,7 @@ import sys
 import numpy as np
 
 from regressor_ctrl.case_study import true_paper_parameters
+from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.control import CartesianAdaptiveController
 from regressor_ctrl.dynamics import RobotModel, add_payload
 from regressor_ctrl.models.mit_arm import MIT_ARM_URDF, PaperArmModel
@@ -32,7 +33,7 @@ PANDA_READY = np.array([0.0, -0.4, 0.0, -2.0, 0.0, 1.6, 0.8])
 
 def mit_arm(duration: float):
     """Plant, controller, trajectory, q0 for the MIT arm drawing a 6 cm radius circle."""
-    plant = RobotModel.from_urdf(MIT_ARM_URDF)
+    plant = ClosedChainModel.from_urdf(MIT_ARM_URDF)
     q0 = np.deg2rad([30.0, 120.0])  # elbow at 90 deg, well inside 39..139 deg
     x0 = plant.frame_position(q0, "end_effector")
     radius = 0.06

@@ -19,6 +19,7 @@ import argparse
 import sys
 
 from regressor_ctrl.case_study import CaseStudyConfig, run_case_study
+from regressor_ctrl.closed_chain import ClosedChainModel
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -38,11 +39,10 @@ def main(argv: list[str] | None = None) -> int:
     viewer = None
     callback_factory = None
     if args.viz:
-        from regressor_ctrl.dynamics import RobotModel
         from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
         from regressor_ctrl.viz import MeshcatViewer
 
-        viewer = MeshcatViewer(RobotModel.from_urdf(MIT_ARM_URDF), urdf=MIT_ARM_URDF)
+        viewer = MeshcatViewer(ClosedChainModel.from_urdf(MIT_ARM_URDF), urdf=MIT_ARM_URDF)
         print(f"open {viewer.url} to watch the runs", file=sys.stderr)
 
         def callback_factory(scenario, controller, plant):

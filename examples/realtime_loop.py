@@ -43,6 +43,8 @@ from pathlib import Path
 
 import numpy as np
 
+from regressor_ctrl.closed_chain import ClosedChainModel
+
 NV = 2
 A_TRUE = [0.192, 0.098, 0.109, 0.0]  # kg.m^2, the MIT arm with a 0.6 kg tip load
 MEAS = struct.Struct(f"<qd{2 * NV}d")  # k, stamp (s, monotonic clock), q, v
@@ -145,11 +147,11 @@ def _receive(sock: socket.socket, size: int) -> bytes:
 # --- the controller process ----------------------------------------------------------------
 def run(duration: float, rate: float, fault: str, fault_at: float, max_age: float) -> dict:
     """Start the robot process, serve its measurements, return the statistics."""
-    from regressor_ctrl import AdaptiveController, RobotModel
+    from regressor_ctrl import AdaptiveController
     from regressor_ctrl.loop import ControlLoop, SafetyLimits
     from regressor_ctrl.models.mit_arm import MIT_ARM_URDF, PaperArmModel
 
-    urdf_arm = RobotModel.from_urdf(MIT_ARM_URDF)
+    urdf_arm = ClosedChainModel.from_urdf(MIT_ARM_URDF)
     model = PaperArmModel()
     safety = SafetyLimits.from_model(urdf_arm, max_age=max_age, stop_model=model)
     controller = AdaptiveController(model, Lambda=[20.0, 15.0], Kd=2.0, Gamma=0.2)

@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 
 from regressor_ctrl.closed_chain import ClosedChainModel
-from regressor_ctrl.dynamics import RobotModel
 from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
 DATA = Path(__file__).parent / "data"
@@ -32,14 +31,14 @@ NON_PARALLELOGRAM = ("crank_rocker", "skewed_arm", "two_loop_arm")
 
 @cache
 def load(name: str) -> ClosedChainModel:
-    model = RobotModel.from_urdf(CASES[name])
+    model = ClosedChainModel.from_urdf(CASES[name])
     assert isinstance(model, ClosedChainModel)
     return model
 
 
 def fresh(name: str) -> ClosedChainModel:
     """A new model (own cache) for tests that must not share state."""
-    return RobotModel.from_urdf(CASES[name])
+    return ClosedChainModel.from_urdf(CASES[name])
 
 
 def unlimited(name: str) -> ClosedChainModel:

@@ -11,6 +11,7 @@ from functools import cache
 
 import numpy as np
 
+from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.dynamics import RobotModel
 
 # Link lengths and masses of the paper's arm (0.37 m / 0.34 m, 0.9 kg / 0.6 kg); centres
@@ -86,7 +87,7 @@ def mit_arm() -> RobotModel:
     """The MIT arm's URDF with its four-bar closed (a ClosedChainModel, 2 DoF)."""
     from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
-    return RobotModel.from_urdf(MIT_ARM_URDF)
+    return ClosedChainModel.from_urdf(MIT_ARM_URDF)
 
 
 def random_states(model, rng: np.random.Generator, n: int):

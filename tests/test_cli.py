@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from regressor_ctrl.cli import build_parser, main
+from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
 SCRIPT = Path(sys.executable).with_name("regressor-ctrl")
@@ -237,9 +238,8 @@ def test_simulate_viz_shows_the_run_and_stops_the_viewer(capsys):
 
 
 def mit_arm_model():
-    from regressor_ctrl.dynamics import RobotModel
 
-    return RobotModel.from_urdf(MIT_ARM_URDF)
+    return ClosedChainModel.from_urdf(MIT_ARM_URDF)
 
 
 def test_simulate_panda_with_an_unknown_payload_estimates_its_mass(capsys, tmp_path):

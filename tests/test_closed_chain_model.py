@@ -51,7 +51,7 @@ def _scale(x: np.ndarray) -> float:
 
 
 def test_from_urdf_returns_the_reduced_mit_arm_in_paper_coordinates():
-    model = RobotModel.from_urdf(MIT_ARM_URDF)
+    model = ClosedChainModel.from_urdf(MIT_ARM_URDF)
     assert isinstance(model, ClosedChainModel)
     assert isinstance(model, DynamicsModel) and isinstance(model, KinematicModel)
     assert (model.nq, model.nv) == (2, 2)

@@ -193,7 +193,7 @@ def test_crank_rocker_follows_its_branch_through_a_full_crank_turn():
 def test_unknown_link_raises_unknown_name_error():
     text = MIT_TEXT.replace('<link2 name="coupler" xyz=', '<link2 name="coupler_bar" xyz=')
     with pytest.raises(UnknownNameError, match="unknown link 'coupler_bar'; available links"):
-        RobotModel.from_urdf(text)
+        ClosedChainModel.from_urdf(text)
 
 
 def test_unsatisfiable_closure_raises_closure_not_satisfiable_error():
@@ -202,7 +202,7 @@ def test_unsatisfiable_closure_raises_closure_not_satisfiable_error():
         '<link2 name="coupler" xyz="0.37 0 0"/>', '<link2 name="coupler" xyz="3.0 0 0"/>'
     )
     with pytest.raises(ClosureNotSatisfiableError, match="cannot be made to coincide") as info:
-        RobotModel.from_urdf(text)
+        ClosedChainModel.from_urdf(text)
     assert info.value.residual > 1.0
 
 
@@ -253,7 +253,7 @@ def test_unknown_independent_joint_raises_unknown_name_error():
 def test_missing_independent_declaration_raises_closure_error():
     text = MIT_TEXT.replace('<independent joints="shoulder crank"/>', "")
     with pytest.raises(ClosureError, match="no independent joints declared"):
-        RobotModel.from_urdf(text)
+        ClosedChainModel.from_urdf(text)
 
 
 def test_solve_checks_the_shape_of_q():
@@ -274,7 +274,7 @@ def test_a_continuous_crank_closes_the_loop_like_the_revolute_one(rng):
         '<joint name="crank_joint" type="revolute">',
         '<joint name="crank_joint" type="continuous">',
     )
-    continuous, revolute = RobotModel.from_urdf(text), load("crank_rocker")
+    continuous, revolute = ClosedChainModel.from_urdf(text), load("crank_rocker")
     assert continuous.tree.continuous_joints == ("crank_joint",)
     q = revolute.neutral_configuration() + 0.1
     v, vr, ar = rng.normal(size=(3, revolute.nv))
@@ -305,7 +305,7 @@ def test_reference_assembly_outside_the_joint_limits_is_reported():
     with pytest.raises(
         ClosureNotSatisfiableError, match="closes near the reference configuration only with"
     ):
-        RobotModel.from_urdf(text)
+        ClosedChainModel.from_urdf(text)
 
 
 def _svd_kinematics(red, q, qt):

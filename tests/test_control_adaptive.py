@@ -13,6 +13,7 @@ from _control_helpers import (
     run_sampled,
     sinusoid_reference,
 )
+from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.control import AdaptationOptions, AdaptiveController, SlidingModeTerm
 from regressor_ctrl.exceptions import GainError, InvalidInputError, NonFiniteError, ShapeError
 from regressor_ctrl.models.mit_arm import PaperArmModel
@@ -182,10 +183,10 @@ def test_paper_arm_at_200_hz_tracks_and_estimates_within_sampling_bias():
 def test_urdf_mit_arm_base_parameters_converge_on_the_reduced_closed_chain():
     # The same controller on the URDF arm (four-bar reduced to two coordinates) adapting its
     # 4 base parameters from a_hat(0) = 0; the plant carries a 0.5 kg load at the tip.
-    from regressor_ctrl import RobotModel, add_payload, base_parameters
+    from regressor_ctrl import add_payload, base_parameters
     from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
-    model = RobotModel.from_urdf(MIT_ARM_URDF)
+    model = ClosedChainModel.from_urdf(MIT_ARM_URDF)
     base = base_parameters(model)
     plant = add_payload(model, "link2", 0.5, com=(0.34, 0.0, 0.0))
     a_true = base.coordinates_of(plant.parameters)

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from _control_helpers import TwoLinkGravityArm, run_sampled
+from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.control import AdaptiveController, CartesianAdaptiveController
 from regressor_ctrl.exceptions import (
     GainError,
@@ -101,11 +102,10 @@ def test_jdot_matrix_of_the_model_gives_the_same_reference_as_polarisation(panda
     # RobotModel / ClosedChainModel.frame_jacobian_dot (one call) against the fallback
     # that builds Jdot from frame_jacobian_dot_v by polarisation (2 nv calls): the same
     # qr_ddot up to rounding (measured <= 1e-14 relative; asserted 1e-11).
-    from regressor_ctrl import RobotModel
     from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
     nominal, _ = panda_with_payload
-    mit = RobotModel.from_urdf(MIT_ARM_URDF)
+    mit = ClosedChainModel.from_urdf(MIT_ARM_URDF)
     rng = np.random.default_rng(9)
     cases = [
         (nominal, "panda_hand", {"null_space_gain": 3.0, "q_null": PANDA_Q0}, PANDA_Q0),
@@ -304,11 +304,11 @@ def test_runs_in_the_simulator_with_a_3d_cartesian_trajectory():
 def test_simulated_mit_arm_urdf_tracks_a_3d_circle_with_a_planar_controller_unwrapped():
     # The reduced closed-chain MIT arm of mit_arm.urdf as the plant; the simulator
     # hands the planar (axes=(0, 1)) controller the circle's 3-D references directly.
-    from regressor_ctrl import AdaptationOptions, RobotModel, simulate
+    from regressor_ctrl import AdaptationOptions, simulate
     from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
     from regressor_ctrl.trajectories import CartesianCircle
 
-    plant = RobotModel.from_urdf(MIT_ARM_URDF)
+    plant = ClosedChainModel.from_urdf(MIT_ARM_URDF)
     q0 = D(np.array([30.0, 120.0]))
     x0 = plant.frame_position(q0, "end_effector")
     circ = CartesianCircle(x0 - [0.05, 0.0, 0.0], 0.05, 2.0, "end_effector")

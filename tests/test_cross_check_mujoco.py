@@ -46,6 +46,7 @@ import numpy as np
 import pytest
 
 from cross_check_support import CLOSED_CHAINS, EXAMPLE_ROBOTS, example_robot_urdf
+from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.dynamics import RobotModel
 from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
@@ -146,7 +147,7 @@ def states(model, n: int, seed: int):
 @pytest.mark.parametrize("name", sorted(CLOSED_CHAINS))
 def test_reduced_forward_dynamics_match_mujoco_ideal_constrained_dynamics(name):
     text = urdf_text(name)
-    model = RobotModel.from_urdf(text)
+    model = ClosedChainModel.from_urdf(text)
     tree = MujocoTree(text, model)
     names = model.tree_joint_names
     actuated = [names.index(j) for j in model.joint_names]
@@ -172,7 +173,7 @@ def test_reduced_forward_dynamics_match_mujoco_ideal_constrained_dynamics(name):
 
 def test_the_mujoco_check_sees_a_wrong_inertia():
     # the same comparison against a plant with link2 1 % heavier fails by far
-    model = RobotModel.from_urdf(MIT_ARM_URDF)
+    model = ClosedChainModel.from_urdf(MIT_ARM_URDF)
     pi = np.array(model.parameters)
     block = model.parameter_names.index("link2.m")
     pi[block : block + 10] *= 1.01

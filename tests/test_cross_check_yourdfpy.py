@@ -38,6 +38,7 @@ import pinocchio as pin
 import pytest
 
 from cross_check_support import CLOSED_CHAINS, EXAMPLE_ROBOTS, example_robot_urdf
+from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.dynamics import RobotModel
 from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
@@ -111,7 +112,7 @@ def assert_link_poses_agree(urdf: yourdfpy.URDF, tree, q: np.ndarray) -> float:
 @pytest.mark.parametrize("name", sorted(CLOSED_CHAINS))
 def test_spanning_tree_link_poses_match_yourdfpy(name):
     path = CLOSED_CHAINS[name]
-    tree = tree_of(RobotModel.from_urdf(path))
+    tree = tree_of(ClosedChainModel.from_urdf(path))
     urdf = load_yourdfpy(path)
     assert set(urdf.actuated_joint_names) == set(tree.joint_names)
     rng = np.random.default_rng(1)
@@ -159,7 +160,7 @@ def closure_points(path: Path) -> list[tuple[str, np.ndarray, str, np.ndarray]]:
 @pytest.mark.parametrize("name", sorted(CLOSED_CHAINS))
 def test_closure_points_coincide_in_yourdfpy_at_the_solved_tree_configuration(name):
     path = CLOSED_CHAINS[name]
-    model = RobotModel.from_urdf(path)
+    model = ClosedChainModel.from_urdf(path)
     closures = closure_points(path)
     assert closures and hasattr(model, "tree_configuration")
     urdf = load_yourdfpy(path)
@@ -187,7 +188,7 @@ def test_closure_points_coincide_in_yourdfpy_at_the_solved_tree_configuration(na
 def test_an_open_loop_is_seen_by_yourdfpy():
     # the same check fails where it should: moving a dependent joint off the solution
     # opens the loop by millimetres
-    model = RobotModel.from_urdf(MIT_ARM_URDF)
+    model = ClosedChainModel.from_urdf(MIT_ARM_URDF)
     ((link1, p1, link2, p2),) = closure_points(MIT_ARM_URDF)
     urdf = load_yourdfpy(MIT_ARM_URDF)
     cfg = yourdfpy_cfg(model.pinocchio_model, model.tree_configuration([0.3, 2.0]))
@@ -266,7 +267,7 @@ def compare_parameters(model, urdf: yourdfpy.URDF, cfg: dict[str, float]) -> flo
 @pytest.mark.parametrize("name", sorted(CLOSED_CHAINS))
 def test_inertial_parameters_of_our_urdfs_match_yourdfpy(name):
     path = CLOSED_CHAINS[name]
-    model = RobotModel.from_urdf(path)
+    model = ClosedChainModel.from_urdf(path)
     urdf = load_yourdfpy(path)
     # the merge of welded links uses transforms at some configuration; any one will do
     q = tree_of(model).random_configuration(np.random.default_rng(4))
@@ -291,7 +292,7 @@ def test_the_parameter_check_sees_a_wrong_inertia():
         '    <child link="motor1_rotor"/>\n    <origin xyz="0.001 0 0"/>',
     )
     assert moved != text
-    model = RobotModel.from_urdf(MIT_ARM_URDF)
+    model = ClosedChainModel.from_urdf(MIT_ARM_URDF)
     other = yourdfpy.URDF.load(io.StringIO(moved), load_meshes=False)
     cfg = yourdfpy_cfg(model.pinocchio_model, np.zeros(4))
     with pytest.raises(AssertionError):

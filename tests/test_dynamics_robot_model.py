@@ -15,6 +15,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.dynamics import RobotModel
 
 RTOL = 1e-10
@@ -307,7 +308,7 @@ def test_models_keep_the_urdf_they_were_loaded_from(planar_arm_urdf, tmp_path, m
     ):
         assert (copy.urdf_path, copy.urdf_xml) == (ur5.urdf_path, ur5.urdf_xml)
     # a closed chain through its tree, also after with_parameters
-    mit = RobotModel.from_urdf(MIT_ARM_URDF)
+    mit = ClosedChainModel.from_urdf(MIT_ARM_URDF)
     for tree in (mit.tree, mit.with_parameters(mit.parameters).tree):
         assert tree.urdf_path == Path(MIT_ARM_URDF).resolve()
         assert "<loop_closure" in tree.urdf_xml
@@ -669,7 +670,7 @@ def test_a_name_shared_by_a_link_and_its_joint_resolves_to_the_link():
     # getFrameId(name) raises on such names; the link's frame is at its joint's origin.
     from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
-    arm = RobotModel.from_urdf(MIT_ARM_URDF)
+    arm = ClosedChainModel.from_urdf(MIT_ARM_URDF)
     q = np.deg2rad([20.0, 100.0])
     tree, qt = arm.tree, arm.tree_configuration(q)
     pm = tree.pinocchio_model

@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from regressor_ctrl import AdaptiveController, RobotModel
+from regressor_ctrl import AdaptiveController
+from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.exceptions import InvalidInputError, ModelError, ShapeError
 from regressor_ctrl.loop import ControlLoop, SafetyLimits
 from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
@@ -45,7 +46,7 @@ def test_limits_from_the_urdf(panda):
     np.testing.assert_allclose(lim.array("stop_damping"), damping)
     assert lim.stop_model is panda
     # the MIT arm: the independent joints of the closed tree, 9 N.m motors
-    arm = RobotModel.from_urdf(MIT_ARM_URDF)
+    arm = ClosedChainModel.from_urdf(MIT_ARM_URDF)
     lim = SafetyLimits.from_model(arm, max_age=0.01)
     np.testing.assert_array_equal(lim.array("torque_limit"), [9.0, 9.0])
     red = arm.reduction

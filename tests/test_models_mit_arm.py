@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.exceptions import (
     InvalidInputError,
     NonFiniteError,
@@ -249,15 +250,14 @@ def test_bad_input_raises_clear_errors():
 
 
 # --- the URDF's reduced model against the closed form -------------------------------------
-# (Generic path: RobotModel.from_urdf(MIT_ARM_URDF) -> ClosedChainModel, 40 tree parameters.)
+# (Generic path: ClosedChainModel.from_urdf(MIT_ARM_URDF), 40 tree parameters.)
 
 
 @pytest.fixture(scope="module")
 def reduced():
-    from regressor_ctrl.dynamics import RobotModel
     from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
-    return RobotModel.from_urdf(MIT_ARM_URDF)
+    return ClosedChainModel.from_urdf(MIT_ARM_URDF)
 
 
 def _urdf_physical_quantities(model) -> dict:
@@ -379,7 +379,6 @@ def test_rotor_inertia_keeps_four_base_parameters(reduced):
     only adds to a1 or a2. In the URDF they are bodies on fixed joints (merged into link 1
     and the crank); as armature columns of the actuated joints they give columns equal to
     those of link1.Izz and crank.Izz."""
-    from regressor_ctrl.dynamics import RobotModel
     from regressor_ctrl.models.mit_arm import MIT_ARM_URDF, paper_parameter_map
     from regressor_ctrl.parameterization import base_parameters
 
@@ -387,7 +386,7 @@ def test_rotor_inertia_keeps_four_base_parameters(reduced):
     pm = reduced.pinocchio_model
     rotor = 0.006  # kg.m^2, mit_arm.urdf
     assert pm.inertias[pm.getJointId("shoulder")].inertia[2, 2] > rotor  # merged in
-    with_armature = RobotModel.from_urdf(MIT_ARM_URDF, extra_columns=("armature",))
+    with_armature = ClosedChainModel.from_urdf(MIT_ARM_URDF, extra_columns=("armature",))
     an = with_armature.parameter_names
     rng = np.random.default_rng(23)
     q = with_armature.random_configuration(rng)

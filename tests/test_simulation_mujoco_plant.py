@@ -166,7 +166,7 @@ def test_a_floor_stops_a_falling_arm(ur5):
 
 
 def test_the_mit_arms_four_bar_is_a_soft_equality_close_to_the_reduced_plant():
-    arm = rc.RobotModel.from_urdf(MIT_ARM_URDF)
+    arm = rc.ClosedChainModel.from_urdf(MIT_ARM_URDF)
     plant = MujocoPlant.from_model(arm)
     assert plant.mj_model.neq == 1 and plant.closure_solref == (2e-4, 1.0)
     q0, v0, tau = np.deg2rad([20.0, 100.0]), np.array([0.5, 1.0]), np.array([0.1, 0.1])
@@ -220,7 +220,7 @@ def test_an_mjcf_with_a_free_joint_is_refused_for_a_fixed_base(tmp_path):
 
 
 def test_bad_options():
-    arm = rc.RobotModel.from_urdf(MIT_ARM_URDF)
+    arm = rc.ClosedChainModel.from_urdf(MIT_ARM_URDF)
     with pytest.raises(InvalidInputError, match="integer multiple of the MuJoCo timestep"):
         MujocoPlant.from_model(arm, timestep=3e-4).substeps(5e-3)
     with pytest.raises(InvalidInputError, match="integrator"):

@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 
+from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.exceptions import (
     InvalidInputError,
     ModelError,
@@ -293,10 +294,9 @@ def test_other_bad_arguments():
 
 
 def test_closed_chain_plant_on_constraint_dynamics_matches_the_reduced_model():
-    from regressor_ctrl import RobotModel
     from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
-    arm = RobotModel.from_urdf(MIT_ARM_URDF)  # closed four-bar, reduced to 2 coordinates
+    arm = ClosedChainModel.from_urdf(MIT_ARM_URDF)  # closed four-bar, reduced to 2 coordinates
     traj = QuinticTrajectory(Q_S, Q_E, 0.5)
     kw = dict(duration=0.2, plant_rate=1000.0)
     reduced = simulate(arm, PD([40, 30], [2, 2]), traj, **kw)
@@ -310,11 +310,10 @@ def test_closed_chain_plant_on_constraint_dynamics_matches_the_reduced_model():
 
 
 def test_closed_chain_driven_out_of_its_range_stops_with_time():
-    from regressor_ctrl import RobotModel
     from regressor_ctrl.exceptions import ConfigurationOutOfRangeError
     from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
-    arm = RobotModel.from_urdf(MIT_ARM_URDF)
+    arm = ClosedChainModel.from_urdf(MIT_ARM_URDF)
     traj = QuinticTrajectory(Q_S, Q_S, 0.5)  # hold q_s = [20, 100] deg: elbow at 80 deg
     with pytest.raises(SimulationDivergedError, match="outside the linkage's range") as info:
         # 2 N.m open loop on the crank opens the elbow beyond its 139 deg stop

@@ -12,6 +12,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from regressor_ctrl.closed_chain import ClosedChainModel
+
 pytest.importorskip("meshcat")
 pin = pytest.importorskip("pinocchio")
 
@@ -230,10 +232,9 @@ def test_headless_chromium_render_shows_the_arm_where_it_is(two_link_model, tmp_
 
 @pytest.fixture(scope="module")
 def mit_arm():
-    from regressor_ctrl.dynamics import RobotModel
     from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
-    return RobotModel.from_urdf(MIT_ARM_URDF), MIT_ARM_URDF
+    return ClosedChainModel.from_urdf(MIT_ARM_URDF), MIT_ARM_URDF
 
 
 def test_closed_chain_is_displayed_closed_with_its_whole_tree(mit_arm):

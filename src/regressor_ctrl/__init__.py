@@ -44,6 +44,7 @@ from .control import (
 from .dynamics import RobotModel
 from .dynamics.payload import Payload, add_payload
 from .exceptions import RegressorCtrlError
+from .factory import load_model
 from .loop import ControlLoop, SafetyLimits
 from .parameterization import (
     Parameterization,
@@ -104,6 +105,7 @@ __all__ = [
     "all_parameters",
     "base_parameters",
     "exceptions",
+    "load_model",
     "payload_parameters",
     "rate_limited_gamma",
     "simulate",

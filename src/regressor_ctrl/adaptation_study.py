@@ -52,6 +52,7 @@ from typing import Any, cast
 
 import numpy as np
 
+from .closed_chain import ClosedChainModel
 from .exceptions import InvalidInputError
 
 __all__ = [
@@ -129,11 +130,11 @@ def _back_and_forth(qa, qb, move: float, hold: float, duration: float):
 
 def _mit_arm_case(duration: float) -> StudyCase:
     from .case_study import LARGE_LOAD_MASS, true_paper_parameters
-    from .dynamics import RobotModel, add_payload
+    from .dynamics import add_payload
     from .models.mit_arm import MIT_ARM_URDF, PaperArmModel, paper_parameter_map
     from .trajectories import SinusoidTrajectory
 
-    reduced = RobotModel.from_urdf(MIT_ARM_URDF)
+    reduced = ClosedChainModel.from_urdf(MIT_ARM_URDF)
     loaded = add_payload(reduced, "end_effector", LARGE_LOAD_MASS)
     a_true = true_paper_parameters(loaded)
     a_prior = true_paper_parameters(reduced)

@@ -435,10 +435,10 @@ def _cmd_case_study(args: argparse.Namespace) -> int:
     )  # fmt: skip
 
     def mit_arm() -> tuple[Any, str]:
-        from .dynamics import RobotModel
+        from .closed_chain import ClosedChainModel
         from .models.mit_arm import MIT_ARM_URDF
 
-        return RobotModel.from_urdf(MIT_ARM_URDF), str(MIT_ARM_URDF)
+        return ClosedChainModel.from_urdf(MIT_ARM_URDF), str(MIT_ARM_URDF)
 
     def on_run(run: Any) -> None:
         if not args.quiet:

@@ -192,7 +192,8 @@ def load_robot(
     """Return ``(model, urdf_path)`` for a URDF or MJCF path or an example-robot-data name.
 
     A name ending in ``.urdf``/``.xml``, containing a path separator or naming an existing
-    file is loaded with :meth:`RobotModel.from_urdf` (always with a fixed base), or with
+    file is loaded with :func:`regressor_ctrl.load_model` (a tree, or a closed chain when
+    it declares ``<loop_closure>``; always with a fixed base), or with
     :meth:`RobotModel.from_mjcf` when its root element is ``<mujoco>`` (``urdf_path`` is
     then None); anything
     else is an example-robot-data robot (``urdf_path`` is then its file if it can be
@@ -216,7 +217,9 @@ def load_robot(
     if looks_like_path:
         if _is_mjcf(name):  # a MuJoCo file: Pinocchio's MJCF parser (no meshes for viewers)
             return RobotModel.from_mjcf(name, locked_joints=locked_joints or ()), None
-        return RobotModel.from_urdf(name, locked_joints=locked_joints or ()), name
+        from .factory import load_model  # a tree or, with <loop_closure>, a closed chain
+
+        return load_model(name, locked_joints=locked_joints or ()), name
     model = RobotModel.from_example_robot_data(
         name, locked_joints=locked_joints, floating_base=False if fixed_base else None
     )

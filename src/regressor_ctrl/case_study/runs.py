@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..closed_chain import ClosedChainModel
 from ..exceptions import InvalidInputError, ModelError, UnknownNameError
 from .config import (
     _LOAD_LINK,
@@ -176,10 +177,9 @@ def build_plant(
     a_true : numpy.ndarray, shape (4,)
         Its true paper parameters (:func:`true_paper_parameters`).
     """
-    from ..dynamics import RobotModel
     from ..models.mit_arm import MIT_ARM_URDF, PaperArmModel
 
-    reduced = RobotModel.from_urdf(MIT_ARM_URDF)
+    reduced = ClosedChainModel.from_urdf(MIT_ARM_URDF)
     if load_mass > 0:
         from ..dynamics import add_payload
 

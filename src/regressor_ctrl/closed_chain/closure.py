@@ -85,13 +85,14 @@ def _xyz(element: ET.Element, closure: str) -> tuple[float, float, float]:
     return values[0], values[1], values[2]
 
 
-def parse_loop_closures(xml_text: str) -> list[LoopClosure]:
+def parse_loop_closures(xml_text: str | ET.Element) -> list[LoopClosure]:
     """Read the ``<loop_closure>`` elements of a URDF (see the module docstring).
 
     Parameters
     ----------
-    xml_text : str
-        The URDF's XML text.
+    xml_text : str or xml.etree.ElementTree.Element
+        The URDF's XML text, or its parsed ``<robot>`` element (e.g.
+        ``UrdfDocument.root``: the file is then not parsed again).
 
     Returns
     -------
@@ -107,11 +108,14 @@ def parse_loop_closures(xml_text: str) -> list[LoopClosure]:
         A ``<loop_closure>`` lacks ``<link1>``/``<link2>`` or a link name, or has a
         malformed ``xyz``, or two closures share a name.
     """
-    try:
-        root = ET.fromstring(xml_text)
-    except ET.ParseError as exc:
-        excerpt = xml_text[:60].replace("\n", " ")
-        raise UrdfError(excerpt, f"not well-formed XML ({exc})") from None
+    if isinstance(xml_text, ET.Element):
+        root = xml_text
+    else:
+        try:
+            root = ET.fromstring(xml_text)
+        except ET.ParseError as exc:
+            excerpt = xml_text[:60].replace("\n", " ")
+            raise UrdfError(excerpt, f"not well-formed XML ({exc})") from None
     closures: list[LoopClosure] = []
     for i, element in enumerate(root.findall("loop_closure")):
         name = element.get("name") or f"loop_closure_{i}"

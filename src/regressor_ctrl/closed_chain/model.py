@@ -28,16 +28,19 @@ parameters and every parameterisation work unchanged.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import os
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
 from .._validation import as_scalar, as_vector, bounded_limits
+from ..dynamics.loading import LoadedUrdf, UrdfDocument, load_urdf, parse_urdf
 from ..dynamics.mimic import MimicJoint
-from ..exceptions import InvalidInputError, ModelError
-from .closure import LoopClosure
+from ..dynamics.robot_model import RobotModel
+from ..exceptions import ClosureError, InvalidInputError, ModelError
+from .closure import LoopClosure, parse_loop_closures
 from .reduction import LoopReduction, ReducedKinematics
 
 __all__ = ["ClosedChainModel", "ConstraintDynamicsPlant"]
@@ -46,8 +49,8 @@ __all__ = ["ClosedChainModel", "ConstraintDynamicsPlant"]
 class ClosedChainModel:
     """A closed chain reduced to its independent (actuated) joints.
 
-    Build it with :meth:`from_tree` (or ``RobotModel.from_urdf`` on a URDF with
-    ``<loop_closure>`` elements). It has the interface of
+    Build it with :meth:`from_urdf` (a URDF with ``<loop_closure>`` elements),
+    :func:`regressor_ctrl.load_model`, or :meth:`from_tree`. It has the interface of
     :class:`regressor_ctrl.dynamics.RobotModel` with ``nq == nv == k`` (the number of
     independent joints, in :attr:`joint_names` order), plus the maps to the tree
     (:meth:`tree_configuration`, :meth:`tree_velocity`, :meth:`tree_acceleration`,
@@ -69,7 +72,7 @@ class ClosedChainModel:
         The loop closures.
     """
 
-    def __init__(self, tree: Any, reduction: LoopReduction) -> None:
+    def __init__(self, tree: RobotModel, reduction: LoopReduction) -> None:
         self.tree = tree
         self.reduction = reduction
         self.closures: tuple[LoopClosure, ...] = reduction.closures
@@ -78,9 +81,93 @@ class ClosedChainModel:
         self._constraint: tuple | None = None
 
     @classmethod
+    def from_urdf(
+        cls,
+        urdf: str | os.PathLike | UrdfDocument,
+        *,
+        locked_joints: Sequence[str] = (),
+        extra_columns: Iterable[str] = (),
+        floating_base: bool = False,
+        gravity: Any = None,
+        independent_joints: Sequence[str] | None = None,
+        reference: np.ndarray | None = None,
+        check_limits: bool = True,
+    ) -> ClosedChainModel:
+        """Load a closed chain: a URDF tree with ``<loop_closure>`` elements.
+
+        The spanning tree is a :class:`~regressor_ctrl.dynamics.RobotModel` whose mimic
+        followers stay joints of the tree: their couplings are closed together with the
+        loops (linear rows of the closure, :mod:`.reduction`).
+
+        Parameters
+        ----------
+        urdf : str, os.PathLike or UrdfDocument
+            Path, XML text, or a document from
+            :func:`regressor_ctrl.dynamics.loading.parse_urdf`.
+        locked_joints, extra_columns, floating_base, gravity
+            As in :meth:`RobotModel.from_urdf <regressor_ctrl.dynamics.RobotModel.from_urdf>`.
+        independent_joints, reference, check_limits
+            As in :meth:`from_tree`.
+
+        Raises
+        ------
+        ClosureError
+            The URDF declares no ``<loop_closure>`` (load it with ``RobotModel.from_urdf``
+            or :func:`regressor_ctrl.load_model`), or a closure is malformed.
+        UrdfError, UnknownNameError, MimicJointError, ClosureNotSatisfiableError,
+        UnderdeterminedClosureError
+            See :meth:`RobotModel.from_urdf` and :class:`LoopReduction`.
+        """
+        doc = parse_urdf(urdf)
+        if not doc.has_loop_closures:
+            raise ClosureError(
+                f"{doc.source!r} declares no <loop_closure>: it is a tree; load it with "
+                "RobotModel.from_urdf(...) or regressor_ctrl.load_model(...)"
+            )
+        loaded = load_urdf(doc, locked_joints=locked_joints, floating_base=floating_base)
+        return cls.from_loaded(
+            loaded,
+            extra_columns=extra_columns,
+            gravity=gravity,
+            independent_joints=independent_joints,
+            reference=reference,
+            check_limits=check_limits,
+        )
+
+    @classmethod
+    def from_loaded(
+        cls,
+        loaded: LoadedUrdf,
+        *,
+        extra_columns: Iterable[str] = (),
+        gravity: Any = None,
+        name: str | None = None,
+        independent_joints: Sequence[str] | None = None,
+        reference: np.ndarray | None = None,
+        check_limits: bool = True,
+    ) -> ClosedChainModel:
+        """Close a URDF loaded by :func:`~regressor_ctrl.dynamics.loading.load_urdf`.
+
+        The closures are read from the parsed document (``loaded.document.root``), so
+        the file is parsed once; see :meth:`from_urdf`.
+        """
+        tree = RobotModel.from_loaded(
+            loaded, extra_columns=extra_columns, gravity=gravity, name=name, reduce_mimic=False
+        )
+        root = loaded.document.root if loaded.document is not None else loaded.xml_text
+        return cls.from_tree(
+            tree,
+            parse_loop_closures(root),
+            independent_joints=independent_joints,
+            reference=reference,
+            check_limits=check_limits,
+            mimic=loaded.mimic,
+        )
+
+    @classmethod
     def from_tree(
         cls,
-        tree: Any,
+        tree: RobotModel,
         closures: Sequence[LoopClosure],
         *,
         independent_joints: Sequence[str] | None = None,

@@ -51,7 +51,13 @@ from .inertial import (
     model_inertial_parameters,
     set_model_inertial_parameters,
 )
-from .loading import LoadedUrdf, load_example_robot_data, load_urdf
+from .loading import (
+    LoadedUrdf,
+    UrdfDocument,
+    load_example_robot_data,
+    load_urdf,
+    parse_urdf,
+)
 from .mimic import MimicCoupling, MimicJoint
 from .slotine_li import SlotineLiRegressor
 
@@ -225,21 +231,28 @@ class RobotModel:
     @classmethod
     def from_urdf(
         cls,
-        urdf: str | os.PathLike,
+        urdf: str | os.PathLike | UrdfDocument,
         *,
         locked_joints: Sequence[str] = (),
         extra_columns: Iterable[str] = (),
         floating_base: bool = False,
         gravity: Any = None,
-    ) -> Any:
-        """Load a URDF file or XML string.
+        package_dirs: Sequence[str] | None = None,
+    ) -> RobotModel:
+        """Load a kinematic tree from a URDF file or XML string.
+
+        Mimic joints are reduced (:mod:`.mimic`); continuous joints are angles. A URDF
+        with ``<loop_closure>`` elements is a closed chain: load it with
+        :func:`regressor_ctrl.load_model` (which returns the right class) or
+        ``regressor_ctrl.closed_chain.ClosedChainModel.from_urdf``.
 
         Parameters
         ----------
-        urdf : str or os.PathLike
-            Path to a ``.urdf`` file, or the URDF text (a string starting with ``<``).
+        urdf : str, os.PathLike or UrdfDocument
+            Path to a ``.urdf`` file, the URDF text (a string starting with ``<``), or a
+            document parsed by :func:`.loading.parse_urdf`.
         locked_joints : sequence of str
-            Joints to lock at their neutral position.
+            Joints to lock at their neutral position (a mimic leader locks its followers).
         extra_columns : iterable of str
             Subset of ``("armature", "viscous", "coulomb")`` (see :mod:`.extra_terms`).
         floating_base : bool
@@ -249,32 +262,34 @@ class RobotModel:
 
         Returns
         -------
-        RobotModel or regressor_ctrl.closed_chain.ClosedChainModel
-            A ``ClosedChainModel`` when the URDF declares ``<loop_closure>`` elements.
+        RobotModel
 
         Raises
         ------
         UrdfError
             Missing file, malformed XML or invalid URDF.
+        ModelError
+            The URDF declares ``<loop_closure>`` elements (the message says how to load it).
         UnknownNameError
             Unknown joint in ``locked_joints``.
+        MimicJointError
+            A mimic follower locked alone, or one whose leader is not a moving joint.
         UnsupportedJointError
             A joint type outside those of :mod:`.slotine_li`.
         """
+        doc = parse_urdf(urdf)
+        if doc.has_loop_closures:
+            raise ModelError(
+                f"{doc.source!r} declares <loop_closure> elements: it is a closed chain, "
+                "which RobotModel.from_urdf does not close; load it with "
+                "regressor_ctrl.load_model(...) or ClosedChainModel.from_urdf(...)"
+            )
         loaded = load_urdf(
-            urdf,
+            doc,
             locked_joints=locked_joints,
             floating_base=floating_base,
         )
-        if "<loop_closure" in loaded.xml_text:
-            from regressor_ctrl.closed_chain import ClosedChainModel, parse_loop_closures
-
-            # mimic couplings join the loop closures as linear constraints of the tree
-            tree = cls._build(loaded, extra_columns, gravity, None, reduce_mimic=False)
-            return ClosedChainModel.from_tree(
-                tree, parse_loop_closures(loaded.xml_text), mimic=loaded.mimic
-            )
-        return cls._build(loaded, extra_columns, gravity, None)
+        return cls.from_loaded(loaded, extra_columns=extra_columns, gravity=gravity)
 
     @classmethod
     def from_mjcf(
@@ -336,7 +351,7 @@ class RobotModel:
         loaded = load_example_robot_data(
             name, locked_joints=locked_joints, floating_base=floating_base
         )
-        return cls._build(loaded, extra_columns, gravity, name)
+        return cls.from_loaded(loaded, extra_columns=extra_columns, gravity=gravity, name=name)
 
     @classmethod
     def from_pinocchio(
@@ -380,15 +395,28 @@ class RobotModel:
         return cls(model.copy(), extra_columns=extra_columns, name=name)
 
     @classmethod
-    def _build(
+    def from_loaded(
         cls,
         loaded: LoadedUrdf,
-        extra_columns: Iterable[str],
-        gravity: Any,
-        name: str | None,
         *,
+        extra_columns: Iterable[str] = (),
+        gravity: Any = None,
+        name: str | None = None,
         reduce_mimic: bool = True,
     ) -> RobotModel:
+        """Build the model of a URDF loaded by :func:`.loading.load_urdf`.
+
+        Parameters
+        ----------
+        loaded : LoadedUrdf
+            The tree (it is used, not copied: load it for this model only).
+        extra_columns, gravity, name
+            As in :meth:`from_urdf` (``name`` defaults to the URDF's robot name).
+        reduce_mimic : bool
+            Reduce the free mimic couplings (default). ``False`` keeps the followers as
+            independent joints: for a closed chain, which closes the couplings together
+            with its loops (:meth:`ClosedChainModel.from_urdf`).
+        """
         model = loaded.model
         if gravity is not None:
             model.gravity = pin.Motion(as_vector("gravity", gravity, 3), np.zeros(3))

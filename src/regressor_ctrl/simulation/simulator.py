@@ -122,7 +122,7 @@ def _build_plant(
             raise ModelError(
                 f"{type(plant).__name__} has no constraint-dynamics path (constraint_plant); "
                 "dynamics='constraint' needs a closed-chain model loaded from a URDF with "
-                "<loop_closure> elements (e.g. RobotModel.from_urdf(MIT_ARM_URDF)); use "
+                "<loop_closure> elements (e.g. ClosedChainModel.from_urdf(MIT_ARM_URDF)); use "
                 "dynamics='reduced' for other models"
             )
         plant = make_plant()

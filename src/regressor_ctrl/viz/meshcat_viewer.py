@@ -80,7 +80,7 @@ class _TreeView:
             raise ModelError(
                 f"cannot display {type(model).__name__}: the viewer needs a model built from "
                 "a URDF (RobotModel, ClosedChainModel) or a pinocchio.Model; for the paper's "
-                "closed-form arm, view RobotModel.from_urdf(MIT_ARM_URDF) instead"
+                "closed-form arm, view ClosedChainModel.from_urdf(MIT_ARM_URDF) instead"
             )
         self.pin_model = pin_model
         self.nq = int(model.nq)
