@@ -17,7 +17,6 @@ from closed_chain_cases import (
     unlimited,
 )
 from regressor_ctrl.closed_chain import ClosedChainModel, ConstraintDynamicsPlant
-from regressor_ctrl.dynamics import RobotModel
 from regressor_ctrl.exceptions import InvalidInputError, ModelError, ShapeError
 from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 from regressor_ctrl.protocol import DynamicsModel, KinematicModel
@@ -69,7 +68,7 @@ def test_two_closures_give_the_union_of_independent_joints_then_the_loop_free_on
     q (closure.py, docs/urdf.md): the union of the lists in order of first appearance,
     then the loop-free tree joints. The dynamics identities, Hdot - 2C skew, Euler-Lagrange,
     constraintDynamics and the RK4 loop-closure tests run on this case through ALL."""
-    model = RobotModel.from_urdf(CASES["two_loop_arm"])
+    model = ClosedChainModel.from_urdf(CASES["two_loop_arm"])
     assert isinstance(model, ClosedChainModel)
     assert [c.name for c in model.closures] == ["skewed_fourbar", "wrist_fourbar"]
     # 8 tree joints, 2 x 2 independent planar closure equations: 4 DoF

@@ -97,7 +97,7 @@ def parse_mimic_joints(
         A ``<mimic>`` without ``joint``, or a malformed multiplier/offset.
     """
     out = []
-    for joint in root.iter("joint"):
+    for joint in root.findall("joint"):  # top-level joints only (as urdfdom)
         mimic = joint.find("mimic")
         if mimic is None:
             continue

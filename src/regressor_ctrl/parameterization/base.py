@@ -109,6 +109,50 @@ def _random_state(model: Any, rng: np.random.Generator) -> tuple[np.ndarray, ...
     return q, rng.standard_normal(nv), rng.standard_normal(nv), rng.standard_normal(nv)
 
 
+def _column_scan(Wn: np.ndarray, active: np.ndarray, rtol: float) -> list[int]:
+    """Greedy, order-preserving pivoting (modified Gram-Schmidt, twice for stability)."""
+    basis: list[np.ndarray] = []
+    kept: list[int] = []
+    for k, j in enumerate(active):
+        r = Wn[:, k].copy()
+        for _ in range(2):
+            for b in basis:
+                r -= (b @ r) * b
+        nr = float(np.linalg.norm(r))
+        if nr > rtol:
+            basis.append(r / nr)
+            kept.append(int(j))
+    return kept
+
+
+def _gap_hint(Wn: np.ndarray, active: np.ndarray, sv: np.ndarray, rtol: float) -> str:
+    """Describe the singular values around ``rtol``; suggest a tolerance that works.
+
+    The candidates are the geometric means of the gaps between consecutive singular
+    values in 1e-12..1e-1, widest first; the first at which the column scan and the
+    singular values agree is suggested.
+    """
+    positive = sv[sv > 0]
+    near = sorted(positive, key=lambda x: abs(math.log(x / rtol)))[:4]
+    text = "singular values near the tolerance: " + ", ".join(
+        f"{x:.1e}" for x in sorted(near, reverse=True)
+    )
+    band = positive[(positive > 1e-12) & (positive < 1e-1)]
+    if band.size < 2:
+        return text
+    ratios = band[:-1] / band[1:]
+    for k in np.argsort(-ratios):
+        if ratios[k] < 3:
+            break
+        candidate = float(f"{math.sqrt(band[k] * band[k + 1]):.1e}")
+        if len(_column_scan(Wn, active, candidate)) == int(np.count_nonzero(sv > candidate)):
+            return (
+                f"{text}; rtol={candidate:.1e} (in the gap {band[k]:.1e} .. "
+                f"{band[k + 1]:.1e}) gives {int(np.count_nonzero(sv > candidate))}"
+            )
+    return text
+
+
 def _format_name(lead: str, terms: list[tuple[float, str]]) -> str:
     out = lead
     for coef, name in terms:
@@ -184,29 +228,16 @@ def base_parameters(
     active = np.flatnonzero(norms > column_rtol * norms.max())
     Wn = W[:, active] / norms[active]
 
-    # Greedy, order-preserving pivoting (modified Gram-Schmidt, twice for stability).
-    basis: list[np.ndarray] = []
-    kept: list[int] = []
-    for k, j in enumerate(active):
-        r = Wn[:, k].copy()
-        for _ in range(2):
-            for b in basis:
-                r -= (b @ r) * b
-        nr = float(np.linalg.norm(r))
-        if nr > rtol:
-            basis.append(r / nr)
-            kept.append(int(j))
+    kept = _column_scan(Wn, active, rtol)
     sv = np.linalg.svd(Wn, compute_uv=False)
     sv = sv / sv[0]
     rank = int(np.count_nonzero(sv > rtol))
     if rank != len(kept):
-        near = sv[(sv > rtol / 1e3) & (sv < rtol * 1e3)]
         raise ModelError(
             f"ambiguous numerical rank at rtol={rtol:g}: singular values give {rank}, "
-            f"column scan gives {len(kept)} (singular values near the tolerance: "
-            f"{', '.join(f'{x:.1e}' for x in near[:6]) or 'none'}); choose rtol inside a "
-            "gap of the singular values (base_parameters(..., rtol=...), on the command "
-            "line --base-rtol), or sample more states (n_samples)"
+            f"column scan gives {len(kept)} ({_gap_hint(Wn, active, sv, rtol)}); choose "
+            "rtol inside a gap of the singular values (base_parameters(..., rtol=...), on "
+            "the command line --base-rtol), or sample more states (n_samples)"
         )
 
     B = np.array(kept, dtype=int)

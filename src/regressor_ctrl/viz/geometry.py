@@ -148,7 +148,7 @@ def _drop_missing_meshes(
         return xml_text, [], 0, 1  # let Pinocchio report on it
     missing: list[tuple[str, str]] = []
     n_meshes = n_visuals = 0
-    for link in root.iter("link"):
+    for link in root.findall("link"):
         for visual in list(link.findall("visual")):
             n_visuals += 1
             mesh = visual.find("geometry/mesh")
