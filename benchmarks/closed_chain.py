@@ -20,7 +20,7 @@ import timeit
 
 import numpy as np
 
-from regressor_ctrl.dynamics import RobotModel
+from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.models.mit_arm import MIT_ARM_URDF, PaperArmModel
 
 
@@ -43,7 +43,7 @@ def cycling(items):
 
 
 def main() -> None:
-    reduced = RobotModel.from_urdf(MIT_ARM_URDF)
+    reduced = ClosedChainModel.from_urdf(MIT_ARM_URDF)
     closed = PaperArmModel()
     tree = reduced.tree
     red = reduced.reduction

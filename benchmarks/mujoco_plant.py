@@ -71,7 +71,7 @@ def panda_speed(duration: float = 1.0) -> None:
 def mit_arm_speed() -> None:
     from regressor_ctrl.models.mit_arm import MIT_ARM_URDF, PaperArmModel, paper_parameters_of
 
-    arm = rc.RobotModel.from_urdf(MIT_ARM_URDF)
+    arm = rc.ClosedChainModel.from_urdf(MIT_ARM_URDF)
     closed_form = PaperArmModel(paper_parameters_of(arm))
     imp = rc.Imperfections.mit_arm()
     no_friction = imp.replace(viscous=None, coulomb=None)

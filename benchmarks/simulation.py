@@ -29,6 +29,7 @@ import numpy as np
 
 from regressor_ctrl import (
     AdaptiveController,
+    ClosedChainModel,
     Imperfections,
     QuinticTrajectory,
     RobotModel,
@@ -109,7 +110,7 @@ def main() -> None:
                 1.0, 200.0, 2000.0, imperfections=imp)  # fmt: skip
     bench("MIT arm, closed form, adaptive, ideal", paper, paper_adaptive, traj, 1.0, 200.0,
           2000.0)  # fmt: skip
-    urdf_arm = RobotModel.from_urdf(MIT_ARM_URDF)
+    urdf_arm = ClosedChainModel.from_urdf(MIT_ARM_URDF)
     bench("MIT arm, URDF four-bar reduced, adaptive", urdf_arm, paper_adaptive, traj, 1.0,
           200.0, 2000.0, imperfections=imp)  # fmt: skip
     bench("MIT arm, URDF constraintDynamics, adaptive", urdf_arm, paper_adaptive, traj, 1.0,

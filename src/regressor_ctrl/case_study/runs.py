@@ -194,7 +194,7 @@ def build_plant(
 
 def _mujoco_plant(config: CaseStudyConfig, load_mass: float) -> Any:
     """Return the MIT arm in MuJoCo: the load welded to link 2's tip, friction inside."""
-    from ..dynamics import Payload, RobotModel
+    from ..dynamics import Payload
     from ..models.mit_arm import MIT_ARM_URDF
     from ..simulation import Friction, MujocoPlant, Unmodelled
 
@@ -203,7 +203,7 @@ def _mujoco_plant(config: CaseStudyConfig, load_mass: float) -> Any:
         imp = imp.replace(coulomb=None)
     payload = Payload(load_mass) if load_mass > 0 else None
     return MujocoPlant.from_model(
-        RobotModel.from_urdf(MIT_ARM_URDF),
+        ClosedChainModel.from_urdf(MIT_ARM_URDF),
         unmodelled=Unmodelled(
             frictionloss=config.frictionloss or None,
             payload_link=_LOAD_LINK if payload is not None else None,

@@ -127,13 +127,15 @@ def expand(spec: SweepSpec) -> list[RunTask]:
 # --- models (cached per process: a worker loads the robot once) -------------------------
 @functools.lru_cache(maxsize=8)
 def _nominal(robot: Any) -> Any:
+    from ..closed_chain import ClosedChainModel
     from ..dynamics import RobotModel
+    from ..factory import load_model
     from ..models.mit_arm import MIT_ARM_URDF
 
     if robot.is_mit_arm:
-        return RobotModel.from_urdf(MIT_ARM_URDF)
-    if robot.urdf is not None:
-        return RobotModel.from_urdf(robot.urdf, locked_joints=list(robot.locked_joints))
+        return ClosedChainModel.from_urdf(MIT_ARM_URDF)
+    if robot.urdf is not None:  # a tree or, with <loop_closure>, a closed chain
+        return load_model(robot.urdf, locked_joints=list(robot.locked_joints))
     if robot.locked_joints:
         return RobotModel.from_example_robot_data(
             robot.name, locked_joints=list(robot.locked_joints)
