@@ -400,5 +400,9 @@ class SweepError(RegressorCtrlError):
 
 
 # --- warnings ---------------------------------------------------------------------------
-class MissingMeshWarning(UserWarning):
-    """The viewer could not find some mesh files of a URDF (the message names them)."""
+class MissingMeshWarning(RegressorCtrlError, UserWarning):  # noqa: N818 (a warning)
+    """The viewer could not find some mesh files of a URDF (the message names them).
+
+    A warning (``warnings.warn``), and a :class:`RegressorCtrlError` like everything the
+    package raises or warns on purpose (so ``-W error`` turns it into one).
+    """
