@@ -253,10 +253,9 @@ def case_study_adaptive_controller(
             controller_model, **gains, Gamma=config.Gamma, a_hat0=a_hat0, gain="bgf"
         )
     if law == "natural":
-        from .dynamics import RobotModel
         from .models.mit_arm import MIT_ARM_URDF, paper_parameter_map
 
-        reduced = RobotModel.from_urdf(MIT_ARM_URDF)
+        reduced = ClosedChainModel.from_urdf(MIT_ARM_URDF)
         prior = np.asarray(reduced.parameters, dtype=float)
         if isinstance(previous, PaperCoordinates):
             prior = previous.full_a_hat
