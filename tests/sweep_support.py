@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import copy
+import os
+import signal
+from dataclasses import dataclass
 from typing import Any
 
 #: 2 random payloads x 2 spawned noise seeds x 3 controllers = 12 runs of 11 control steps.
@@ -47,3 +50,30 @@ def small_sweep(**changes: Any) -> dict[str, Any]:
     out = copy.deepcopy(SMALL_SWEEP)
     out.update(copy.deepcopy(changes))
     return out
+
+
+@dataclass(frozen=True)
+class DiesOnce:
+    """Run a task, but the first attempt of run ``run_id`` kills its own worker process.
+
+    Deterministic worker loss: the attempt creates ``marker`` (shared by every worker on
+    this machine) and sends SIGKILL to its process, so the worker dies while it holds the
+    task; every later attempt, on whichever worker, runs :func:`run_task` normally.
+    """
+
+    marker: str
+    run_id: int = 0
+
+    def __call__(self, task: Any) -> dict[str, Any]:
+        if task.run_id == self.run_id:
+            try:
+                fd = os.open(self.marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+            except FileExistsError:
+                pass
+            else:
+                os.write(fd, str(os.getpid()).encode())
+                os.close(fd)
+                os.kill(os.getpid(), signal.SIGKILL)
+        from regressor_ctrl.sweep import run_task
+
+        return run_task(task)

@@ -10,13 +10,14 @@ from __future__ import annotations
 
 import time
 
+import pandas as pd
 import psutil
 import pytest
 
 from regressor_ctrl.exceptions import SweepError
 from regressor_ctrl.sweep import SweepSpec, expand, map_tasks, run_sweep
 from regressor_ctrl.sweep.backends import THREAD_ENV, thread_settings
-from sweep_support import small_sweep
+from sweep_support import DiesOnce, small_sweep
 
 
 @pytest.fixture(scope="module")
@@ -97,6 +98,30 @@ def test_dask_local_cluster_gives_the_serial_rows(spec, reference, no_leftover_p
     pytest.importorskip("distributed")
     table = run_sweep(spec, backend="dask", workers=2, figures=False).table
     assert table.equals(reference)
+
+
+def test_a_dask_worker_killed_mid_run_is_retried(
+    spec, reference, tmp_path, no_leftover_processes
+):
+    # The first attempt of run 0 SIGKILLs its own worker process while it holds the task
+    # (deterministic, no timing); the nanny restarts the worker and the scheduler
+    # reschedules the lost task (counted against allowed-failures = max_retries).
+    pytest.importorskip("distributed")
+    marker = tmp_path / "killed"
+    rows = list(map_tasks(DiesOnce(str(marker)), expand(spec), backend="dask", workers=2))
+    assert marker.exists()  # the worker did die once holding run 0
+    table = pd.DataFrame(sorted(rows, key=lambda r: r["run_id"]))
+    assert table.equals(reference)
+
+
+def test_a_dask_run_whose_worker_dies_too_often_is_a_sweep_error(
+    spec, tmp_path, no_leftover_processes
+):
+    # max_retries=0: the scheduler gives up on the first death (KilledWorker) -> one line
+    pytest.importorskip("distributed")
+    die = DiesOnce(str(tmp_path / "killed"))
+    with pytest.raises(SweepError, match="a Dask worker died 1 times running one run"):
+        list(map_tasks(die, expand(spec)[:2], backend="dask", workers=2, max_retries=0))
 
 
 def test_ray_local_gives_the_serial_rows(spec, reference, no_leftover_processes):

@@ -16,8 +16,10 @@ changes a number: a row depends only on its task.
   a :class:`distributed.LocalCluster` of ``workers`` single-threaded worker processes
   (scheduler on 127.0.0.1, no dashboard) when ``scheduler`` is ``None``. Dask's nanny
   sets the same thread variables to 1 before a worker starts (its
-  ``distributed.nanny.pre-spawn-environ`` default); the scheduler reschedules the runs of
-  a lost worker (``distributed.scheduler.allowed-failures``, 3 by default).
+  ``distributed.nanny.pre-spawn-environ`` default); the nanny restarts a worker process
+  that dies and the scheduler reschedules the runs it held. A run whose workers die more
+  than ``max_retries`` times (the LocalCluster's ``distributed.scheduler.allowed-failures``;
+  on a remote scheduler its own setting, 3 by default) raises :class:`SweepError`.
 - ``"ray"``: :func:`ray.remote` tasks with ``num_cpus=1`` (Ray then sets
   ``OMP_NUM_THREADS=1`` in the worker) and ``max_retries`` (a task whose worker dies is
   retried), on the cluster at ``ray_address`` or, when it is ``None``, on a local Ray
@@ -103,7 +105,8 @@ def map_tasks(
     ray_address : str, optional
         Ray cluster address (``"ray://host:10001"`` or ``"auto"``); ``None``: local Ray.
     max_retries : int
-        Local backend: how many times a broken pool is replaced; Ray: retries of a task
+        Local backend: how many times a broken pool is replaced; Dask LocalCluster: how
+        many times a run's worker may die (``allowed-failures``); Ray: retries of a task
         whose worker died.
 
     Raises
@@ -124,7 +127,7 @@ def map_tasks(
     if backend == "local":
         return _local(fn, tasks, n, max_retries)
     if backend == "dask":
-        return _dask(fn, tasks, n, scheduler)
+        return _dask(fn, tasks, n, scheduler, max_retries)
     return _ray(fn, tasks, n, ray_address, max_retries)
 
 
@@ -177,9 +180,11 @@ def _dask(
     tasks: Sequence[Any],
     workers: int,
     scheduler: str | None,
+    max_retries: int,
 ) -> Iterator[dict[str, Any]]:
     try:
-        from distributed import Client, LocalCluster, as_completed
+        import dask
+        from distributed import Client, KilledWorker, LocalCluster, as_completed
     except ImportError:
         raise SweepError(
             "the dask backend needs dask.distributed: pip install 'regressor_ctrl[dask]'"
@@ -187,6 +192,10 @@ def _dask(
     cluster = None
     with contextlib.ExitStack() as stack:
         if scheduler is None:
+            # read by the scheduler this LocalCluster starts in this process
+            stack.enter_context(
+                dask.config.set({"distributed.scheduler.allowed-failures": max_retries})
+            )
             cluster = LocalCluster(
                 n_workers=workers,
                 threads_per_worker=1,
@@ -208,7 +217,14 @@ def _dask(
         futures = client.map(fn, tasks, key=keys, pure=False)
         try:
             for fut in as_completed(futures):
-                yield fut.result()
+                try:
+                    row = fut.result()
+                except KilledWorker:
+                    raise SweepError(
+                        f"a Dask worker died {max_retries + 1} times running one run; "
+                        "rerun with --resume to continue from the rows written"
+                    ) from None
+                yield row
         finally:
             client.cancel(futures)
 
