@@ -95,13 +95,14 @@ def load_model(
         )
         name: str | None = str(source)
     else:
-        doc = parse_urdf(source)
         loaded = load_urdf(
-            doc, locked_joints=locked_joints or (), floating_base=bool(floating_base)
+            parse_urdf(source),
+            locked_joints=locked_joints or (),
+            floating_base=bool(floating_base),
         )
         name = None
-    doc = loaded.document
-    if doc is not None and doc.has_loop_closures:
+    parsed = loaded.document  # parsed once, by parse_urdf
+    if parsed is not None and parsed.has_loop_closures:
         return ClosedChainModel.from_loaded(
             loaded, extra_columns=extra_columns, gravity=gravity, name=name
         )
