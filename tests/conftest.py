@@ -235,3 +235,23 @@ def case_study_closed_form():
     from regressor_ctrl.case_study import CaseStudyConfig, run_case_study
 
     return run_case_study(CaseStudyConfig(plant="closed_form"))
+
+
+#: The test fixtures' URDF folder.
+DATA_DIR = Path(__file__).parent / "data"
+
+
+@pytest.fixture(scope="session")
+def light_wrist_arm() -> RobotModel:
+    """tests/data/light_wrist_arm.urdf: 3 DoF, the wrist roll's body 2.4e-4 kg.m^2."""
+    return RobotModel.from_urdf(DATA_DIR / "light_wrist_arm.urdf")
+
+
+@pytest.fixture(scope="session")
+def massless_arm() -> RobotModel:
+    """tests/data/massless_arm.urdf: the light-wrist arm's kinematics, no <inertial>."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return RobotModel.from_urdf(DATA_DIR / "massless_arm.urdf")

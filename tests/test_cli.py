@@ -16,6 +16,8 @@ from regressor_ctrl.cli import build_parser, main
 from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
+DATA = Path(__file__).parent / "data"
+
 SCRIPT = Path(sys.executable).with_name("regressor-ctrl")
 
 
@@ -56,6 +58,15 @@ def test_console_script_is_installed_and_prints_help():
     )
     assert result.returncode == 0
     assert "case-study" in result.stdout and "simulate" in result.stdout
+
+
+def _error_after_warnings(capsys, argv) -> str:
+    """The error line of a run that exits 1, after its one-line warnings (if any)."""
+    assert main(argv) == 1
+    lines = [ln for ln in capsys.readouterr().err.splitlines() if ln.strip()]
+    assert all(ln.startswith("regressor-ctrl: warning: ") for ln in lines[:-1]), lines
+    assert lines[-1].startswith("regressor-ctrl: error: ")
+    return lines[-1]
 
 
 def _one_line_error(capsys, argv, code) -> str:
@@ -130,16 +141,18 @@ def test_simulate_mit_arm_urdf_with_payload_writes_log_summary_and_figures(capsy
     summary = json.loads((out / "summary.json").read_text())
     assert summary["command"]["payload_link"] == "end_effector"
     # The payload's mass estimate moves from 0 towards the true 0.3 kg, and the closed-loop
-    # error stays small. Measured with the default rate-limited Gamma (gain 1, cap
-    # 2 lambda = 30/s): mass 0.057 kg after 0.6 s on this short quintic (0.1 kg with the
-    # former plain Gamma = 1: the cap slows the mass, the most excited direction), max
-    # error 0.56 deg (0.61 before), 0.41 deg over the second half.
+    # error stays small. Measured with the default gains (rate cap 2 lambda = 30/s,
+    # Gamma_0 = diag(1, r^2, r^4)): mass 0.108 kg after 0.6 s on this short quintic, max
+    # error 1.09 deg, 0.28 deg over the second half. (With a uniform Gamma_0 = 1: mass
+    # 0.057 kg, 0.56 / 0.41 deg, and an inertia estimate Izz = -0.051 kg.m^2 that no body
+    # has: the weights keep the estimated inertias near their scale, r^2 m ~ 0.01 kg.m^2.)
     assert summary["a_true"][0] == pytest.approx(0.3)
-    # 0.057 kg is the measured figure (plant at 10x the control rate): a bound of 0..0.6
-    # would pass for any estimate of the right sign; +-0.01 kg catches a change of the
-    # law, the gain design or the payload map (adapting nothing leaves 0).
-    assert summary["a_hat_final"][0] == pytest.approx(0.057, abs=0.01)
-    assert max(summary["max_error"]) < 1.0
+    # 0.108 kg is the measured figure (plant at 10x the control rate): +-0.01 kg catches
+    # a change of the law, the gain design or the payload map (adapting nothing leaves 0).
+    assert summary["a_hat_final"][0] == pytest.approx(0.108, abs=0.01)
+    assert abs(summary["a_hat_final"][-1]) < 0.005
+    assert max(summary["max_error"]) < 1.2
+    assert max(summary["max_error_second_half"]) < 0.35
     with np.load(out / "log.npz") as data:
         assert data["q"].shape[1] == 2
 
@@ -287,18 +300,32 @@ def test_folder_given_as_robot_and_file_given_as_out_are_one_line_errors(capsys,
     assert "it is a file, not a folder" in line
 
 
-def test_a_diverging_run_is_a_one_line_error_that_says_what_to_change(capsys):
-    # 20 deg in 0.1 s on the Panda with the adaptation-rate cap raised to 1000/s (the
-    # order of the 500 Hz control rate): the sampled adaptation blows up (measured
-    # t = 0.0625 s; the default cap 20/s runs); smaller gains are the first thing to try.
-    argv = ["simulate", "panda", "--duration", "0.2", "--gamma-max-rate", "1000"]
-    line = _one_line_error(capsys, argv, 1)
-    assert "simulation diverged" in line
-    assert "try a smaller --gamma0 (now 1) or --gamma-max-rate (now 1000/s)" in line
-    argv = ["simulate", "panda", "--duration", "0.2", "--controller", "pd", "--kp", "1e6"]
-    line = _one_line_error(capsys, argv, 1)
+def test_a_diverging_run_is_a_one_line_error_whose_first_suggestion_works(capsys):
+    # 20 deg in 0.05 s on the UR5 with the adaptation-rate cap lifted (1e9/s): the
+    # sampled adaptation blows up (measured t = 0.0126 s); the first suggestion, the
+    # default cap, runs (it is SHORT_RUNS["ur5 0.1 s"]).
+    argv = ["simulate", "ur5", "--duration", "0.1", "--no-progress"]
+    line = _error_after_warnings(capsys, [*argv, "--gamma-max-rate", "1e9"])
+    assert "simulation diverged at t = 0.0126 s" in line
+    assert "try --gamma-max-rate 20 (the default 2 lambda; now 1e+09/s)" in line
+    assert main([*argv, "--gamma-max-rate", "20"]) == 0
+    # PD with a stiff K_P = 1e6 I on the Panda (diverges at t = 0.005 s on the wrist):
+    # the first suggestion is the designed default, which runs.
+    argv = ["simulate", "panda", "--duration", "0.2", "--controller", "pd", "--no-progress"]
+    line = _one_line_error(capsys, [*argv, "--kp", "1e6"], 1)
     assert "simulation diverged" in line and "--gamma0" not in line
-    assert "a higher --control-rate (now 500 Hz)" in line
+    assert "try without --kd/--kp" in line
+    assert main(argv) == 0
+    # Defaults that the control rate cannot take (lambda = 400 at 500 Hz on the light
+    # wrist: T * 3 lambda = 2.4, measured divergence at t = 0.0382 s): a warning before
+    # the run, then the suggestion of a 4x rate, which runs (max error < 1e-3 deg).
+    light = ["simulate", str(DATA / "light_wrist_arm.urdf"), "--duration", "0.5",
+             "--lambda", "400", "--no-progress"]  # fmt: skip
+    assert main(light) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert err[0].startswith("regressor-ctrl: warning: --control-rate 500 Hz is below")
+    assert "try --control-rate 2000 (now 500 Hz)" in err[1] and len(err) == 2
+    assert main([*light, "--control-rate", "2000"]) == 0
 
 
 SLIDER_URDF = """<?xml version="1.0"?>
@@ -366,19 +393,20 @@ def test_a_closed_output_pipe_ends_the_command_quietly():
     assert b"Traceback" not in err and b"Broken pipe" not in err and b"error" not in err
 
 
-# Short fast motions that diverged with the former default (a plain scalar Gamma = 1 on
-# base parameters of very different scales, Euler update at 500 Hz) although the estimates
-# start at the exact nominal values: measured t = 0.045, 0.0085, 0.0485, 0.0105 s. The
-# gravity columns of the heavy links make M's largest eigenvalues ~100 (1/s with
-# Gamma = 1); the rate cap (2 lambda = 20/s) makes them run. Measured max error (deg);
-# the base parameters move from their exact start by 1.0, 1.9, 1.7, 5.0 % (relative
-# norm; the sampling bias the law adapts to: the zero-order hold's lag, which computed
-# torque with exact parameters leaves as tracking error).
+# Short fast motions that diverged with a plain scalar Gamma = 1 on base parameters of
+# very different scales (Euler update at 500 Hz) although the estimates start at the
+# exact nominal values: measured t = 0.045, 0.0085, 0.0485, 0.0105 s. The gravity columns
+# of the heavy links make M's largest eigenvalues ~100 (1/s with Gamma = 1); the rate cap
+# (2 lambda = 20/s) and Gamma_0's weights (1, r^2, r^4 for masses, first moments,
+# inertias) make them run. Measured max error (deg); the base parameters move from their
+# exact start by 0.13, 1.6, 0.05, 2.0 % (relative norm; the sampling bias the law adapts
+# to: the zero-order hold's lag, which computed torque with exact parameters leaves as
+# tracking error).
 SHORT_RUNS = {
-    "panda 0.5 s": ["panda", "--duration", "0.5"],  # 0.43 deg
-    "ur5 0.1 s": ["ur5", "--duration", "0.1"],  # 0.56 deg
-    "double_pendulum 0.5 s": ["double_pendulum", "--duration", "0.5"],  # 0.12 deg
-    "mit_arm.urdf 0.1 s": [str(MIT_ARM_URDF), "--duration", "0.1"],  # 0.52 deg
+    "panda 0.5 s": ["panda", "--duration", "0.5"],  # 0.31 deg
+    "ur5 0.1 s": ["ur5", "--duration", "0.1"],  # 0.61 deg
+    "double_pendulum 0.5 s": ["double_pendulum", "--duration", "0.5"],  # 0.18 deg
+    "mit_arm.urdf 0.1 s": [str(MIT_ARM_URDF), "--duration", "0.1"],  # 0.53 deg
 }
 
 
@@ -386,7 +414,9 @@ SHORT_RUNS = {
 def test_short_fast_runs_with_the_default_gamma_do_not_diverge(capsys, tmp_path, name):
     argv = ["simulate", *SHORT_RUNS[name], "--no-progress", "--out", str(tmp_path)]
     assert main(argv) == 0
-    assert "Gamma = (M / 20 + I / 1)^-1" in capsys.readouterr().out
+    assert "Gamma = (M / 20 + Gamma_0^-1)^-1, Gamma_0 = 1 diag(1, r^2, r^4)" in (
+        capsys.readouterr().out
+    )
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert max(summary["max_error"]) < 0.65  # a 20 deg move in 0.05..0.25 s
     a, a0 = np.array(summary["a_hat_final"]), np.array(summary["a_true"])
@@ -394,12 +424,13 @@ def test_short_fast_runs_with_the_default_gamma_do_not_diverge(capsys, tmp_path,
     assert np.linalg.norm(a - a0) < 0.1 * np.linalg.norm(a0)  # ... without drifting off
 
 
-def test_without_the_rate_cap_the_short_panda_run_diverges(capsys):
-    # The same command with the cap lifted is the former plain Gamma = 1: measured
-    # divergence at t = 0.045 s. This is what the cap fixes.
-    argv = ["simulate", "panda", "--duration", "0.5", "--gamma-max-rate", "1e9"]
-    line = _one_line_error(capsys, argv, 1)
-    assert "simulation diverged at t = 0.0" in line
+def test_without_the_rate_cap_the_short_ur5_run_diverges(capsys):
+    # The same command with the cap lifted: measured divergence at t = 0.0126 s on the
+    # wrist (the Panda's 0.5 s run now survives it: 0.30 deg, Gamma_0's weights alone
+    # slow its inertias enough). This is what the cap fixes.
+    argv = ["simulate", "ur5", "--duration", "0.1", "--gamma-max-rate", "1e9"]
+    line = _error_after_warnings(capsys, argv)
+    assert "simulation diverged at t = 0.0126 s" in line
 
 
 @pytest.mark.parametrize(("robot", "link"), [("panda", "panda_hand"), ("ur5", "wrist_3_link")])
@@ -661,3 +692,58 @@ def test_warnings_are_printed_as_one_line(capsys, monkeypatch):
     assert main(["simulate", "panda"]) == 0
     err = capsys.readouterr().err
     assert err == "regressor-ctrl: warning: 2 of 7 mesh files not found: 'a.stl' (l1)\n"
+
+
+def test_a_urdf_without_masses_is_refused_in_one_line_and_runs_as_structure(capsys, tmp_path):
+    massless = str(DATA / "massless_arm.urdf")
+    assert main(["simulate", massless, "--duration", "0.1"]) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 2
+    assert err[0].startswith(
+        f"regressor-ctrl: warning: {massless}: 3 moving bodies have no mass (no <inertial>)"
+    )
+    assert err[1].startswith(
+        f"regressor-ctrl: error: cannot simulate {massless}: its mass matrix is singular "
+        "(bodies without mass or inertial data: upper, forearm, wrist); give those links "
+        "<inertial> data, or simulate the true robot with --plant-urdf FILE"
+    )
+    assert "sensor" not in err[1] and "gain" not in err[1]
+    # As the controller's structure on the true arm: every body's 30 parameters from 0.
+    # Measured max errors 0.63, 4.93, 2.84 deg, final 0.008, 0.070, 0.063 deg (the base
+    # parameters from 0, the default: 1.88, 10.3, 3.26 deg, final 0.016, 6.3, 1.55 deg).
+    light = str(DATA / "light_wrist_arm.urdf")
+    argv = ["simulate", massless, "--plant-urdf", light, "--adapt", "all", "--duration",
+            "1", "--no-progress", "--out", str(tmp_path)]  # fmt: skip
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "the 30 parameters of every body (from 0)" in out
+    assert "K_D and K_P scaled by the plant's H(q0)" in out
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    np.testing.assert_allclose(summary["max_error"], [0.632, 4.934, 2.835], rtol=0.01)
+    assert max(summary["final_error"]) < 0.1
+    line = _error_after_warnings(capsys, [*argv[:2], "--plant-urdf", str(MIT_ARM_URDF)])
+    assert "the plant must have the same joints" in line
+
+
+def test_the_header_names_the_robot_its_file_holds(capsys, monkeypatch, tmp_path):
+    # A loader of our own: the name "arm3" points at a file whose robot is "arm5".
+    import example_robot_data as erd
+
+    text = (DATA / "light_wrist_arm.urdf").read_text()
+    (tmp_path / "arm5_robot.urdf").write_text(text.replace('"light_wrist_arm"', '"arm5"'))
+
+    class WrongFileLoader:
+        path, urdf_subpath, urdf_filename = "", "", "arm5_robot.urdf"
+        model_path, free_flyer = str(tmp_path), False
+
+    monkeypatch.setitem(erd.ROBOTS, "arm3", WrongFileLoader)
+    argv = ["simulate", "arm3", "--controller", "pd", "--duration", "0.02", "--no-progress"]
+    assert main(argv) == 0
+    captured = capsys.readouterr()
+    warning = captured.err.splitlines()
+    assert len(warning) == 1 and warning[0].startswith(
+        f"regressor-ctrl: warning: robot name 'arm3' loaded {tmp_path / 'arm5_robot.urdf'}"
+    )
+    assert captured.out.startswith(
+        "robot: arm3 (3 DoF), loaded: URDF robot 'arm5' from arm5_robot.urdf, controller:"
+    )

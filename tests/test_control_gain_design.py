@@ -116,3 +116,128 @@ def test_bad_arguments_raise(kwargs, exc, match):
     Kd, times = args.pop("Kd"), args.pop("times")
     with pytest.raises(exc, match=match):
         rate_limited_gamma(TwoLinkGravityArm(), REF, Kd, times, **args)
+
+
+# --- design_gains: the defaults from the robot's own numbers ----------------------------
+def _quintic():
+    from regressor_ctrl.trajectories import QuinticTrajectory
+
+    return QuinticTrajectory(np.zeros(3), np.deg2rad([20.0, -20.0, 20.0]), 0.5)
+
+
+def test_length_scales_are_the_rms_distance_of_each_body_from_its_joint(light_wrist_arm):
+    from regressor_ctrl.control.gain_design import body_length_scales
+
+    r = body_length_scales(light_wrist_arm)
+    # by hand from the URDF: r^2 = |c|^2 + tr(I_c) / (2 m)
+    assert r["upper"] == pytest.approx(np.sqrt(0.15**2 + 0.045 / 4.0), rel=1e-12)
+    assert r["forearm"] == pytest.approx(np.sqrt(0.2**2 + 0.042 / 3.0), rel=1e-12)
+    assert r["wrist"] == pytest.approx(np.sqrt(0.03**2 + 0.00054 / 0.6), rel=1e-12)
+
+
+def test_gamma0_weights_are_r_to_the_power_of_twice_the_length_unit(light_wrist_arm):
+    from regressor_ctrl.control.gain_design import body_length_scales, gamma0_weights
+    from regressor_ctrl.parameterization import all_parameters, payload_parameters
+
+    r2 = body_length_scales(light_wrist_arm)["wrist"] ** 2  # 0.0018 m^2
+    w = gamma0_weights(payload_parameters(light_wrist_arm, "wrist"))
+    np.testing.assert_allclose(w, [1.0] + [r2] * 3 + [r2**2] * 6, rtol=1e-12)
+    w_all = gamma0_weights(all_parameters(light_wrist_arm))
+    np.testing.assert_allclose(w_all[20:], w, rtol=1e-12)  # the wrist's own 10-vector
+    assert w_all[0] == 1.0 and w_all[4] == pytest.approx(0.18371173070873836**4)
+
+
+def test_design_gains_is_the_documented_rule(light_wrist_arm):
+    from regressor_ctrl.control.gain_design import design_gains, gamma0_weights
+    from regressor_ctrl.parameterization import payload_parameters
+
+    traj = _quintic()
+    par = payload_parameters(light_wrist_arm, "wrist")
+    g = design_gains(light_wrist_arm, traj, par, duration=1.0, Lambda=10.0)
+    H0 = light_wrist_arm.mass_matrix(np.zeros(3))
+    np.testing.assert_allclose(g.Kd, 20.0 * H0, rtol=1e-14)
+    np.testing.assert_allclose(g.Kp, 100.0 * H0, rtol=1e-14)
+    assert (g.k1, g.k2, g.max_rate) == (20.0, 100.0, 20.0)
+    np.testing.assert_allclose(g.gamma0, gamma0_weights(par), rtol=0)
+    expected = rate_limited_gamma(
+        par, traj, g.Kd, np.linspace(0.0, 1.0, 201), gamma0=g.gamma0, max_rate=20.0
+    )
+    np.testing.assert_allclose(g.Gamma, expected, rtol=1e-13)
+    assert g.min_control_rate == pytest.approx((20.0 + 10.0) / 0.5)  # eig(H^-1 K_D) = 20
+    ctrl = g.adaptive_controller()
+    assert np.array_equal(ctrl.Kd, g.Kd) and np.array_equal(ctrl.Gamma, g.Gamma)
+    # a user's K_D = 1 I on the 2.4e-4 kg.m^2 wrist: its mode 1 / 2.4e-4 = 4167/s
+    stiff = design_gains(light_wrist_arm, traj, Kd=1.0, Kp=10.0)
+    assert stiff.Gamma is None
+    assert stiff.min_control_rate == pytest.approx((1.0 / 2.4e-4 + 10.0) / 0.5, rel=1e-3)
+
+
+def test_design_gains_refuses_a_massless_model_naming_its_bodies(
+    massless_arm, light_wrist_arm
+):
+    from regressor_ctrl.control.gain_design import design_gains
+    from regressor_ctrl.exceptions import SingularMassMatrixError
+
+    with pytest.raises(SingularMassMatrixError, match="upper, forearm, wrist") as info:
+        design_gains(massless_arm, _quintic())
+    assert "inertia_model=" in str(info.value)
+    g = design_gains(massless_arm, _quintic(), inertia_model=light_wrist_arm)
+    np.testing.assert_allclose(g.Kd, 20.0 * light_wrist_arm.mass_matrix(np.zeros(3)))
+
+
+def test_the_payload_run_on_a_light_wrist_holds_with_the_designed_gains(light_wrist_arm):
+    # 0.76 kg (20 % of the arm) 5.8 cm off the wrist's roll axis, unknown to the
+    # controllers; 1 s at 500 Hz. Measured: with a uniform Gamma_0 = 1 (same K_D, same
+    # rate cap) the payload's inertia estimates grow until the wrist's H_hat (0.1 kg.m^2
+    # and more against the true 2.6e-3) makes -H_hat Lambda e_dot a derivative gain the
+    # sampled loop cannot take: divergence at t = 0.1832 s. With the designed Gamma_0
+    # (r^2 = 1.8e-3 m^2 on first moments, r^4 on inertias): max errors 1.36, 5.22, 52.7
+    # deg, mass 0.878 kg; computed torque ignoring the payload 3.37, 14.9, 125.9 deg.
+    from regressor_ctrl.control.gain_design import design_gains
+    from regressor_ctrl.dynamics import add_payload
+    from regressor_ctrl.exceptions import SimulationDivergedError
+    from regressor_ctrl.parameterization import payload_parameters
+    from regressor_ctrl.simulation import simulate
+
+    plant = add_payload(light_wrist_arm, "wrist", 0.76, (0.05, 0.03, 0.0))
+    traj = _quintic()
+    par = payload_parameters(light_wrist_arm, "wrist")
+    g = design_gains(light_wrist_arm, traj, par, duration=1.0)
+    uniform = rate_limited_gamma(par, traj, g.Kd, np.linspace(0.0, 1.0, 201), gamma0=1.0)
+    with pytest.raises(SimulationDivergedError) as info:
+        simulate(
+            plant, AdaptiveController(par, 10.0, g.Kd, uniform), traj, 1.0, control_rate=500.0
+        )
+    assert info.value.time == pytest.approx(0.1832) and info.value.joints == [2]
+    runs = {
+        name: simulate(plant, ctrl, traj, 1.0, control_rate=500.0)
+        for name, ctrl in (
+            ("adaptive", g.adaptive_controller()),
+            ("computed torque", g.computed_torque_controller(light_wrist_arm)),
+        )
+    }
+    err = {k: np.rad2deg(np.abs(log.q - log.q_d).max(axis=0)) for k, log in runs.items()}
+    np.testing.assert_allclose(err["adaptive"], [1.36, 5.22, 52.7], rtol=0.01)
+    assert np.all(err["adaptive"] < 0.45 * err["computed torque"])
+    assert runs["adaptive"].a_hat[-1][0] == pytest.approx(0.878, abs=0.005)
+
+
+def test_a_massless_urdf_as_the_structure_adapts_every_parameter_from_zero(
+    massless_arm, light_wrist_arm
+):
+    # The massless URDF gives the controller its regressor; the plant is the arm with
+    # masses; all 30 parameters adapted from a_hat = 0 (K_D from the plant's H(q0)).
+    # Measured over the 1 s quintic: max errors 0.63, 4.93, 2.84 deg, final 0.008, 0.070,
+    # 0.063 deg; the log's truth is the plant's parameters.
+    from regressor_ctrl.control.gain_design import design_gains
+    from regressor_ctrl.parameterization import all_parameters
+    from regressor_ctrl.simulation import simulate
+
+    par = all_parameters(massless_arm)
+    traj = _quintic()
+    g = design_gains(massless_arm, traj, par, duration=1.0, inertia_model=light_wrist_arm)
+    log = simulate(light_wrist_arm, g.adaptive_controller(), traj, 1.0, control_rate=500.0)
+    e = np.rad2deg(np.abs(log.q - log.q_d))
+    np.testing.assert_allclose(e.max(axis=0), [0.63, 4.93, 2.84], rtol=0.01)
+    assert np.all(e[-1] < 0.1)
+    np.testing.assert_array_equal(log.a_true, light_wrist_arm.parameters)

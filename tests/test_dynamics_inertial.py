@@ -93,3 +93,30 @@ def test_physical_consistency_is_pseudo_inertia_positive_definiteness(rng):
 def test_urdf_bodies_of_ur5_are_physically_consistent(ur5):
     for k in range(ur5.pinocchio_model.njoints - 1):
         assert is_physically_consistent(ur5.parameters[10 * k : 10 * k + 10])
+
+
+def test_massless_bodies_and_the_singular_mass_matrix_name_the_links(
+    massless_arm, light_wrist_arm
+):
+    from regressor_ctrl.dynamics.inertial import check_mass_matrix, massless_bodies
+    from regressor_ctrl.exceptions import SingularMassMatrixError
+
+    pm = massless_arm.pinocchio_model
+    assert massless_bodies(pm) == ["upper", "forearm", "wrist"]
+    assert massless_bodies(light_wrist_arm.pinocchio_model) == []
+    q = np.zeros(3)
+    with pytest.raises(SingularMassMatrixError) as info:
+        check_mass_matrix(massless_arm, massless_arm.mass_matrix(q), what="arm", fix="fix it")
+    message = str(info.value)
+    assert message == (
+        "arm: its mass matrix is singular (bodies without mass or inertial data: upper, "
+        "forearm, wrist); fix it"
+    )
+    assert info.value.bodies == ["upper", "forearm", "wrist"]
+    assert info.value.joints == ["yaw", "pitch", "roll"]  # H = 0: every direction
+    check_mass_matrix(light_wrist_arm, light_wrist_arm.mass_matrix(q))  # no error
+    # a singular H with masses everywhere names the joint of its null direction
+    H = light_wrist_arm.mass_matrix(q)
+    H[2, :] = H[:, 2] = 0.0
+    with pytest.raises(SingularMassMatrixError, match=r"no inertia along joint\(s\) roll"):
+        check_mass_matrix(light_wrist_arm, H)

@@ -141,3 +141,44 @@ def test_undeclared_namespace_prefixes_in_a_gazebo_block_load_like_urdfdom(rng):
     # a real syntax error is still reported as malformed XML
     with pytest.raises(UrdfError, match="malformed XML"):
         RobotModel.from_urdf(text.replace("</gazebo>", "</gazebo"))
+
+
+def test_a_name_that_loads_another_robot_warns_naming_the_file(monkeypatch, tmp_path):
+    # A loader of our own that points the name "arm3" at a file of robot "arm5" (the way
+    # example-robot-data 5.0.0's "ur3" points at ur5_robot.urdf).
+    import warnings
+    from pathlib import Path
+
+    import example_robot_data as erd
+
+    from regressor_ctrl.dynamics.loading import load_example_robot_data, name_conflict
+    from regressor_ctrl.exceptions import RobotNameWarning
+
+    text = (Path(__file__).parent / "data" / "light_wrist_arm.urdf").read_text()
+    (tmp_path / "arm5_robot.urdf").write_text(text.replace('"light_wrist_arm"', '"arm5"'))
+
+    class WrongFileLoader:
+        path, urdf_subpath, urdf_filename = "", "", "arm5_robot.urdf"
+        model_path, free_flyer = str(tmp_path), False
+
+    monkeypatch.setitem(erd.ROBOTS, "arm3", WrongFileLoader)
+    with pytest.warns(RobotNameWarning) as record:
+        loaded = load_example_robot_data("arm3")
+    assert len(record) == 1
+    message = str(record[0].message)
+    assert message == (
+        f"robot name 'arm3' loaded {tmp_path / 'arm5_robot.urdf'} (URDF robot 'arm5'; "
+        "'arm3' asked for, 'arm5' loaded): the model is that file's robot, not the one named"
+    )
+    assert record[0].message.path == str(tmp_path / "arm5_robot.urdf")
+    assert loaded.model.nv == 3
+    # the same file under a name without a contradicting model number: silent
+    monkeypatch.setitem(erd.ROBOTS, "arm", WrongFileLoader)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        load_example_robot_data("arm")
+    # the rule on example-robot-data's own names
+    assert name_conflict("ur3", "ur5_robot", "ur5") == "'ur3' asked for, 'ur5' loaded"
+    assert name_conflict("ur3_limited", "ur3_joint_limited_robot", "ur3") == ""
+    assert name_conflict("solo8", "solo", "solo") == ""  # no other model number there
+    assert name_conflict("b1_z1", "b1-z1", "b1_description") == ""

@@ -11,6 +11,8 @@ a wrong sign, gravity in the wrong slot) fails by many orders of magnitude.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -681,3 +683,16 @@ def test_a_name_shared_by_a_link_and_its_joint_resolves_to_the_link():
     np.testing.assert_allclose(tree.frame_position(qt, "coupler"), tip, atol=1e-15)
     np.testing.assert_allclose(arm.frame_position(q, "coupler"), tip, atol=1e-15)
     assert arm.frame_jacobian(q, "crank").shape == (3, 2)
+
+
+def test_a_urdf_without_masses_loads_with_one_warning_naming_the_bodies():
+    from regressor_ctrl.exceptions import MissingInertiaWarning
+
+    path = Path(__file__).parent / "data" / "massless_arm.urdf"
+    with pytest.warns(MissingInertiaWarning) as record:
+        model = RobotModel.from_urdf(path)
+    assert len(record) == 1 and record[0].message.bodies == ["upper", "forearm", "wrist"]
+    message = str(record[0].message)
+    assert "\n" not in message
+    assert message.startswith(f"{path}: 3 moving bodies have no mass (no <inertial>): upper")
+    assert model.nv == 3 and not np.any(model.parameters)  # the structure is usable

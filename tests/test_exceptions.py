@@ -6,8 +6,17 @@ import importlib
 import inspect
 import pkgutil
 
+import numpy as np
+
 import regressor_ctrl
 from regressor_ctrl import exceptions
+from regressor_ctrl.exceptions import (
+    ConfigurationOutOfRangeError,
+    GainError,
+    NonFiniteError,
+    format_names,
+    format_value,
+)
 
 OPTIONAL = ("regressor_ctrl.viz.meshcat_viewer", "regressor_ctrl.plotting")
 
@@ -45,3 +54,33 @@ def test_every_exception_derives_from_the_package_base_and_is_exported():
     for cls in classes:
         assert issubclass(cls, exceptions.RegressorCtrlError), cls
         assert cls.__name__ in exceptions.__all__, cls
+
+
+# --- one readable line (issue 16 item 3) ----------------------------------------------
+def test_format_names_lists_at_most_eight_then_counts():
+    assert format_names(["a", "b"]) == "a, b"
+    names = [f"j{i}" for i in range(20)]
+    assert format_names(names) == "j0, j1, j2, j3, j4, j5, j6, j7, ... (20 in all)"
+
+
+def test_format_value_is_one_short_line():
+    assert format_value(0.5) == "0.5"
+    assert format_value(np.array([1.0, -2.5])) == "[ 1. , -2.5]"
+    assert format_value(np.zeros((7, 7))) == "array of shape (7, 7)"
+    assert "\n" not in format_value(np.eye(2))
+
+
+def test_errors_carrying_arrays_keep_the_array_and_a_short_message():
+    K = np.zeros((7, 7))
+    err = GainError("Kd", K, "must be positive definite", concerned=["j1", "j2"])
+    assert str(err) == "gain Kd must be positive definite at j1, j2"
+    assert err.value is K and err.concerned == ["j1", "j2"]
+    q = np.linspace(0.0, 1.0, 50)
+    err = ConfigurationOutOfRangeError(q, "the loop\n cannot close")
+    assert str(err) == (
+        "configuration array of shape (50,) is outside the linkage's range: the loop "
+        "cannot close"
+    )
+    assert err.q is q
+    err = NonFiniteError("v", list(range(100)))
+    assert len(str(err)) < 120 and err.indices == list(range(100))

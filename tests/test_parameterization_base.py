@@ -263,3 +263,19 @@ def test_geometry_rounded_to_1e9_gives_the_count_of_exact_geometry():
 def test_column_tolerance_is_validated(bad, planar_arm):
     with pytest.raises(InvalidInputError, match="column_rtol must be a number in"):
         base_parameters(planar_arm, column_rtol=bad)
+
+
+def test_coordinate_map_from_base_refuses_coordinates_no_torque_determines():
+    from regressor_ctrl.exceptions import ShapeError
+    from regressor_ctrl.parameterization import coordinate_map_from_base
+
+    arm = planar_arm()
+    p = arm.n_params
+    S = np.zeros((p, 2))
+    names = arm.parameter_names
+    S[names.index("link1.m"), 0] = 1.0  # at the base joint's origin: moves no torque
+    S[names.index("link2.mcx"), 1] = 1.0  # a base parameter of its own
+    with pytest.raises(InvalidInputError, match="has rank 1 < 2"):
+        coordinate_map_from_base(arm, S)
+    with pytest.raises(ShapeError):
+        coordinate_map_from_base(arm, S[:-1])

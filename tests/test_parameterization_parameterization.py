@@ -153,3 +153,129 @@ def test_methods_reject_bad_vectors(arm) -> None:
         par.coordinates_of(np.full(arm.n_params, np.nan))
     with pytest.raises(ShapeError, match="Y_full must have shape"):
         par.project(np.zeros((2, 3)))
+
+
+# --- true coordinates of a lumped parameterisation (issue 16, item 1) -------------------
+# A horizontal two-link arm (both axes along gravity: no gravity torque) written as the
+# textbook does (Slotine & Li, Applied Nonlinear Control, example 9.2): link 1 (mass m1,
+# centre of mass lc1 along the link, inertia I1 about it), and link 2 with its load as one
+# body "e" (mass me, centre of mass at lce, delta off the link axis, clockwise as the book
+# draws it, inertia Ie).
+_M1, _LC1, _I1, _L1 = 1.2, 0.25, 0.05, 0.5
+_ME, _LCE, _DELTA, _IE = 2.0, 0.3, 0.4, 0.08
+_TEXTBOOK_URDF = f"""<robot name="textbook_two_link">
+  <link name="base"/>
+  <link name="link1"><inertial><origin xyz="{_LC1} 0 0"/><mass value="{_M1}"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.04" iyz="0" izz="{_I1}"/></inertial></link>
+  <link name="link2"><inertial><mass value="{_ME}"/>
+    <origin xyz="{float(_LCE * np.cos(_DELTA))!r} {float(-_LCE * np.sin(_DELTA))!r} 0"/>
+    <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.07" iyz="0" izz="{_IE}"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="link1"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
+  <joint name="j2" type="revolute"><parent link="link1"/><child link="link2"/>
+    <origin xyz="{_L1} 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="5"/></joint>
+</robot>"""
+
+
+def _textbook_a() -> np.ndarray:
+    """The closed-form a of the textbook (written from the formulas, not from the model)."""
+    return np.array(
+        [
+            _I1 + _M1 * _LC1**2 + _IE + _ME * _LCE**2 + _ME * _L1**2,
+            _IE + _ME * _LCE**2,
+            _ME * _L1 * _LCE * np.cos(_DELTA),
+            _ME * _L1 * _LCE * np.sin(_DELTA),
+        ]
+    )
+
+
+def _textbook_regressor(q, v, vr, ar) -> np.ndarray:
+    """Y_book(q, v, vr, ar) with tau = Y_book a: H11 = a1 + 2 a3 c2 + 2 a4 s2, H12 = a2 +
+    a3 c2 + a4 s2, H22 = a2, C = h [[-v2, -(v1 + v2)], [v1, 0]], h = a3 s2 - a4 c2."""
+    c2, s2 = np.cos(q[1]), np.sin(q[1])
+    w = v[1] * vr[0] + (v[0] + v[1]) * vr[1]
+    return np.array(
+        [
+            [
+                ar[0],
+                ar[1],
+                (2 * ar[0] + ar[1]) * c2 - w * s2,
+                (2 * ar[0] + ar[1]) * s2 + w * c2,
+            ],
+            [
+                0.0,
+                ar[0] + ar[1],
+                ar[0] * c2 + v[0] * vr[0] * s2,
+                ar[0] * s2 - v[0] * vr[0] * c2,
+            ],
+        ]
+    )
+
+
+@pytest.fixture(scope="module")
+def textbook():
+    """(model, S) with Y_full S = Y_book: a1 <- link1.Izz, a2 <- link2.Izz - link1.Izz,
+    a3 <- link2.mcx / l1, a4 <- -link2.mcy / l1 (10-vectors about the joints; the book
+    measures delta clockwise, so its centre of mass is at y = -lce sin(delta))."""
+    from regressor_ctrl.dynamics import RobotModel
+
+    model = RobotModel.from_urdf(_TEXTBOOK_URDF)
+    idx = {n: i for i, n in enumerate(model.parameter_names)}
+    S = np.zeros((model.n_params, 4))
+    S[idx["link1.Izz"], 0] = 1.0
+    S[idx["link2.Izz"], 1], S[idx["link1.Izz"], 1] = 1.0, -1.0
+    S[idx["link2.mcx"], 2], S[idx["link2.mcy"], 3] = 1.0 / _L1, -1.0 / _L1
+    return model, S
+
+
+def test_textbook_selection_reproduces_the_book_regressor(textbook) -> None:
+    model, S = textbook
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q, v, vr, ar = rng.standard_normal((4, 2))
+        Y_book = _textbook_regressor(q, v, vr, ar)
+        assert np.abs(model.regressor(q, v, vr, ar) @ S - Y_book).max() < 1e-12
+        # and the book's a reproduces the model's torque: the closed form is right
+        tau = model.regressor(q, v, vr, ar) @ model.parameters
+        assert np.abs(Y_book @ _textbook_a() - tau).max() < 1e-12
+
+
+def test_lumped_coordinates_without_a_map_are_refused(textbook) -> None:
+    from regressor_ctrl.exceptions import CoordinateMapError
+
+    model, S = textbook
+    par = Parameterization(model, S, np.zeros(model.n_params), ["a1", "a2", "a3", "a4"])
+    with pytest.raises(CoordinateMapError, match="coordinate_map") as info:
+        par.coordinates_of(model.parameters)
+    message = str(info.value)
+    assert "\n" not in message and "coordinate_map_from_base" in message
+    # the residual is the part of pi outside range(S): link2's mass (its m l1^2 in a1)
+    assert "link2.m" in info.value.parameters
+    assert info.value.residual.shape == (model.n_params,)
+    # a vector inside the range is still accepted, to round-off
+    a = np.array([0.3, 0.1, 0.05, -0.02])
+    assert np.abs(par.coordinates_of(S @ a) - a).max() < 1e-15
+
+
+def test_lumped_coordinates_through_the_base_map_are_the_closed_form(textbook) -> None:
+    from regressor_ctrl.control import AdaptiveController
+    from regressor_ctrl.exceptions import CoordinateMapError
+    from regressor_ctrl.parameterization import coordinate_map_from_base
+    from regressor_ctrl.simulation import simulate
+    from regressor_ctrl.trajectories import QuinticTrajectory
+
+    model, S = textbook
+    names = ["a1", "a2", "a3", "a4"]
+    P = coordinate_map_from_base(model, S)
+    par = Parameterization(model, S, np.zeros(model.n_params), names, coordinate_map=P)
+    a_true = _textbook_a()
+    assert np.abs(par.coordinates_of(model.parameters) - a_true).max() < 1e-12
+    traj = QuinticTrajectory(np.zeros(2), np.array([0.3, -0.2]), 0.5)
+    controller = AdaptiveController(par, Lambda=5.0, Kd=0.5, Gamma=0.1)
+    log = simulate(model, controller, traj, 0.02, control_rate=200.0)
+    assert np.abs(log.a_true - a_true).max() < 1e-12
+    # without the map, "auto" refuses rather than log a least-squares fit as the truth
+    blind = Parameterization(model, S, np.zeros(model.n_params), names)
+    with pytest.raises(CoordinateMapError):
+        simulate(model, AdaptiveController(blind, 5.0, 0.5, 0.1), traj, 0.02)

@@ -357,3 +357,19 @@ def test_a_continuous_joint_is_tracked_through_three_turns_without_a_2pi_jump(
     assert log.q[-1, 2] == pytest.approx(0.5 - 2 * np.pi, abs=1e-3)
     assert np.abs(log.q - log.q_d).max() < 0.05
     assert np.abs(np.diff(log.q[:, 0])).max() < 0.1  # no jump of 2 pi
+
+
+def test_a_plant_without_masses_is_refused_at_the_start_naming_the_bodies(massless_arm):
+    from regressor_ctrl.control import PDController
+    from regressor_ctrl.exceptions import SingularMassMatrixError
+    from regressor_ctrl.trajectories import QuinticTrajectory
+
+    traj = QuinticTrajectory(np.zeros(3), np.full(3, 0.1), 0.5)
+    with pytest.raises(SingularMassMatrixError) as info:
+        simulate(massless_arm, PDController(Kp=1.0, Kd=1.0, nv=3), traj, 0.1)
+    message = str(info.value)
+    assert "\n" not in message and "sensor" not in message
+    assert message.startswith(
+        "plant 'massless_arm': its mass matrix is singular (bodies without mass or "
+        "inertial data: upper, forearm, wrist)"
+    )

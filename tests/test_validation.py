@@ -98,3 +98,30 @@ def test_bounded_limits_is_the_one_joint_limit_test():
     np.testing.assert_array_equal(
         bounded_limits(lo, hi), [True, False, False, False, False, False, True]
     )
+
+
+def test_a_gain_error_names_the_joints_and_stays_one_line(massless_arm):
+    # A massless URDF's default K_D = 2 lambda H(q0) is the zero matrix: before, the
+    # message printed the whole 7x7 array (several hundred characters); now it names the
+    # joints and the failing value, and the array stays on the exception.
+    from regressor_ctrl.control import AdaptiveController
+
+    K = np.zeros((3, 3))
+    with pytest.raises(GainError) as info:
+        AdaptiveController(massless_arm, Lambda=10.0, Kd=K, Gamma=1.0)
+    assert str(info.value) == (
+        "gain Kd must be positive definite (smallest eigenvalue 0) at yaw (0), pitch (0), "
+        "roll (0)"
+    )
+    assert info.value.value.shape == (3, 3) and info.value.concerned[0] == "yaw (0)"
+    # a full matrix: the joints along the failing direction, the eigenvalue
+    K = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 2.0], [0.0, 2.0, 1.0]])
+    with pytest.raises(GainError) as info:
+        as_gain_matrix("Kd", K, 3, labels=["yaw", "pitch", "roll"])
+    assert str(info.value) == (
+        "gain Kd must be positive definite (smallest eigenvalue -1) at pitch, roll"
+    )
+    with pytest.raises(GainError, match=r"must be symmetric \(Kd\[1, 2\] = 2 but Kd\[2, 1\]"):
+        as_gain_matrix("Kd", np.triu(K), 3)
+    with pytest.raises(GainError, match=r"must be finite .* at index 1$"):
+        as_gain_matrix("Kd", [1.0, np.inf, 1.0], 3)

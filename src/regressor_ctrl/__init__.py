@@ -12,8 +12,8 @@ The public API is re-exported here (see ``__all__``); the subpackages show the l
 - :mod:`regressor_ctrl.models.mit_arm`: the paper's MIT arm, a validated special case
   (``PaperArmModel``, ``DRAWING_PARAMETERS``, ``MIT_ARM_URDF``; imported from there);
 - :mod:`regressor_ctrl.control`: PD, computed torque, Slotine-Li adaptive (joint and
-  Cartesian), adaptation options, sliding-mode term, the rate-limited adaptation gain
-  (:func:`rate_limited_gamma`);
+  Cartesian), adaptation options, sliding-mode term, and their default gains from the
+  robot's own numbers (:func:`design_gains`, :func:`rate_limited_gamma`);
 - :mod:`regressor_ctrl.trajectories` and :mod:`regressor_ctrl.simulation`: desired
   motions, :func:`simulate` with the real arm's imperfections, :class:`SimulationLog`,
   the :class:`Plant` protocol and the built-in :class:`RK4Plant`;
@@ -37,8 +37,10 @@ from .control import (
     CartesianAdaptiveController,
     ComputedTorqueController,
     Controller,
+    GainDesign,
     PDController,
     SlidingModeTerm,
+    design_gains,
     rate_limited_gamma,
 )
 from .dynamics import RobotModel
@@ -83,6 +85,7 @@ __all__ = [
     "ControlLoop",
     "Controller",
     "DynamicsModel",
+    "GainDesign",
     "Imperfections",
     "KinematicModel",
     "MultiSegment",
@@ -104,6 +107,7 @@ __all__ = [
     "add_payload",
     "all_parameters",
     "base_parameters",
+    "design_gains",
     "exceptions",
     "load_model",
     "payload_parameters",

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -84,18 +85,29 @@ def as_vector(name: str, x: Any, size: int, *, finite: bool = True) -> np.ndarra
     return check_finite(name, arr) if finite else arr
 
 
-def as_gain_matrix(name: str, gain: Any, size: int, *, allow_zero: bool = False) -> np.ndarray:
+def as_gain_matrix(
+    name: str,
+    gain: Any,
+    size: int,
+    *,
+    allow_zero: bool = False,
+    labels: Sequence[str] | None = None,
+) -> np.ndarray:
     """Return a gain as a symmetric positive-definite ``(size, size)`` matrix.
 
     A scalar means ``gain * I``, a vector a diagonal matrix, a matrix is taken as is.
-    With ``allow_zero`` the matrix need only be positive semi-definite.
+    With ``allow_zero`` the matrix need only be positive semi-definite. ``labels`` (one
+    per row, e.g. the joint names) name the rows a :class:`GainError` is about; without
+    them the message gives 0-based indices.
 
     Raises
     ------
     DtypeError, ShapeError
         Not real-valued, or wrong shape.
     GainError
-        Non-finite entries, not symmetric, or not positive (semi-)definite.
+        Non-finite entries, not symmetric, or not positive (semi-)definite; the one-line
+        message names the rows concerned and the failing value, ``.value`` holds the
+        matrix.
     """
     arr = as_real_array(name, gain, (size, size))
     if arr.ndim == 0:
@@ -106,14 +118,38 @@ def as_gain_matrix(name: str, gain: Any, size: int, *, allow_zero: bool = False)
         arr = np.diag(arr)
     elif arr.shape != (size, size):
         raise ShapeError(name, (size, size), arr.shape)
+    rows = _row_labels(labels, size)
     if not np.all(np.isfinite(arr)):
-        raise GainError(name, arr, "must be finite (it holds NaN or inf)")
-    if not np.allclose(arr, arr.T, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(arr).max())):
-        raise GainError(name, arr, "must be symmetric")
-    eig_min = float(np.linalg.eigvalsh(arr).min()) if size else 1.0
+        bad = np.flatnonzero(~np.all(np.isfinite(arr), axis=1))
+        raise GainError(
+            name, arr, "must be finite (it holds NaN or inf)", concerned=[rows[i] for i in bad]
+        )
+    scale = max(1.0, float(np.abs(arr).max(initial=0.0)))
+    asym = np.abs(arr - arr.T)
+    if not np.all(asym <= 1e-12 * (scale + np.abs(arr.T))):
+        i, j = np.unravel_index(int(np.argmax(asym)), asym.shape)
+        raise GainError(
+            name,
+            arr,
+            f"must be symmetric ({name}[{i}, {j}] = {arr[i, j]:.4g} but "
+            f"{name}[{j}, {i}] = {arr[j, i]:.4g})",
+            concerned=[rows[i], rows[j]],
+        )
+    if not size:
+        return arr
+    eigvals, eigvecs = np.linalg.eigh(arr)
+    eig_min = float(eigvals[0])
     if eig_min < 0 or (eig_min == 0 and not allow_zero):
         need = "positive semi-definite" if allow_zero else "positive definite"
-        raise GainError(name, arr, f"must be {need} (smallest eigenvalue {eig_min:.3g})")
+        failing = eigvals <= 0.0 if not allow_zero else eigvals < 0.0
+        weight = np.abs(eigvecs[:, failing]).max(axis=1)
+        where = np.flatnonzero(weight >= 0.3 * weight.max())
+        concerned = [rows[i] for i in where]
+        diag = np.diag(arr)
+        if np.array_equal(arr, np.diag(diag)):  # a diagonal gain: show the bad entries
+            concerned = [f"{rows[i]} ({diag[i]:.4g})" for i in where]
+        detail = f"smallest eigenvalue {eig_min:.3g}"
+        raise GainError(name, arr, f"must be {need} ({detail})", concerned=concerned)
     return arr
 
 
@@ -197,3 +233,10 @@ def as_positive_gain(name: str, x: Any) -> float:
         return as_scalar(name, x, positive=True)
     except InvalidInputError:
         raise GainError(name, x, "must be a positive finite scalar") from None
+
+
+def _row_labels(labels: Sequence[str] | None, size: int) -> list[str]:
+    """``labels`` as strings (when there is one per row), else ``"index i"``."""
+    if labels is not None and len(labels) == size:
+        return [str(label) for label in labels]
+    return [f"index {i}" for i in range(size)]

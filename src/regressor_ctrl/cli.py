@@ -217,6 +217,21 @@ def build_parser() -> argparse.ArgumentParser:
         help="bolt the robot's root to the world: for arms that example-robot-data "
         "declares free-flying (e.g. so100, so101)",
     )
+    sim.add_argument(
+        "--plant-urdf",
+        metavar="FILE",
+        help="simulate this URDF as the true robot (same joints as ROBOT, its own masses); "
+        "ROBOT then only gives the controllers their structure, e.g. a URDF without "
+        "<inertial> data whose base parameters the adaptive controller learns from 0",
+    )
+    sim.add_argument(
+        "--adapt",
+        choices=("base", "all"),
+        default="base",
+        help="without --payload-link, what the adaptive controller estimates: the base "
+        "parameters (identifiable combinations) or all 10 parameters of every body; "
+        "from ROBOT's values (0 for a URDF without <inertial>)",
+    )
     sim.add_argument("--payload-link", metavar="LINK", help="link carrying the payload")
     sim.add_argument(
         "--payload-mass",
@@ -490,20 +505,26 @@ def _mimic_message(err: MimicJointError, locked: Sequence[str] | None) -> str:
     )
 
 
-def _feedback_gains(args: argparse.Namespace, nominal: Any) -> tuple[np.ndarray, np.ndarray]:
-    """``(Kp, Kd)`` matrices: the user's scalars times I, or scaled by the nominal ``H(q0)``.
+def _design(
+    args: argparse.Namespace, nominal: Any, trajectory: Any, param: Any = None, **kw: Any
+) -> Any:
+    """Return the gains of :func:`regressor_ctrl.control.design_gains` for the options."""
+    from .control.gain_design import design_gains
 
-    ``Kp = lambda^2 H(q0)``, ``Kd = 2 lambda H(q0)`` place every mode of the linearised
-    loop at ``lambda`` at the start, however ill-conditioned ``H`` is there (light distal
-    joints, nearly coaxial axes), which keeps the sampled loop stable.
-    """
-    n = nominal.nv
-    H = nominal.mass_matrix(start_configuration(nominal))
-    H = 0.5 * (H + H.T)
-    lam = args.Lambda
-    kp = args.kp * np.eye(n) if args.kp is not None else lam**2 * H
-    kd = args.kd * np.eye(n) if args.kd is not None else 2.0 * lam * H
-    return kp, kd
+    return design_gains(
+        nominal,
+        trajectory,
+        param,
+        duration=args.duration,
+        Lambda=args.Lambda,
+        Kd=args.kd,
+        Kp=args.kp,
+        gamma0=args.gamma0,
+        max_rate=args.gamma_max_rate,
+        q0=start_configuration(nominal),
+        samples=_GAMMA_SAMPLES,
+        **kw,
+    )
 
 
 def _gain_text(args: argparse.Namespace) -> str:
@@ -512,12 +533,15 @@ def _gain_text(args: argparse.Namespace) -> str:
     return f"Kp = {kp}, Kd = {kd}" if args.controller == "pd" else f"K_D = {kd}"
 
 
-def _controller(args: argparse.Namespace, nominal: Any, trajectory: Any) -> tuple[Any, str]:
-    from .control import ComputedTorqueController, PDController
+def _controller(
+    args: argparse.Namespace, nominal: Any, trajectory: Any, **kw: Any
+) -> tuple[Any, str]:
+    from .control import ComputedTorqueController
 
-    kp, kd = _feedback_gains(args, nominal)
     if args.controller == "pd":
-        return PDController(Kp=kp, Kd=kd), f"PD ({_gain_text(args)})"
+        gains = _design(args, nominal, trajectory, **kw)
+        _warn_sampling(args, gains)
+        return gains.pd_controller(), f"PD ({_gain_text(args)})"
     if args.controller == "computed-torque":
         lam = args.Lambda
         return ComputedTorqueController(nominal, 2 * lam, lam**2), (
@@ -525,7 +549,6 @@ def _controller(args: argparse.Namespace, nominal: Any, trajectory: Any) -> tupl
         )
     from .adaptation_study import adaptive_controller_for_law
     from .control.adaptation import AdaptationOptions
-    from .control.gain_design import rate_limited_gamma
     from .parameterization import all_parameters, base_parameters, payload_parameters
 
     law = args.law
@@ -540,16 +563,21 @@ def _controller(args: argparse.Namespace, nominal: Any, trajectory: Any) -> tupl
         param, a0 = all_parameters(nominal), None
         what = f"all {param.n_coordinates} parameters (prior: the file's values)"
     else:
-        param = base_parameters(nominal, rtol=args.base_rtol)
+        param = (
+            base_parameters(nominal, rtol=args.base_rtol)
+            if args.adapt == "base"
+            else all_parameters(nominal)
+        )
         a0 = param.coordinates_of(nominal.parameters)
-        what = f"the {param.n_coordinates} base parameters (from the nominal values)"
-    rate = _gamma_max_rate(args)
-    times = np.linspace(0.0, args.duration, _GAMMA_SAMPLES)
-    Gamma = rate_limited_gamma(param, trajectory, kd, times, gamma0=args.gamma0, max_rate=rate)
+        start = "from 0" if not np.any(a0) else "from the nominal values"
+        kind = "base parameters" if args.adapt == "base" else "parameters of every body"
+        what = f"the {param.n_coordinates} {kind} ({start})"
+    gains = _design(args, nominal, trajectory, param, **kw)
+    _warn_sampling(args, gains)
     options = AdaptationOptions(physical_consistency=True) if args.physical else None
     controller = adaptive_controller_for_law(
-        law, param, Lambda=args.Lambda, Kd=kd, Gamma=Gamma, a_hat0=a0, options=options,
-        prediction=args.prediction,
+        law, param, Lambda=args.Lambda, Kd=gains.Kd, Gamma=gains.Gamma, a_hat0=a0,
+        options=options, prediction=args.prediction,
     )  # fmt: skip
     projected = ", projected onto the physically consistent set" if args.physical else ""
     kind = {
@@ -559,9 +587,21 @@ def _controller(args: argparse.Namespace, nominal: Any, trajectory: Any) -> tupl
     }[law]
     return controller, (
         f"{kind} on {what}{projected} (Lambda = {args.Lambda:g}, "
-        f"{_gain_text(args)}, Gamma = (M / {rate:g} + I / {args.gamma0:g})^-1, M the "
+        f"{_gain_text(args)}, Gamma = (M / {gains.max_rate:g} + Gamma_0^-1)^-1, Gamma_0 = "
+        f"{args.gamma0:g} diag(1, r^2, r^4) for masses, first moments, inertias, M the "
         "excitation along the trajectory)"
     )
+
+
+def _warn_sampling(args: argparse.Namespace, gains: Any) -> None:
+    """One warning line when the control rate is below the design's minimum."""
+    if args.control_rate < gains.min_control_rate:
+        print(
+            f"{PROG}: warning: --control-rate {args.control_rate:g} Hz is below the "
+            f"{gains.min_control_rate:.3g} Hz these gains need for a stable sampled loop "
+            "with margin (control period x fastest mode < 0.5)",
+            file=sys.stderr,
+        )
 
 
 #: Samples of the desired trajectory for the excitation matrix M of Gamma.
@@ -593,32 +633,41 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
     out = prepare_output_folder(args.out)
     try:
-        nominal, urdf = load_robot(args.robot, args.locked_joints, fixed_base=args.fixed_base)
+        nominal, urdf = _warn_once(
+            lambda: load_robot(args.robot, args.locked_joints, fixed_base=args.fixed_base)
+        )
     except MimicJointError as err:
         raise InvalidInputError(_mimic_message(err, args.locked_joints)) from None
     _require_joint_coordinates(args.robot, nominal)
-    plant = nominal
+    plant = nominal if args.plant_urdf is None else _load_plant(args, nominal)
     if args.plant == "mujoco":
+        if args.plant_urdf is not None:
+            raise InvalidInputError("give --plant-urdf FILE or --plant mujoco, not both")
         plant = _mujoco_plant(args, nominal)
     else:
         _refuse_mujoco_options(args)
         if args.payload_link:
             from .dynamics import add_payload
 
-            plant = add_payload(
-                nominal, args.payload_link, args.payload_mass, args.payload_com
-            )
+            plant = add_payload(plant, args.payload_link, args.payload_mass, args.payload_com)
     q0 = start_configuration(nominal)
+    _check_plant(args, plant, q0)
     trajectory = demo_trajectory(nominal, args.trajectory, args.amplitude, args.duration, q0)
-    controller, description = _controller(args, nominal, trajectory)
+    gains_from = {}
+    if args.plant_urdf is not None and not _has_inertia(nominal, q0):
+        gains_from = {"inertia_model": plant}  # the nominal has no masses to scale with
+    controller, description = _controller(args, nominal, trajectory, **gains_from)
+    if gains_from:
+        description += "; K_D and K_P scaled by the plant's H(q0) (ROBOT has no masses)"
     imperfections = Imperfections(
         torque_limit=args.torque_limit,
         velocity_noise_std=args.velocity_noise or None,
     )
-    name = getattr(nominal, "name", args.robot)
-    print(f"robot: {name} ({nominal.nv} DoF), controller: {description}")
+    print(f"robot: {_robot_label(args, nominal)}, controller: {description}")
     if args.plant == "mujoco":
         print(f"plant: {plant!r}; unmodelled: {_unmodelled_text(args)}")
+    if args.plant_urdf is not None:
+        print(f"plant: {args.plant_urdf} (its own inertial data)")
     if args.payload_link:
         print(
             f"plant payload: {args.payload_mass:g} kg on {args.payload_link!r} at "
@@ -744,22 +793,110 @@ def _require_joint_coordinates(robot: str, model: Any) -> None:
     )
 
 
-def _divergence_hint(args: argparse.Namespace) -> str:
-    """Say what to change when a run diverges (its sampled loop is unstable)."""
-    slower = (
-        f"a longer --duration (now {args.duration:g} s), a smaller --amplitude "
-        f"(now {args.amplitude:g}) or a higher --control-rate (now {args.control_rate:g} Hz)"
+def _robot_label(args: argparse.Namespace, model: Any) -> str:
+    """Return ``"NAME (N DoF)"``, and the URDF's own robot name when it is another."""
+    name = getattr(model, "name", args.robot)
+    label = f"{name} ({model.nv} DoF)"
+    pm = getattr(model, "pinocchio_model", None)
+    own = str(getattr(pm, "name", "") or name)
+    path = getattr(model, "urdf_path", None)
+    looks_like_path = args.robot.endswith((".urdf", ".xml")) or os.path.exists(args.robot)
+    if own == name or path is None or looks_like_path:
+        return label
+    return f"{label}, loaded: URDF robot {own!r} from {os.path.basename(path)}"
+
+
+def _has_inertia(model: Any, q: np.ndarray) -> bool:
+    from .exceptions import SingularMassMatrixError
+
+    try:
+        from .dynamics.inertial import check_mass_matrix
+
+        check_mass_matrix(model, model.mass_matrix(q))
+    except SingularMassMatrixError:
+        return False
+    return True
+
+
+def _check_plant(args: argparse.Namespace, plant: Any, q0: np.ndarray) -> None:
+    """Refuse a plant that cannot be simulated, before any gain is designed from it."""
+    from .dynamics.inertial import check_mass_matrix
+
+    source = args.plant_urdf or args.robot
+    fix = (
+        "give those links <inertial> data in the URDF"
+        if args.plant_urdf
+        else "give those links <inertial> data, or simulate the true robot with "
+        "--plant-urdf FILE (this URDF then only gives the controller its structure; "
+        "--adapt all learns every body's parameters from 0)"
     )
-    if args.controller == "adaptive":
-        # The discrete adaptation a <- a - T Gamma Y^T s has a loop gain growing with
-        # Gamma |Y|^2 / H; Gamma caps it along the desired trajectory, but large gains or
-        # a motion far off that trajectory can still break it.
-        return (
-            "the sampled adaptation is too fast: try a smaller --gamma0 "
-            f"(now {args.gamma0:g}) or --gamma-max-rate (now {_gamma_max_rate(args):g}/s), "
-            f"{slower}"
+    if callable(getattr(plant, "mass_matrix", None)):
+        check_mass_matrix(
+            plant, plant.mass_matrix(q0), what=f"cannot simulate {source}", fix=fix
         )
-    return f"try {slower}, or other gains"
+
+
+def _load_plant(args: argparse.Namespace, nominal: Any) -> Any:
+    """Load the ``--plant-urdf`` model and check it has the nominal robot's joints."""
+    from .dynamics import RobotModel
+
+    plant = _warn_once(
+        lambda: RobotModel.from_urdf(args.plant_urdf, locked_joints=args.locked_joints or ())
+    )
+    if list(plant.dof_names) != list(nominal.dof_names) or plant.n_params != nominal.n_params:
+        raise InvalidInputError(
+            f"--plant-urdf {args.plant_urdf} has the joints {plant.dof_names}, "
+            f"{args.robot} has {nominal.dof_names}: the plant must have the same joints "
+            "(and links) as ROBOT"
+        )
+    return plant
+
+
+def _warn_once(load: Callable[[], Any]) -> Any:
+    """Run ``load()``; print each warning of the library as one line on stderr."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = load()
+    for w in caught:
+        if w.category.__module__.startswith("regressor_ctrl"):
+            print(f"{PROG}: warning: {' '.join(str(w.message).split())}", file=sys.stderr)
+        else:
+            warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+    return result
+
+
+def _divergence_hint(args: argparse.Namespace) -> str:
+    """Say what to change when a run diverges (its sampled loop is unstable).
+
+    The first suggestion is the one that works: back to the designed default of an
+    option the user raised (``--gamma-max-rate``, ``--gamma0``, ``--kd``/``--kp``: the
+    defaults of :func:`regressor_ctrl.control.design_gains` keep the sampled loop's
+    margin), else a control rate four times higher (every sampled-loop bound of the
+    design scales with the control period).
+    """
+    default_rate = 2.0 * args.Lambda
+    first = []
+    if args.kd is not None or args.kp is not None:
+        first.append(
+            "without --kd/--kp (the default K_D = 2 lambda H(q0) keeps every joint's mode at "
+            "lambda, light wrists included)"
+        )
+    if args.controller == "adaptive":
+        if args.gamma_max_rate is not None and args.gamma_max_rate > default_rate:
+            first.append(
+                f"--gamma-max-rate {default_rate:g} (the default 2 lambda; now "
+                f"{args.gamma_max_rate:g}/s)"
+            )
+        if args.gamma0 > 1.0:
+            first.append(f"--gamma0 1 (the default; now {args.gamma0:g})")
+    higher = f"--control-rate {4 * args.control_rate:g} (now {args.control_rate:g} Hz)"
+    if not first:
+        first.append(higher)
+        higher = ""
+    rest = [x for x in (higher, f"a smaller --amplitude (now {args.amplitude:g})") if x]
+    return f"the sampled loop is unstable: try {first[0]}; else {', '.join(first[1:] + rest)}"
 
 
 def _print_summary(summary: dict[str, Any]) -> None:

@@ -10,10 +10,13 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
+
 __all__ = [
     "ClosureError",
     "ClosureNotSatisfiableError",
     "ConfigurationOutOfRangeError",
+    "CoordinateMapError",
     "DtypeError",
     "GainError",
     "InertiaError",
@@ -21,15 +24,18 @@ __all__ = [
     "JointMappingError",
     "MimicJointError",
     "MissingDependencyError",
+    "MissingInertiaWarning",
     "MissingMeshWarning",
     "MjcfError",
     "ModelError",
     "MujocoCompileError",
     "NonFiniteError",
     "RegressorCtrlError",
+    "RobotNameWarning",
     "ShapeError",
     "SimulationDivergedError",
     "SingularJacobianError",
+    "SingularMassMatrixError",
     "SweepError",
     "SweepSpecError",
     "UnderdeterminedClosureError",
@@ -42,6 +48,40 @@ __all__ = [
 
 class RegressorCtrlError(Exception):
     """Base class of every error raised on purpose by regressor_ctrl."""
+
+
+# --- message helpers --------------------------------------------------------------------
+#: Longest list of names or values a message spells out before it says "... (N in all)".
+MAX_LISTED = 8
+
+
+def format_names(names: Sequence[Any], limit: int = MAX_LISTED) -> str:
+    """Return ``"a, b, c"``, or the first ``limit`` names then ``"... (N in all)"``."""
+    items = [str(n) for n in names]
+    if len(items) <= limit:
+        return ", ".join(items)
+    return ", ".join(items[:limit]) + f", ... ({len(items)} in all)"
+
+
+def format_value(value: Any, limit: int = MAX_LISTED) -> str:
+    """Return a value for a one-line message.
+
+    A scalar as ``%.4g``, a small array on one line, a large one as ``"array of shape
+    (7, 7)"`` (the full value stays on the exception).
+    """
+    try:
+        arr = np.asarray(value)
+    except Exception:  # pragma: no cover - anything numpy cannot read
+        return repr(value)[:60]
+    if arr.dtype.kind not in "biufc":
+        text = " ".join(repr(value).split())
+        return text if len(text) <= 60 else text[:57] + "..."
+    if arr.ndim == 0:
+        return f"{arr.item():.4g}" if arr.dtype.kind in "fc" else str(arr.item())
+    if arr.size <= limit:
+        with np.printoptions(precision=4, suppress=False, floatmode="maxprec"):
+            return " ".join(np.array2string(arr, separator=", ").split())
+    return f"array of shape {arr.shape}"
 
 
 # --- input validation -----------------------------------------------------------------
@@ -97,13 +137,14 @@ class NonFiniteError(InvalidInputError):
     name : str
         Name of the argument.
     indices : list[int]
-        Flat indices of the non-finite entries.
+        Flat indices of the non-finite entries (all of them; the message lists at most
+        :data:`MAX_LISTED`).
     """
 
     def __init__(self, name: str, indices: Sequence[int]):
         self.name, self.indices = name, list(indices)
         super().__init__(
-            f"{name} contains NaN or inf at index {self.indices}; "
+            f"{name} contains NaN or inf at index [{format_names(self.indices)}]; "
             "check the sensor or the upstream computation"
         )
 
@@ -111,17 +152,52 @@ class NonFiniteError(InvalidInputError):
 class GainError(InvalidInputError):
     """A gain is not symmetric positive definite (or not positive where it must be).
 
+    The message is one line: the gain, what is wrong, the joints (or parameters)
+    concerned and the value that fails; the whole gain stays in :attr:`value`.
+
     Attributes
     ----------
     name : str
         Name of the gain.
-    value : numpy.ndarray
-        The offending gain.
+    value : numpy.ndarray or float
+        The offending gain (the full array).
+    concerned : list[str]
+        The joints (or parameters, or indices) where it fails.
     """
 
-    def __init__(self, name: str, value: Any, reason: str):
-        self.name, self.value = name, value
-        super().__init__(f"gain {name} {reason}; got {value!r}")
+    def __init__(self, name: str, value: Any, reason: str, *, concerned: Sequence[str] = ()):
+        self.name, self.value, self.concerned = name, value, [str(c) for c in concerned]
+        where = f" at {format_names(self.concerned)}" if self.concerned else ""
+        shown = "" if np.ndim(value) >= 2 else f"; got {format_value(value)}"
+        super().__init__(" ".join(f"gain {name} {reason}{where}{shown}".split()))
+
+
+class CoordinateMapError(InvalidInputError):
+    """``coordinates_of`` cannot give the true coordinates without a ``coordinate_map``.
+
+    Raised when ``pi - pi_known`` is not in the range of ``S`` and the parameterisation
+    has no explicit ``coordinate_map``: ``pinv(S) (pi - pi_known)`` would then be a
+    least-squares fit, not the true ``a``.
+
+    Attributes
+    ----------
+    residual : numpy.ndarray, shape (p,)
+        ``(pi - pi_known) - S pinv(S) (pi - pi_known)``.
+    parameters : list[str]
+        Names of the model parameters with the largest residual (the message's).
+    """
+
+    def __init__(self, residual: Any, parameters: Sequence[str], tolerance: float):
+        self.residual = np.asarray(residual)
+        self.parameters = list(parameters)
+        worst = float(np.abs(self.residual).max(initial=0.0))
+        super().__init__(
+            f"pi - pi_known is not in the range of S (residual {worst:.3g} on "
+            f"{format_names(self.parameters, 4)}, above the tolerance {tolerance:.3g}), so "
+            "pinv(S) would not give the true coordinates: pass coordinate_map=P with P S = "
+            "I and Y S P d = Y d for every d, e.g. "
+            "regressor_ctrl.parameterization.coordinate_map_from_base(model, S)"
+        )
 
 
 class InertiaError(InvalidInputError):
@@ -206,6 +282,70 @@ class UrdfError(ModelError):
     def __init__(self, source: str, reason: str):
         self.source = source
         super().__init__(f"cannot load URDF {source!r}: {reason}")
+
+
+class SingularMassMatrixError(ModelError):
+    """A model's mass matrix is singular: it cannot be simulated or scale the gains.
+
+    Attributes
+    ----------
+    bodies : list[str]
+        The moving bodies without mass or inertial data (may be empty when the
+        singularity has another cause).
+    joints : list[str]
+        The joints along the mass matrix's null directions.
+    """
+
+    def __init__(self, what: str, bodies: Sequence[str], joints: Sequence[str], fix: str):
+        self.bodies, self.joints = list(bodies), list(joints)
+        if self.bodies:
+            cause = f"bodies without mass or inertial data: {format_names(self.bodies)}"
+        else:
+            cause = f"no inertia along joint(s) {format_names(self.joints)}"
+        super().__init__(f"{what}: its mass matrix is singular ({cause}); {fix}")
+
+
+class MissingInertiaWarning(UserWarning):
+    """A URDF's moving bodies have no mass (no ``<inertial>``, or a zero mass).
+
+    Attributes
+    ----------
+    bodies : list[str]
+        The moving bodies without mass.
+    source : str
+        The URDF file or robot name.
+    """
+
+    def __init__(self, source: str, bodies: Sequence[str]):
+        self.source, self.bodies = source, list(bodies)
+        n = len(self.bodies)
+        super().__init__(
+            f"{source}: {n} moving {'body has' if n == 1 else 'bodies have'} "
+            f"no mass (no <inertial>): {format_names(self.bodies)}; as a plant its mass "
+            "matrix may be singular (simulate refuses it), as a controller's structure it "
+            "still serves (adapt all or base parameters from a_hat = 0)"
+        )
+
+
+class RobotNameWarning(UserWarning):
+    """A robot loaded by name says it is another robot (its file or URDF robot name).
+
+    Attributes
+    ----------
+    requested : str
+        The name asked for.
+    path : str
+        The URDF file actually loaded.
+    robot_name : str
+        The ``<robot name=...>`` of that file.
+    """
+
+    def __init__(self, requested: str, path: str, robot_name: str, conflict: str):
+        self.requested, self.path, self.robot_name = requested, path, robot_name
+        super().__init__(
+            f"robot name {requested!r} loaded {path} (URDF robot {robot_name!r}; "
+            f"{conflict}): the model is that file's robot, not the one named"
+        )
 
 
 class UnsupportedJointError(ModelError):
@@ -352,7 +492,12 @@ class ConfigurationOutOfRangeError(ClosureError, InvalidInputError):
 
     def __init__(self, q: Any, reason: str):
         self.q = q
-        super().__init__(f"configuration {q!r} is outside the linkage's range: {reason}")
+        super().__init__(
+            " ".join(
+                f"configuration {format_value(q)} is outside the linkage's range: "
+                f"{reason}".split()
+            )
+        )
 
 
 class UnderdeterminedClosureError(ClosureError):

@@ -13,7 +13,7 @@ from .adaptive import AdaptiveController
 from .base import Controller
 from .cartesian import CartesianAdaptiveController
 from .computed_torque import ComputedTorqueController
-from .gain_design import excitation_matrix, rate_limited_gamma
+from .gain_design import GainDesign, design_gains, excitation_matrix, rate_limited_gamma
 from .pd import PDController
 from .reference import (
     reference_acceleration,
@@ -30,9 +30,11 @@ __all__ = [
     "CartesianAdaptiveController",
     "ComputedTorqueController",
     "Controller",
+    "GainDesign",
     "PDController",
     "SingularJacobianError",
     "SlidingModeTerm",
+    "design_gains",
     "excitation_matrix",
     "rate_limited_gamma",
     "reference_acceleration",

@@ -56,6 +56,15 @@ __all__ = ["AdaptiveController"]
 _VARIANTS = ("joint", "remark3")
 
 
+def _dof_labels(model: Any) -> list[str] | None:
+    """Joint names of the model's velocity coordinates, for error messages (or None)."""
+    for attr in ("dof_names", "joint_names"):
+        names = getattr(model, attr, None)
+        if names is not None and len(names) == int(model.nv):
+            return [str(n) for n in names]
+    return None
+
+
 def _inertial_blocks(param: Any) -> int | None:
     """Return the number of 10-vector inertial blocks of the adapted vector, or None.
 
@@ -158,14 +167,15 @@ class AdaptiveController(ControllerBase):
         self.model = param.model
         n = self.nv = int(self.model.nv)
         m = self.n_coordinates = int(param.n_coordinates)
-        self.Lambda = as_gain_matrix("Lambda", Lambda, n)
+        dofs = _dof_labels(self.model)
+        self.Lambda = as_gain_matrix("Lambda", Lambda, n, labels=dofs)
         self.Kd: np.ndarray | None
         if variant == "joint":
             if lam is not None:
                 raise GainError(
                     "lam", lam, 'is the scalar of K_D = lam H_hat: only with variant="remark3"'
                 )
-            self.Kd = as_gain_matrix("Kd", Kd, n)
+            self.Kd = as_gain_matrix("Kd", Kd, n, labels=dofs)
             self.lam = 0.0
         else:
             if Kd is not None:
@@ -203,6 +213,8 @@ class AdaptiveController(ControllerBase):
                     f"columns; got a {getattr(param, 'kind', 'custom')!r} parameterisation "
                     f"with {m} parameters"
                 )
+        if np.ndim(Gamma) == 2:  # name the parameters a bad gain is about
+            as_gain_matrix("Gamma", Gamma, m, labels=list(param.names))
         self.law = AdaptationLaw(Gamma, a0, self.options, inertial_blocks=blocks)
         self.Gamma = self.law.Gamma
         self.parameter_names = list(param.names)

@@ -68,8 +68,9 @@ class ComputedTorqueController(ControllerBase):
         param = as_parameterization(model)
         self.model = param.model
         self.nv = int(self.model.nv)
-        self.k1 = as_gain_matrix("k1", k1, self.nv)
-        self.k2 = as_gain_matrix("k2", k2, self.nv)
+        dofs = getattr(self.model, "dof_names", None)
+        self.k1 = as_gain_matrix("k1", k1, self.nv, labels=dofs)
+        self.k2 = as_gain_matrix("k2", k2, self.nv, labels=dofs)
         if parameters is None:
             a = param.coordinates_of(self.model.parameters)
         else:

@@ -43,15 +43,26 @@ derivative gain the sampled loop cannot take.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from .._validation import as_gain_matrix
-from ..exceptions import InvalidInputError
+from ..dynamics.inertial import check_mass_matrix
+from ..exceptions import InvalidInputError, RegressorCtrlError
 from ._parameters import as_parameterization
 
-__all__ = ["excitation_matrix", "rate_limited_gamma"]
+__all__ = [
+    "DEFAULT_LENGTH_SCALE",
+    "SAMPLING_MARGIN",
+    "GainDesign",
+    "body_length_scales",
+    "design_gains",
+    "excitation_matrix",
+    "gamma0_weights",
+    "rate_limited_gamma",
+]
 
 
 def excitation_matrix(
@@ -156,3 +167,314 @@ def rate_limited_gamma(
         )
     G = np.linalg.inv(M / max_rate + np.diag(1.0 / g))
     return 0.5 * (G + G.T)
+
+
+# --- the default gains of a robot ------------------------------------------------------
+#: Length power of each inertial suffix: m -> kg, m c -> kg.m, I -> kg.m^2.
+_LENGTH_POWER = {"m": 0, "mcx": 1, "mcy": 1, "mcz": 1}
+_LENGTH_POWER.update({s: 2 for s in ("Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz", "armature")})
+#: Length scale (m) used when no body of the model has a mass to measure one from.
+DEFAULT_LENGTH_SCALE = 0.1
+#: Sampled-loop margin: the fastest mode of the feedback at the start, times the control
+#: period, must stay below this (see :func:`design_gains`). On
+#: ``tests/data/light_wrist_arm.urdf`` at 500 Hz the adaptive loop ran with
+#: ``T (2 lambda + lambda) = 1.8`` (lambda = 300) and diverged at 2.4 (lambda = 400): 0.5
+#: is a factor of about 4 below the measured limit.
+SAMPLING_MARGIN = 0.5
+
+
+def body_length_scales(model: Any) -> dict[str, float]:
+    """RMS distance (m) of each body's mass from its joint's origin, by body name.
+
+    ``r_j = sqrt(tr(I_j) / (2 m_j))`` with ``I_j`` the body's rotational inertia about the
+    joint origin (``tr I_o = 2 sum m_k |x_k|^2`` for any mass distribution). Bodies without
+    mass get the median of the others, or :data:`DEFAULT_LENGTH_SCALE` (0.1 m) when no
+    body has a mass. Keys are the bodies' names (the URDF child links of the joints, see
+    :func:`regressor_ctrl.dynamics.inertial.body_names`); a model without a Pinocchio tree
+    gives an empty dict.
+    """
+    from ..dynamics.inertial import body_names
+
+    pm = getattr(model, "pinocchio_model", None)
+    if pm is None:
+        return {}
+    names = body_names(pm)
+    radii: list[float | None] = []
+    for j in range(1, pm.njoints):
+        inertia = pm.inertias[j]
+        m = float(inertia.mass)
+        if m <= 0.0:
+            radii.append(None)
+            continue
+        c = np.asarray(inertia.lever)
+        I_o = np.asarray(inertia.inertia) + m * (float(c @ c) * np.eye(3) - np.outer(c, c))
+        radii.append(float(np.sqrt(max(np.trace(I_o), 0.0) / (2.0 * m))))
+    known = [r for r in radii if r is not None and r > 0.0]
+    fill = float(np.median(known)) if known else DEFAULT_LENGTH_SCALE
+    return {
+        n: (r if r is not None and r > 0.0 else fill)
+        for n, r in zip(names, radii, strict=True)
+    }
+
+
+def gamma0_weights(
+    parameterization: Any, lengths: dict[str, float] | None = None
+) -> np.ndarray:
+    """Dimensionally consistent diagonal of ``Gamma_0``, relative to a mass: shape (m,).
+
+    A parameter of unit ``kg.m^k`` gets the weight ``r^(2k)`` (``r`` in m), so that
+    ``Gamma_0 = gamma0 * diag(weights)`` moves every parameter of a body by the same
+    relative amount: a mass gets ``gamma0``, a first moment ``gamma0 r^2``, an inertia (or
+    a rotor inertia) ``gamma0 r^4``. ``r`` is the length scale of the body the parameter
+    belongs to (:func:`body_length_scales`; a payload takes that of the body carrying its
+    link). Parameters whose unit cannot be read from their name (friction columns,
+    custom names) get the weight 1.
+
+    Parameters
+    ----------
+    parameterization : Parameterization or DynamicsModel
+        What is adapted; the names are ``"<body>.<suffix>"`` (all parameters),
+        ``"<body>.<suffix> + ..."`` (base parameters: the first term gives the unit) or
+        ``"payload@<link>.<suffix>"``.
+    lengths : dict, optional
+        Body name -> length scale (m); default :func:`body_length_scales` of the model.
+    """
+    param = as_parameterization(parameterization)
+    model = param.model
+    if lengths is None:
+        lengths = body_length_scales(model)
+    fallback = float(np.median(list(lengths.values()))) if lengths else DEFAULT_LENGTH_SCALE
+    weights = np.ones(int(param.n_coordinates))
+    for i, name in enumerate(param.names):
+        lead = str(name).split(" ", 1)[0]
+        owner, _, suffix = lead.rpartition(".")
+        power = _LENGTH_POWER.get(suffix)
+        if power is None:
+            continue
+        if owner.startswith("payload@"):
+            r = _carrier_length(model, owner[len("payload@") :], lengths, fallback)
+        else:
+            r = lengths.get(owner, fallback)
+        weights[i] = r ** (2 * power)
+    return weights
+
+
+def _carrier_length(
+    model: Any, link: str, lengths: dict[str, float], fallback: float
+) -> float:
+    """Length scale of the body that carries ``link`` (a payload's)."""
+    from ..dynamics.inertial import body_names
+    from ..dynamics.payload import link_attachment
+
+    pm = getattr(model, "pinocchio_model", None)
+    if pm is None:
+        return fallback
+    try:
+        joint_id = link_attachment(model, link).joint_id
+    except RegressorCtrlError:
+        return fallback
+    return lengths.get(body_names(pm)[joint_id - 1], fallback)
+
+
+@dataclass(frozen=True)
+class GainDesign:
+    """The gains :func:`design_gains` derives for a robot, a trajectory and what is adapted.
+
+    Attributes
+    ----------
+    Lambda : float
+        ``lambda`` (1/s): ``Lambda = lambda I`` of ``s = e_dot + Lambda e``, the
+        computed-torque bandwidth, and every mode of the linearised PD loop.
+    Kd : numpy.ndarray, shape (nv, nv)
+        ``K_D`` (N.m.s/rad) of the adaptive law and PD's velocity gain.
+    Kp : numpy.ndarray, shape (nv, nv)
+        PD's position gain (N.m/rad).
+    k1, k2 : float
+        Computed-torque gains ``2 lambda`` (1/s) and ``lambda^2`` (1/s^2).
+    Gamma : numpy.ndarray or None, shape (m, m)
+        ``(M / max_rate + Gamma_0^-1)^-1`` (see :func:`rate_limited_gamma`); ``None``
+        without a parameterisation.
+    gamma0 : numpy.ndarray or None, shape (m,)
+        The diagonal of ``Gamma_0 = gain * gamma0_weights(parameterization)``.
+    max_rate : float
+        Cap on the adaptation rates (1/s).
+    min_control_rate : float
+        Lowest control rate (Hz) at which the sampled loop keeps the margin
+        :data:`SAMPLING_MARGIN`: ``max(eig(H(q0)^-1 K_D) + lambda, max_rate) /
+        SAMPLING_MARGIN``.
+    parameterization : Parameterization or None
+        What ``Gamma`` adapts.
+    q0 : numpy.ndarray, shape (nv,)
+        The configuration whose mass matrix scaled ``K_D`` and ``K_P``.
+    """
+
+    Lambda: float
+    Kd: np.ndarray
+    Kp: np.ndarray
+    k1: float
+    k2: float
+    Gamma: np.ndarray | None
+    gamma0: np.ndarray | None
+    max_rate: float
+    min_control_rate: float
+    parameterization: Any = None
+    q0: np.ndarray | None = None
+
+    def adaptive_controller(self, *, a_hat0: Any = None, options: Any = None) -> Any:
+        """Return the :class:`AdaptiveController` with these gains (``a_hat0`` default 0)."""
+        from .adaptive import AdaptiveController
+
+        if self.parameterization is None or self.Gamma is None:
+            raise InvalidInputError(
+                "these gains were designed without a parameterisation: pass one to "
+                "design_gains(model, trajectory, parameterization) for an adaptive controller"
+            )
+        return AdaptiveController(
+            self.parameterization,
+            Lambda=self.Lambda,
+            Kd=self.Kd,
+            Gamma=self.Gamma,
+            a_hat0=a_hat0,
+            options=options,
+        )
+
+    def pd_controller(self) -> Any:
+        """Return the :class:`PDController` ``-K_D e_dot - K_P e`` with these gains."""
+        from .pd import PDController
+
+        return PDController(Kp=self.Kp, Kd=self.Kd)
+
+    def computed_torque_controller(self, model: Any, parameters: Any = None) -> Any:
+        """Return the :class:`ComputedTorqueController` of ``model`` with ``k1``, ``k2``."""
+        from .computed_torque import ComputedTorqueController
+
+        return ComputedTorqueController(model, self.k1, self.k2, parameters)
+
+
+def design_gains(
+    model: Any,
+    trajectory: Callable[[float], tuple[Any, Any, Any]],
+    parameterization: Any = None,
+    *,
+    duration: float | None = None,
+    Lambda: float = 10.0,
+    Kd: Any = None,
+    Kp: Any = None,
+    gamma0: float = 1.0,
+    max_rate: float | None = None,
+    q0: Any = None,
+    inertia_model: Any = None,
+    samples: int = 201,
+) -> GainDesign:
+    r"""Derive every gain of the controllers from the robot's own numbers (the CLI's rule).
+
+    The rule, for the nominal mass matrix ``H0 = H(q0)`` at the start:
+
+    1. ``K_D = 2 lambda H0`` and ``K_P = lambda^2 H0`` (PD), ``Lambda = lambda I``: every
+       mode of the linearised loop at ``lambda`` at the start however ill-conditioned
+       ``H0`` is (light wrists); computed torque ``k1 = 2 lambda``, ``k2 = lambda^2``.
+    2. ``Gamma_0 = gamma0 * diag(w)`` with the dimensionally consistent weights of
+       :func:`gamma0_weights`: a mass ``1``, a first moment ``r^2``, an inertia ``r^4``,
+       ``r`` the RMS distance of the body's mass from its joint (for a payload, that of
+       the body carrying it). A uniform ``Gamma_0`` (one gain for kg and kg.m^2) lets
+       the weakly excited inertia estimates of a payload swing by orders of magnitude
+       more than the wrist's own inertia; the estimated ``H_hat`` of a light wrist then
+       turns ``-H_hat Lambda e_dot`` into a derivative gain the sampled loop cannot take
+       (it needs ``T (K_D + lambda H_hat_ii) / H_ii < 2`` at the control period ``T``).
+    3. ``Gamma = (M / max_rate + Gamma_0^-1)^-1`` along the desired trajectory
+       (:func:`rate_limited_gamma`, ``max_rate = 2 lambda`` by default): no parameter
+       direction adapts faster than the sliding variable settles.
+    4. The control rate must keep ``T max(eig(H0^-1 K_D) + lambda, max_rate)`` below
+       :data:`SAMPLING_MARGIN` (0.5): ``min_control_rate`` is that bound (60 Hz for the
+       default ``lambda = 10``; a user's ``Kd = k I`` on a light wrist raises it, to
+       8.4 kHz for ``Kd = 1`` on a 2.4e-4 kg.m^2 wrist).
+
+    Parameters
+    ----------
+    model : DynamicsModel
+        The nominal model (the controller's).
+    trajectory : callable
+        ``trajectory(t) -> (q_d, v_d, a_d)`` (rad, rad/s, rad/s^2), shape ``(nv,)`` each.
+    parameterization : Parameterization, optional
+        What is adapted; without it ``Gamma`` is ``None`` (PD and computed torque only).
+    duration : float, optional
+        Length of the trajectory (s) sampled for ``M``; default 2 s.
+    Lambda : float
+        The scalar ``lambda`` of ``Lambda = lambda I`` (1/s).
+    Kd, Kp : float or array_like, optional
+        ``K_D`` (N.m.s/rad) and PD's ``K_P`` (N.m/rad) instead of the ``H0``-scaled
+        defaults: a scalar (times the identity), a diagonal or a matrix.
+    gamma0 : float
+        The scalar of ``Gamma_0`` (SI units of a mass: kg^2 / J).
+    max_rate : float, optional
+        Cap on the adaptation rates (1/s); default ``2 lambda``.
+    q0 : array_like, shape (nv,), optional
+        The configuration for ``H0``; default ``q_d(0)``.
+    inertia_model : DynamicsModel, optional
+        The model whose ``H(q0)`` scales ``K_D`` and ``K_P`` (default ``model``); e.g. the
+        plant when the nominal model has no masses.
+    samples : int
+        Number of trajectory samples for ``M``.
+
+    Returns
+    -------
+    GainDesign
+
+    Raises
+    ------
+    SingularMassMatrixError
+        ``H(q0)`` of ``inertia_model`` is singular and ``kd``/``kp`` are not both given
+        (the message names the bodies without mass).
+    InvalidInputError, GainError
+        Non-positive ``Lambda``, ``gamma0``, ``max_rate``, ``duration`` or ``samples``;
+        ``Kd`` or ``Kp`` not symmetric positive definite.
+    """
+    for name, value in (("Lambda", Lambda), ("gamma0", gamma0)):
+        if not (np.isfinite(value) and value > 0):
+            raise InvalidInputError(f"{name} must be a positive finite number, got {value!r}")
+    duration = 2.0 if duration is None else float(duration)
+    if not (np.isfinite(duration) and duration > 0):
+        raise InvalidInputError(
+            f"duration must be a positive number of seconds, got {duration!r}"
+        )
+    if int(samples) < 1:
+        raise InvalidInputError(f"samples must be a positive integer, got {samples!r}")
+    lam = float(Lambda)
+    rate = 2.0 * lam if max_rate is None else float(max_rate)
+    nv = int(model.nv)
+    q_start = (
+        np.asarray(trajectory(0.0)[0], dtype=float) if q0 is None else np.asarray(q0, float)
+    )
+    source = model if inertia_model is None else inertia_model
+    H = None
+    if Kd is None or Kp is None:
+        H = np.asarray(source.mass_matrix(q_start), dtype=float)
+        H = 0.5 * (H + H.T)
+        check_mass_matrix(
+            source,
+            H,
+            what=f"{getattr(source, 'name', 'the model')!r}",
+            fix="the default gains scale with H(q0): pass Kd= and Kp=, or inertia_model= "
+            "a model with masses (e.g. the plant)",
+        )
+    dofs = getattr(model, "dof_names", None)
+    Kd = as_gain_matrix("Kd", Kd, nv, labels=dofs) if Kd is not None else 2.0 * lam * H
+    Kp = as_gain_matrix("Kp", Kp, nv, labels=dofs) if Kp is not None else lam**2 * H
+    Gamma = weights = None
+    if parameterization is not None:
+        weights = gamma0 * gamma0_weights(parameterization)
+        times = np.linspace(0.0, duration, int(samples))
+        Gamma = rate_limited_gamma(
+            parameterization, trajectory, Kd, times, gamma0=weights, max_rate=rate
+        )
+    H_rate = np.asarray(source.mass_matrix(q_start), dtype=float) if H is None else H
+    try:
+        fastest = float(np.max(np.real(np.linalg.eigvals(np.linalg.solve(H_rate, Kd)))))
+    except np.linalg.LinAlgError:
+        fastest = float("inf")
+    min_rate = max(fastest + lam, rate) / SAMPLING_MARGIN
+    return GainDesign(
+        Lambda=lam, Kd=Kd, Kp=Kp, k1=2.0 * lam, k2=lam**2, Gamma=Gamma,
+        gamma0=weights, max_rate=rate, min_control_rate=min_rate,
+        parameterization=parameterization, q0=q_start,
+    )  # fmt: skip

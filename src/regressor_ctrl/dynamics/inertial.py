@@ -20,20 +20,23 @@ is positive definite (Wensing, Kim, Slotine, RA-L 2018).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
 from .._validation import as_gain_matrix, as_vector
-from ..exceptions import InvalidInputError, ModelError
+from ..exceptions import InvalidInputError, ModelError, SingularMassMatrixError
 
 __all__ = [
     "INERTIAL_SUFFIXES",
     "N_INERTIAL",
     "body_names",
+    "check_mass_matrix",
     "inertial_parameter_names",
     "inertial_parameters_of_pseudo_inertia",
     "is_physically_consistent",
+    "massless_bodies",
     "model_inertial_parameters",
     "project_physically_consistent",
     "pseudo_inertia",
@@ -78,6 +81,40 @@ def body_names(model: pin.Model) -> list[str]:
             names[j - 1] = frame.name
             found[j - 1] = True
     return names
+
+
+def massless_bodies(model: pin.Model) -> list[str]:
+    """Names of the moving bodies whose mass is zero (no ``<inertial>`` in the URDF).
+
+    A body is what a joint moves, links fixed to it included (see :func:`body_names`);
+    its mass is ``model.inertias[j].mass``. Names are in joint order.
+    """
+    names = body_names(model)
+    return [names[j - 1] for j in range(1, model.njoints) if model.inertias[j].mass <= 0.0]
+
+
+def check_mass_matrix(model: Any, H: Any = None, *, what: str = "", fix: str = "") -> None:
+    """Raise :class:`SingularMassMatrixError` when ``H`` (default ``H(q0)``) is singular.
+
+    Singular means ``eig_min(H) <= 1e-12 eig_max(H)`` (or ``H = 0``). The message names
+    the moving bodies without mass (:func:`massless_bodies`) and
+    the joints along the null directions.
+    """
+    if H is None:
+        H = model.mass_matrix(model.neutral_configuration())
+    H = np.asarray(H, dtype=float)
+    H = 0.5 * (H + H.T)
+    eig, vecs = np.linalg.eigh(H)
+    top = float(np.abs(eig).max(initial=0.0))
+    if eig.size and eig[0] > 1e-12 * top and top > 0.0:
+        return
+    pm = getattr(model, "pinocchio_model", None)
+    bodies = massless_bodies(pm) if pm is not None else []
+    dofs = list(getattr(model, "dof_names", None) or [f"index {i}" for i in range(H.shape[0])])
+    null = eig <= 1e-12 * top if top > 0.0 else np.ones(eig.size, dtype=bool)
+    weight = np.abs(vecs[:, null]).max(axis=1)
+    joints = [dofs[i] for i in np.flatnonzero(weight >= 0.3 * weight.max())]
+    raise SingularMassMatrixError(what or "the model", bodies, joints, fix or "give it masses")
 
 
 def inertial_parameter_names(bodies: Sequence[str]) -> list[str]:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -19,7 +20,13 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import MimicJointError, UnknownNameError, UnknownRobotError, UrdfError
+from ..exceptions import (
+    MimicJointError,
+    RobotNameWarning,
+    UnknownNameError,
+    UnknownRobotError,
+    UrdfError,
+)
 from .mimic import MimicJoint, parse_mimic_joints, resolve_chains
 
 __all__ = [
@@ -31,6 +38,7 @@ __all__ = [
     "load_urdf",
     "lock_joints",
     "mimic_joints",
+    "name_conflict",
     "parse_urdf",
     "parse_xml",
 ]
@@ -398,6 +406,42 @@ def load_example_robot_data(
         locked_joints = DEFAULT_LOCKED_JOINTS.get(name, ())
     if floating_base is None:
         floating_base = bool(loader.free_flyer)
-    return load_urdf(
+    loaded = load_urdf(
         os.path.join(root, rel), locked_joints=locked_joints, floating_base=floating_base
     )
+    conflict = name_conflict(name, Path(loaded.source).stem, loaded.model.name)
+    if conflict:
+        warnings.warn(
+            RobotNameWarning(
+                name, os.path.normpath(loaded.source), loaded.model.name, conflict
+            ),
+            stacklevel=3,
+        )
+    return loaded
+
+
+def _model_tokens(text: str) -> set[str]:
+    """Lower-case alphanumeric tokens of a name: ``"ur5_robot"`` -> ``{"ur5", "robot"}``."""
+    return {t for t in re.split(r"[^0-9a-z]+", text.lower()) if t}
+
+
+def name_conflict(requested: str, file_stem: str, robot_name: str) -> str:
+    """Say how a loaded file contradicts the name asked for, or return ``""``.
+
+    A token of ``requested`` made of letters then digits (a model number: ``ur3``,
+    ``gp7``) contradicts the file when the file name or the URDF robot name has a token
+    with the same letters and other digits (``ur5``) and not the token itself. Names
+    without model numbers are not compared (``solo8`` loading ``solo.urdf`` is not a
+    contradiction, ``ur3`` loading ``ur5_robot.urdf`` is).
+    """
+    loaded = _model_tokens(file_stem) | _model_tokens(robot_name)
+    for token in sorted(_model_tokens(requested)):
+        match = re.fullmatch(r"([a-z]+)(\d+)", token)
+        if match is None or token in loaded:
+            continue
+        others = sorted(
+            t for t in loaded if re.fullmatch(rf"{match.group(1)}\d+", t) and t != token
+        )
+        if others:
+            return f"{token!r} asked for, {others[0]!r} loaded"
+    return ""

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
@@ -38,6 +39,7 @@ from .._validation import as_vector, bounded_limits, check_finite
 from ..exceptions import (
     DtypeError,
     InvalidInputError,
+    MissingInertiaWarning,
     ModelError,
     ShapeError,
     UnknownNameError,
@@ -48,6 +50,7 @@ from .inertial import (
     N_INERTIAL,
     body_names,
     inertial_parameter_names,
+    massless_bodies,
     model_inertial_parameters,
     set_model_inertial_parameters,
 )
@@ -420,6 +423,10 @@ class RobotModel:
         model = loaded.model
         if gravity is not None:
             model.gravity = pin.Motion(as_vector("gravity", gravity, 3), np.zeros(3))
+        missing = massless_bodies(model)
+        if missing:  # loads (the structure is usable), but cannot be simulated
+            source = name if name is not None else loaded.source
+            warnings.warn(MissingInertiaWarning(source, missing), stacklevel=3)
         return cls(
             model,
             extra_columns=extra_columns,

@@ -8,7 +8,7 @@
 from __future__ import annotations
 
 from .all import all_parameters
-from .base import BaseParameterization, base_parameters
+from .base import BaseParameterization, base_parameters, coordinate_map_from_base
 from .parameterization import Parameterization
 from .payload import payload_parameters
 
@@ -17,5 +17,6 @@ __all__ = [
     "Parameterization",
     "all_parameters",
     "base_parameters",
+    "coordinate_map_from_base",
     "payload_parameters",
 ]

@@ -62,10 +62,10 @@ from typing import Any
 
 import numpy as np
 
-from ..exceptions import InvalidInputError, ModelError
+from ..exceptions import InvalidInputError, ModelError, ShapeError
 from .parameterization import Parameterization
 
-__all__ = ["BaseParameterization", "base_parameters"]
+__all__ = ["BaseParameterization", "base_parameters", "coordinate_map_from_base"]
 
 _DROP_COEFFICIENT = 1e-11
 
@@ -277,3 +277,52 @@ def base_parameters(
         rtol=rtol,
         column_rtol=column_rtol,
     )
+
+
+def coordinate_map_from_base(
+    model: Any, selection: Any, *, base: BaseParameterization | None = None
+) -> np.ndarray:
+    """``P = pinv(P_b S) P_b``: the true coordinates of a lumped ``S``, shape (m, p).
+
+    For a parameterisation ``pi = pi_known + S a`` whose ``S`` is only known to give the
+    right regressor (``Y S = Y_book``, e.g. a textbook arm's lumped parameters), the true
+    ``a`` of a plant ``pi`` is the one with ``Y S a = Y (pi - pi_known)`` at every state.
+    With the base map ``beta = P_b pi`` (``Y pi = Y S_b P_b pi``), that is
+    ``P_b S a = P_b (pi - pi_known)``, whose solution is ``a = P (pi - pi_known)`` with
+    ``P = pinv(P_b S) P_b`` when ``P_b S`` has full column rank (every coordinate of ``a``
+    identifiable). Pass it as ``coordinate_map`` to
+    :class:`~regressor_ctrl.parameterization.Parameterization`.
+
+    Parameters
+    ----------
+    model : DynamicsModel
+        The model of the parameterisation.
+    selection : array_like, shape (p, m)
+        ``S``.
+    base : BaseParameterization, optional
+        Default ``base_parameters(model)``.
+
+    Raises
+    ------
+    ShapeError
+        ``S`` not of shape (p, m).
+    InvalidInputError
+        ``P_b S`` rank deficient: some combination of ``a`` has no effect on the torques
+        (it cannot be the true value of anything).
+    """
+    S = np.asarray(selection, dtype=np.float64)
+    p = int(model.n_params)
+    if S.ndim != 2 or S.shape[0] != p:
+        raise ShapeError("selection", (p, "m"), S.shape, hint="S maps a to the model's pi")
+    if base is None:
+        base = base_parameters(model)
+    Pb = np.asarray(base.coordinate_map)
+    A = Pb @ S
+    m = S.shape[1]
+    if m and np.linalg.matrix_rank(A) != m:
+        raise InvalidInputError(
+            f"P_b S ({A.shape[0]}x{m}) has rank {np.linalg.matrix_rank(A)} < {m}: some "
+            "combination of the coordinates a does not change any torque, so no plant "
+            "determines it; drop or merge those columns of S"
+        )
+    return np.linalg.pinv(A) @ Pb

@@ -15,7 +15,17 @@ for the robot it stands for. The controller's adaptive law then runs on ``Y_a`` 
 
 ``coordinates_of(pi)`` is the inverse direction, ``a = P (pi - pi_known)`` with ``P S = 1``:
 the true value of ``a`` for a plant whose full parameter vector is ``pi`` (what a
-simulation compares ``a_hat`` against).
+simulation compares ``a_hat`` against). Without an explicit ``coordinate_map``, ``P`` is
+``pinv(S)``, which is the true ``a`` only when ``d = pi - pi_known`` lies in the range of
+``S``; otherwise (a lumped parameterisation such as a textbook arm's
+``a1 = I1 + m1 lc1^2 + m2 l1^2 + ...``, whose ``S`` only satisfies ``Y S = Y_book``) it is a
+least-squares fit, so :meth:`Parameterization.coordinates_of` refuses it with
+:class:`~regressor_ctrl.exceptions.CoordinateMapError` when the residual
+``|d - S pinv(S) d|_inf`` exceeds :data:`RANGE_TOL` times ``max(|pi|_inf, |pi_known|_inf)``.
+The right map for such an ``S`` goes through the base parameters (see
+:func:`regressor_ctrl.parameterization.coordinate_map_from_base`): with ``beta = P_b pi``
+(``Y pi = Y S_b beta`` for every state), ``Y S a = Y d`` for every state iff
+``P_b S a = P_b d``, so ``P = pinv(P_b S) P_b``.
 """
 
 from __future__ import annotations
@@ -26,9 +36,16 @@ from typing import Any
 import numpy as np
 
 from .._validation import as_vector, check_finite
-from ..exceptions import InvalidInputError, ShapeError
+from ..exceptions import CoordinateMapError, InvalidInputError, ShapeError
 
-__all__ = ["Parameterization"]
+__all__ = ["RANGE_TOL", "Parameterization"]
+
+#: Relative tolerance of the range test of :meth:`Parameterization.coordinates_of` without
+#: an explicit ``coordinate_map``: ``|d - S pinv(S) d|_inf <= RANGE_TOL * max(|pi|_inf,
+#: |pi_known|_inf)`` with ``d = pi - pi_known`` (round-off of the pseudo-inverse of an
+#: exact ``S`` is ~1e-15 relative; a lumped parameterisation leaves whole masses or
+#: inertias, ~1e-1 relative).
+RANGE_TOL = 1e-9
 
 # P S must equal the identity to this accuracy (relative to |P| |S|): both come from exact
 # constructions (selections, SE3 transforms and their inverses, triangular solves).
@@ -59,7 +76,8 @@ class Parameterization:
         One readable name per adapted coordinate (length ``m``), unique.
     coordinate_map : numpy.ndarray, shape (m, p), optional
         ``P`` with ``P S = 1``, used by :meth:`coordinates_of`; default the pseudo-inverse
-        of ``S``.
+        of ``S``, then :meth:`coordinates_of` checks that ``pi - pi_known`` is in the range
+        of ``S`` (see the module docstring).
     kind : str
         "all", "base", "payload" or "custom" (informative).
 
@@ -78,6 +96,7 @@ class Parameterization:
     _rows: np.ndarray | slice = field(init=False, repr=False)
     _block: np.ndarray | None = field(init=False, repr=False)
     _identity: bool = field(init=False, repr=False)
+    _check_range: bool = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         S = np.asarray(self.selection, dtype=np.float64)
@@ -87,6 +106,7 @@ class Parameterization:
         object.__setattr__(self, "offset", _frozen_copy(np.asarray(self.offset, dtype=float)))
         object.__setattr__(self, "names", [str(n) for n in self.names])
         P = self.coordinate_map
+        object.__setattr__(self, "_check_range", P is None)
         if P is None:
             check_finite("selection", S)
             P = np.linalg.pinv(S) if S.size else np.zeros((S.shape[1], S.shape[0]))
@@ -226,10 +246,29 @@ class Parameterization:
         ------
         ShapeError, NonFiniteError
             If ``pi_full`` is not a finite vector of shape (p,).
+        CoordinateMapError
+            No ``coordinate_map`` was given and ``pi_full - pi_known`` is not in the range
+            of ``S`` (residual above :data:`RANGE_TOL`, relative): ``pinv(S)`` would give
+            a least-squares fit, not the true ``a``.
         """
         pi = as_vector("pi_full", pi_full, self.n_full)
         assert self.coordinate_map is not None
-        return self.coordinate_map @ (pi - self.offset)
+        d = pi - self.offset
+        a = self.coordinate_map @ d
+        if self._check_range:
+            residual = d - self.selection @ a
+            scale = max(
+                float(np.abs(pi).max(initial=0.0)), float(np.abs(self.offset).max(initial=0.0))
+            )
+            worst = float(np.abs(residual).max(initial=0.0))
+            if worst > RANGE_TOL * scale:
+                names = list(getattr(self.model, "parameter_names", [])) or [
+                    f"pi[{i}]" for i in range(self.n_full)
+                ]
+                order = np.argsort(-np.abs(residual))
+                big = [names[i] for i in order if abs(residual[i]) > RANGE_TOL * scale]
+                raise CoordinateMapError(residual, big, RANGE_TOL * scale)
+        return a
 
     def __repr__(self) -> str:
         shown = ", ".join(self.names[:4]) + (", ..." if self.n_coordinates > 4 else "")

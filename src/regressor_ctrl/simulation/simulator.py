@@ -49,6 +49,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from .._validation import as_scalar, as_vector
+from ..dynamics.inertial import check_mass_matrix
 from ..exceptions import (
     InvalidInputError,
     ModelError,
@@ -266,6 +267,9 @@ def simulate(
         wrong shape.
     ModelError
         The plant is not a model the simulator can integrate.
+    SingularMassMatrixError
+        The plant's mass matrix at the initial state is singular (bodies without mass or
+        inertial data, named in the message).
     SimulationDivergedError
         Non-finite state or torque, a speed above ``max_velocity`` or a failure of the
         plant's dynamics, with ``time`` and ``joints``; its attribute ``log`` holds the
@@ -326,6 +330,15 @@ def simulate(
         v = np.zeros(nv) if cartesian else np.array(first[1], dtype=np.float64)
     else:
         v = as_vector("v0", v0, nv).copy()
+    mass_matrix = getattr(model, "mass_matrix", None)
+    if callable(mass_matrix):  # a plant without inertia cannot be integrated at all
+        check_mass_matrix(
+            model,
+            mass_matrix(q),
+            what=f"plant {getattr(model, 'name', type(model).__name__)!r}",
+            fix="give those links <inertial> data, or simulate a plant that has masses "
+            "and use this model only as the controller's structure",
+        )
     stepped.reset(q, v)
     rng = np.random.default_rng(seed if imp.seed is None else imp.seed)
     a_true_value = _resolve_a_true(a_true, controller, model)
