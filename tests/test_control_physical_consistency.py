@@ -250,15 +250,18 @@ def test_cli_physical_keeps_panda_payload_consistent(tmp_path, capsys):
     log = np.load(out / "log.npz")
     a_hat = log["a_hat"]
     assert min(_min_eig(a) for a in a_hat) >= EPS
-    # Measured (500 Hz, default gains): final |e| = [0.112, 0.014, 0.113, 0.045, 0.040,
-    # 0.004, 0.306] deg, second-half max on joint 7 0.447 deg, final mass 5.009 kg.
-    # Without --physical the run does not diverge either, but its estimate is never
-    # consistent (min eig J = -0.66) and joint 7 ends at 1.19 deg (3.82 deg second-half
-    # max). Bounds: the measured values with ~30 % margin.
+    # Measured (500 Hz, default gains: Gamma_0 = diag(1, r^2, r^4) with r = 0.15 m for
+    # panda_link7): final |e| = [0.158, 0.027, 0.139, 0.104, 0.656, 0.181, 0.310] deg,
+    # second-half max on joint 7 1.08 deg, final mass 5.043 kg. Without --physical the
+    # run does not diverge either, but its estimate is not consistent (min eig J =
+    # -0.044) and joint 7 reaches 3.07 deg in the second half. (With the former uniform
+    # Gamma_0 = 1: final max 0.306 deg, 0.447 deg; this payload's centre of mass, 0.16 m
+    # from the hand, is farther out than r, so its first moments adapt more slowly now.)
+    # Bounds: the measured values with ~30 % margin.
     final = np.array(summary["final_error"])
-    assert final.max() < 0.4
-    assert summary["max_error_second_half"][6] < 0.6
-    assert a_hat[-1][0] == pytest.approx(5.0, abs=0.05)
+    assert final.max() < 0.85
+    assert summary["max_error_second_half"][6] < 1.4
+    assert a_hat[-1][0] == pytest.approx(5.0, abs=0.06)
 
 
 def test_cli_physical_needs_a_payload(capsys):

@@ -276,7 +276,7 @@ def _carrier_length(
     return lengths.get(body_names(pm)[joint_id - 1], fallback)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class GainDesign:
     """The gains :func:`design_gains` derives for a robot, a trajectory and what is adapted.
 
@@ -301,7 +301,7 @@ class GainDesign:
     min_control_rate : float
         Lowest control rate (Hz) at which the sampled loop keeps the margin
         :data:`SAMPLING_MARGIN`: ``max(eig(H(q0)^-1 K_D) + lambda, max_rate) /
-        SAMPLING_MARGIN``.
+        SAMPLING_MARGIN`` (``inf`` when ``H(q0)`` is singular).
     parameterization : Parameterization or None
         What ``Gamma`` adapts.
     q0 : numpy.ndarray, shape (nv,)
@@ -423,7 +423,7 @@ def design_gains(
     Raises
     ------
     SingularMassMatrixError
-        ``H(q0)`` of ``inertia_model`` is singular and ``kd``/``kp`` are not both given
+        ``H(q0)`` of ``inertia_model`` is singular and ``Kd``/``Kp`` are not both given
         (the message names the bodies without mass).
     InvalidInputError, GainError
         Non-positive ``Lambda``, ``gamma0``, ``max_rate``, ``duration`` or ``samples``;
