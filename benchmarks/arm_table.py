@@ -148,7 +148,7 @@ def survey(name: str, duration: float) -> dict:
         return row
     row["loads"] = True
     try:
-        row["identity"] = _identity(model) < 1e-10
+        row["identity"] = bool(_identity(model) < 1e-10)
     except Exception as exc:
         row["identity"] = False
         row["refused"] = f"identity: {exc}"
@@ -174,7 +174,7 @@ def survey(name: str, duration: float) -> dict:
         if controller == "adaptive":
             row["mass"] = summary["a_hat_final"][0]
     ok = all(row.get(c) is not None for c in ("pd", "computed-torque", "adaptive"))
-    row["payload_run"] = ok and row["adaptive"] < row["computed-torque"]
+    row["payload_run"] = bool(ok and row["adaptive"] < row["computed-torque"])
     if ok and not row["payload_run"]:
         row["refused"] = "payload run: adaptive not better than computed torque"
     return row
@@ -221,12 +221,25 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("robots", nargs="*", help="default: every fixed-base arm")
     parser.add_argument("--duration", type=float, default=2.0, help="simulated time (s)")
+    parser.add_argument(
+        "--rows", metavar="FILE", help="also append each row to FILE as one JSON line"
+    )
+    parser.add_argument(
+        "--from-rows", metavar="FILE", help="print the table of the JSON lines in FILE"
+    )
     args = parser.parse_args(argv)
+    if args.from_rows:
+        rows = [json.loads(ln) for ln in Path(args.from_rows).read_text().splitlines() if ln]
+        print(report(rows, args.duration))
+        return 0
     rows = []
     for name in args.robots or arm_names():
         start = time.perf_counter()
         rows.append(survey(name, args.duration))
         print(f"{name}: {time.perf_counter() - start:.0f} s", file=sys.stderr, flush=True)
+        if args.rows:
+            with open(args.rows, "a", encoding="utf-8") as fh:
+                fh.write(json.dumps(rows[-1]) + "\n")
     print(report(rows, args.duration))
     return 0
 
