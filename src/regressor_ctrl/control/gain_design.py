@@ -458,8 +458,9 @@ def design_gains(
             "a model with masses (e.g. the plant)",
         )
     dofs = getattr(model, "dof_names", None)
-    Kd = as_gain_matrix("Kd", Kd, nv, labels=dofs) if Kd is not None else 2.0 * lam * H
-    Kp = as_gain_matrix("Kp", Kp, nv, labels=dofs) if Kp is not None else lam**2 * H
+    H0 = np.zeros((nv, nv)) if H is None else H  # H is None only if both gains are given
+    Kd = as_gain_matrix("Kd", Kd, nv, labels=dofs) if Kd is not None else 2.0 * lam * H0
+    Kp = as_gain_matrix("Kp", Kp, nv, labels=dofs) if Kp is not None else lam**2 * H0
     Gamma = weights = None
     if parameterization is not None:
         weights = gamma0 * gamma0_weights(parameterization)
