@@ -31,6 +31,7 @@ __all__ = [
     "MujocoCompileError",
     "NonFiniteError",
     "RegressorCtrlError",
+    "RegressorCtrlWarning",
     "RobotNameWarning",
     "ShapeError",
     "SimulationDivergedError",
@@ -48,6 +49,10 @@ __all__ = [
 
 class RegressorCtrlError(Exception):
     """Base class of every error raised on purpose by regressor_ctrl."""
+
+
+class RegressorCtrlWarning(UserWarning):
+    """Base class of every warning regressor_ctrl issues (``warnings.warn``)."""
 
 
 # --- message helpers --------------------------------------------------------------------
@@ -305,7 +310,7 @@ class SingularMassMatrixError(ModelError):
         super().__init__(f"{what}: its mass matrix is singular ({cause}); {fix}")
 
 
-class MissingInertiaWarning(UserWarning):
+class MissingInertiaWarning(RegressorCtrlWarning):
     """A URDF's moving bodies have no mass (no ``<inertial>``, or a zero mass).
 
     Attributes
@@ -327,7 +332,7 @@ class MissingInertiaWarning(UserWarning):
         )
 
 
-class RobotNameWarning(UserWarning):
+class RobotNameWarning(RegressorCtrlWarning):
     """A robot loaded by name says it is another robot (its file or URDF robot name).
 
     Attributes
