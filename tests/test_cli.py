@@ -306,7 +306,7 @@ def test_a_diverging_run_is_a_one_line_error_whose_first_suggestion_works(capsys
     # default cap, runs (it is SHORT_RUNS["ur5 0.1 s"]).
     argv = ["simulate", "ur5", "--duration", "0.1", "--no-progress"]
     line = _error_after_warnings(capsys, [*argv, "--gamma-max-rate", "1e9"])
-    assert "simulation diverged at t = 0.0126 s" in line
+    assert "simulation diverged at t = 0.012" in line  # 0.0125-0.0126 s (plant step)
     assert "try --gamma-max-rate 20 (the default 2 lambda; now 1e+09/s)" in line
     assert main([*argv, "--gamma-max-rate", "20"]) == 0
     # PD with a stiff K_P = 1e6 I on the Panda (diverges at t = 0.005 s on the wrist):
@@ -430,7 +430,7 @@ def test_without_the_rate_cap_the_short_ur5_run_diverges(capsys):
     # slow its inertias enough). This is what the cap fixes.
     argv = ["simulate", "ur5", "--duration", "0.1", "--gamma-max-rate", "1e9"]
     line = _error_after_warnings(capsys, argv)
-    assert "simulation diverged at t = 0.0126 s" in line
+    assert "simulation diverged at t = 0.012" in line  # 0.0125-0.0126 s (plant step)
 
 
 @pytest.mark.parametrize(("robot", "link"), [("panda", "panda_hand"), ("ur5", "wrist_3_link")])

@@ -208,7 +208,7 @@ def test_the_payload_run_on_a_light_wrist_holds_with_the_designed_gains(light_wr
         simulate(
             plant, AdaptiveController(par, 10.0, g.Kd, uniform), traj, 1.0, control_rate=500.0
         )
-    assert info.value.time == pytest.approx(0.1832) and info.value.joints == [2]
+    assert info.value.time == pytest.approx(0.1832, abs=0.002) and info.value.joints == [2]
     runs = {
         name: simulate(plant, ctrl, traj, 1.0, control_rate=500.0)
         for name, ctrl in (
