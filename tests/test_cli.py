@@ -721,7 +721,9 @@ def test_a_urdf_without_masses_is_refused_in_one_line_and_runs_as_structure(caps
     summary = json.loads((tmp_path / "summary.json").read_text())
     np.testing.assert_allclose(summary["max_error"], [0.632, 4.934, 2.835], rtol=0.01)
     assert max(summary["final_error"]) < 0.1
-    line = _error_after_warnings(capsys, [*argv[:2], "--plant-urdf", str(MIT_ARM_URDF)])
+    line = _error_after_warnings(
+        capsys, [*argv[:2], "--plant-urdf", str(DATA / "continuous_arm.urdf")]
+    )
     assert "the plant must have the same joints" in line
 
 
