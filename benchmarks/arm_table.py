@@ -51,6 +51,7 @@ RATED_PAYLOAD = {
     "ur10": 10.0,
     "ur10_limited": 10.0,
     "xarm7": 3.5,
+    "baxter": 2.2,
 }
 
 #: The arm's last link where the model's last joint is not the arm's (several chains).
@@ -58,7 +59,8 @@ TIP_LINK = {
     "tiago": "arm_7_link",
     "tiago_no_hand": "arm_7_link",
     "tiago_dual": "arm_left_7_link",
-    "baxter": "left_hand",
+    "baxter": "left_wrist",
+    "tiago_pro": "arm_right_7_link",
 }
 
 #: Robots example-robot-data declares free-flying that are fixed-base arms.
@@ -168,12 +170,14 @@ def survey(name: str, duration: float) -> dict:
         summary, err = _cli(argv)
         if summary is None:
             row[controller] = None
-            row.setdefault("refused", f"payload run, {controller}: {err}")
+            if controller != "pd":  # PD is the table's reference: shown, not a refusal
+                row.setdefault("refused", f"payload run, {controller}: {err}")
             continue
         row[controller] = max(summary["max_error"])
         if controller == "adaptive":
             row["mass"] = summary["a_hat_final"][0]
-    ok = all(row.get(c) is not None for c in ("pd", "computed-torque", "adaptive"))
+    # the criterion: adaptive and computed torque complete, adaptive beats computed torque
+    ok = all(row.get(c) is not None for c in ("computed-torque", "adaptive"))
     row["payload_run"] = bool(ok and row["adaptive"] < row["computed-torque"])
     if ok and not row["payload_run"]:
         row["refused"] = "payload run: adaptive not better than computed torque"
