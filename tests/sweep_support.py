@@ -6,6 +6,7 @@ import copy
 import os
 import signal
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 #: 2 random payloads x 2 spawned noise seeds x 3 controllers = 12 runs of 11 control steps.
@@ -77,3 +78,36 @@ class DiesOnce:
         from regressor_ctrl.sweep import run_task
 
         return run_task(task)
+
+
+#: tests/data/turn_slide.urdf: a revolute joint (deg) carrying a prismatic one (mm).
+TURN_SLIDE_URDF = str(Path(__file__).parent / "data" / "turn_slide.urdf")
+
+
+def turn_slide_sweep() -> dict[str, Any]:
+    """1 payload on the carriage x 2 seeds x (PD, adaptive) on the revolute+prismatic robot.
+
+    The quintic moves the turn by 10 deg and the slide by 20 mm (the ``*_deg`` entries of
+    a prismatic joint are in mm) in 0.04 s; 0.05 s runs.
+    """
+    return {
+        "name": "turn_slide",
+        "seed": 3,
+        "duration": 0.05,
+        "control_rate": 200.0,
+        "plant_rate": 1000.0,
+        "robot": {"urdf": TURN_SLIDE_URDF},
+        "payload": {"link": "carriage", "mass": 0.3},
+        "trajectory": {
+            "kind": "quintic",
+            "q_start_deg": [0.0, 0.0],
+            "q_end_deg": [10.0, 20.0],
+            "motion_time": 0.04,
+        },
+        "imperfections": {"preset": "ideal", "velocity_noise_std": 0.01},
+        "seeds": {"count": 2},
+        "controllers": [
+            {"name": "pd", "kind": "pd", "Kp": [400.0, 800.0], "Kd": 20.0},
+            {"name": "adaptive", "kind": "adaptive", "Lambda": 10.0, "Kd": 5.0, "Gamma": 0.01},
+        ],
+    }

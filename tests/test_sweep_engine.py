@@ -8,7 +8,7 @@ import pytest
 
 from regressor_ctrl.exceptions import SweepError
 from regressor_ctrl.sweep import ProgressBar, SweepSpec, read_journal, run_sweep
-from sweep_support import small_sweep
+from sweep_support import small_sweep, turn_slide_sweep
 
 
 @pytest.fixture(scope="module")
@@ -112,3 +112,24 @@ def test_progress_bar_text():
     line = stream.getvalue().splitlines()[-1]
     assert "12/40 runs  30%" in line and "ETA --:--" not in line
     assert ProgressBar._clock(3725.0) == "1:02:05" and ProgressBar._clock(65.0) == "01:05"
+
+
+def test_a_robot_with_a_prismatic_joint_is_swept_in_deg_and_mm(tmp_path):
+    """Paired statistics and the summary per unit: deg for the turn, mm for the slide."""
+    results = run_sweep(SweepSpec.from_dict(turn_slide_sweep()), tmp_path, backend="serial")
+    table = results.table
+    assert len(table) == 4 and not table["diverged"].any()
+    assert set(results.paired["metric"]) == {
+        "max_error_deg",
+        "rms_error_deg",
+        "max_error_mm",
+        "rms_error_mm",
+    }
+    ad = results.summary["controllers"]["adaptive"]
+    assert ad["max_error_mm_median"] == pytest.approx(table["max_error_mm"][1::2].median())
+    assert ad["max_error_deg_median"] == pytest.approx(table["max_error_deg"][1::2].median())
+    paired = {p["metric"]: p for p in results.summary["paired"]}
+    d = table["max_error_mm"][1::2].to_numpy() - table["max_error_mm"][0::2].to_numpy()
+    assert paired["max_error_mm"]["mean_diff"] == pytest.approx(d.mean(), rel=1e-12)
+    assert (tmp_path / "errors_by_controller.png").is_file()
+    assert pd.read_parquet(tmp_path / "results.parquet").equals(table)

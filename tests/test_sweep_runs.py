@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from regressor_ctrl.sweep import SweepSpec, expand, load_spec, run_task, scenarios
-from sweep_support import small_sweep
+from sweep_support import small_sweep, turn_slide_sweep
 
 CASE_STUDY_TOML = Path(__file__).parents[1] / "examples" / "sweeps" / "case_study.toml"
 
@@ -193,3 +193,57 @@ def test_urdf_robot_with_payload_parameters(tmp_path, planar_arm_urdf):
     mc = [ad[f"a_true.payload@tip.mc{x}"] for x in "xyz"]
     assert mc == pytest.approx([0.01, 0.0, 0.005], abs=1e-12)
     assert ad["payload_ixx"] == 1e-4 and ad["payload_izz"] == 3e-4
+
+
+def test_a_prismatic_joint_is_reported_in_mm():
+    """Revolute + prismatic robot: joint 1's columns in deg, joint 2's in mm, from the log.
+
+    Checked independently of the sweep's code: the same run simulated directly, its error
+    q - q_d converted by hand (rad2deg for the turn, x 1e3 for the slide). The quintic's
+    ``q_end_deg = [10, 20]`` is 10 deg and 20 mm (0.020 m) at the plant.
+    """
+    from regressor_ctrl.sweep import runs
+
+    spec = SweepSpec.from_dict(turn_slide_sweep())
+    runs.check_spec(spec)  # no longer refused
+    linear = runs._linear(spec.robot)
+    assert linear.tolist() == [False, True]
+    traj = spec.trajectories[0].build(linear)
+    np.testing.assert_allclose(traj(0.04)[0], [np.deg2rad(10.0), 0.020], atol=1e-15)
+    task = expand(spec)[1]  # adaptive, scenario 0
+    row = run_task(task)
+    assert row["status"] == "ok"
+    assert "max_error_deg_2" not in row and "max_error_mm_1" not in row
+    plant, _ = runs._plant(spec, task.scenario)
+    ctrl = runs._build_controller(spec, task.controller, traj(0.0)[0])
+    log = runs._simulate(spec, task.scenario, plant, ctrl, traj, spec.imperfections[0].build())
+    assert log.error_units == ["deg", "mm"]
+    e = np.asarray(log.q) - np.asarray(log.q_d)
+    e_disp = np.column_stack([np.rad2deg(e[:, 0]), 1e3 * e[:, 1]])
+    expected = {
+        "max_error_deg_1": np.abs(e_disp[:, 0]).max(),
+        "max_error_mm_2": np.abs(e_disp[:, 1]).max(),
+        "rms_error_deg_1": np.sqrt(np.mean(e_disp[:, 0] ** 2)),
+        "rms_error_mm_2": np.sqrt(np.mean(e_disp[:, 1] ** 2)),
+        "final_error_deg_1": abs(e_disp[-1, 0]),
+        "final_error_mm_2": abs(e_disp[-1, 1]),
+    }
+    for col, value in expected.items():
+        assert row[col] == pytest.approx(value, rel=1e-12, abs=1e-12), col
+    # worst joint per unit: one joint of each here, never a max over deg and mm together
+    assert row["max_error_deg"] == row["max_error_deg_1"]
+    assert row["max_error_mm"] == row["max_error_mm_2"]
+    assert row["rms_error_mm"] == row["rms_error_mm_2"]
+    # measured: 3.65 deg and 4.08 mm (adaptive, Gamma 0.01, 200 Hz, tachometer noise)
+    assert 1.0 < row["max_error_deg"] < 10.0 and 1.0 < row["max_error_mm"] < 10.0
+
+
+def test_a_diverged_prismatic_row_has_the_same_columns():
+    spec = SweepSpec.from_dict(turn_slide_sweep())
+    ok = run_task(expand(spec)[0])
+    data = turn_slide_sweep()
+    data["controllers"][0]["Kp"] = [1e9, 1e9]  # PD far beyond the 200 Hz loop's reach
+    bad = run_task(expand(SweepSpec.from_dict(data))[0])
+    assert bad["status"] == "diverged"
+    assert list(bad) == list(ok)  # same columns in the same order
+    assert math.isnan(bad["max_error_mm_2"]) and math.isnan(bad["max_error_mm"])

@@ -116,14 +116,16 @@ def _print_summary(results: Any) -> None:
         def num(x: Any, fmt: str = "{:.3f}") -> str:
             return "-" if x is None else fmt.format(x)
 
+        u = "deg" if "max_error_deg_median" in c else "mm"  # mm: prismatic joints only
         print(
             f"{name:<28} {c['runs']:>5} {c['diverged']:>8} "
-            f"{num(c['max_error_deg_median']):>14} {num(c['max_error_deg_p90']):>11} "
+            f"{num(c[f'max_error_{u}_median']):>14} {num(c[f'max_error_{u}_p90']):>11} "
             f"{num(c['estimate_error_median']):>16}"
         )
     for p in s["paired"]:
-        if p["metric"] != "max_error_deg" or p["mean_diff"] is None:
+        if p["metric"] not in ("max_error_deg", "max_error_mm") or p["mean_diff"] is None:
             continue
+        unit = p["metric"].rsplit("_", 1)[1]
         ci = (
             ""
             if p["ci_low"] is None
@@ -131,7 +133,7 @@ def _print_summary(results: Any) -> None:
         )
         print(
             f"paired max error {p['adaptive']} - {p['reference']}: mean "
-            f"{p['mean_diff']:+.3f} deg{ci} over {p['interval_over']}; adaptive better in "
+            f"{p['mean_diff']:+.3f} {unit}{ci} over {p['interval_over']}; adaptive better in "
             f"{100 * p['share_pairs_adaptive_better']:.0f}% of {p['n_pairs']} pairs"
         )
 

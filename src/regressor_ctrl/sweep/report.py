@@ -3,7 +3,9 @@
 Paired differences. In each scenario (one payload, trajectory, imperfections and noise
 seed) every controller saw the same plant and the same noise, so the difference
 ``d = m(adaptive) - m(reference)`` of a metric ``m`` (``max_error_deg`` or
-``rms_error_deg``, the worst joint, deg) removes the scenario's own difficulty. For each
+``rms_error_deg``, the worst revolute joint, deg; for a robot with prismatic joints also
+``max_error_mm`` and ``rms_error_mm``, the worst prismatic joint, mm: see
+:func:`metrics_of`) removes the scenario's own difficulty. For each
 adaptive controller, each reference (every computed-torque and PD controller) and each
 scenario group (the scenario without its seed), :func:`paired_statistics` gives the mean of
 ``d`` over the seeds and its 95 % confidence interval ``mean +- t_{0.975, n-1} s / sqrt(n)``
@@ -25,10 +27,35 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["METRICS", "paired_statistics", "save_figures", "summarize"]
+__all__ = [
+    "METRICS",
+    "MM_METRICS",
+    "metrics_of",
+    "paired_statistics",
+    "save_figures",
+    "summarize",
+]
 
-#: Metrics compared (worst joint, deg).
+#: Metrics compared for revolute joints (worst revolute joint, deg).
 METRICS: tuple[str, ...] = ("max_error_deg", "rms_error_deg")
+#: Metrics compared for prismatic joints (worst prismatic joint, mm).
+MM_METRICS: tuple[str, ...] = ("max_error_mm", "rms_error_mm")
+
+
+def metrics_of(table: Any) -> tuple[str, ...]:
+    """Return the compared metrics in ``table``: :data:`METRICS`, then :data:`MM_METRICS`.
+
+    A robot with revolute joints only has :data:`METRICS`, one with prismatic joints
+    only :data:`MM_METRICS`, a mixed robot both (never a maximum over deg and mm together).
+    """
+    return tuple(m for m in (*METRICS, *MM_METRICS) if m in table.columns)
+
+
+def _units(table: Any) -> list[str]:
+    """``"deg"`` and / or ``"mm"``: the units of the worst-joint summaries in ``table``."""
+    return [u for u in ("deg", "mm") if f"max_error_{u}" in table.columns]
+
+
 _GROUP = ["payload_index", "trajectory", "imperfections"]
 
 
@@ -67,7 +94,7 @@ def paired_statistics(table: Any) -> Any:
         Columns ``adaptive``, ``reference``, ``metric``, the group columns
         (``payload_index``, ``trajectory``, ``imperfections``), ``payload_mass``,
         ``n_seeds``, ``n_diverged`` (pairs left out), ``mean_diff``, ``ci_low``,
-        ``ci_high`` (deg), ``share_adaptive_better``.
+        ``ci_high`` (in the metric's unit: deg or mm), ``share_adaptive_better``.
     """
     import pandas as pd
 
@@ -87,14 +114,15 @@ def paired_statistics(table: Any) -> Any:
     if table.empty:
         return pd.DataFrame(columns=columns)
     out = []
+    metrics = metrics_of(table)
     for a, r in _pairs(table):
         left = table[table["controller"] == a].set_index("scenario_id")
         right = table[table["controller"] == r].set_index("scenario_id")
-        both = left.join(right[[*METRICS, "diverged"]].add_suffix("_ref"), how="inner")
+        both = left.join(right[[*metrics, "diverged"]].add_suffix("_ref"), how="inner")
         for keys, grp in both.groupby(_GROUP, sort=True):
             bad = grp["diverged"] | grp["diverged_ref"]
             ok = grp[~bad]
-            for metric in METRICS:
+            for metric in metrics:
                 d = (ok[metric] - ok[f"{metric}_ref"]).to_numpy(dtype=float)
                 mean, lo, hi = _t_interval(d)
                 out.append(
@@ -129,22 +157,25 @@ def summarize(spec: Any, table: Any, paired: Any) -> dict[str, Any]:
         return out
     for name, grp in table.groupby("controller", sort=False):
         ok = grp[~grp["diverged"]]
-        out["controllers"][str(name)] = {
-            "runs": len(grp),
-            "diverged": int(grp["diverged"].sum()),
-            "max_error_deg_median": float(ok["max_error_deg"].median()) if len(ok) else None,
-            "max_error_deg_p90": float(ok["max_error_deg"].quantile(0.9)) if len(ok) else None,
-            "rms_error_deg_median": float(ok["rms_error_deg"].median()) if len(ok) else None,
-            "estimate_error_median": float(ok["estimate_error"].median())
+        entry: dict[str, Any] = {"runs": len(grp), "diverged": int(grp["diverged"].sum())}
+        for u in _units(table):
+            mx, rms = ok[f"max_error_{u}"], ok[f"rms_error_{u}"]
+            entry[f"max_error_{u}_median"] = float(mx.median()) if len(ok) else None
+            entry[f"max_error_{u}_p90"] = float(mx.quantile(0.9)) if len(ok) else None
+            entry[f"rms_error_{u}_median"] = float(rms.median()) if len(ok) else None
+        entry["estimate_error_median"] = (
+            float(ok["estimate_error"].median())
             if "estimate_error" in ok and ok["estimate_error"].notna().any()
-            else None,
-        }
+            else None
+        )
+        out["controllers"][str(name)] = entry
+    metrics = metrics_of(table)
     for a, r in _pairs(table):
         left = table[table["controller"] == a].set_index("scenario_id")
         right = table[table["controller"] == r].set_index("scenario_id")
-        both = left.join(right[[*METRICS, "diverged"]].add_suffix("_ref"), how="inner")
+        both = left.join(right[[*metrics, "diverged"]].add_suffix("_ref"), how="inner")
         ok = both[~(both["diverged"] | both["diverged_ref"])]
-        for metric in METRICS:
+        for metric in metrics:
             d = (ok[metric] - ok[f"{metric}_ref"]).to_numpy(dtype=float)
             groups = (ok[metric] - ok[f"{metric}_ref"]).groupby([ok[g] for g in _GROUP]).mean()
             sample = groups.to_numpy(dtype=float) if len(groups) > 1 else d
@@ -183,7 +214,8 @@ def save_figures(table: Any, folder: str | Path) -> list[Path]:
     """Write ``errors_by_controller.png`` and ``estimate_error_vs_mass.png`` into ``folder``.
 
     The first shows the distribution over all runs of each controller's worst-joint
-    maximum and RMS errors (box plots, log scale, diverged runs counted in the labels);
+    maximum and RMS errors (box plots, log scale, diverged runs counted in the labels; one
+    row of two plots per unit: deg for the revolute joints, mm for the prismatic ones);
     the second the adaptive controllers' relative estimate error
     ``||a_hat - a|| / ||a||`` against the payload mass, and the paired difference of the
     maximum error (adaptive - each reference) against the payload mass.
@@ -202,9 +234,17 @@ def save_figures(table: Any, folder: str | Path) -> list[Path]:
     if table.empty:
         return paths
     names = list(dict.fromkeys(table["controller"]))
-    fig = Figure(figsize=(9.0, 3.6), dpi=100)
-    axes = fig.subplots(1, 2)
-    for ax, metric, title in zip(axes, METRICS, ("maximum error", "RMS error"), strict=True):
+    units = _units(table)
+    fig = Figure(figsize=(9.0, 3.6 * len(units)), dpi=100)
+    grid = fig.subplots(len(units), 2, squeeze=False)
+    panels = [
+        (ax, f"{kind}_error_{u}", title, u)
+        for row, u in zip(grid, units, strict=True)
+        for ax, kind, title in zip(
+            row, ("max", "rms"), ("maximum error", "RMS error"), strict=True
+        )
+    ]
+    for ax, metric, title, unit in panels:
         data, labels = [], []
         for n in names:
             grp = table[table["controller"] == n]
@@ -215,7 +255,7 @@ def save_figures(table: Any, folder: str | Path) -> list[Path]:
         ax.boxplot(data, whis=(5, 95), showfliers=True, flierprops={"markersize": 2})
         ax.set_xticks(range(1, len(names) + 1), labels, rotation=20, fontsize=8)
         ax.set_yscale("log")
-        ax.set_ylabel(f"{title}, worst joint (deg)")
+        ax.set_ylabel(f"{title}, worst joint ({unit})")
         ax.set_title(f"{title} per controller ({len(table)} runs)", fontsize=9)
         ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
@@ -229,6 +269,7 @@ def save_figures(table: Any, folder: str | Path) -> list[Path]:
         if (table.loc[table["controller"] == n, "controller_kind"] == "adaptive").all()
     ]
     if adaptive:
+        u = units[0]  # the paired difference of the deg metric (mm for a prismatic robot)
         fig = Figure(figsize=(9.0, 3.6), dpi=100)
         axes = fig.subplots(1, 2)
         for n in adaptive:
@@ -249,19 +290,19 @@ def save_figures(table: Any, folder: str | Path) -> list[Path]:
             left = table[table["controller"] == a].set_index("scenario_id")
             right = table[table["controller"] == r].set_index("scenario_id")
             both = left.join(
-                right[["max_error_deg", "diverged"]].add_suffix("_ref"), how="inner"
+                right[[f"max_error_{u}", "diverged"]].add_suffix("_ref"), how="inner"
             )
             both = both[~(both["diverged"] | both["diverged_ref"])]
             axes[1].scatter(
                 both["payload_mass"],
-                both["max_error_deg"] - both["max_error_deg_ref"],
+                both[f"max_error_{u}"] - both[f"max_error_{u}_ref"],
                 s=6,
                 alpha=0.5,
                 label=f"{a} - {r}".replace("_", " "),
             )
         axes[1].axhline(0.0, color="k", lw=0.8)
         axes[1].set_xlabel("payload mass (kg)")
-        axes[1].set_ylabel("paired difference of max error (deg)")
+        axes[1].set_ylabel(f"paired difference of max error ({u})")
         axes[1].set_title("paired: adaptive - reference (< 0: adaptive better)", fontsize=9)
         axes[1].grid(True, alpha=0.3)
         axes[1].legend(fontsize=7)

@@ -13,7 +13,9 @@ spawns one child per noise seed (``[seeds] count = n``), turned into an integer 
 scenario gets the scenario's seed: the same encoder and tachometer noise sequence (a
 paired comparison), and the same payload.
 
-Row columns (``j`` = joint number from 1; errors in deg, torques in N.m):
+Row columns (``j`` = joint number from 1; ``u`` = the joint's unit in the
+:class:`~regressor_ctrl.simulation.SimulationLog`'s ``error_units``: ``deg`` for a
+revolute joint, ``mm`` for a prismatic one; torques in N.m, forces in N):
 
 - identity: ``run_id``, ``scenario_id``, ``controller``, ``controller_kind``, the
   controller's grid values ``gain.<key>``, ``payload_index``, ``payload_mass`` (kg),
@@ -22,13 +24,15 @@ Row columns (``j`` = joint number from 1; errors in deg, torques in N.m):
 - outcome: ``status`` (``"ok"``, ``"diverged"``: the state blew up or left the model's
   range, ``"failed"``: the warm-start source diverged), ``diverged`` (bool),
   ``diverged_time`` (s, NaN when ok), ``message``;
-- per joint: ``max_error_deg_j``, ``rms_error_deg_j``, ``final_error_deg_j``,
-  ``peak_torque_j`` (applied), ``saturation_j`` (share of control steps whose command,
-  times the actuator gain error, exceeds the torque limit), ``settling_time_j`` (s, first
-  time after which the error stays below 1 deg), and with a split time ``T``
-  ``max_error_motion_deg_j`` (``0 <= t <= T``) and ``max_error_after_deg_j``
-  (``T <= t <= duration``);
-- summaries: ``max_error_deg`` and ``rms_error_deg`` (worst joint);
+- per joint: ``max_error_u_j``, ``rms_error_u_j``, ``final_error_u_j`` (e.g.
+  ``max_error_deg_1``, ``max_error_mm_2``), ``peak_torque_j`` (applied),
+  ``saturation_j`` (share of control steps whose command, times the actuator gain error,
+  exceeds the torque limit), ``settling_time_j`` (s, first time after which the error
+  stays below 1 deg, or 1 mm), and with a split time ``T`` ``max_error_motion_u_j``
+  (``0 <= t <= T``) and ``max_error_after_u_j`` (``T <= t <= duration``);
+- summaries, one pair per unit the robot has: ``max_error_deg`` and ``rms_error_deg``
+  (worst revolute joint), ``max_error_mm`` and ``rms_error_mm`` (worst prismatic joint).
+  A robot with revolute joints only has exactly the ``deg`` columns;
 - estimates (adaptive): ``a_hat.<name>``, ``a_true.<name>`` per adapted parameter and
   ``estimate_error`` = ``||a_hat - a_true|| / ||a_true||`` (2-norms); NaN for the other
   controllers. For a diverged run the metric columns are NaN.
@@ -164,6 +168,13 @@ def _parameterization(robot: Any, adapt: str, link: str | None) -> Any:
     return all_parameters(model) if adapt == "all" else base_parameters(model)
 
 
+def _linear(robot: Any) -> np.ndarray:
+    """Mask of the robot's prismatic joints, shape ``(nv,)`` (lengths in m, shown in mm)."""
+    from ..simulation.units import linear_coordinates
+
+    return linear_coordinates(_nominal(robot))
+
+
 def _plant(spec: SweepSpec, sc: Scenario) -> tuple[Any, Any]:
     """``(plant, loaded)``: the simulated model and the URDF model carrying the payload."""
     nominal = _nominal(spec.robot)
@@ -281,14 +292,7 @@ def check_spec(spec: SweepSpec) -> None:
     except RegressorCtrlError as err:
         raise SweepSpecError("robot", str(err)) from None
     nv = int(nominal.nv)
-    from ..simulation.units import linear_coordinates
-
-    if np.any(linear_coordinates(nominal)):
-        raise SweepSpecError(
-            "robot",
-            f"{spec.robot.label} has prismatic joints; sweep rows report joint errors in "
-            "degrees, so only robots with revolute joints can be swept for now",
-        )
+    linear = _linear(spec.robot)
     if spec.payload.link is not None:
         names = getattr(nominal, "link_names", None) or getattr(nominal, "frame_names", None)
         try:
@@ -302,7 +306,7 @@ def check_spec(spec: SweepSpec) -> None:
     for i, traj in enumerate(spec.trajectories):
         key = f"trajectories[{i}]" if len(spec.trajectories) > 1 else "trajectory"
         try:
-            built = traj.build()
+            built = traj.build(linear)
         except RegressorCtrlError as err:
             raise SweepSpecError(key, str(err)) from None
         q = np.asarray(built(0.0)[0])
@@ -325,10 +329,10 @@ def _window_max(t: np.ndarray, err: np.ndarray, t0: float, t1: float) -> np.ndar
     return np.abs(err[mask]).max(axis=0)
 
 
-def _settling(t: np.ndarray, err_deg: np.ndarray, tol: float = 1.0) -> np.ndarray:
-    out = np.zeros(err_deg.shape[1])
-    for j in range(err_deg.shape[1]):
-        above = np.flatnonzero(np.abs(err_deg[:, j]) >= tol)
+def _settling(t: np.ndarray, err: np.ndarray, tol: float = 1.0) -> np.ndarray:
+    out = np.zeros(err.shape[1])
+    for j in range(err.shape[1]):
+        above = np.flatnonzero(np.abs(err[:, j]) >= tol)
         if above.size:
             out[j] = t[min(above[-1] + 1, t.size - 1)]
     return out
@@ -393,9 +397,36 @@ def _identity(task: RunTask) -> dict[str, Any]:
     return row
 
 
+#: Per-joint error columns, named ``{name}_{unit}_{j}`` (see the module docstring).
+_ERROR_COLUMNS: tuple[str, ...] = ("max_error", "rms_error", "final_error")
+_SPLIT_COLUMNS: tuple[str, ...] = ("max_error_motion", "max_error_after")
+
+
+def _columns(
+    spec: SweepSpec, units: list[str], values: dict[str, np.ndarray] | None
+) -> dict[str, float]:
+    """Flatten per-joint metrics into named columns (NaN everywhere when ``values=None``)."""
+    names = [*_ERROR_COLUMNS, "peak_torque", "saturation", "settling_time"]
+    if spec.effective_split_time() is not None:
+        names += list(_SPLIT_COLUMNS)
+    out: dict[str, float] = {}
+    for name in names:
+        unit = name in _ERROR_COLUMNS or name in _SPLIT_COLUMNS
+        for j, u in enumerate(units):
+            col = f"{name}_{u}_{j + 1}" if unit else f"{name}_{j + 1}"
+            out[col] = math.nan if values is None else float(values[name][j])
+    for u in dict.fromkeys(units):  # worst joint per unit, deg first for revolute robots
+        idx = [j for j, uj in enumerate(units) if uj == u]
+        for name in ("max_error", "rms_error"):
+            out[f"{name}_{u}"] = (
+                math.nan if values is None else float(np.max(values[name][idx]))
+            )
+    return out
+
+
 def _metrics(spec: SweepSpec, log: Any, imperfections: Any) -> dict[str, float]:
     t = np.asarray(log.t)
-    err = np.rad2deg(np.asarray(log.q) - np.asarray(log.q_d))
+    err = np.asarray(log.error_display())  # deg per revolute joint, mm per prismatic
     nv = err.shape[1]
     res = imperfections.resolve(nv)
     tau_cmd = np.asarray(log.tau_cmd)
@@ -405,40 +436,18 @@ def _metrics(spec: SweepSpec, log: Any, imperfections: Any) -> dict[str, float]:
         gain = 1.0 if res.gain is None else res.gain
         sat = np.mean(np.abs(gain * tau_cmd) > res.torque_limit + 1e-12, axis=0)
     cols = {
-        "max_error_deg": np.abs(err).max(axis=0),
-        "rms_error_deg": np.sqrt(np.mean(err**2, axis=0)),
-        "final_error_deg": np.abs(err[-1]),
+        "max_error": np.abs(err).max(axis=0),
+        "rms_error": np.sqrt(np.mean(err**2, axis=0)),
+        "final_error": np.abs(err[-1]),
         "peak_torque": np.abs(np.asarray(log.tau_applied)).max(axis=0),
         "saturation": np.asarray(sat, dtype=float),
         "settling_time": _settling(t, err),
     }
     split = spec.effective_split_time()
     if split is not None:
-        cols["max_error_motion_deg"] = _window_max(t, err, 0.0, split)
-        cols["max_error_after_deg"] = _window_max(t, err, split, spec.duration)
-    out: dict[str, float] = {}
-    for name, values in cols.items():
-        for j in range(nv):
-            out[f"{name}_{j + 1}"] = float(values[j])
-    out["max_error_deg"] = float(cols["max_error_deg"].max())
-    out["rms_error_deg"] = float(cols["rms_error_deg"].max())
-    return out
-
-
-def _nan_metrics(spec: SweepSpec, nv: int) -> dict[str, float]:
-    names = [
-        "max_error_deg",
-        "rms_error_deg",
-        "final_error_deg",
-        "peak_torque",
-        "saturation",
-        "settling_time",
-    ]
-    if spec.effective_split_time() is not None:
-        names += ["max_error_motion_deg", "max_error_after_deg"]
-    out = {f"{n}_{j + 1}": math.nan for n in names for j in range(nv)}
-    out["max_error_deg"] = out["rms_error_deg"] = math.nan
-    return out
+        cols["max_error_motion"] = _window_max(t, err, 0.0, split)
+        cols["max_error_after"] = _window_max(t, err, split, spec.duration)
+    return _columns(spec, list(log.error_units), cols)
 
 
 def _estimate_columns(
@@ -475,7 +484,8 @@ def run_task(task: RunTask) -> dict[str, Any]:
     are bugs or a spec that :func:`check_spec` should have caught).
     """
     spec, sc, ctrl = task.spec, task.scenario, task.controller
-    trajectory = next(t for t in spec.trajectories if t.name == sc.trajectory).build()
+    linear = _linear(spec.robot)
+    trajectory = next(t for t in spec.trajectories if t.name == sc.trajectory).build(linear)
     imp = next(i for i in spec.imperfections if i.name == sc.imperfections).build()
     plant, loaded = _plant(spec, sc)
     q0 = np.asarray(trajectory(0.0)[0], dtype=float)
@@ -503,8 +513,12 @@ def run_task(task: RunTask) -> dict[str, Any]:
         except ClosureError as err:
             status, message = "diverged", str(err)
     row.update(status=status, diverged=status != "ok", diverged_time=when, message=message)
-    nv = int(plant.nv)
-    row.update(_nan_metrics(spec, nv) if log is None else _metrics(spec, log, imp))
+    if log is None:
+        from ..simulation.units import display_units
+
+        row.update(_columns(spec, display_units(linear), None))
+    else:
+        row.update(_metrics(spec, log, imp))
     a_hat = None
     if log is not None and controller is not None and ctrl.kind == "adaptive":
         a_hat = np.asarray(controller.a_hat, dtype=np.float64).copy()

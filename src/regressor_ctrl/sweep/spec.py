@@ -40,6 +40,7 @@ File format (TOML; read with :mod:`tomllib` on Python >= 3.11, the ``tomli`` pac
     q_end_deg = [70.0, 160.0]
     motion_time = 0.5
     # kind = "sinusoid": amplitude_deg, frequency_hz (per joint), offset_deg, phase_deg
+                               # (the *_deg entries of a prismatic joint are in mm)
 
     [imperfections]            # or [[imperfections]] with a name each; default: ideal
     preset = "mit_arm"         # "ideal" | "mit_arm"; the fields below override it
@@ -362,21 +363,38 @@ class TrajectorySpec:
         """The quintic's duration (s), ``None`` for other kinds."""
         return self.settings["motion_time"] if self.kind == "quintic" else None
 
-    def build(self) -> Any:
-        """Return the :class:`~regressor_ctrl.trajectories.Trajectory`."""
+    def build(self, linear: Any = None) -> Any:
+        """Return the :class:`~regressor_ctrl.trajectories.Trajectory` (SI: rad, m).
+
+        Parameters
+        ----------
+        linear : array_like of bool, shape (nv,), optional
+            True for the prismatic joints (:func:`~regressor_ctrl.simulation.units.
+            linear_coordinates`): their ``q_start_deg``, ``q_end_deg``, ``amplitude_deg``
+            and ``offset_deg`` entries are in mm (``x 1e-3``), the others in deg
+            (``x pi/180``); ``phase_deg`` is an angle for every joint. ``None`` (or a
+            length that is not the trajectory's, reported by the caller): all deg.
+        """
         from ..trajectories import QuinticTrajectory, SinusoidTrajectory
 
         s = self.settings
+
+        def si(values: Any) -> np.ndarray:
+            v = np.asarray(values, dtype=float)
+            if linear is None or np.shape(linear) != v.shape:
+                return np.deg2rad(v)
+            return np.where(np.asarray(linear, dtype=bool), 1e-3 * v, np.deg2rad(v))
+
         if self.kind == "quintic":
             return QuinticTrajectory(
-                np.deg2rad(s["q_start_deg"]), np.deg2rad(s["q_end_deg"]), s["motion_time"]
+                si(s["q_start_deg"]), si(s["q_end_deg"]), s["motion_time"]
             )
         column = (-1, 1)  # one sinusoid per joint
         return SinusoidTrajectory(
-            amplitudes=np.deg2rad(s["amplitude_deg"]).reshape(column),
+            amplitudes=si(s["amplitude_deg"]).reshape(column),
             frequencies=np.asarray(s["frequency_hz"], dtype=float).reshape(column),
             phases=np.deg2rad(s["phase_deg"]).reshape(column),
-            offset=np.deg2rad(s["offset_deg"]),
+            offset=si(s["offset_deg"]),
         )
 
 
