@@ -24,7 +24,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["DynamicsModel", "KinematicModel"]
+__all__ = ["DynamicsModel", "KinematicModel", "implements"]
 
 
 @runtime_checkable
@@ -97,3 +97,28 @@ class KinematicModel(Protocol):
     def frame_jacobian_dot_v(self, q: np.ndarray, v: np.ndarray, frame: str) -> np.ndarray:
         """``dJ/dt @ v`` for :meth:`frame_jacobian`, shape ``(3,)`` (m/s^2)."""
         ...
+
+
+def implements(obj: object, protocol: type) -> bool:
+    """Whether ``obj`` has every public member of ``protocol``, as :func:`hasattr` sees them.
+
+    ``isinstance(obj, DynamicsModel)`` answers differently across Python versions for an
+    object that provides members through ``__getattr__`` (a wrapper delegating to a
+    model): from Python 3.12 on, ``isinstance`` looks protocol members up statically and
+    no longer sees them. The library checks its inputs with this function so that the
+    same object is accepted on every supported Python.
+
+    Parameters
+    ----------
+    obj : object
+        The candidate model.
+    protocol : type
+        :class:`DynamicsModel`, :class:`KinematicModel` or another protocol class.
+
+    Returns
+    -------
+    bool
+        ``True`` when every public attribute the protocol declares is present on ``obj``.
+    """
+    members = [name for name in vars(protocol) if not name.startswith("_")]
+    return all(hasattr(obj, name) for name in members)

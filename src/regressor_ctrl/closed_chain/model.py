@@ -687,6 +687,24 @@ class ConstraintDynamicsPlant:
         """The wrapped model's parameter names."""
         return self.model.parameter_names
 
+    # The DynamicsModel members other than forward_dynamics, spelled out (not only through
+    # __getattr__) so that isinstance(plant, DynamicsModel) holds on Python >= 3.12 too.
+    def regressor(self, q: Any, v: Any, vr: Any, ar: Any) -> np.ndarray:
+        """Return the wrapped model's Slotine-Li regressor, shape ``(k, p)``."""
+        return self.model.regressor(q, v, vr, ar)
+
+    def mass_matrix(self, q: Any) -> np.ndarray:
+        """Return the wrapped model's reduced inertia matrix, shape ``(k, k)``."""
+        return self.model.mass_matrix(q)
+
+    def coriolis_matrix(self, q: Any, v: Any) -> np.ndarray:
+        """Return the wrapped model's reduced Coriolis matrix, shape ``(k, k)``."""
+        return self.model.coriolis_matrix(q, v)
+
+    def gravity(self, q: Any) -> np.ndarray:
+        """Return the wrapped model's reduced gravity torque, shape ``(k,)`` (N.m)."""
+        return self.model.gravity(q)
+
     def forward_dynamics(self, q: Any, v: Any, tau: Any) -> np.ndarray:
         """Independent accelerations from ``constraintDynamics`` (rad/s^2), shape ``(k,)``.
 

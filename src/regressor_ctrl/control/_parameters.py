@@ -8,7 +8,7 @@ import numpy as np
 
 from ..dynamics.coordinates import require_vector_configuration
 from ..exceptions import InvalidInputError
-from ..protocol import DynamicsModel
+from ..protocol import DynamicsModel, implements
 
 
 class _AllParameters:
@@ -50,7 +50,7 @@ def as_parameterization(obj: Any) -> Any:
     """
     if all(hasattr(obj, k) for k in ("model", "project", "full_parameters", "names")):
         param = obj
-    elif isinstance(obj, DynamicsModel):
+    elif implements(obj, DynamicsModel):
         param = _AllParameters(obj)
     else:
         raise InvalidInputError(

@@ -46,7 +46,7 @@ from numpy.typing import ArrayLike
 
 from .._validation import as_gain_matrix, as_vector
 from ..exceptions import InvalidInputError, ModelError, ShapeError, SingularJacobianError
-from ..protocol import DynamicsModel, KinematicModel
+from ..protocol import DynamicsModel, KinematicModel, implements
 from .adaptation import AdaptationOptions
 from .adaptive import AdaptiveController
 from .base import StepInputs, check_step_inputs
@@ -138,7 +138,7 @@ class CartesianAdaptiveController(AdaptiveController):
         )
         self.Lambda = None  # type: ignore[assignment]  # no joint-space Lambda here
         model = self.model
-        if not isinstance(model, KinematicModel):
+        if not implements(model, KinematicModel):
             raise ModelError(
                 f"{type(model).__name__} has no frame kinematics (frame_position, "
                 "frame_jacobian, frame_jacobian_dot_v): it cannot do Cartesian control"
