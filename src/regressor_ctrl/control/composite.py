@@ -197,7 +197,48 @@ class PredictionErrorFilter:
         return self.W, self.y
 
 
-class CompositeAdaptiveController(AdaptiveController):
+class AppliedTorqueObserver:
+    """The torque hooks and the refusal of freezing shared by the prediction-error laws.
+
+    The host class sets ``nv``, ``torque_source`` (``"applied"`` or ``"commanded"``),
+    ``_tau_prev`` and ``_tau_observed``.
+    """
+
+    nv: int
+    torque_source: str
+    _tau_prev: np.ndarray | None
+    _tau_observed: bool
+
+    def freeze(self, mask: Any = True) -> None:
+        """Not available: freezing is an option of the tracking law's AdaptationLaw."""
+        raise InvalidInputError(
+            f"{type(self).__name__} has no frozen estimates: freeze/unfreeze belong to "
+            "AdaptiveController (the tracking law)"
+        )
+
+    unfreeze = freeze
+
+    def observe_torque(self, tau: Any) -> None:
+        """Report the torque applied over the period after the last step (N.m)."""
+        self._tau_prev = np.array(tau, dtype=np.float64).reshape(self.nv)
+        self._tau_observed = True
+
+    def observe_applied_torque(self, tau: Any) -> None:
+        """Take the applied torque (N.m): the loop hook of :mod:`regressor_ctrl.loop.hooks`.
+
+        Recorded with ``torque="applied"``, ignored with ``"commanded"`` (which predicts
+        with the controller's own output). :func:`~regressor_ctrl.simulation.simulate`
+        calls it after every step, so no callback is needed.
+        """
+        if self.torque_source == "applied":
+            self.observe_torque(tau)
+
+    def simulation_callback(self, t: float, q: Any, v: Any, *, tau: Any, **_: Any) -> None:
+        """``simulate(..., callback=ctrl.simulation_callback)``: feeds the applied torque."""
+        self.observe_torque(tau)
+
+
+class CompositeAdaptiveController(AppliedTorqueObserver, AdaptiveController):
     r"""Slotine-Li controller with composite adaptation (see the module docstring).
 
     ``tau = Y a_hat - K_D s`` (the joint law of :class:`AdaptiveController`), and
@@ -346,34 +387,6 @@ class CompositeAdaptiveController(AdaptiveController):
     def set_a_hat(self, a_hat: Any) -> None:
         """Overwrite the estimate (shape ``(m,)``, finite); gain and filters are kept."""
         self._a = as_vector("a_hat", a_hat, self._a.size).copy()
-
-    def freeze(self, mask: Any = True) -> None:
-        """Not available: freezing is an option of the tracking law's AdaptationLaw."""
-        raise InvalidInputError(
-            f"{type(self).__name__} has no frozen estimates: freeze/unfreeze belong to "
-            "AdaptiveController (the tracking law)"
-        )
-
-    unfreeze = freeze
-
-    def observe_torque(self, tau: Any) -> None:
-        """Report the torque actually applied over the period after the last step (N.m)."""
-        self._tau_prev = np.array(tau, dtype=np.float64).reshape(self.nv)
-        self._tau_observed = True
-
-    def observe_applied_torque(self, tau: Any) -> None:
-        """Take the applied torque (N.m): the loop hook of :mod:`regressor_ctrl.loop.hooks`.
-
-        Recorded with ``torque="applied"``, ignored with ``"commanded"`` (which predicts
-        with the controller's own output). :func:`~regressor_ctrl.simulation.simulate`
-        calls it after every step, so no callback is needed.
-        """
-        if self.torque_source == "applied":
-            self.observe_torque(tau)
-
-    def simulation_callback(self, t: float, q: Any, v: Any, *, tau: Any, **_: Any) -> None:
-        """``simulate(..., callback=ctrl.simulation_callback)``: feeds the applied torque."""
-        self.observe_torque(tau)
 
     def forgetting_rate(self) -> float:
         """``lambda(t) = lambda_0 (1 - ||P||_2 / k_0)`` (1/s; 0 for the constant gain)."""

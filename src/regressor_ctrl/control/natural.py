@@ -64,7 +64,7 @@ from ..dynamics.inertial import (
 from ..exceptions import GainError, InvalidInputError
 from .adaptive import AdaptiveController, _inertial_blocks
 from .base import StepInputs
-from .composite import PredictionErrorFilter
+from .composite import AppliedTorqueObserver, PredictionErrorFilter
 
 __all__ = [
     "NaturalAdaptiveController",
@@ -150,7 +150,7 @@ def euclidean_gain_at(phi: np.ndarray, gamma: float) -> np.ndarray:
     return gamma * np.linalg.inv(0.5 * (Hess + Hess.T))
 
 
-class NaturalAdaptiveController(AdaptiveController):
+class NaturalAdaptiveController(AppliedTorqueObserver, AdaptiveController):
     r"""Slotine-Li controller with natural (log-det) adaptation (see the module docstring).
 
     ``tau = Y a_hat - K_D s``; each 10-vector block adapts by
@@ -323,34 +323,6 @@ class NaturalAdaptiveController(AdaptiveController):
                 "keeps consistent bodies only"
             )
         self._a, self.J_hat = a.copy(), J
-
-    def freeze(self, mask: Any = True) -> None:
-        """Not available: freezing is an option of the tracking law's AdaptationLaw."""
-        raise InvalidInputError(
-            f"{type(self).__name__} has no frozen estimates: freeze/unfreeze belong to "
-            "AdaptiveController (the tracking law)"
-        )
-
-    unfreeze = freeze
-
-    def observe_torque(self, tau: Any) -> None:
-        """Report the torque applied over the period after the last step (N.m)."""
-        self._tau_prev = np.array(tau, dtype=np.float64).reshape(self.nv)
-        self._tau_observed = True
-
-    def observe_applied_torque(self, tau: Any) -> None:
-        """Take the applied torque (N.m): the loop hook of :mod:`regressor_ctrl.loop.hooks`.
-
-        Recorded with ``torque="applied"``, ignored with ``"commanded"`` (which predicts
-        with the controller's own output). :func:`~regressor_ctrl.simulation.simulate`
-        calls it after every step, so no callback is needed.
-        """
-        if self.torque_source == "applied":
-            self.observe_torque(tau)
-
-    def simulation_callback(self, t: float, q: Any, v: Any, *, tau: Any, **_: Any) -> None:
-        """``simulate(..., callback=ctrl.simulation_callback)``: feeds the applied torque."""
-        self.observe_torque(tau)
 
     # --- the law ----------------------------------------------------------------------
     def rate_at(self, a_hat: np.ndarray, g: np.ndarray) -> np.ndarray:
