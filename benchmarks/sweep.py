@@ -1,8 +1,9 @@
 """Parallel efficiency and per-run overhead of the sweep backends, against a plain loop.
 
 Workload: the MIT arm on the closed-form plant with the paper's imperfections (the
-example sweep's runs, shortened to ``--duration`` s, default 0.5), ``--runs`` runs (default
-48: 16 random payloads x 3 controllers x 1 seed).
+example sweep's runs, shortened to ``--duration`` s, default 2: runs of real length; at
+0.5 s the fixed per-task cost is a visible share), ``--runs`` runs (default 48: 16 random
+payloads x 3 controllers x 1 seed).
 
 Measured in the same process:
 
@@ -18,7 +19,7 @@ the parallel efficiency ``E = T_loop / (2 (T_2 workers - startup))`` (1 = perfec
 the load average is printed with the numbers, and efficiency can only be as good as the
 cores are free.
 
-Run: ``.venv/bin/python benchmarks/sweep.py [--runs 48] [--duration 0.5]
+Run: ``.venv/bin/python benchmarks/sweep.py [--runs 48] [--duration 2]
 [--backends local dask ray]``
 """
 
@@ -81,7 +82,7 @@ def timed(fn, tasks, backend: str, workers: int) -> tuple[float, list[dict]]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=48)
-    parser.add_argument("--duration", type=float, default=0.5)
+    parser.add_argument("--duration", type=float, default=2.0)
     parser.add_argument("--backends", nargs="+", default=["local", "dask", "ray"])
     args = parser.parse_args()
     spec = workload(max(1, args.runs // 3), args.duration)
