@@ -228,7 +228,7 @@ def _meshcat_children() -> list[int]:
         except OSError:
             continue
         mine = int(stat[1]) == os.getpid() and stat[0] != "Z"
-        if mine and b"meshcat.servers.zmqserver" in cmd:
+        if mine and b"regressor_ctrl.viz._meshcat_server" in cmd:
             pids.append(int(entry.name))
     return pids
 
@@ -248,6 +248,17 @@ def test_simulate_viz_shows_the_run_and_stops_the_viewer(capsys):
     with MeshcatViewer(mit_arm_model()) as viewer:
         assert _meshcat_children() == [viewer.server_pid]
     assert _meshcat_children() == []
+
+
+def test_viz_host_the_viewer_cannot_listen_on_is_a_one_line_error(capsys):
+    pytest.importorskip("meshcat")
+    argv = ["simulate", str(MIT_ARM_URDF), "--controller", "pd", "--kp", "40", "--kd", "2",
+            "--duration", "0.1", "--viz", "--viz-host", "192.0.2.77"]  # fmt: skip
+    assert main(argv) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].startswith("regressor-ctrl: error: the viewer cannot listen on host")
+    assert "Traceback" not in "".join(err)
+    assert "--viz-host" in _subparsers(build_parser())["case-study"].format_help()
 
 
 def mit_arm_model():

@@ -348,3 +348,108 @@ def test_missing_mesh_files_are_named_in_one_warning_and_a_stick_figure_fills_in
     assert all(
         g.name.startswith(("joint_", "link_to_", "tip_of_")) for g in geom.geometryObjects
     )
+
+
+# --- the server's bound address (issue 9, item 6) ---------------------------------------
+def _listening(pid: int) -> set[tuple[str, int]]:
+    """(address, port) of every TCP socket process ``pid`` listens on, from /proc."""
+    import ipaddress
+    import os
+
+    inodes = set()
+    for fd in os.listdir(f"/proc/{pid}/fd"):
+        try:
+            target = os.readlink(f"/proc/{pid}/fd/{fd}")
+        except OSError:
+            continue
+        if target.startswith("socket:["):
+            inodes.add(target[8:-1])
+    found = set()
+    for table, size in (("/proc/net/tcp", 4), ("/proc/net/tcp6", 16)):
+        if not os.path.exists(table):
+            continue
+        with open(table) as f:
+            next(f)
+            for line in f:
+                fields = line.split()
+                local, state, inode = fields[1], fields[3], fields[9]
+                if state != "0A" or inode not in inodes:  # 0A: TCP_LISTEN
+                    continue
+                hex_addr, hex_port = local.split(":")
+                # /proc prints the address as 32-bit words in host (little-endian) order
+                raw = b"".join(
+                    bytes.fromhex(hex_addr[i : i + 8])[::-1] for i in range(0, 2 * size, 8)
+                )
+                found.add((str(ipaddress.ip_address(raw)), int(hex_port, 16)))
+    return found
+
+
+def _outward_address() -> str | None:
+    """An address of this machine other than loopback (None if it has none)."""
+    import socket
+
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        try:
+            s.connect(("192.0.2.1", 9))  # TEST-NET-1: no packet is sent by connect
+            address = s.getsockname()[0]
+        except OSError:
+            return None
+    return None if address.startswith("127.") else address
+
+
+def _reachable(address: str, port: int) -> bool:
+    import socket
+
+    try:
+        with socket.create_connection((address, port), timeout=2):
+            return True
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs /proc/net/tcp")
+def test_the_viewer_listens_on_the_loopback_interface_only_by_default(two_link_model):
+    # meshcat's own launcher binds the web server to 0.0.0.0 and [::] (seen with
+    # `ss -ltnp`): the viewer starts it bound to 127.0.0.1 instead.
+    with time_limit(30), MeshcatViewer(two_link_model, ghost=False) as viewer:
+        assert viewer.host == "127.0.0.1"
+        bound = _listening(viewer.server_pid)
+        port = int(viewer.url.rsplit(":", 1)[1].split("/")[0])
+        # two sockets: the web server (the page, its WebSocket) and ZeroMQ's commands
+        assert len(bound) == 2 and (("127.0.0.1", port) in bound), bound
+        assert {address for address, _ in bound} == {"127.0.0.1"}
+        assert _reachable("127.0.0.1", port)
+        outward = _outward_address()
+        if outward is not None:  # and for real: not from the machine's network address
+            assert not _reachable(outward, port)
+            assert all(not _reachable(outward, p) for _, p in bound)
+
+
+@pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="needs /proc/net/tcp")
+def test_host_opens_the_viewer_to_the_network_but_keeps_the_commands_local(two_link_model):
+    outward = _outward_address()
+    with time_limit(30), MeshcatViewer(two_link_model, ghost=False, host="0.0.0.0") as viewer:
+        bound = _listening(viewer.server_pid)
+        port = int(viewer.url.rsplit(":", 1)[1].split("/")[0])
+        assert ("0.0.0.0", port) in bound
+        (zmq,) = bound - {("0.0.0.0", port)}
+        assert zmq[0] == "127.0.0.1"  # ZeroMQ's command socket: loopback only
+        if outward is not None:
+            assert _reachable(outward, port)
+            assert not _reachable(outward, zmq[1])
+        pid = viewer.server_pid
+    assert not _alive(pid)
+
+
+@pytest.mark.parametrize("host", ["", 7000, "192.0.2.77", "no-such-host.invalid"])
+def test_a_host_the_viewer_cannot_listen_on_is_refused_before_any_server_starts(
+    two_link_model, host, monkeypatch
+):
+    import regressor_ctrl.viz.meshcat_viewer as viewer_module
+
+    def no_server(*args, **kwargs):
+        raise AssertionError("a server was started for a host that cannot be used")
+
+    monkeypatch.setattr(viewer_module, "start_server", no_server)
+    with pytest.raises(InvalidInputError, match="host"):
+        MeshcatViewer(two_link_model, host=host)

@@ -15,6 +15,7 @@ from regressor_ctrl.workflow import (
     load_robot,
     prepare_output_folder,
     start_configuration,
+    viewer_session,
 )
 
 
@@ -104,3 +105,18 @@ def test_demo_trajectories_move_by_the_amplitude_in_degrees(planar_arm):
     assert np.all(excursion > 0.9 * np.deg2rad(20.0))
     with pytest.raises(InvalidInputError, match="quintic' or 'sinusoid"):
         demo_trajectory(planar_arm, "circle", 20.0, 2.0, q0)
+
+
+def test_a_viewer_session_on_a_network_interface_warns_and_is_closed(planar_arm, capsys):
+    pytest.importorskip("meshcat")
+    with viewer_session(True, lambda: (planar_arm, None), "0.0.0.0") as viewer:
+        assert viewer.host == "0.0.0.0" and viewer.is_running
+    assert not viewer.is_running
+    err = capsys.readouterr().err.splitlines()
+    assert err[0].startswith("Meshcat viewer: http://")
+    assert err[1].startswith("warning: the viewer listens on 0.0.0.0: anyone who can reach")
+    # no warning for the loopback addresses (the default viewer is tested in test_viz)
+    from regressor_ctrl.viz._meshcat_server import is_loopback
+
+    assert all(map(is_loopback, ["127.0.0.1", "127.0.1.1", "::1", "[::1]", "localhost"]))
+    assert not any(map(is_loopback, ["0.0.0.0", "::", "192.0.2.2", "vm", ""]))

@@ -136,6 +136,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="show the runs live in Meshcat (real time; prints the viewer's address)",
     )
+    _add_viz_host(cs)
     cs.add_argument(
         "--no-realtime",
         action="store_true",
@@ -410,6 +411,7 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
     sim.add_argument("--out", metavar="DIR", help="write log.npz, summary.json and figures")
     sim.add_argument("--viz", action="store_true", help="show the run live in Meshcat")
+    _add_viz_host(sim)
     sim.add_argument(
         "--no-realtime",
         action="store_true",
@@ -434,6 +436,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 # --- helpers ---------------------------------------------------------------------------
+def _add_viz_host(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--viz-host",
+        default="127.0.0.1",
+        metavar="ADDR",
+        help="with --viz, the interface the viewer's web server listens on; the default "
+        "lets only this machine connect. 0.0.0.0 (or an address of this machine) opens "
+        "the scene to the network, unauthenticated: anyone reaching the port can watch "
+        "it and send it drawing commands",
+    )
+
+
 def _fmt(x: Any, digits: int = 3) -> str:
     return "[" + ", ".join(f"{v:.{digits}f}" for v in np.asarray(x, dtype=float)) + "]"
 
@@ -463,7 +477,7 @@ def _cmd_case_study(args: argparse.Namespace) -> int:
                 file=sys.stderr,
             )
 
-    with viewer_session(args.viz, mit_arm) as viewer:
+    with viewer_session(args.viz, mit_arm, args.viz_host) as viewer:
         callback_factory = None
         if viewer is not None:
 
@@ -682,7 +696,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     progress = ProgressBar(
         args.duration, delay=args.progress_after, enabled=not args.no_progress
     )
-    with viewer_session(args.viz, lambda: (nominal, urdf)) as viewer:
+    with viewer_session(args.viz, lambda: (nominal, urdf), args.viz_host) as viewer:
         live = (
             None
             if viewer is None

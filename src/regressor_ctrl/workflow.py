@@ -151,11 +151,18 @@ def chain_callbacks(*callbacks: Callable[..., Any] | None) -> Callable[..., Any]
     return callback
 
 
-def _open_viewer(model: Any, urdf: str | None) -> Any:
+def _open_viewer(model: Any, urdf: str | None, host: str = "127.0.0.1") -> Any:
     from .viz import MeshcatViewer
+    from .viz._meshcat_server import is_loopback
 
-    viewer = MeshcatViewer(model, urdf=urdf)
+    viewer = MeshcatViewer(model, urdf=urdf, host=host)
     print(f"Meshcat viewer: {viewer.url}  (open it in a browser)", file=sys.stderr)
+    if not is_loopback(host):
+        print(
+            f"warning: the viewer listens on {host}: anyone who can reach this machine's "
+            "port can watch the scene and send it drawing commands",
+            file=sys.stderr,
+        )
     return viewer
 
 
@@ -167,17 +174,21 @@ def _wait_for_user(viewer: Any) -> None:
 
 @contextlib.contextmanager
 def viewer_session(
-    enabled: bool, model_and_urdf: Callable[[], tuple[Any, str | None]]
+    enabled: bool,
+    model_and_urdf: Callable[[], tuple[Any, str | None]],
+    host: str = "127.0.0.1",
 ) -> Iterator[Any]:
     """Yield a Meshcat viewer (or None if not ``enabled``), closed however the block ends.
 
-    ``model_and_urdf()`` is called only when enabled. The viewer's address is printed on
-    stderr; after a block that succeeds, an interactive user is asked to press Enter.
+    ``model_and_urdf()`` is called only when enabled. The viewer's web server listens on
+    ``host`` (loopback by default; ``MeshcatViewer(host=...)``). Its address is printed on
+    stderr, with a warning when it is reachable from other machines; after a block that
+    succeeds, an interactive user is asked to press Enter.
     """
     if not enabled:
         yield None
         return
-    viewer = _open_viewer(*model_and_urdf())
+    viewer = _open_viewer(*model_and_urdf(), host=host)
     try:
         yield viewer
         _wait_for_user(viewer)

@@ -1,7 +1,8 @@
 """Meshcat 3-D viewer for any regressor_ctrl model, with a ghost of the desired motion.
 
 ``MeshcatViewer(model)`` starts a Meshcat server (a subprocess serving the viewer on
-``viewer.url``, no browser needed), draws the robot from its URDF visuals (or as a stick
+``viewer.url``, no browser needed; bound to the loopback interface 127.0.0.1 unless
+``host`` says otherwise), draws the robot from its URDF visuals (or as a stick
 figure) and, optionally, a translucent second copy, the *ghost*, showing the desired
 configuration. Closed chains (:class:`regressor_ctrl.closed_chain.ClosedChainModel`) are
 drawn with every body of their spanning tree placed by ``tree_configuration(q)``, so a
@@ -23,6 +24,7 @@ import atexit
 import contextlib
 import io
 import os
+import socket
 import time
 import weakref
 from collections.abc import Callable, Sequence
@@ -32,9 +34,10 @@ import numpy as np
 
 from .._validation import as_vector
 from ..exceptions import InvalidInputError, ModelError
+from ._meshcat_server import DEFAULT_HOST, start_server
 from .geometry import build_visual_model, robot_reach
 
-__all__ = ["DEFAULT_GHOST_COLOR", "MeshcatViewer"]
+__all__ = ["DEFAULT_GHOST_COLOR", "DEFAULT_HOST", "MeshcatViewer", "check_host"]
 
 #: RGBA colour of the ghost (translucent blue).
 DEFAULT_GHOST_COLOR: tuple[float, float, float, float] = (0.25, 0.55, 1.0, 0.35)
@@ -116,7 +119,15 @@ class MeshcatViewer:
         RGBA colour of the ghost (alpha < 1 makes it translucent).
     zmq_url : str, optional
         Connect to a running ``meshcat-server`` instead of starting one (then
-        :meth:`close` leaves that server alone).
+        :meth:`close` leaves that server alone, and ``host`` is not used).
+    host : str
+        Interface the web server of the viewer listens on. The default, ``"127.0.0.1"``,
+        lets only this machine open the page. ``"0.0.0.0"`` (every IPv4 interface), a
+        given address of this machine or ``"::"`` make the scene reachable from the
+        network: **anyone who can reach the port can then watch the scene and send it
+        drawing commands** (no authentication, no encryption) -- use it only on a
+        trusted network, or prefer an SSH tunnel (``ssh -L 7000:127.0.0.1:7000``). The
+        command socket (ZeroMQ) always stays on 127.0.0.1.
     open_browser : bool
         Open the viewer's page in the default web browser.
     camera : "auto", "top", "oblique" or None
@@ -146,8 +157,10 @@ class MeshcatViewer:
         zmq_url: str | None = None,
         open_browser: bool = False,
         camera: str | None = "auto",
+        host: str = DEFAULT_HOST,
     ) -> None:
         meshcat, PinMeshcatVisualizer = _import_meshcat()
+        check_host(host)
 
         self._tree = _TreeView(model)
         if color is not None:
@@ -167,10 +180,22 @@ class MeshcatViewer:
             )
         self.visual_model = visual_model
         self._server_proc = None
-        with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL
-            self._vis = meshcat.Visualizer(zmq_url=zmq_url)
-        self._server_proc = self._vis.window.server_proc
-        self._finalizer = weakref.finalize(self, _stop_server, self._vis.window)
+        #: Interface the viewer's web server listens on (None: a server not started here).
+        self.host: str | None = None
+        if zmq_url is None:
+            # meshcat's own launcher binds the web server to every interface: start it
+            # bound to ``host`` instead (regressor_ctrl.viz._meshcat_server)
+            self._server_proc, zmq_url, _ = start_server(host)
+            self.host = host
+        try:
+            with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints the URL
+                self._vis = meshcat.Visualizer(zmq_url=zmq_url)
+        except BaseException:
+            _stop_server(None, self._server_proc)
+            raise
+        self._finalizer = weakref.finalize(
+            self, _stop_server, self._vis.window, self._server_proc
+        )
         atexit.register(self._finalizer)
         self.url: str = self._vis.url()
         try:
@@ -390,11 +415,38 @@ def _joint_axis_world(model: Any, data: Any, j: int) -> np.ndarray:
     return data.oMi[j].rotation @ axis
 
 
-def _stop_server(window: Any) -> None:
+def check_host(host: object) -> str:
+    """Return ``host`` if the viewer's web server can listen on it, else raise.
+
+    Raises
+    ------
+    InvalidInputError
+        ``host`` is not a non-empty string, or no socket can be bound to it (not an
+        address of this machine, unknown name).
+    """
+    if not isinstance(host, str) or not host.strip():
+        raise InvalidInputError(
+            f"host must be an address of this machine such as '127.0.0.1' (the default, "
+            f"loopback only) or '0.0.0.0' (every interface), got {host!r}"
+        )
+    try:
+        infos = socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM)
+        family, kind, proto, _, address = infos[0]
+        with socket.socket(family, kind, proto) as probe:
+            probe.bind(address)
+    except OSError as exc:
+        raise InvalidInputError(
+            f"the viewer cannot listen on host {host!r} ({exc}): give an address of this "
+            "machine, e.g. '127.0.0.1' (the default) or '0.0.0.0' for every interface"
+        ) from None
+    return host
+
+
+def _stop_server(window: Any, proc: Any) -> None:
     """Close the ZMQ socket and kill the server process a viewer started."""
-    with contextlib.suppress(Exception):
-        window.zmq_socket.close(linger=0)
-    proc = getattr(window, "server_proc", None)
+    if window is not None:
+        with contextlib.suppress(Exception):
+            window.zmq_socket.close(linger=0)
     if proc is not None and proc.poll() is None:
         with contextlib.suppress(Exception):
             proc.kill()
