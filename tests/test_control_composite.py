@@ -338,7 +338,7 @@ def test_history_stack_converges_on_point_to_point_moves():
 
 
 def test_history_must_be_a_count():
-    with pytest.raises(InvalidInputError, match="history must be an integer"):
+    with pytest.raises(InvalidInputError, match="history must be a non-negative integer"):
         CompositeAdaptiveController(PaperArmModel(), **PAPER, history=-1)
     with pytest.raises(InvalidInputError, match="history_interval"):
         CompositeAdaptiveController(PaperArmModel(), **PAPER, history=3, history_interval=0)

@@ -115,9 +115,9 @@ def test_bad_inputs():
     base = QuinticTrajectory([0.0], [1.0], 1.0)
     with pytest.raises(InvalidInputError, match="torque_limit must be positive"):
         TimeScaledTrajectory(base, 0.0)
-    with pytest.raises(InvalidInputError, match="threshold must be in"):
+    with pytest.raises(InvalidInputError, match="threshold must be a number in"):
         TimeScaledTrajectory(base, 1.0, threshold=1.0)
-    with pytest.raises(InvalidInputError, match="min_rate must be in"):
+    with pytest.raises(InvalidInputError, match="min_rate must be a number in"):
         TimeScaledTrajectory(base, 1.0, min_rate=0.0)
     traj = TimeScaledTrajectory(base, [1.0, 2.0])
     with pytest.raises(ShapeError, match="tau"):

@@ -5,10 +5,21 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from regressor_ctrl._validation import as_gain_matrix, as_vector
+from regressor_ctrl._validation import (
+    as_box,
+    as_broadcast,
+    as_fraction,
+    as_gain_matrix,
+    as_int,
+    as_mask,
+    as_scalar,
+    as_vector,
+    check_time,
+)
 from regressor_ctrl.exceptions import (
     DtypeError,
     GainError,
+    InvalidInputError,
     NonFiniteError,
     RegressorCtrlError,
     ShapeError,
@@ -125,3 +136,139 @@ def test_a_gain_error_names_the_joints_and_stays_one_line(massless_arm):
         as_gain_matrix("Kd", np.triu(K), 3)
     with pytest.raises(GainError, match=r"must be finite .* at index 1$"):
         as_gain_matrix("Kd", [1.0, np.inf, 1.0], 3)
+
+
+def test_a_float64_vector_of_the_right_shape_comes_back_as_it_is():
+    x = np.array([1.0, 2.0])
+    assert as_vector("q", x, 2) is x
+    # the probe is the sum: 1e308 + 1e308 overflows, every entry is still finite
+    big = np.full(2, 1e308)
+    assert as_vector("q", big, 2) is big
+    with pytest.raises(NonFiniteError, match=r"q contains NaN or inf at index \[0\]"):
+        as_vector("q", np.array([np.inf, 1.0]), 2)
+    assert as_vector("q", np.array([np.nan, 1.0]), 2, finite=False).shape == (2,)
+
+
+def test_vector_sign_rules_list_the_values():
+    np.testing.assert_array_equal(as_vector("kp", [1, 2], 2, positive=True), [1.0, 2.0])
+    with pytest.raises(
+        InvalidInputError, match=r"kp must be positive finite numbers, got \[1.0, 0.0\]"
+    ):
+        as_vector("kp", np.array([1.0, 0.0]), 2, positive=True)
+    assert as_vector("d", [0.0, 1.0], 2, non_negative=True)[0] == 0.0
+    with pytest.raises(InvalidInputError, match="d must be non-negative finite numbers"):
+        as_vector("d", [-1.0, 1.0], 2, non_negative=True)
+    with pytest.raises(NonFiniteError):
+        as_vector("kp", [np.nan, 1.0], 2, positive=True)
+    with pytest.raises(ShapeError):
+        as_vector("kp", 1.0, 2, positive=True)  # a vector means one value each
+
+
+def test_scalar_messages_name_the_unit():
+    assert as_scalar("dt", 0.5, positive=True, unit="s") == 0.5
+    assert as_scalar("dt", np.float32(0.5), positive=True) == 0.5
+    with pytest.raises(
+        InvalidInputError, match=r"^dt must be a positive finite number \(s\), got 0\.0$"
+    ):
+        as_scalar("dt", 0.0, positive=True, unit="s")
+    for bad in (float("nan"), float("inf"), True, "1", 1j, [1.0]):
+        with pytest.raises(InvalidInputError, match="dt must be a finite number"):
+            as_scalar("dt", bad)
+
+
+def test_integers_are_counts_not_floats_or_booleans():
+    assert as_int("n", 3) == 3 and as_int("n", np.int64(0)) == 0
+    assert type(as_int("n", np.int32(2), minimum=1)) is int
+    for bad, minimum, rule in [
+        (0, 1, "a positive integer"),
+        (-1, 0, "a non-negative integer"),
+        (1, 2, "an integer >= 2"),
+        (2.0, 0, "a non-negative integer"),
+        (True, 0, "a non-negative integer"),
+        ("3", 1, "a positive integer"),
+    ]:
+        with pytest.raises(InvalidInputError, match=f"^n must be {rule}, got {bad!r}$"):
+            as_int("n", bad, minimum=minimum)
+
+
+def test_fractions_are_open_or_half_open_intervals():
+    assert as_fraction("r", 0.5) == 0.5 and as_fraction("r", 1.0, include_one=True) == 1.0
+    for bad in (0.0, 1.0, -0.1, 1.5, np.nan, True, "0.5"):
+        with pytest.raises(InvalidInputError, match=r"^r must be a number in \(0, 1\), got"):
+            as_fraction("r", bad)
+    with pytest.raises(InvalidInputError, match=r"r must be a number in \(0, 1\], got 1.5"):
+        as_fraction("r", 1.5, include_one=True)
+
+
+def test_times_are_finite_seconds():
+    assert check_time(np.float64(0.25)) == 0.25 and type(check_time(1)) is float
+    with pytest.raises(
+        NonFiniteError, match=r"^time t must be a finite number of seconds, got nan$"
+    ):
+        check_time(float("nan"))
+    with pytest.raises(InvalidInputError, match="time t0 must be a real number of seconds"):
+        check_time("soon", "t0")
+
+
+def test_broadcast_to_a_vector_or_a_matrix_shape():
+    np.testing.assert_array_equal(as_broadcast("k", 2.0, 3), [2.0, 2.0, 2.0])
+    np.testing.assert_array_equal(as_broadcast("k", [2.0], 3), [2.0, 2.0, 2.0])
+    np.testing.assert_array_equal(as_broadcast("k", 2, None), [2.0])
+    row = as_broadcast("f", [1.0, 2.0], (3, 2), positive=True)
+    np.testing.assert_array_equal(row, [[1.0, 2.0]] * 3)
+    row[0, 0] = 5.0  # a copy, not a broadcast view
+    with pytest.raises(
+        ShapeError, match=r"f must have shape \(3, 2\), got \(3,\); or a shape"
+    ):
+        as_broadcast("f", [1.0, 2.0, 3.0], (3, 2), hint="or a shape that broadcasts to it")
+    with pytest.raises(ShapeError, match="give a scalar or one value each"):
+        as_broadcast("k", [1.0, 2.0], 3)
+    with pytest.raises(DtypeError):
+        as_broadcast("k", True, 3)
+
+
+def test_broadcast_with_inf_allowed_still_refuses_nan():
+    lim = as_broadcast("lim", [np.inf, 1.0], 2, positive=True, finite=False)
+    assert np.isinf(lim[0])
+    with pytest.raises(
+        InvalidInputError,
+        match=r"^lim must be positive numbers \(inf for no limit\), got \[nan, 1.0\]$",
+    ):
+        as_broadcast(
+            "lim", [np.nan, 1.0], 2, positive=True, finite=False, note="inf for no limit"
+        )
+    with pytest.raises(
+        InvalidInputError, match=r"^k must be finite numbers \(Hz\), got \[inf\]$"
+    ):
+        as_broadcast("k", np.inf, 1, note="Hz")
+    with pytest.raises(InvalidInputError, match=r"got array of shape \(20,\)"):  # long: shape
+        as_broadcast("t", np.r_[np.zeros(19), np.nan], None)
+
+
+def test_boxes_are_pairs_with_lower_below_upper():
+    lo, hi = as_box("b", (0.0, [1.0, np.inf]), 2)
+    np.testing.assert_array_equal(lo, [0.0, 0.0])
+    np.testing.assert_array_equal(hi, [1.0, np.inf])
+    with pytest.raises(InvalidInputError, match="b must be a pair"):
+        as_box("b", 1.0, 2)
+    with pytest.raises(
+        InvalidInputError, match=r"b\[0\] must be numbers \(-inf/inf for no bound\)"
+    ):
+        as_box("b", (np.nan, 1.0), 2)
+    with pytest.raises(
+        InvalidInputError, match=r"lower > upper at index \[1\] \(\[3.\] > \[2.\]\)"
+    ):
+        as_box("b", ([0.0, 3.0], [1.0, 2.0]), 2)
+    with pytest.raises(ShapeError, match=r"b\[1\] must have shape \(2,\), got \(3,\)"):
+        as_box("b", ([0.0, 0.0], [1.0, 1.0, 1.0]), None)
+
+
+def test_masks_are_booleans_or_zeros_and_ones():
+    np.testing.assert_array_equal(as_mask("m", True, 3), [True, True, True])
+    np.testing.assert_array_equal(as_mask("m", [0, 1], 2), [False, True])
+    np.testing.assert_array_equal(as_mask("m", np.array([1.0, 0.0]), 2), [True, False])
+    for bad in ([0.5, 1.0], ["no", "yes"], None):
+        with pytest.raises(InvalidInputError, match="m must be booleans"):
+            as_mask("m", bad, 2)
+    with pytest.raises(ShapeError, match=r"m must have shape \(2,\), got \(3,\)"):
+        as_mask("m", [True, False, True], 2)

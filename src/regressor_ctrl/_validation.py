@@ -2,28 +2,45 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from .exceptions import DtypeError, GainError, InvalidInputError, NonFiniteError, ShapeError
+from .exceptions import (
+    MAX_LISTED,
+    DtypeError,
+    GainError,
+    InvalidInputError,
+    NonFiniteError,
+    ShapeError,
+    format_names,
+    format_value,
+)
 
 __all__ = [
     "LIMIT_SENTINEL",
+    "as_box",
     "as_broadcast",
+    "as_fraction",
     "as_gain_matrix",
+    "as_int",
+    "as_mask",
     "as_positive_gain",
     "as_real_array",
     "as_scalar",
     "as_vector",
     "bounded_limits",
     "check_finite",
+    "check_time",
 ]
 
 #: Joint limits at or beyond this magnitude mean "no limit" (Pinocchio stores a missing
 #: limit as +-inf or as the largest float).
 LIMIT_SENTINEL = 1e10
+
+_NDARRAY, _F64 = np.ndarray, np.dtype(np.float64)
 
 
 def bounded_limits(lower: Any, upper: Any) -> np.ndarray:
@@ -65,8 +82,18 @@ def as_real_array(name: str, x: Any, expected: tuple[Any, ...]) -> np.ndarray:
     return arr.astype(np.float64, copy=False)
 
 
-def as_vector(name: str, x: Any, size: int, *, finite: bool = True) -> np.ndarray:
-    """Return ``x`` as a float64 vector of shape ``(size,)``.
+def as_vector(
+    name: str,
+    x: Any,
+    size: int,
+    *,
+    finite: bool = True,
+    positive: bool = False,
+    non_negative: bool = False,
+) -> np.ndarray:
+    """Return ``x`` as a float64 vector of shape ``(size,)`` (a scalar only if ``size == 1``).
+
+    Sign rules as for :func:`as_scalar` (checked after the shape and finiteness).
 
     Raises
     ------
@@ -76,7 +103,21 @@ def as_vector(name: str, x: Any, size: int, *, finite: bool = True) -> np.ndarra
         If ``x`` has another shape.
     NonFiniteError
         If ``finite`` and ``x`` holds NaN or inf.
+    InvalidInputError
+        An entry of the wrong sign (the message lists the values).
     """
+    if positive or non_negative:
+        arr = as_vector(name, x, size, finite=finite)
+        return _check_sign(
+            name, arr, positive=positive, non_negative=non_negative, finite=finite
+        )
+    if type(x) is _NDARRAY and x.dtype is _F64 and x.shape == (size,):
+        # hot path (every control step): a float64 vector of the right shape comes back
+        # as it is; the finiteness probe is the sum (NaN/inf propagate, and a finite
+        # overflow falls through to the exact check)
+        if not finite or math.isfinite(sum(x.tolist())):
+            return x
+        return check_finite(name, x)
     arr = as_real_array(name, x, (size,))
     if arr.ndim == 0 and size == 1:
         arr = arr.reshape(1)
@@ -158,18 +199,23 @@ def _sign_rule(positive: bool, non_negative: bool) -> str:
 
 
 def as_scalar(
-    name: str, x: Any, *, positive: bool = False, non_negative: bool = False
+    name: str, x: Any, *, positive: bool = False, non_negative: bool = False, unit: str = ""
 ) -> float:
     """Return ``x`` as a finite float (``> 0`` if ``positive``, ``>= 0`` if ``non_negative``).
+
+    ``unit`` (e.g. ``"s"``, ``"rad/s"``) is named in the message.
 
     Raises
     ------
     InvalidInputError
-        ``"<name> must be a [positive |non-negative ]finite number, got <x>"``: not a
-        real number (bool, complex, string, array), NaN/inf, or of the wrong sign.
+        ``"<name> must be a [positive |non-negative ]finite number[ (<unit>)], got <x>"``:
+        not a real number (bool, complex, string, array), NaN/inf, or of the wrong sign.
     """
-    rule = _sign_rule(positive, non_negative)
-    message = f"{name} must be a {rule}finite number, got {x!r}"
+    if type(x) is float and math.isfinite(x):  # the common case, without numpy
+        if (positive and not x > 0) or (non_negative and not x >= 0):
+            raise InvalidInputError(_scalar_message(name, x, positive, non_negative, unit))
+        return x
+    message = _scalar_message(name, x, positive, non_negative, unit)
     if isinstance(x, (bool, np.bool_)) or np.ndim(x) != 0:
         raise InvalidInputError(message)
     try:
@@ -184,45 +230,215 @@ def as_scalar(
     return val
 
 
+def _scalar_message(name: str, x: Any, positive: bool, non_negative: bool, unit: str) -> str:
+    rule = _sign_rule(positive, non_negative)
+    return f"{name} must be a {rule}finite number{f' ({unit})' if unit else ''}, got {x!r}"
+
+
+def as_fraction(name: str, x: Any, *, include_one: bool = False) -> float:
+    """Return ``x`` as a float in ``(0, 1)`` (``(0, 1]`` with ``include_one``).
+
+    Raises
+    ------
+    InvalidInputError
+        ``"<name> must be a number in (0, 1), got <x>"``: not a real number (bool,
+        string, array), NaN/inf, or outside the interval.
+    """
+    message = f"{name} must be a number in {'(0, 1]' if include_one else '(0, 1)'}, got {x!r}"
+    try:
+        val = as_scalar(name, x, positive=True)
+    except InvalidInputError:
+        raise InvalidInputError(message) from None
+    if val > 1.0 or (val == 1.0 and not include_one):
+        raise InvalidInputError(message)
+    return val
+
+
+def as_int(name: str, x: Any, *, minimum: int = 0) -> int:
+    """Return ``x`` as an int ``>= minimum`` (a count, an index, a number of steps).
+
+    Python and NumPy integers are accepted; booleans, floats (even ``2.0``) and strings
+    are not.
+
+    Raises
+    ------
+    InvalidInputError
+        ``"<name> must be a positive integer, got <x>"`` (``minimum=1``), ``"... a
+        non-negative integer ..."`` (``minimum=0``), else ``"... an integer >= <minimum>
+        ..."``.
+    """
+    is_int = isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
+    if is_int and x >= minimum:
+        return int(x)
+    rule = {0: "a non-negative integer", 1: "a positive integer"}.get(
+        minimum, f"an integer >= {minimum}"
+    )
+    raise InvalidInputError(f"{name} must be {rule}, got {x!r}")
+
+
+def check_time(t: Any, name: str = "t") -> float:
+    """Return a time ``t`` (s) as a finite float (cheap: called at every step).
+
+    Raises
+    ------
+    InvalidInputError
+        ``t`` is not a real number.
+    NonFiniteError
+        ``t`` is NaN or inf.
+    """
+    try:
+        tf = float(t)
+    except (TypeError, ValueError):
+        raise InvalidInputError(
+            f"time {name} must be a real number of seconds, got {t!r}"
+        ) from None
+    if not math.isfinite(tf):
+        raise NonFiniteError(
+            name, [0], message=f"time {name} must be a finite number of seconds, got {t!r}"
+        )
+    return tf
+
+
 def as_broadcast(
     name: str,
     x: Any,
-    size: int | None,
+    size: int | tuple[int, ...] | None,
     *,
     positive: bool = False,
     non_negative: bool = False,
+    finite: bool = True,
+    note: str = "",
+    hint: str = "give a scalar or one value each",
 ) -> np.ndarray:
-    """Return a scalar or a vector as a finite float64 vector of shape ``(size,)``.
+    """Return a scalar or an array broadcast to shape ``(size,)`` (or ``size``), float64.
 
     A scalar (or a single-entry vector) is repeated ``size`` times (one value per joint,
-    per coordinate, ...); with
-    ``size=None`` any 1-D length is accepted (a scalar gives shape ``(1,)``). Sign rules as
-    for :func:`as_scalar`.
+    per coordinate, per parameter ...); with ``size=None`` any 1-D length is accepted (a
+    scalar gives shape ``(1,)``); with a shape tuple, anything that broadcasts to it by
+    NumPy's rules (e.g. a ``(K,)`` row for a ``(dim, K)`` matrix). Sign rules as for
+    :func:`as_scalar`; ``finite=False`` accepts ``-inf``/``inf`` (not NaN), e.g. for
+    "no limit". ``note`` is named in the value message (a unit, or what inf means),
+    ``hint`` in the shape message.
 
     Raises
     ------
     DtypeError, ShapeError
         Not real-valued, or neither a scalar nor a vector of ``size`` entries.
     InvalidInputError
-        NaN/inf or an entry of the wrong sign (the message lists the values).
+        NaN (or inf with ``finite``) or an entry of the wrong sign (the message lists the
+        values).
     """
-    expected: tuple[Any, ...] = ("n",) if size is None else (size,)
+    expected: tuple[Any, ...] = (
+        ("n",) if size is None else (size,) if isinstance(size, int) else tuple(size)
+    )
     arr = as_real_array(name, x, expected)
-    if arr.ndim == 0 or (size is not None and arr.shape == (1,)):
-        arr = np.full(1 if size is None else size, float(arr.reshape(-1)[0]))
-    elif arr.ndim != 1 or (size is not None and arr.shape != (size,)):
-        raise ShapeError(name, expected, arr.shape, hint="give a scalar or one value each")
-    else:
+    if size is None:
+        if arr.ndim == 0:
+            arr = arr.reshape(1)
+        if arr.ndim != 1:
+            raise ShapeError(name, expected, arr.shape, hint=hint)
         arr = arr.copy()
-    bad = ~np.isfinite(arr)
+    else:
+        try:
+            arr = np.broadcast_to(arr, expected).copy()
+        except ValueError:
+            raise ShapeError(name, expected, arr.shape, hint=hint) from None
+    bad = ~np.isfinite(arr) if finite else np.isnan(arr)
+    if np.any(bad) or positive or non_negative:
+        return _check_sign(
+            name, arr, positive=positive, non_negative=non_negative, finite=finite, note=note
+        )
+    return arr
+
+
+def _check_sign(
+    name: str,
+    arr: np.ndarray,
+    *,
+    positive: bool,
+    non_negative: bool,
+    finite: bool,
+    note: str = "",
+) -> np.ndarray:
+    """Return ``arr`` if it has no NaN (nor inf if ``finite``) and the sign asked, else raise.
+
+    ``positive``: every entry ``> 0``; else ``non_negative``: ``>= 0``.
+    """
+    bad = ~np.isfinite(arr) if finite else np.isnan(arr)
     if positive:
         bad |= ~(arr > 0)
     elif non_negative:
         bad |= ~(arr >= 0)
     if np.any(bad):
         rule = _sign_rule(positive, non_negative)
-        raise InvalidInputError(f"{name} must be {rule}finite numbers, got {arr.tolist()}")
+        numbers = f"{rule}{'finite ' if finite else ''}numbers{f' ({note})' if note else ''}"
+        got = arr.tolist() if arr.size <= MAX_LISTED else format_value(arr)
+        raise InvalidInputError(f"{name} must be {numbers}, got {got}")
     return arr
+
+
+def as_box(name: str, bounds: Any, size: int | None) -> tuple[np.ndarray, np.ndarray]:
+    """Return a box ``(lower, upper)`` as two float64 vectors of shape ``(size,)``.
+
+    Each side is a scalar or one value per entry (:func:`as_broadcast`; ``-inf``/``inf``
+    for an unbounded entry, NaN refused); with ``size=None`` both sides must have the
+    same length. ``lower <= upper`` entry by entry.
+
+    Raises
+    ------
+    InvalidInputError
+        Not a pair, NaN, sides of different lengths, or ``lower > upper`` (the message
+        names the entries).
+    DtypeError, ShapeError
+        A side not real-valued, or of the wrong shape.
+    """
+    try:
+        lower, upper = bounds
+    except (TypeError, ValueError):
+        raise InvalidInputError(f"{name} must be a pair (lower, upper)") from None
+    note = "-inf/inf for no bound"
+    lo = as_broadcast(f"{name}[0]", lower, size, finite=False, note=note)
+    hi = as_broadcast(f"{name}[1]", upper, size, finite=False, note=note)
+    if lo.shape != hi.shape:
+        raise ShapeError(f"{name}[1]", lo.shape, hi.shape, hint="one upper per lower bound")
+    crossed = np.flatnonzero(lo > hi)
+    if crossed.size:
+        raise InvalidInputError(
+            f"{name}: lower must be <= upper, got lower > upper at index "
+            f"[{format_names(crossed.tolist())}] ({format_value(lo[crossed])} > "
+            f"{format_value(hi[crossed])})"
+        )
+    return lo, hi
+
+
+def as_mask(name: str, x: Any, size: int) -> np.ndarray:
+    """Return a boolean scalar or vector as a bool vector of shape ``(size,)``.
+
+    A scalar is repeated ``size`` times. Booleans, and integers or floats equal to 0 or
+    1, are accepted; other values are refused rather than read as true.
+
+    Raises
+    ------
+    ShapeError
+        Neither a scalar nor a vector of ``size`` entries.
+    InvalidInputError
+        An entry that is not a boolean (nor 0 or 1).
+    """
+    try:
+        arr = np.asarray(x)
+    except (TypeError, ValueError) as exc:
+        raise ShapeError(name, (size,), (), hint=f"not an array ({exc})") from None
+    if arr.dtype.kind != "b":
+        if arr.dtype.kind not in "fiu" or not np.all((arr == 0) | (arr == 1)):
+            raise InvalidInputError(
+                f"{name} must be booleans (True/False, or 0/1), got {format_value(x)}"
+            )
+        arr = arr != 0
+    try:
+        return np.broadcast_to(arr, (size,)).copy()
+    except ValueError:
+        hint = "give a scalar or one value each"
+        raise ShapeError(name, (size,), arr.shape, hint=hint) from None
 
 
 def as_positive_gain(name: str, x: Any) -> float:

@@ -146,10 +146,11 @@ class NonFiniteError(InvalidInputError):
         :data:`MAX_LISTED`).
     """
 
-    def __init__(self, name: str, indices: Sequence[int]):
+    def __init__(self, name: str, indices: Sequence[int], *, message: str = ""):
         self.name, self.indices = name, list(indices)
         super().__init__(
-            f"{name} contains NaN or inf at index [{format_names(self.indices)}]; "
+            message
+            or f"{name} contains NaN or inf at index [{format_names(self.indices)}]; "
             "check the sensor or the upstream computation"
         )
 

@@ -6,11 +6,10 @@ Also the computed-torque gains derived from the settings (:func:`computed_torque
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
-from .._validation import as_scalar, as_vector
+from .._validation import as_int, as_scalar, as_vector
 from ..exceptions import InvalidInputError
 from ..simulation import Imperfections
 
@@ -44,16 +43,6 @@ _PLANTS: dict[str, str] = {
 }
 
 _LOAD_LINK = "end_effector"
-
-
-def _joint_pair(name: str, value: Any, *, positive: bool = False) -> np.ndarray:
-    """Two finite numbers (joint 1, joint 2), shape ``(2,)``; ``> 0`` with ``positive``."""
-    out = as_vector(name, value, 2)
-    if positive and not np.all(out > 0):
-        raise InvalidInputError(
-            f"{name} must be positive (one value per joint), got {tuple(value)!r}"
-        )
-    return out
 
 
 @dataclass(frozen=True)
@@ -145,9 +134,9 @@ class CaseStudyConfig:
                 f"({self.motion_time} s)"
             )
         for name in ("kp", "Lambda"):
-            _joint_pair(name, getattr(self, name), positive=True)
+            as_vector(name, getattr(self, name), 2, positive=True)  # one per joint
         for name in ("q_start_deg", "q_end_deg"):
-            q1, q2 = _joint_pair(name, getattr(self, name))
+            q1, q2 = as_vector(name, getattr(self, name), 2)
             (lo1, hi1), (lo, hi) = SHOULDER_RANGE_DEG, ELBOW_RANGE_DEG
             if not lo1 <= q1 <= hi1:
                 raise InvalidInputError(
@@ -166,8 +155,7 @@ class CaseStudyConfig:
                 f"frictionloss ({self.frictionloss:g} N.m) is MuJoCo's dry friction: it needs "
                 f"plant='mujoco', got plant={self.plant!r}"
             )
-        if not (isinstance(self.seed, (int, np.integer)) and self.seed >= 0):
-            raise InvalidInputError(f"seed must be a non-negative integer, got {self.seed!r}")
+        as_int("seed", self.seed)
 
     @property
     def plant_imperfections(self) -> Imperfections:

@@ -22,8 +22,7 @@ from typing import Any, NamedTuple, Protocol, runtime_checkable
 
 import numpy as np
 
-from .._validation import as_vector, check_finite
-from ..exceptions import InvalidInputError, NonFiniteError
+from .._validation import as_vector, check_finite, check_time
 
 __all__ = ["Controller", "ControllerBase", "StepInputs"]
 
@@ -50,17 +49,6 @@ class Controller(Protocol):
     ) -> np.ndarray:
         """One control step: torques ``tau``, shape ``(nv,)`` (N.m)."""
         ...
-
-
-def check_time(t: float) -> float:
-    """Return ``t`` as a float, raising :class:`NonFiniteError` for NaN/inf."""
-    try:
-        t = float(t)
-    except (TypeError, ValueError):
-        raise InvalidInputError(f"t must be a real number (s), got {t!r}") from None
-    if not math.isfinite(t):
-        raise NonFiniteError("t", [0])
-    return t
 
 
 class StepInputs(NamedTuple):

@@ -50,7 +50,7 @@ from typing import Any, cast
 
 import numpy as np
 
-from .._validation import as_gain_matrix, as_scalar, as_vector
+from .._validation import as_gain_matrix, as_int, as_scalar, as_vector
 from ..dynamics.momentum import dissipation_regressor, energy_regressors, momentum_pair
 from ..exceptions import GainError, InvalidInputError, ModelError
 from .adaptive import AdaptiveController
@@ -62,12 +62,6 @@ __all__ = ["SOURCES", "CompositeAdaptiveController", "PredictionErrorFilter"]
 SOURCES = ("momentum", "energy", "torque")
 _GAINS = ("constant", "bgf")
 _TORQUES = ("commanded", "applied")
-
-
-def _positive(name: str, x: Any, unit: str) -> float:
-    """``x`` as a positive finite float (``unit`` documents the caller's unit)."""
-    del unit
-    return as_scalar(name, x, positive=True)
 
 
 class PredictionErrorFilter:
@@ -116,7 +110,7 @@ class PredictionErrorFilter:
         self.param = parameterization
         self.model = parameterization.model
         self.source = source
-        self.bandwidth = _positive("bandwidth", bandwidth, "rad/s")
+        self.bandwidth = as_scalar("bandwidth", bandwidth, positive=True, unit="rad/s")
         self.n_rows = 1 if source == "energy" else int(self.model.nv)
         offset = getattr(parameterization, "offset", None)
         self._offset = None if offset is None or not np.any(offset) else np.asarray(offset)
@@ -314,9 +308,7 @@ class CompositeAdaptiveController(AppliedTorqueObserver, AdaptiveController):
         history_interval: float | None = None,
     ) -> None:
         super().__init__(parameterization, Lambda, Kd, Gamma, a_hat0=a_hat0, robust=robust)
-        if not (isinstance(history, (int, np.integer)) and history >= 0):
-            raise InvalidInputError(f"history must be an integer >= 0, got {history!r}")
-        self.history = int(history)
+        self.history = as_int("history", history)
         if gain not in _GAINS:
             raise InvalidInputError(f"gain must be one of {_GAINS}, got {gain!r}")
         if torque not in _TORQUES:
@@ -328,7 +320,7 @@ class CompositeAdaptiveController(AppliedTorqueObserver, AdaptiveController):
         self.history_interval = (
             2.0 / self.filter.bandwidth
             if history_interval is None
-            else _positive("history_interval", history_interval, "s")
+            else as_scalar("history_interval", history_interval, positive=True, unit="s")
         )
         self.source = source
         r = self.filter.n_rows
@@ -336,13 +328,13 @@ class CompositeAdaptiveController(AppliedTorqueObserver, AdaptiveController):
             Kinv = np.linalg.inv(cast(np.ndarray, self.Kd))
             R = Kinv if source != "energy" else np.mean(np.diag(Kinv))
         self.R = as_gain_matrix("R", R, r)
-        self.forgetting = _positive("forgetting", forgetting, "1/s")
+        self.forgetting = as_scalar("forgetting", forgetting, positive=True, unit="1/s")
         G = np.asarray(self.Gamma)
         self._P0inv = np.linalg.inv(G)
         self._P0inv = 0.5 * (self._P0inv + self._P0inv.T)
         norm0 = float(np.linalg.eigvalsh(G)[-1])
         self.gain_bound = (
-            norm0 if gain_bound is None else _positive("gain_bound", gain_bound, "")
+            norm0 if gain_bound is None else as_scalar("gain_bound", gain_bound, positive=True)
         )
         if self.gain_bound < norm0 * (1 - 1e-12):
             raise GainError(

@@ -34,36 +34,31 @@ a joint moving alone decelerates with time constant ``stop_time``.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from .._validation import as_vector
+from .._validation import (
+    as_box,
+    as_broadcast,
+    as_int,
+    as_scalar,
+    as_vector,
+    bounded_limits,
+)
 from ..exceptions import InvalidInputError, ShapeError
 
 __all__ = ["Fault", "SafetyLimits"]
 
-_UNBOUNDED = 1e10  # |position limit| at or above this: no limit (Pinocchio's default)
+_PER_JOINT = "give a scalar or one per joint"
 
 
 def _limits(name: str, value: Any, nv: int, *, positive: bool) -> np.ndarray | None:
     if value is None:
         return None
-    arr = np.asarray(value, dtype=np.float64)
-    try:
-        arr = np.broadcast_to(arr, (nv,)).copy()
-    except ValueError:
-        raise ShapeError(
-            f"SafetyLimits.{name}", (nv,), arr.shape, hint="give a scalar or one per joint"
-        ) from None
-    if np.any(np.isnan(arr)) or (positive and np.any(arr <= 0)):
-        raise InvalidInputError(
-            f"SafetyLimits.{name} must be {'positive' if positive else 'real'} numbers "
-            f"(inf for no limit), got {value!r}"
-        )
-    return arr
+    return as_broadcast(f"SafetyLimits.{name}", value, nv, positive=positive, finite=False,
+                        note="inf for no limit", hint=_PER_JOINT)  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -131,9 +126,7 @@ class SafetyLimits:
     _arrays: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self) -> None:
-        nv = self.nv
-        if not (isinstance(nv, (int, np.integer)) and nv >= 1):
-            raise InvalidInputError(f"SafetyLimits.nv must be a positive integer, got {nv!r}")
+        nv = as_int("SafetyLimits.nv", self.nv, minimum=1)
         arrays = self._arrays
         arrays["torque_limit"] = _limits("torque_limit", self.torque_limit, nv, positive=True)
         arrays["velocity_limit"] = _limits(
@@ -146,42 +139,20 @@ class SafetyLimits:
         lo, hi = arrays["position_lower"], arrays["position_upper"]
         if lo is not None and hi is not None and np.any(lo > hi):
             raise InvalidInputError("SafetyLimits: position_lower > position_upper")
-        damping = _limits("stop_damping", self.stop_damping, nv, positive=False)
-        if damping is None or np.any(damping < 0) or not np.all(np.isfinite(damping)):
-            raise InvalidInputError(
-                f"SafetyLimits.stop_damping must be finite and >= 0, got {self.stop_damping!r}"
-            )
-        arrays["stop_damping"] = damping
-        if self.max_age is not None and not (
-            math.isfinite(float(self.max_age)) and float(self.max_age) > 0
-        ):
-            raise InvalidInputError(
-                f"SafetyLimits.max_age must be > 0 s, got {self.max_age!r}"
-            )
-        if self.stale_steps is not None and not (
-            isinstance(self.stale_steps, (int, np.integer)) and self.stale_steps >= 1
-        ):
-            raise InvalidInputError(
-                "SafetyLimits.stale_steps must be a positive integer, got "
-                f"{self.stale_steps!r}"
-            )
-        bounds = None
-        if self.estimate_bounds is not None:
-            try:
-                blo, bhi = self.estimate_bounds
-            except (TypeError, ValueError):
-                raise InvalidInputError(
-                    "SafetyLimits.estimate_bounds must be a pair (lower, upper)"
-                ) from None
-            blo = np.asarray(blo, dtype=np.float64).ravel()
-            bhi = np.asarray(bhi, dtype=np.float64).ravel()
-            if blo.shape != bhi.shape or np.any(np.isnan(blo)) or np.any(blo > bhi):
-                raise InvalidInputError(
-                    "SafetyLimits.estimate_bounds: lower and upper must have the same "
-                    "length with lower <= upper (use -inf/inf for unbounded entries)"
-                )
-            bounds = (blo, bhi)
-        arrays["estimate_bounds"] = bounds
+        if self.stop_damping is None:
+            raise InvalidInputError("SafetyLimits.stop_damping must be given (0 for none)")
+        arrays["stop_damping"] = as_broadcast("SafetyLimits.stop_damping", self.stop_damping,
+                                              nv, non_negative=True, note="N.m.s/rad",
+                                              hint=_PER_JOINT)  # fmt: skip
+        if self.max_age is not None:
+            as_scalar("SafetyLimits.max_age", self.max_age, positive=True, unit="s")
+        if self.stale_steps is not None:
+            as_int("SafetyLimits.stale_steps", self.stale_steps, minimum=1)
+        arrays["estimate_bounds"] = (
+            None
+            if self.estimate_bounds is None
+            else as_box("SafetyLimits.estimate_bounds", self.estimate_bounds, None)
+        )
         if self.stop_model is not None and not hasattr(self.stop_model, "gravity"):
             raise InvalidInputError("SafetyLimits.stop_model must have gravity(q)")
 
@@ -205,7 +176,9 @@ class SafetyLimits:
         model : RobotModel or ClosedChainModel
             Its Pinocchio model's ``effortLimit``, ``velocityLimit`` and position limits
             (for a closed chain: those of the independent joints of the tree); a zero
-            effort or velocity limit, or a position bound beyond 1e10, is no limit.
+            effort or velocity limit is no limit, nor is a position range that
+            :func:`~regressor_ctrl._validation.bounded_limits` refuses (a bound beyond
+            1e10, or ``lower >= upper``).
         stop_time : float
             Braking time constant (s): ``stop_damping = diag(H(q_0)) / stop_time`` at the
             model's neutral configuration.
@@ -219,10 +192,10 @@ class SafetyLimits:
         InvalidInputError
             Non-positive ``stop_time`` or a negative margin.
         """
-        if not (math.isfinite(stop_time) and stop_time > 0):
-            raise InvalidInputError(f"stop_time must be > 0 s, got {stop_time!r}")
-        if not (math.isfinite(position_margin) and position_margin >= 0):
-            raise InvalidInputError(f"position_margin must be >= 0, got {position_margin!r}")
+        stop_time = as_scalar("stop_time", stop_time, positive=True, unit="s")
+        position_margin = as_scalar(
+            "position_margin", position_margin, non_negative=True, unit="rad"
+        )
         nv = int(model.nv)
         reduction = getattr(model, "reduction", None)
         pm = getattr(model, "pinocchio_model", None)
@@ -237,9 +210,9 @@ class SafetyLimits:
                 lo, hi = reduction.lower[idx], reduction.upper[idx]
             fields["torque_limit"] = np.where(effort > 0, effort, np.inf)
             fields["velocity_limit"] = np.where(vel > 0, vel, np.inf)
-            margin = position_margin
-            fields["position_lower"] = np.where(lo > -_UNBOUNDED, lo - margin, -np.inf)
-            fields["position_upper"] = np.where(hi < _UNBOUNDED, hi + margin, np.inf)
+            margin, bounded = position_margin, bounded_limits(lo, hi)
+            fields["position_lower"] = np.where(bounded, lo - margin, -np.inf)
+            fields["position_upper"] = np.where(bounded, hi + margin, np.inf)
         q0 = model.neutral_configuration() if hasattr(model, "neutral_configuration") else None
         if q0 is not None and hasattr(model, "mass_matrix"):
             fields["stop_damping"] = np.diag(model.mass_matrix(q0)) / stop_time

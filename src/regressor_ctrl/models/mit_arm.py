@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import as_vector
-from ..exceptions import InvalidInputError, ModelError, NonFiniteError, UnknownNameError
+from ..exceptions import InvalidInputError, ModelError, UnknownNameError
 
 __all__ = [
     "DRAWING_PARAMETERS",
@@ -69,19 +69,6 @@ ELBOW_RANGE_DEG: tuple[float, float] = (39.0, 139.0)
 SHOULDER_RANGE_DEG: tuple[float, float] = (-90.0, 180.0)
 
 _PARAMETER_NAMES = ["a1", "a2", "a3", "a4"]
-
-
-def _pair(name: str, x: Any) -> tuple[float, float]:
-    """Validate a shape-(2,) input and return its two entries as floats (hot path)."""
-    if type(x) is np.ndarray and x.shape == (2,) and x.dtype.kind == "f":
-        a, b = float(x[0]), float(x[1])
-        if not (math.isfinite(a) and math.isfinite(b)):
-            raise NonFiniteError(
-                name, [i for i, y in enumerate((a, b)) if not math.isfinite(y)]
-            )
-        return a, b
-    arr = as_vector(name, x, 2)
-    return float(arr[0]), float(arr[1])
 
 
 _FRAMES = ("end_effector", "elbow")
@@ -305,7 +292,7 @@ class PaperArmModel:
 
     @staticmethod
     def _cs(q: Any) -> tuple[float, float]:
-        q1, q2 = _pair("q", q)
+        q1, q2 = as_vector("q", q, 2).tolist()
         return math.cos(q2 - q1), math.sin(q2 - q1)
 
     def regressor(
@@ -316,9 +303,9 @@ class PaperArmModel:
         ``Y @ a == H(q) ar + C(q, v) vr`` (derived signs; see the module docstring).
         """
         c, s = self._cs(q)
-        v1, v2 = _pair("v", v)
-        vr1, vr2 = _pair("vr", vr)
-        ar1, ar2 = _pair("ar", ar)
+        v1, v2 = as_vector("v", v, 2).tolist()
+        vr1, vr2 = as_vector("vr", vr, 2).tolist()
+        ar1, ar2 = as_vector("ar", ar, 2).tolist()
         # Printed paper: Y14 = s ar2 - c v2 vr2 and Y23 = c ar1 - s v1 vr1 (wrong signs).
         return np.array(
             [
@@ -337,7 +324,7 @@ class PaperArmModel:
     def coriolis_matrix(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """Christoffel ``C(q, v) = [[0, h' v2], [-h' v1, 0]]``, shape ``(2, 2)``."""
         c, s = self._cs(q)
-        v1, v2 = _pair("v", v)
+        v1, v2 = as_vector("v", v, 2).tolist()
         _, _, a3, a4 = self._a
         hp = -a3 * s + a4 * c
         return np.array([[0.0, hp * v2], [-hp * v1, 0.0]])

@@ -62,6 +62,7 @@ from typing import Any
 
 import numpy as np
 
+from .._validation import as_fraction, as_int, as_real_array
 from ..exceptions import InvalidInputError, ModelError, ShapeError
 from .parameterization import Parameterization
 
@@ -208,17 +209,9 @@ def base_parameters(
     p, nv = int(model.n_params), int(model.nv)
     if n_samples is None:
         n_samples = max(40, math.ceil(4 * p / max(nv, 1)))
-    if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)):
-        raise InvalidInputError(f"n_samples must be a positive integer, got {n_samples!r}")
-    if n_samples < 1:
-        raise InvalidInputError(f"n_samples must be a positive integer, got {n_samples!r}")
-    for label, tol in (("rtol", rtol), ("column_rtol", column_rtol)):
-        if isinstance(tol, bool) or not (
-            isinstance(tol, (float, int)) and 0.0 < float(tol) < 1.0
-        ):
-            raise InvalidInputError(f"{label} must be a number in (0, 1), got {tol!r}")
-    rtol = float(rtol)
-    column_rtol = min(float(column_rtol), rtol)
+    n_samples = as_int("n_samples", n_samples, minimum=1)
+    rtol = as_fraction("rtol", rtol)
+    column_rtol = min(as_fraction("column_rtol", column_rtol), rtol)
 
     rng = np.random.default_rng(seed)
     W = np.vstack([model.regressor(*_random_state(model, rng)) for _ in range(n_samples)])
@@ -310,8 +303,8 @@ def coordinate_map_from_base(
         ``P_b S`` rank deficient: some combination of ``a`` has no effect on the torques
         (it cannot be the true value of anything).
     """
-    S = np.asarray(selection, dtype=np.float64)
     p = int(model.n_params)
+    S = as_real_array("selection", selection, (p, "m"))
     if S.ndim != 2 or S.shape[0] != p:
         raise ShapeError("selection", (p, "m"), S.shape, hint="S maps a to the model's pi")
     if base is None:

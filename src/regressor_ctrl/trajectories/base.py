@@ -18,7 +18,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from ..exceptions import InvalidInputError, ShapeError
+from .._validation import as_broadcast
+from ..exceptions import ShapeError
 
 __all__ = ["Trajectory", "TrajectoryBase", "sample"]
 
@@ -62,13 +63,7 @@ def sample(
     InvalidInputError
         If ``times`` holds NaN or inf.
     """
-    ts = np.asarray(times, dtype=np.float64)
-    if ts.ndim == 0:
-        ts = ts.reshape(1)
-    if ts.ndim != 1:
-        raise ShapeError("times", ("N",), ts.shape)
-    if not np.all(np.isfinite(ts)):
-        raise InvalidInputError("times must be finite numbers (s)")
+    ts = as_broadcast("times", times, None, note="s", hint="")
     dim = int(trajectory.dim)
     out = np.empty((3, ts.size, dim))
     for i, t in enumerate(ts):
@@ -93,11 +88,3 @@ class TrajectoryBase:
     def sample(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Evaluate at each of ``times`` (shape ``(N,)``); see :func:`sample`."""
         return sample(self, times)  # type: ignore[arg-type]
-
-
-def _time(t: float) -> float:
-    """Return ``t`` as a finite float or raise :class:`InvalidInputError`."""
-    tf = float(t)
-    if not np.isfinite(tf):
-        raise InvalidInputError(f"time t must be a finite number of seconds, got {t!r}")
-    return tf

@@ -23,8 +23,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_scalar, as_vector
-from .base import TrajectoryBase, _time
+from .._validation import as_scalar, as_vector, check_time
+from .base import TrajectoryBase
 
 __all__ = ["QuinticTrajectory", "quintic_coefficients"]
 
@@ -113,7 +113,7 @@ class QuinticTrajectory(TrajectoryBase):
         self.q_end = as_vector("q_end", q_end, dim).copy()
         T = as_scalar("duration", duration, positive=True)  # s
         self.duration = T
-        self.t0 = _time(t0)
+        self.t0 = check_time(t0)
         zeros = np.zeros(dim)
 
         def bc(name: str, x: ArrayLike | None) -> np.ndarray:
@@ -147,7 +147,7 @@ class QuinticTrajectory(TrajectoryBase):
         """Return ``(q_d, v_d, a_d)`` at time ``t`` (s), each of shape ``(dim,)``."""
         tau = float(t) - self.t0
         if tau != tau:  # NaN
-            _time(t)
+            check_time(t)
         if tau < 0.0:
             return self.q_start.copy(), self._zeros.copy(), self._zeros.copy()
         if tau > self.duration:

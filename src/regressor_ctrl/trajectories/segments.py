@@ -21,9 +21,9 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_broadcast
+from .._validation import as_broadcast, check_time
 from ..exceptions import InvalidInputError, ShapeError
-from .base import Trajectory, TrajectoryBase, _time
+from .base import Trajectory, TrajectoryBase
 from .quintic import QuinticTrajectory
 
 __all__ = ["MultiSegment"]
@@ -85,7 +85,7 @@ class MultiSegment(TrajectoryBase):
                 )
         self.segments = segs
         self.durations = durs
-        self.t0 = _time(t0)
+        self.t0 = check_time(t0)
         self.dim = dim
         #: switching times T_k (s), shape (n_segments + 1,): start of each slot, then the end
         self.switch_times = self.t0 + np.concatenate([[0.0], np.cumsum(durs)])
@@ -181,7 +181,7 @@ class MultiSegment(TrajectoryBase):
 
     def segment_index(self, t: float) -> int:
         """Index of the segment playing at time ``t`` (0 before ``t0``, last after the end)."""
-        k = int(np.searchsorted(self._starts, _time(t), side="right")) - 1
+        k = int(np.searchsorted(self._starts, check_time(t), side="right")) - 1
         return min(max(k, 0), len(self.segments) - 1)
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

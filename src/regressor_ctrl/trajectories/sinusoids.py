@@ -16,23 +16,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..exceptions import InvalidInputError, ShapeError
+from .._validation import as_broadcast, as_real_array, check_time
+from ..exceptions import ShapeError
 from .base import TrajectoryBase
 
 __all__ = ["SinusoidTrajectory"]
 
 
-def _matrix(name: str, x: np.ndarray | float, shape: tuple[int, int]) -> np.ndarray:
-    arr = np.asarray(x, dtype=np.float64)
-    try:
-        arr = np.broadcast_to(arr, shape).copy()
-    except ValueError:
-        raise ShapeError(
-            name, shape, arr.shape, hint="or a shape that broadcasts to it"
-        ) from None
-    if not np.all(np.isfinite(arr)):
-        raise InvalidInputError(f"{name} must be finite")
-    return arr
+_BROADCASTS = "or a shape that broadcasts to it"
 
 
 class SinusoidTrajectory(TrajectoryBase):
@@ -65,24 +56,18 @@ class SinusoidTrajectory(TrajectoryBase):
         phases: np.ndarray | float = 0.0,
         offset: np.ndarray | float = 0.0,
     ) -> None:
-        A = np.asarray(amplitudes, dtype=np.float64)
+        A = as_real_array("amplitudes", amplitudes, ("dim", "K"))
         if A.ndim == 1:
             A = A[:, None]
         if A.ndim != 2 or A.size == 0:
             raise ShapeError("amplitudes", ("dim", "K"), A.shape)
         shape = (A.shape[0], A.shape[1])
-        self.amplitudes = _matrix("amplitudes", A, shape)
-        self.frequencies = _matrix("frequencies", frequencies, shape)
-        if np.any(self.frequencies <= 0):
-            raise InvalidInputError(f"frequencies must be positive (Hz), got {frequencies!r}")
-        self.phases = _matrix("phases", phases, shape)
-        off = np.asarray(offset, dtype=np.float64)
-        try:
-            self.offset = np.broadcast_to(off, (shape[0],)).copy()
-        except ValueError:
-            raise ShapeError("offset", (shape[0],), off.shape) from None
-        if not np.all(np.isfinite(self.offset)):
-            raise InvalidInputError("offset must be finite")
+        self.amplitudes = as_broadcast("amplitudes", A, shape, hint=_BROADCASTS)
+        self.frequencies = as_broadcast(
+            "frequencies", frequencies, shape, positive=True, note="Hz", hint=_BROADCASTS
+        )
+        self.phases = as_broadcast("phases", phases, shape, hint=_BROADCASTS)
+        self.offset = as_broadcast("offset", offset, shape[0])
         self.dim = shape[0]
         self._w = 2.0 * np.pi * self.frequencies
         self._Aw = self.amplitudes * self._w
@@ -96,10 +81,7 @@ class SinusoidTrajectory(TrajectoryBase):
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return ``(q_d, v_d, a_d)`` at time ``t`` (s), each of shape ``(dim,)``."""
-        tf = float(t)
-        if not np.isfinite(tf):
-            raise InvalidInputError(f"time t must be a finite number of seconds, got {t!r}")
-        arg = self._w * tf + self.phases
+        arg = self._w * check_time(t) + self.phases
         s, c = np.sin(arg), np.cos(arg)
         return (
             self.offset + (self.amplitudes * s).sum(axis=1),

@@ -50,9 +50,9 @@ from bisect import bisect_right
 
 import numpy as np
 
-from .._validation import as_broadcast, as_scalar
+from .._validation import as_broadcast, as_fraction, as_scalar, check_time
 from ..exceptions import InvalidInputError, ShapeError
-from .base import Trajectory, TrajectoryBase, _time
+from .base import Trajectory, TrajectoryBase
 from .cartesian import is_cartesian
 
 __all__ = ["TimeScaledTrajectory"]
@@ -105,17 +105,11 @@ class TimeScaledTrajectory(TrajectoryBase):
         lim = as_broadcast("torque_limit", torque_limit, None, positive=True)  # N.m
         self.torque_limit = lim
         self._inv_limit = 1.0 / lim
-        if not 0.0 < threshold < 1.0:
-            raise InvalidInputError(f"threshold must be in (0, 1), got {threshold!r}")
-        if not 0.0 < min_rate <= 1.0:
-            raise InvalidInputError(f"min_rate must be in (0, 1], got {min_rate!r}")
-        for name, val in (("rate_slope", rate_slope), ("recovery_time", recovery_time)):
-            as_scalar(name, val, positive=True)
-        self.threshold = float(threshold)
-        self.min_rate = float(min_rate)
-        self.rate_slope = float(rate_slope)
-        self.recovery_time = float(recovery_time)
-        self.t0 = _time(t0)
+        self.threshold = as_fraction("threshold", threshold)
+        self.min_rate = as_fraction("min_rate", min_rate, include_one=True)
+        self.rate_slope = as_scalar("rate_slope", rate_slope, positive=True, unit="1/s")
+        self.recovery_time = as_scalar("recovery_time", recovery_time, positive=True, unit="s")
+        self.t0 = check_time(t0)
         self.reset()
 
     def __repr__(self) -> str:
@@ -180,7 +174,7 @@ class TimeScaledTrajectory(TrajectoryBase):
         InvalidInputError
             If ``t`` is earlier than the previous observation.
         """
-        t = _time(t)
+        t = check_time(t)
         if t < self._t_observed:
             raise InvalidInputError(
                 f"observe(t={t}) is earlier than the last observation t={self._t_observed}; "
@@ -217,15 +211,15 @@ class TimeScaledTrajectory(TrajectoryBase):
     # --- evaluation -----------------------------------------------------------------
     def path_time(self, t: float) -> float:
         """``sigma(t)``: the base trajectory's time played at time ``t`` (s)."""
-        return self._state(_time(t))[0]
+        return self._state(check_time(t))[0]
 
     def rate(self, t: float) -> float:
         """``r(t) = dsigma/dt`` in ``[min_rate, 1]``."""
-        return self._state(_time(t))[1]
+        return self._state(check_time(t))[1]
 
     def rate_derivative(self, t: float) -> float:
         """``dr/dt`` at time ``t`` (1/s): the slope set by the last observation, or 0."""
-        return self._state(_time(t))[2]
+        return self._state(check_time(t))[2]
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return the desired ``(q_d, v_d, a_d)`` at time ``t`` by the chain rule.
@@ -246,6 +240,6 @@ class TimeScaledTrajectory(TrajectoryBase):
             acceleration (rad/s^2; m/s^2); for a Cartesian base trajectory, the frame's
             position (m), velocity (m/s) and acceleration (m/s^2).
         """
-        sigma, r, rd = self._state(_time(t))
+        sigma, r, rd = self._state(check_time(t))
         p, dp, ddp = self.base(sigma)
         return np.asarray(p, dtype=np.float64), dp * r, ddp * (r * r) + dp * rd

@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import as_vector
+from .._validation import as_scalar, as_vector
 from ..exceptions import InvalidInputError, ModelError
 from ._meshcat_server import DEFAULT_HOST, start_server
 from .geometry import build_visual_model, robot_reach
@@ -357,8 +357,8 @@ class MeshcatViewer:
         int
             Number of frames displayed.
         """
-        if not (speed > 0 and fps > 0):
-            raise InvalidInputError(f"speed and fps must be positive, got {speed}, {fps}")
+        speed = as_scalar("speed", speed, positive=True)
+        fps = as_scalar("fps", fps, positive=True, unit="frames/s")
         t = np.asarray(log.t, dtype=np.float64)
         q = np.asarray(log.q, dtype=np.float64)
         # a Cartesian log's q_d holds x_d (m): no joint-space ghost then
@@ -386,8 +386,7 @@ class MeshcatViewer:
         slows the simulation down to the wall clock, so the motion is seen at its true
         speed.
         """
-        if fps <= 0:
-            raise InvalidInputError(f"fps must be positive, got {fps}")
+        fps = as_scalar("fps", fps, positive=True, unit="frames/s")
         state: dict[str, Any] = {"next": -np.inf, "start": None}
 
         def callback(t: float, q: Any, *args: Any, q_d: Any = None, **kwargs: Any) -> None:
