@@ -85,3 +85,24 @@ def test_errors_carrying_arrays_keep_the_array_and_a_short_message():
     assert err.q is q
     err = NonFiniteError("v", list(range(100)))
     assert len(str(err)) < 120 and err.indices == list(range(100))
+
+
+def test_a_divergence_carries_time_joints_cause_and_log_and_pickles_with_them():
+    import pickle
+
+    err = exceptions.SimulationDivergedError(0.25, [1], "the measurement is not finite",
+                                             cause="measurement")  # fmt: skip
+    assert str(err) == (
+        "simulation diverged at t = 0.2500 s on joint(s) [1]: the measurement is not finite"
+    )
+    assert (err.time, err.joints, err.cause, err.log) == (0.25, [1], "measurement", None)
+    err.log = {"rows": 3}  # stands for the SimulationLog simulate attaches
+    back = pickle.loads(pickle.dumps(err))
+    assert (str(back), back.time, back.joints, back.cause, back.log) == (
+        str(err), 0.25, [1], "measurement", {"rows": 3},
+    )  # fmt: skip
+    # no joint to name (a non-finite estimate): no empty list in the message
+    assert "joint" not in str(
+        exceptions.SimulationDivergedError(1.0, [], "a_hat", cause="controller")
+    )
+    assert exceptions.SimulationDivergedError(0.0, [0], "x").cause == "plant"  # the default

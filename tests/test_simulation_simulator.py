@@ -5,11 +5,12 @@ from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.exceptions import (
     InvalidInputError,
     ModelError,
+    NonFiniteError,
     ShapeError,
     SimulationDivergedError,
 )
 from regressor_ctrl.models import PaperArmModel
-from regressor_ctrl.simulation import simulate
+from regressor_ctrl.simulation import Imperfections, simulate
 from regressor_ctrl.simulation.plant import default_plant_rate
 from regressor_ctrl.trajectories import (
     CartesianCircle,
@@ -160,7 +161,7 @@ def test_divergence_stops_with_time_and_joint():
     with pytest.raises(SimulationDivergedError) as info:
         simulate(UnitInertia(2), _Unstable(), traj, 2.0, q0=[1e-3, 0.0])
     err = info.value
-    assert err.joints == [0]
+    assert err.joints == [0] and err.cause == "speed"
     # e = 1e-3 cosh(30 t): |v| ~ 0.015 e^{30 t} reaches 1e3 at ln(1e3 / 0.015) / 30 =
     # 0.370 s; the zero-order hold lags a little (measured 0.384 s)
     assert 0.36 < err.time < 0.40
@@ -193,6 +194,7 @@ def test_non_finite_controller_output_raises():
     with pytest.raises(SimulationDivergedError, match="controller returned a non-finite") as e:
         simulate(UnitInertia(2), Constant([np.nan, 0.0]), _args()[2], 1.0)
     assert e.value.log is None  # it failed at the first step
+    assert e.value.cause == "controller" and e.value.joints == [0]
 
 
 def test_cartesian_trajectory_logs_frame_error_in_mm():
@@ -373,3 +375,202 @@ def test_a_plant_without_masses_is_refused_at_the_start_naming_the_bodies(massle
         "plant 'massless_arm': its mass matrix is singular (bodies without mass or "
         "inertial data: upper, forearm, wrist)"
     )
+
+
+# --- every fault inside the loop ends as SimulationDivergedError (issue 9, item 3) -----
+class _CheckedUnitInertia(UnitInertia):
+    """Unit inertias whose forward dynamics validate their input, as RobotModel's do."""
+
+    def forward_dynamics(self, q, v, tau):
+        from regressor_ctrl._validation import as_vector
+
+        q, v = as_vector("q", q, self.nv), as_vector("v", v, self.nv)
+        return self.accel(q, v, as_vector("tau", tau, self.nv))
+
+    def accel(self, q, v, tau):
+        return super().forward_dynamics(q, v, tau)
+
+
+class _NaNAcceleration(_CheckedUnitInertia):
+    def accel(self, q, v, tau):
+        a = super().accel(q, v, tau).copy()
+        if q[0] > 0.2:
+            a[1] = np.nan  # the dynamics return NaN on joint 1
+        return a
+
+
+class _OverflowingAcceleration(_CheckedUnitInertia):
+    def accel(self, q, v, tau):
+        a = super().accel(q, v, tau).copy()
+        if q[0] > 0.2:
+            a[0] *= 1e200 * (1.0 + v @ v)  # overflows at the next stage (v ~ 1e197)
+        return a
+
+
+class _UncheckedOverflow(UnitInertia):
+    def forward_dynamics(self, q, v, tau):
+        a = super().forward_dynamics(q, v, tau).copy()
+        if q[0] > 0.2:
+            a[0] *= 1e200 * (1.0 + v @ v)
+        return a
+
+
+class _MathOverflow(UnitInertia):
+    def forward_dynamics(self, q, v, tau):
+        import math
+
+        a = super().forward_dynamics(q, v, tau).copy()
+        a[0] += math.exp(1e4 * (q[0] - 0.2)) * 1e-300  # OverflowError from q = 0.271 rad
+        return a
+
+
+# Open loop, 1 N.m on joint 0 of unit inertias: q0 = t^2 / 2 passes 0.2 rad at
+# t = sqrt(0.4) = 0.6325 s, inside the period [0.630, 0.635] (one RK4 step per period):
+# the step from 0.630 s meets the fault at its midpoint stage. The log then holds the 127
+# control instants 0 ... 0.630 s, all finite.
+_PUSH = (Constant([1.0, 0.0]), QuinticTrajectory([0.0, 0.0], [0.0, 0.0], 1.0), 1.0)
+
+
+def _assert_finite_log_until(err, t_last):
+    log = err.log.check()  # check() refuses a non-finite log
+    assert log.t[-1] == pytest.approx(t_last, abs=1e-12)
+    for name in ("q", "v", "q_meas", "v_meas", "tau_cmd", "tau_applied"):
+        assert np.all(np.isfinite(getattr(log, name))), name
+
+
+@pytest.mark.parametrize(
+    ("plant", "joints", "origin"),
+    [
+        (_NaNAcceleration(2), [1], NonFiniteError),  # the checked fd meets the NaN
+        (_OverflowingAcceleration(2), [0], NonFiniteError),  # meets inf from an overflow
+        (_UncheckedOverflow(2), [0], None),  # the state check after the RK4 step sees it
+    ],
+    ids=["nan-from-dynamics", "overflow-checked", "overflow-unchecked"],
+)
+def test_a_fault_of_the_plant_dynamics_is_a_divergence_with_the_log_before_it(
+    plant, joints, origin
+):
+    with pytest.raises(SimulationDivergedError) as info:
+        simulate(plant, *_PUSH)
+    err = info.value
+    assert err.cause == "plant" and err.joints == joints
+    # the failing RK4 step starts at 0.630 s (checked) and ends at 0.635 s (unchecked)
+    assert err.time == pytest.approx(0.630 if origin else 0.635, abs=1e-12)
+    assert (type(err.__cause__) if origin else None) is origin
+    _assert_finite_log_until(err, 0.630)
+    assert (
+        "non-finite value inside the plant's dynamics" if origin else "non-finite state"
+    ) in str(err)
+
+
+def test_an_arithmetic_error_of_the_plant_dynamics_is_a_divergence():
+    with pytest.raises(SimulationDivergedError, match="OverflowError") as info:
+        simulate(_MathOverflow(2), *_PUSH)
+    err = info.value
+    # math.exp overflows above 709.78: q0 > 0.27098 rad, t > 0.7362 s (period from 0.735)
+    assert err.cause == "plant" and err.joints == [0, 1]
+    assert err.time == pytest.approx(0.735, abs=1e-12)
+    assert isinstance(err.__cause__, OverflowError)
+    _assert_finite_log_until(err, 0.735)
+
+
+class _NaNSensor(Imperfections):
+    """A sensor model whose joint-1 position reading is NaN from t = 0.1 s (20 samples)."""
+
+    def resolve(self, nv):
+        resolved = super().resolve(nv)
+        count = {"k": 0}
+
+        class Faulty:
+            def __getattr__(self, name):
+                return getattr(resolved, name)
+
+            def measure(self, q, v, rng):
+                qm, vm = resolved.measure(q, v, rng)
+                count["k"] += 1
+                if count["k"] > 20:
+                    qm = qm.copy()
+                    qm[1] = np.nan
+                return qm, vm
+
+        return Faulty()
+
+
+def test_a_non_finite_measurement_is_a_divergence_not_a_sensor_error():
+    # (was NonFiniteError "check the sensor" from the controller, the log lost)
+    plant, ctrl, traj = _args()
+    with pytest.raises(SimulationDivergedError, match="measurement is not finite") as info:
+        simulate(plant, ctrl, traj, 1.0, imperfections=_NaNSensor())
+    err = info.value
+    assert err.cause == "measurement" and err.joints == [1]
+    assert err.time == pytest.approx(0.1, abs=1e-12)
+    assert err.log.n_samples == 20
+    _assert_finite_log_until(err, 0.095)
+
+
+def test_a_safety_layer_keeps_handling_a_non_finite_measurement_itself():
+    from regressor_ctrl.loop import SafetyLimits
+
+    plant, ctrl, traj = _args()
+    log = simulate(plant, ctrl, traj, 0.2, imperfections=_NaNSensor(),
+                   safety=SafetyLimits(nv=2))  # fmt: skip
+    assert log.n_samples == 41  # the watchdog's safe stop, no exception
+
+
+class _FailingController(PD):
+    """A PD law whose own computation meets a NaN from t = 0.2 s (or a NaN estimate)."""
+
+    def __init__(self, estimate=False):
+        super().__init__([1.0, 1.0], [1.0, 1.0])
+        self.estimate = estimate
+        self.a_hat = np.zeros(3) if estimate else None
+
+    def __call__(self, t, q, v, q_d, v_d, a_d):
+        if t >= 0.2:
+            if self.estimate:
+                self.a_hat = np.array([0.0, np.inf, np.nan])
+            else:
+                from regressor_ctrl._validation import check_finite
+
+                check_finite("the law's internal state", np.array([0.0, np.nan]))
+        return super().__call__(t, q, v, q_d, v_d, a_d)
+
+
+@pytest.mark.parametrize("estimate", [False, True], ids=["raises", "nan-estimate"])
+def test_a_controller_failing_on_a_nan_is_a_divergence(estimate):
+    plant, _, traj = _args()
+    with pytest.raises(SimulationDivergedError) as info:
+        simulate(plant, _FailingController(estimate), traj, 1.0)
+    err = info.value
+    assert err.cause == "controller" and err.time == pytest.approx(0.2, abs=1e-12)
+    if estimate:  # the estimate is checked before it is logged
+        assert err.joints == [] and "a_hat is not finite at entry [1, 2]" in str(err)
+        assert "on joint(s)" not in str(err)
+    else:
+        assert err.joints == [1] and isinstance(err.__cause__, NonFiniteError)
+    _assert_finite_log_until(err, 0.195)
+
+
+class _StepPlant:
+    """A Plant (not a model) whose step fails with a NonFiniteError after 0.1 s."""
+
+    nv = 2
+
+    def reset(self, q, v):
+        self.q, self.v, self.t = np.array(q, float), np.array(v, float), 0.0
+
+    def step(self, tau, dt):
+        self.t += dt
+        if self.t > 0.1 + 1e-9:
+            raise NonFiniteError("v", [0])
+        return self.q.copy(), self.v.copy()
+
+
+def test_a_plant_object_failing_on_a_nan_is_a_divergence():
+    _, ctrl, traj = _args()
+    with pytest.raises(SimulationDivergedError) as info:
+        simulate(_StepPlant(), ctrl, traj, 1.0)
+    err = info.value
+    assert err.cause == "plant" and err.joints == [0]
+    assert err.time == pytest.approx(0.1, abs=1e-12)  # the start of the failing period
+    _assert_finite_log_until(err, 0.1)

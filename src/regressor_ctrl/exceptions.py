@@ -512,20 +512,50 @@ class UnderdeterminedClosureError(ClosureError):
 
 # --- simulation -----------------------------------------------------------------------
 class SimulationDivergedError(RegressorCtrlError):
-    """The simulated state became non-finite or exceeded the divergence bound.
+    """A fault stopped a simulation: non-finite numbers, a speed bound, failed dynamics.
+
+    Every fault inside :func:`regressor_ctrl.simulation.simulate`'s loop ends as this
+    error (a non-finite measurement, controller torque or estimate, a failure or a
+    non-finite result of the plant's dynamics, an overflow inside an RK4 step, a speed
+    above ``max_velocity``); the original exception, if any, is its ``__cause__``.
 
     Attributes
     ----------
     time : float
-        Simulated time (s) at which divergence was detected.
+        Simulated time (s) at which the fault was detected.
     joints : list[int]
-        Indices of the joints that diverged.
+        Indices of the joints concerned (every joint when the fault cannot be narrowed
+        down, e.g. a singular mass matrix; empty for a non-finite estimate).
+    cause : str
+        Where the fault arose: ``"measurement"`` (the sensor model returned NaN or inf),
+        ``"controller"`` (a non-finite torque or estimate, or the control step failed on
+        a non-finite value), ``"plant"`` (the plant's dynamics failed or produced a
+        non-finite state: NaN, an overflow inside an integration step) or ``"speed"``
+        (a speed above the divergence bound).
+    reason : str
+        What happened, in words (the end of the message).
+    log : SimulationLog or None
+        The finite log of the control instants recorded before the fault (None if it
+        happened at the first one, or when the error was raised outside ``simulate``).
     """
 
-    def __init__(self, time: float, joints: Sequence[int], reason: str):
-        self.time, self.joints = time, list(joints)
-        super().__init__(
-            f"simulation diverged at t = {time:.4f} s on joint(s) {self.joints}: {reason}"
+    #: The values :attr:`cause` takes.
+    CAUSES = ("measurement", "controller", "plant", "speed")
+
+    def __init__(
+        self, time: float, joints: Sequence[int], reason: str, *, cause: str = "plant"
+    ):
+        self.time, self.joints = float(time), [int(j) for j in joints]
+        self.reason, self.cause = reason, cause
+        self.log: Any = None
+        where = f" on joint(s) {self.joints}" if self.joints else ""
+        super().__init__(f"simulation diverged at t = {self.time:.4f} s{where}: {reason}")
+
+    def __reduce__(self) -> Any:  # picklable (process pools) with its attributes
+        return (
+            type(self),
+            (self.time, self.joints, self.reason),
+            {"cause": self.cause, "log": self.log},
         )
 
 

@@ -37,7 +37,12 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from .._validation import as_vector
-from ..exceptions import InvalidInputError, ModelError, SimulationDivergedError
+from ..exceptions import (
+    InvalidInputError,
+    ModelError,
+    NonFiniteError,
+    SimulationDivergedError,
+)
 from .integrator import rk4_step
 
 __all__ = ["Friction", "Plant", "RK4Plant", "default_plant_rate"]
@@ -181,7 +186,9 @@ class RK4Plant:
     :meth:`step` raises :class:`~regressor_ctrl.exceptions.SimulationDivergedError` (with
     the time of the failing RK4 step, measured from :meth:`reset`) on a non-finite
     state, a speed at or above ``max_velocity``, or a failure of the model's dynamics
-    (``ModelError``, ``LinAlgError``: e.g. a closed chain driven out of its range).
+    (``ModelError``, ``LinAlgError``: e.g. a closed chain driven out of its range;
+    ``NonFiniteError`` from a checked ``forward_dynamics`` met by a NaN or an overflow of
+    an earlier stage; ``ArithmeticError``), the original exception as its ``__cause__``.
     """
 
     def __init__(
@@ -302,12 +309,10 @@ class RK4Plant:
                     a4 = fd(q_full + hh2 * a2, v4, tau if fr is None else tau - fr(v4))
                     s23 = a2 + a3
                     q, v = q_full + h6 * (a1 + s23), v + hs * (a1 + a4 + 2.0 * s23)
-                except (ModelError, np.linalg.LinAlgError) as exc:
-                    # e.g. a closed chain driven out of its range, a singular inertia
-                    raise SimulationDivergedError(
-                        float(t0 + j * h), list(range(nv)),
-                        f"the plant's dynamics failed ({type(exc).__name__}: {exc})",
-                    ) from exc  # fmt: skip
+                except _DYNAMICS_FAULTS as exc:
+                    # e.g. a closed chain driven out of its range, a singular inertia, a
+                    # NaN from the dynamics met by a checked forward_dynamics, an overflow
+                    raise _dynamics_failure(exc, t0 + j * h, nv) from exc
                 # fast test: |v_i| <= ||v|| < max_velocity, and NaN fails the comparison
                 # (q's update is a combination of the velocities v_next is built from)
                 if not (v @ v < vmax2 and math.isfinite(q.sum())):
@@ -320,10 +325,52 @@ class RK4Plant:
                         else f"speed above max_velocity = {self.max_velocity:g}"
                     )
                     raise SimulationDivergedError(
-                        float(t0 + (j + 1) * h), np.flatnonzero(bad).tolist(), what
-                    )
+                        float(t0 + (j + 1) * h), np.flatnonzero(bad).tolist(), what,
+                        cause="plant" if what == "non-finite state" else "speed",
+                    )  # fmt: skip
         self._q, self._v = q, v
         return q, v
+
+
+#: The exceptions of a plant's dynamics that are faults of the run (not programming
+#: errors): _dynamics_failure turns them into a SimulationDivergedError.
+_DYNAMICS_FAULTS: tuple[type[BaseException], ...] = (
+    ModelError,
+    np.linalg.LinAlgError,
+    NonFiniteError,
+    ArithmeticError,  # OverflowError, FloatingPointError (np.seterr), ZeroDivisionError
+)
+
+
+def _dynamics_failure(exc: BaseException, time: float, nv: int) -> SimulationDivergedError:
+    """Return the :class:`SimulationDivergedError` (``cause="plant"``) of a failed dynamics.
+
+    Parameters
+    ----------
+    exc : BaseException
+        One of :data:`_DYNAMICS_FAULTS`, raised by the plant's dynamics at ``time`` (s).
+    time : float
+        Simulated time of the failing step (s).
+    nv : int
+        Number of joints. A :class:`NonFiniteError` names the joints whose ``q``, ``v`` or
+        ``tau`` entry is not finite (the arguments of ``forward_dynamics`` all have shape
+        ``(nv,)``); other failures concern every joint.
+    """
+    joints = list(range(nv))
+    if isinstance(exc, NonFiniteError):
+        named = sorted({i for i in exc.indices if 0 <= i < nv})
+        joints = named or joints
+        what = (
+            "a non-finite value inside the plant's dynamics (a NaN or inf from the "
+            "dynamics, or an overflow within the integration step)"
+        )
+    elif isinstance(exc, ArithmeticError):
+        what = "an arithmetic fault inside the plant's dynamics (overflow)"
+    else:
+        what = "the plant's dynamics failed"
+    return SimulationDivergedError(
+        time, joints, f"{what} ({type(exc).__name__}: {exc})", cause="plant"
+    )
 
 
 #: Position error (rad) the default plant rate aims at over a whole run, and the safety

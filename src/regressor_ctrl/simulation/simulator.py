@@ -32,10 +32,16 @@ dynamics of the closed tree (``dynamics="constraint"``: the model is replaced by
 ``plant.constraint_plant()``, see
 :meth:`regressor_ctrl.closed_chain.ClosedChainModel.constraint_plant`).
 
-After every RK4 step the state is checked (after every period for another
-:class:`Plant`): a non-finite value or a speed above ``max_velocity`` stops the run with
-:class:`~regressor_ctrl.exceptions.SimulationDivergedError` naming the time and the
-joints, so a log never holds NaN.
+**Faults** end the same way wherever they arise: the run stops with
+:class:`~regressor_ctrl.exceptions.SimulationDivergedError` naming the time, the joints
+and the ``cause`` (``"measurement"``, ``"controller"``, ``"plant"``, ``"speed"``), the
+finite log recorded before the fault as its ``log``, and the original exception (if
+any) as its ``__cause__``. Checked: the measurement (without a safety layer, whose
+watchdog handles it), the controller's torque and estimate, every failure of the control
+step on a non-finite value, every failure of the plant's dynamics (including a NaN or
+an overflow inside an RK4 step), and the state after every RK4 step (after every period
+for another :class:`Plant`: a non-finite value or a speed above ``max_velocity``). So a
+log never holds NaN.
 """
 
 from __future__ import annotations
@@ -53,12 +59,21 @@ from ..dynamics.inertial import check_mass_matrix
 from ..exceptions import (
     InvalidInputError,
     ModelError,
+    NonFiniteError,
     SimulationDivergedError,
 )
 from ..loop import ControlLoop, SafetyLimits
 from .imperfections import Imperfections
 from .log import SimulationLog
-from .plant import Friction, Plant, RK4Plant, default_plant_rate, steps_per_period
+from .plant import (
+    _DYNAMICS_FAULTS,
+    Friction,
+    Plant,
+    RK4Plant,
+    _dynamics_failure,
+    default_plant_rate,
+    steps_per_period,
+)
 from .units import linear_coordinates
 
 if TYPE_CHECKING:  # annotations only
@@ -271,10 +286,13 @@ def simulate(
         The plant's mass matrix at the initial state is singular (bodies without mass or
         inertial data, named in the message).
     SimulationDivergedError
-        Non-finite state or torque, a speed above ``max_velocity`` or a failure of the
-        plant's dynamics, with ``time`` and ``joints``; its attribute ``log`` holds the
-        (finite) :class:`SimulationLog` of the control instants before it, for
-        inspection (``None`` if it failed at the first one).
+        Any fault inside the loop: a non-finite measurement, torque or estimate, the
+        control step failing on a non-finite value, a failure or a non-finite result of
+        the plant's dynamics (NaN, overflow inside an RK4 step), a speed above
+        ``max_velocity``; with ``time``, ``joints`` and ``cause`` (see the module
+        docstring); its attribute ``log`` holds the (finite) :class:`SimulationLog` of
+        the control instants before it, for inspection (``None`` if it failed at the
+        first one).
     """
     # --- set-up: times, imperfections, plant ----------------------------------------
     if not (hasattr(plant, "nv") or isinstance(plant, Plant)):
@@ -385,14 +403,32 @@ def simulate(
     step_loop, measure, actuate = loop.step, res.measure, res.actuate
     observe_applied = loop.hooks.observe_applied_torque
     step_plant = stepped.step
+    check_measurement = safety is None  # else the safety layer's watchdog handles it
     for k in range(n_rows):
         t = T[k]
         qm, vm = measure(q, v, rng)
-        tau = step_loop(t, qm, vm)
+        # fast test (NaN fails it; an overflow of the squares falls to the exact test)
+        if check_measurement and not math.isfinite(qm @ qm + vm @ vm):
+            bad = ~np.isfinite(qm) | ~np.isfinite(vm)
+            if bad.any():
+                raise diverged(SimulationDivergedError(
+                    float(t), np.flatnonzero(bad).tolist(),
+                    "the measurement is not finite (NaN or inf from the sensor model)",
+                    cause="measurement",
+                ), k)  # fmt: skip
+        try:
+            tau = step_loop(t, qm, vm)
+        except (NonFiniteError, ArithmeticError) as exc:
+            joints = getattr(exc, "indices", None) or range(nv)
+            raise diverged(SimulationDivergedError(
+                float(t), sorted({i for i in joints if 0 <= i < nv}) or range(nv),
+                f"the control step failed on a non-finite value ({type(exc).__name__}: "
+                f"{exc})", cause="controller",
+            ), k) from exc  # fmt: skip
         if not np.all(np.isfinite(tau)):
             raise diverged(SimulationDivergedError(
                 float(t), np.flatnonzero(~np.isfinite(tau)).tolist(),
-                "the controller returned a non-finite torque",
+                "the controller returned a non-finite torque", cause="controller",
             ), k)  # fmt: skip
         if delay:
             pending.append(tau)
@@ -410,7 +446,15 @@ def simulate(
         if X is not None:
             X[k] = model.frame_position(q, frame)
         if hooks.estimating:
-            rec.a_hat(k, np.asarray(controller.a_hat, dtype=np.float64))  # type: ignore[attr-defined]
+            a_hat = np.asarray(controller.a_hat, dtype=np.float64)  # type: ignore[attr-defined]
+            if not math.isfinite(a_hat @ a_hat) and not np.all(np.isfinite(a_hat)):
+                raise diverged(SimulationDivergedError(
+                    float(t), [],
+                    "the controller's estimate a_hat is not finite at entry "
+                    f"[{', '.join(map(str, np.flatnonzero(~np.isfinite(a_hat))))}]",
+                    cause="controller",
+                ), k)  # fmt: skip
+            rec.a_hat(k, a_hat)
         if hooks.sliding:
             rec.s(k, controller.s)  # type: ignore[attr-defined]
         if rate_of is not None:
@@ -430,11 +474,8 @@ def simulate(
             q, v = step_plant(tau_app, dt)
         except SimulationDivergedError as exc:
             raise diverged(exc, k + 1) from exc.__cause__
-        except (ModelError, np.linalg.LinAlgError) as exc:
-            raise diverged(SimulationDivergedError(
-                float(t), list(range(nv)),
-                f"the plant's dynamics failed ({type(exc).__name__}: {exc})",
-            ), k + 1) from exc  # fmt: skip
+        except _DYNAMICS_FAULTS as exc:  # another Plant's failure (RK4Plant wraps its own)
+            raise diverged(_dynamics_failure(exc, float(t), nv), k + 1) from exc
         if check_state and not (v @ v < vmax2 and math.isfinite(q.sum())):
             bad = ~np.isfinite(q) | ~np.isfinite(v) | (np.abs(v) >= max_velocity)
             if bad.any():
@@ -443,8 +484,10 @@ def simulate(
                     if not (np.all(np.isfinite(q)) and np.all(np.isfinite(v)))
                     else f"speed above max_velocity = {max_velocity:g}"
                 )
+                cause = "plant" if what == "non-finite state" else "speed"
                 raise diverged(SimulationDivergedError(
-                    float(T[k + 1]), np.flatnonzero(bad).tolist(), what), k + 1)  # fmt: skip
+                    float(T[k + 1]), np.flatnonzero(bad).tolist(), what, cause=cause,
+                ), k + 1)  # fmt: skip
 
     return build(n_rows)
 
