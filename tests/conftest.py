@@ -141,7 +141,10 @@ def bravo7_no_ee() -> RobotModel:
 def random_tree_model(
     joint_types: list[pin.JointModel], parents: list[int], seed: int
 ) -> pin.Model:
-    """A Pinocchio tree with random placements and random (consistent) inertias.
+    """A Pinocchio tree with random placements and random positive definite inertias.
+
+    The inertias need not satisfy the triangle inequality (the algebra under test holds
+    for any parameters), so models wrapping it are built with ``check_physics=False``.
 
     ``parents[k]`` is the index (0 = world, k >= 1 = the k-th joint added) of the parent of
     joint ``k + 1``; joints must be listed depth-first (a joint's subtree before its next
@@ -194,7 +197,9 @@ def random_revolute_tree() -> RobotModel:
         pin.JointModelRY(),  # second branch from the world
     ]
     parents = [0, 1, 2, 3, 1, 5, 0]
-    return RobotModel.from_pinocchio(random_tree_model(types, parents, seed=3), name="tree1")
+    return RobotModel.from_pinocchio(
+        random_tree_model(types, parents, seed=3), name="tree1", check_physics=False
+    )
 
 
 @pytest.fixture(scope="session")
@@ -210,7 +215,9 @@ def multi_dof_tree() -> RobotModel:
         pin.JointModelSpherical(),
     ]
     parents = [0, 1, 2, 3, 4, 1, 6]
-    return RobotModel.from_pinocchio(random_tree_model(types, parents, seed=5), name="tree2")
+    return RobotModel.from_pinocchio(
+        random_tree_model(types, parents, seed=5), name="tree2", check_physics=False
+    )
 
 
 @pytest.fixture

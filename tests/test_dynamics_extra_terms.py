@@ -110,7 +110,9 @@ def test_unknown_extra_column_kind_lists_the_accepted_ones(planar_arm_urdf):
 
 
 def test_extra_columns_on_multi_dof_joints_are_per_velocity_entry(multi_dof_tree, rng):
-    m = RobotModel.from_pinocchio(multi_dof_tree.pinocchio_model, extra_columns=ALL)
+    m = RobotModel.from_pinocchio(
+        multi_dof_tree.pinocchio_model, extra_columns=ALL, check_physics=False
+    )  # random inertias (conftest.random_tree_model)
     assert m.parameter_names[m.n_params - 1] == f"{m.joint_names[-1]}[2].coulomb"
     pi = m.parameters.copy()
     pi[-3 * m.nv :] = rng.uniform(0.01, 0.1, 3 * m.nv)

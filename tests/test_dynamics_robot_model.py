@@ -166,11 +166,10 @@ def test_parameters_are_the_urdf_inertias_with_readable_names(panda):
 
 
 def test_with_parameters_returns_an_independent_model_with_the_new_dynamics(ur5, rng):
-    pi = ur5.parameters.copy()
-    pi[0::10] *= 1.5  # heavier bodies, same centres of mass
-    pi[1::10] *= 1.5
-    pi[2::10] *= 1.5
-    pi[3::10] *= 1.5
+    # heavier bodies, same centres of mass and shapes (every body 1.5 times denser: all
+    # 10 entries scale; scaling m and h alone would leave I_c = I_O - m S(c)^T S(c)
+    # negative, which with_parameters refuses)
+    pi = 1.5 * ur5.parameters
     heavy = ur5.with_parameters(pi)
     assert heavy is not ur5 and heavy.pinocchio_model is not ur5.pinocchio_model
     assert np.array_equal(heavy.parameters, pi)

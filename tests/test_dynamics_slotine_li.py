@@ -186,7 +186,7 @@ def test_sample_manipulator_and_random_trees(rng):
         ]
         chosen = [types[int(rng.integers(0, 4))] for _ in range(n)]
         tm = random_tree_model(chosen, parents, seed=seed)
-        models.append(RobotModel.from_pinocchio(tm, name=f"random{seed}"))
+        models.append(RobotModel.from_pinocchio(tm, name=f"random{seed}", check_physics=False))
     for model in models:
         assert model.regressor_path == "fast"
         q = model.random_configuration(rng)

@@ -219,6 +219,14 @@ def build_parser() -> argparse.ArgumentParser:
         "declares free-flying (e.g. so100, so101)",
     )
     sim.add_argument(
+        "--no-physics-check",
+        action="store_true",
+        help="load ROBOT (and --plant-urdf) even if its inertial data are physically "
+        "impossible: negative mass, inertia not positive semi-definite or violating the "
+        "triangle inequality, a zero joint axis (refused by default; see "
+        "docs/physical_consistency.md)",
+    )
+    sim.add_argument(
         "--plant-urdf",
         metavar="FILE",
         help="simulate this URDF as the true robot (same joints as ROBOT, its own masses); "
@@ -648,7 +656,12 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     out = prepare_output_folder(args.out)
     try:
         nominal, urdf = _warn_once(
-            lambda: load_robot(args.robot, args.locked_joints, fixed_base=args.fixed_base)
+            lambda: load_robot(
+                args.robot,
+                args.locked_joints,
+                fixed_base=args.fixed_base,
+                check_physics=not args.no_physics_check,
+            )
         )
     except MimicJointError as err:
         raise InvalidInputError(_mimic_message(err, args.locked_joints)) from None
@@ -855,7 +868,11 @@ def _load_plant(args: argparse.Namespace, nominal: Any) -> Any:
     from .dynamics import RobotModel
 
     plant = _warn_once(
-        lambda: RobotModel.from_urdf(args.plant_urdf, locked_joints=args.locked_joints or ())
+        lambda: RobotModel.from_urdf(
+            args.plant_urdf,
+            locked_joints=args.locked_joints or (),
+            check_physics=not args.no_physics_check,
+        )
     )
     if list(plant.dof_names) != list(nominal.dof_names) or plant.n_params != nominal.n_params:
         raise InvalidInputError(

@@ -30,6 +30,8 @@ __all__ = [
     "ModelError",
     "MujocoCompileError",
     "NonFiniteError",
+    "PhysicalConsistencyError",
+    "PhysicalConsistencyWarning",
     "RegressorCtrlError",
     "RegressorCtrlWarning",
     "RobotNameWarning",
@@ -252,6 +254,59 @@ class UnknownRobotError(UnknownNameError):
 # --- models ---------------------------------------------------------------------------
 class ModelError(RegressorCtrlError):
     """A robot model cannot be built or used as asked."""
+
+
+class PhysicalConsistencyError(InertiaError, ModelError):
+    """Inertial data or joint axes no physical robot has (:mod:`.dynamics.consistency`).
+
+    Raised at load (``RobotModel.from_urdf``, ``from_example_robot_data``, ``from_mjcf``,
+    ``from_pinocchio``, :func:`regressor_ctrl.load_model`, ``ClosedChainModel.from_urdf``)
+    and by ``with_parameters``; ``check_physics=False`` (command line:
+    ``--no-physics-check``) skips the check. Both an :class:`InertiaError` (an input
+    error) and a :class:`ModelError` (the model cannot be built as asked).
+
+    Attributes
+    ----------
+    source : str
+        The file, robot name or ``"parameters"``.
+    violations : tuple
+        Every violation found (each names the link or body, the condition and the
+        numbers; the message lists at most :data:`MAX_LISTED`).
+    """
+
+    def __init__(self, source: str, violations: Sequence[Any]):
+        self.source, self.violations = source, tuple(violations)
+        listed = "; ".join(str(v) for v in self.violations[:MAX_LISTED])
+        if len(self.violations) > MAX_LISTED:
+            listed += f"; ... ({len(self.violations)} in all)"
+        InertiaError.__init__(
+            self,
+            f"{source}:",
+            f"physically impossible model ({listed}); fix the values, or pass "
+            "check_physics=False (command line: --no-physics-check) to use it anyway",
+        )
+
+
+class PhysicalConsistencyWarning(RegressorCtrlWarning):
+    """Inertial data consistent only within the tolerance (the model is used).
+
+    Also a link's impossible inertia absorbed by the body it is welded into; the message
+    says where.
+
+    Attributes
+    ----------
+    source : str
+        The file, robot name or ``"parameters"``.
+    violations : tuple
+        The borderline findings.
+    """
+
+    def __init__(self, source: str, violations: Sequence[Any]):
+        self.source, self.violations = source, tuple(violations)
+        listed = "; ".join(str(v) for v in self.violations[:MAX_LISTED])
+        if len(self.violations) > MAX_LISTED:
+            listed += f"; ... ({len(self.violations)} in all)"
+        super().__init__(f"{source}: {listed}")
 
 
 class SingularJacobianError(ModelError):

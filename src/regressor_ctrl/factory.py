@@ -47,6 +47,7 @@ def load_model(
     extra_columns: Iterable[str] = (),
     floating_base: bool | None = None,
     gravity: Any = None,
+    check_physics: bool = True,
 ) -> RobotModel | ClosedChainModel:
     """Load a robot from a URDF (path or XML text) or an example-robot-data name.
 
@@ -67,6 +68,10 @@ def load_model(
         for a named robot.
     gravity : array_like, shape (3,), optional
         World gravity (m/s^2); default ``(0, 0, -9.81)``.
+    check_physics : bool
+        Refuse physically impossible inertial data and zero joint axes (default; see
+        :mod:`regressor_ctrl.dynamics.consistency`). ``False`` loads the file as
+        Pinocchio reads it.
 
     Returns
     -------
@@ -82,6 +87,8 @@ def load_model(
         Missing file, malformed XML, invalid URDF.
     UnknownRobotError
         A name that is neither a file nor an example-robot-data robot.
+    PhysicalConsistencyError
+        Inertial data or joint axes no physical robot has (names the link).
     UnknownNameError, MimicJointError, ClosureError
         From the loaders (see ``RobotModel.from_urdf``, ``ClosedChainModel.from_urdf``).
     """
@@ -91,7 +98,10 @@ def load_model(
 
             raise UnknownRobotError(str(source), example_robot_names())
         loaded = load_example_robot_data(
-            str(source), locked_joints=locked_joints, floating_base=floating_base
+            str(source),
+            locked_joints=locked_joints,
+            floating_base=floating_base,
+            check_physics=check_physics,
         )
         name: str | None = str(source)
     else:
@@ -99,6 +109,7 @@ def load_model(
             parse_urdf(source),
             locked_joints=locked_joints or (),
             floating_base=bool(floating_base),
+            check_physics=check_physics,
         )
         name = None
     parsed = loaded.document  # parsed once, by parse_urdf

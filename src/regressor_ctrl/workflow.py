@@ -198,7 +198,11 @@ def viewer_session(
 
 # --- robot, start, trajectory ------------------------------------------------------------
 def load_robot(
-    name: str, locked_joints: Sequence[str] | None = None, *, fixed_base: bool = False
+    name: str,
+    locked_joints: Sequence[str] | None = None,
+    *,
+    fixed_base: bool = False,
+    check_physics: bool = True,
 ) -> tuple[Any, str | None]:
     """Return ``(model, urdf_path)`` for a URDF or MJCF path or an example-robot-data name.
 
@@ -209,7 +213,8 @@ def load_robot(
     then None); anything
     else is an example-robot-data robot (``urdf_path`` is then its file if it can be
     found, for the viewer's meshes, else None). ``fixed_base`` drops the free-flyer root
-    example-robot-data declares for some arms.
+    example-robot-data declares for some arms. ``check_physics=False`` skips the
+    physical-consistency check (:mod:`regressor_ctrl.dynamics.consistency`).
 
     Raises
     ------
@@ -227,12 +232,21 @@ def load_robot(
     )
     if looks_like_path:
         if _is_mjcf(name):  # a MuJoCo file: Pinocchio's MJCF parser (no meshes for viewers)
-            return RobotModel.from_mjcf(name, locked_joints=locked_joints or ()), None
+            mjcf = RobotModel.from_mjcf(
+                name, locked_joints=locked_joints or (), check_physics=check_physics
+            )
+            return mjcf, None
         from .factory import load_model  # a tree or, with <loop_closure>, a closed chain
 
-        return load_model(name, locked_joints=locked_joints or ()), name
+        model = load_model(
+            name, locked_joints=locked_joints or (), check_physics=check_physics
+        )
+        return model, name
     model = RobotModel.from_example_robot_data(
-        name, locked_joints=locked_joints, floating_base=False if fixed_base else None
+        name,
+        locked_joints=locked_joints,
+        floating_base=False if fixed_base else None,
+        check_physics=check_physics,
     )
     urdf = None
     with contextlib.suppress(Exception):

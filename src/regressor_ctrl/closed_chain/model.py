@@ -92,6 +92,7 @@ class ClosedChainModel:
         independent_joints: Sequence[str] | None = None,
         reference: np.ndarray | None = None,
         check_limits: bool = True,
+        check_physics: bool = True,
     ) -> ClosedChainModel:
         """Load a closed chain: a URDF tree with ``<loop_closure>`` elements.
 
@@ -108,6 +109,9 @@ class ClosedChainModel:
             As in :meth:`RobotModel.from_urdf <regressor_ctrl.dynamics.RobotModel.from_urdf>`.
         independent_joints, reference, check_limits
             As in :meth:`from_tree`.
+        check_physics : bool
+            Refuse physically impossible inertial data and zero joint axes, as
+            :meth:`RobotModel.from_urdf <regressor_ctrl.dynamics.RobotModel.from_urdf>`.
 
         Raises
         ------
@@ -124,7 +128,12 @@ class ClosedChainModel:
                 f"{doc.source!r} declares no <loop_closure>: it is a tree; load it with "
                 "RobotModel.from_urdf(...) or regressor_ctrl.load_model(...)"
             )
-        loaded = load_urdf(doc, locked_joints=locked_joints, floating_base=floating_base)
+        loaded = load_urdf(
+            doc,
+            locked_joints=locked_joints,
+            floating_base=floating_base,
+            check_physics=check_physics,
+        )
         return cls.from_loaded(
             loaded,
             extra_columns=extra_columns,
@@ -291,9 +300,16 @@ class ClosedChainModel:
         """The tree's regressor path (``"fast"`` or ``"general"``)."""
         return getattr(self.tree, "regressor_path", "general")
 
-    def with_parameters(self, pi: Any) -> ClosedChainModel:
-        """Return an independent copy whose tree has parameter vector ``pi`` (``(p,)``)."""
-        return ClosedChainModel(self.tree.with_parameters(pi), self.reduction.copy())
+    def with_parameters(
+        self, pi: Any, *, check_physics: bool | None = None
+    ) -> ClosedChainModel:
+        """Return an independent copy whose tree has parameter vector ``pi`` (``(p,)``).
+
+        ``check_physics`` as in :meth:`RobotModel.with_parameters
+        <regressor_ctrl.dynamics.RobotModel.with_parameters>` (default: the tree's).
+        """
+        tree = self.tree.with_parameters(pi, check_physics=check_physics)
+        return ClosedChainModel(tree, self.reduction.copy())
 
     # --- maps to the tree -------------------------------------------------------------
     def _kin(self, q: Any) -> ReducedKinematics:
@@ -721,6 +737,9 @@ class ConstraintDynamicsPlant:
             settings = self._settings = pin.ProximalSettings(1e-12, self.mu, 50)
         return self.model._constraint_fd(q, v, tau, settings, False)
 
-    def with_parameters(self, pi: Any) -> ConstraintDynamicsPlant:
-        """Return the same plant for the model with parameters ``pi``."""
-        return ConstraintDynamicsPlant(self.model.with_parameters(pi), mu=self.mu)
+    def with_parameters(
+        self, pi: Any, *, check_physics: bool | None = None
+    ) -> ConstraintDynamicsPlant:
+        """Return the same plant for the model with parameters ``pi`` (checked as there)."""
+        model = self.model.with_parameters(pi, check_physics=check_physics)
+        return ConstraintDynamicsPlant(model, mu=self.mu)

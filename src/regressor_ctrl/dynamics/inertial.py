@@ -131,19 +131,25 @@ def model_inertial_parameters(model: pin.Model) -> np.ndarray:
     )
 
 
-def set_model_inertial_parameters(model: pin.Model, pi: np.ndarray) -> None:
+def set_model_inertial_parameters(
+    model: pin.Model, pi: np.ndarray, *, allow_negative_mass: bool = False
+) -> None:
     """Write stacked 10-vectors into ``model.inertias`` (in place).
+
+    ``allow_negative_mass=True`` stores a negative mass too (a model whose physical
+    consistency was deliberately not checked, see :mod:`.consistency`).
 
     Raises
     ------
     ModelError
-        If a body's mass is not positive (Pinocchio stores ``c = h / m``).
+        If a body's mass is zero, or negative without ``allow_negative_mass``
+        (Pinocchio stores ``c = h / m``).
     """
     n = model.njoints - 1
     pi = as_vector("pi", pi, N_INERTIAL * n)
     for j in range(1, model.njoints):
         phi = pi[N_INERTIAL * (j - 1) : N_INERTIAL * j]
-        if not phi[0] > 0.0:
+        if not (phi[0] > 0.0 or (allow_negative_mass and phi[0] < 0.0)):
             raise ModelError(
                 f"body {j} ({model.names[j]}) would get mass {float(phi[0])!r}; every body "
                 "needs a positive mass (Pinocchio stores the centre of mass as h / m)"

@@ -27,6 +27,7 @@ from ..exceptions import (
     UnknownRobotError,
     UrdfError,
 )
+from .consistency import check_model, check_xml
 from .mimic import MimicJoint, parse_mimic_joints, resolve_chains
 
 __all__ = [
@@ -103,6 +104,9 @@ class LoadedUrdf:
         The mimic declarations whose follower is still a joint of ``model`` (not locked).
     document : UrdfDocument or None
         The parsed file.
+    check_physics : bool
+        Whether it was checked for physical consistency (:mod:`.consistency`); models
+        built from it keep the choice (``with_parameters``).
     """
 
     model: pin.Model
@@ -110,6 +114,7 @@ class LoadedUrdf:
     source: str
     mimic: tuple[MimicJoint, ...] = ()
     document: UrdfDocument | None = None
+    check_physics: bool = True
 
     @property
     def path(self) -> Path | None:
@@ -312,6 +317,7 @@ def load_urdf(
     *,
     locked_joints: Sequence[str] = (),
     floating_base: bool = False,
+    check_physics: bool = True,
 ) -> LoadedUrdf:
     """Parse a URDF file or string into a Pinocchio model.
 
@@ -326,6 +332,10 @@ def load_urdf(
     floating_base : bool
         Add a 6-DoF free-flyer root joint (``pinocchio.JointModelFreeFlyer``) named
         ``"root_joint"``.
+    check_physics : bool
+        Check physical consistency (:mod:`.consistency`): the ``<inertial>`` numbers and
+        joint axes before Pinocchio parses the file, every moving body after (default).
+        ``False`` loads the file as Pinocchio reads it.
 
     Returns
     -------
@@ -341,8 +351,12 @@ def load_urdf(
         A locked joint that is not in the file.
     MimicJointError
         A mimic follower locked while its leader stays free (every such follower listed).
+    PhysicalConsistencyError
+        Inertial data or joint axes no physical robot has (``check_physics``).
     """
     doc = parse_urdf(urdf)
+    if check_physics:
+        check_xml(doc.root, doc.source)
     try:
         if floating_base:
             model = pin.buildModelFromXML(
@@ -357,8 +371,10 @@ def load_urdf(
             "<child> and, for revolute/prismatic joints, <limit>",
         ) from None
     model = _lock_with_followers(model, locked_joints, doc.mimic, doc.source)
+    if check_physics:
+        check_model(model, doc.source, doc.root)
     free = tuple(m for m in doc.mimic if model.existJointName(m.follower))
-    return LoadedUrdf(model, doc.xml_text, doc.source, free, doc)
+    return LoadedUrdf(model, doc.xml_text, doc.source, free, doc, check_physics)
 
 
 def example_robot_names() -> list[str]:
@@ -375,6 +391,7 @@ def load_example_robot_data(
     *,
     locked_joints: Sequence[str] | None = None,
     floating_base: bool | None = None,
+    check_physics: bool = True,
 ) -> LoadedUrdf:
     """Load a robot of the ``example-robot-data`` collection by name.
 
@@ -387,6 +404,8 @@ def load_example_robot_data(
         fingers), or none. Pass ``()`` to keep every joint.
     floating_base : bool, optional
         Add a free-flyer root; default: what example-robot-data declares for the robot.
+    check_physics : bool
+        As in :func:`load_urdf`.
 
     Raises
     ------
@@ -407,7 +426,10 @@ def load_example_robot_data(
     if floating_base is None:
         floating_base = bool(loader.free_flyer)
     loaded = load_urdf(
-        os.path.join(root, rel), locked_joints=locked_joints, floating_base=floating_base
+        os.path.join(root, rel),
+        locked_joints=locked_joints,
+        floating_base=floating_base,
+        check_physics=check_physics,
     )
     conflict = name_conflict(name, Path(loaded.source).stem, loaded.model.name)
     if conflict:

@@ -31,6 +31,7 @@ from pathlib import Path
 import pinocchio as pin
 
 from ..exceptions import MjcfError, UnsupportedJointError
+from .consistency import check_model, check_xml
 from .loading import lock_joints
 
 __all__ = ["LoadedMjcf", "load_mjcf"]
@@ -78,6 +79,7 @@ def load_mjcf(
     *,
     locked_joints: Sequence[str] = (),
     floating_base: bool = False,
+    check_physics: bool = True,
 ) -> LoadedMjcf:
     """Parse an MJCF file into a Pinocchio model.
 
@@ -92,6 +94,10 @@ def load_mjcf(
         Accept a ``<freejoint>`` on the root body (kept as a free-flyer, 7 coordinates).
         Without it, a free joint is refused: the controller's model would have a fixed
         base while MuJoCo's robot floats.
+    check_physics : bool
+        Check physical consistency (:mod:`.consistency`): the ``<inertial>`` numbers and
+        joint axes before Pinocchio parses the file (its parser turns a negative mass
+        into 0 and a NaN inertia into garbage), the bodies after (default).
 
     Raises
     ------
@@ -102,6 +108,8 @@ def load_mjcf(
         A free joint with ``floating_base=False``; a coupled (equality) joint not locked.
     UnknownNameError
         A locked joint that is not in the file.
+    PhysicalConsistencyError
+        Inertial data or joint axes no physical robot has (``check_physics``).
     """
     if not isinstance(path, (str, os.PathLike)):
         raise MjcfError(repr(path)[:60], "expected a path (str or os.PathLike) to a file")
@@ -127,11 +135,15 @@ def load_mjcf(
             "the controller's model has a fixed base; remove the free joint (weld the root "
             "body to the world) or load with floating_base=True",
         )
+    if check_physics:
+        check_xml(root, source, kind="mjcf")
     try:
         model = pin.buildModelFromMJCF(source)
     except (ValueError, RuntimeError) as exc:
         raise MjcfError(source, f"Pinocchio cannot parse it ({str(exc).strip()})") from None
     model = lock_joints(model, locked_joints)
+    if check_physics:
+        check_model(model, source)
     for name, other in _joint_couplings(root).items():
         if model.existJointName(name):
             raise UnsupportedJointError(

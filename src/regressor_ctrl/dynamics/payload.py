@@ -26,6 +26,7 @@ its own link frame while adding to the parent joint body's block.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -37,9 +38,11 @@ from ..exceptions import (
     InertiaError,
     InvalidInputError,
     ModelError,
+    PhysicalConsistencyWarning,
     ShapeError,
     UnknownNameError,
 )
+from .consistency import rigid_body_violations
 
 __all__ = [
     "LinkAttachment",
@@ -223,7 +226,10 @@ class Payload:
     inertia : array_like, shape (3, 3)
         Rotational inertia ``I_c`` about the centre of mass, in link axes (kg.m^2);
         symmetric positive semi-definite, with principal moments satisfying the triangle
-        inequalities ``I1 + I2 >= I3`` (any real body does); zero for a point mass.
+        inequalities ``I1 + I2 >= I3`` (any real body does); zero for a point mass. Judged
+        with the tolerance of the load-time check (:mod:`.consistency`): refused beyond
+        what rounding to 2 significant digits can do, a
+        :class:`~regressor_ctrl.exceptions.PhysicalConsistencyWarning` beyond 6.
 
     Raises
     ------
@@ -250,20 +256,21 @@ class Payload:
         scale = max(np.abs(Ic).max(), m * 1e-12, 1e-300)
         if not np.allclose(Ic, Ic.T, rtol=0.0, atol=1e-12 * scale):
             raise InertiaError("inertia", "must be symmetric")
-        eig = np.linalg.eigvalsh(0.5 * (Ic + Ic.T))
-        tol = 1e-12 * scale
-        if eig[0] < -tol:
-            raise InertiaError(
-                "inertia",
-                f"must be positive semi-definite (principal moments {eig.tolist()} kg.m^2)",
-            )
-        if eig[0] + eig[1] < eig[2] - tol:
-            raise InertiaError(
-                "inertia",
-                "violates the triangle inequality I1 + I2 >= I3 of the principal moments "
-                f"{eig.tolist()} kg.m^2; no rigid body has this inertia",
-            )
         Ic = 0.5 * (Ic + Ic.T)
+        # the load-time rules and tolerances of .consistency (docs/physical_consistency.md)
+        found = rigid_body_violations("payload", m, Ic)
+        for v in found:
+            if not v.refused:
+                continue
+            if v.condition == "triangle inequality":
+                raise InertiaError(
+                    "inertia",
+                    f"violates the triangle inequality ({v.detail}); no rigid body has "
+                    "this inertia",
+                )
+            raise InertiaError("inertia", f"must be positive semi-definite ({v.detail})")
+        if found:
+            warnings.warn(PhysicalConsistencyWarning("payload", found), stacklevel=2)
         c.setflags(write=False)
         Ic.setflags(write=False)
         object.__setattr__(self, "mass", m)

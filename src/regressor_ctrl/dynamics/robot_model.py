@@ -44,6 +44,7 @@ from ..exceptions import (
     ShapeError,
     UnknownNameError,
 )
+from .consistency import check_model, check_parameters
 from .coordinates import angle_coordinates
 from .extra_terms import coulomb_phi, extra_parameter_names, normalize_extra_columns
 from .inertial import (
@@ -128,6 +129,9 @@ class RobotModel:
         :func:`~regressor_ctrl.dynamics.add_payload` (then the file's ``<inertial>`` values
         are no longer the model's, its kinematics and shapes still are); read by the
         viewer for the ``<visual>`` shapes.
+    check_physics : bool
+        Whether the inertial data were checked for physical consistency when the model
+        was built (``check_physics=`` of the constructors; see :mod:`.consistency`).
     """
 
     def __init__(
@@ -140,9 +144,13 @@ class RobotModel:
         urdf_xml: str | None = None,
         continuous_joints: Sequence[str] = (),
         mimic: Sequence[MimicJoint] = (),
+        check_physics: bool = True,
     ):
         if not isinstance(model, pin.Model):
             raise ModelError(f"expected a pinocchio.Model, got {type(model).__name__}")
+        #: Whether the model's inertial data were checked for physical consistency at
+        #: load (:mod:`.consistency`); the default of :meth:`with_parameters`.
+        self.check_physics = bool(check_physics)
         # continuous joints, (cos, sin) in Pinocchio, become one unbounded angle each
         # (see .coordinates and docs/coordinates.md)
         model, converted = angle_coordinates(model)
@@ -241,6 +249,7 @@ class RobotModel:
         floating_base: bool = False,
         gravity: Any = None,
         package_dirs: Sequence[str] | None = None,
+        check_physics: bool = True,
     ) -> RobotModel:
         """Load a kinematic tree from a URDF file or XML string.
 
@@ -262,6 +271,11 @@ class RobotModel:
             Add a free-flyer root joint ``"root_joint"`` (6 DoF, general regressor path).
         gravity : array_like, shape (3,), optional
             Gravity in the world frame (m/s^2); default ``(0, 0, -9.81)``.
+        check_physics : bool
+            Refuse physically impossible inertial data and zero joint axes
+            (:mod:`.consistency`, ``docs/physical_consistency.md``); default on.
+            ``False`` loads the file as Pinocchio reads it (and :meth:`with_parameters`
+            of the model then skips the check too).
 
         Returns
         -------
@@ -271,6 +285,8 @@ class RobotModel:
         ------
         UrdfError
             Missing file, malformed XML or invalid URDF.
+        PhysicalConsistencyError
+            Inertial data or axes no physical robot has (names the link and the numbers).
         ModelError
             The URDF declares ``<loop_closure>`` elements (the message says how to load it).
         UnknownNameError
@@ -291,6 +307,7 @@ class RobotModel:
             doc,
             locked_joints=locked_joints,
             floating_base=floating_base,
+            check_physics=check_physics,
         )
         return cls.from_loaded(loaded, extra_columns=extra_columns, gravity=gravity)
 
@@ -303,6 +320,7 @@ class RobotModel:
         extra_columns: Iterable[str] = (),
         floating_base: bool = False,
         gravity: Any = None,
+        check_physics: bool = True,
     ) -> RobotModel:
         """Load a MuJoCo MJCF file with Pinocchio's MJCF parser (see :mod:`.mjcf`).
 
@@ -317,14 +335,27 @@ class RobotModel:
             A free joint without ``floating_base=True``; an equality-coupled joint left free.
         UnknownNameError
             Unknown joint in ``locked_joints``.
+        PhysicalConsistencyError
+            Inertial data or axes no physical robot has (``check_physics``, as in
+            :meth:`from_urdf`).
         """
         from .mjcf import load_mjcf
 
-        loaded = load_mjcf(path, locked_joints=locked_joints, floating_base=floating_base)
+        loaded = load_mjcf(
+            path,
+            locked_joints=locked_joints,
+            floating_base=floating_base,
+            check_physics=check_physics,
+        )
         model = loaded.model
         if gravity is not None:
             model.gravity = pin.Motion(as_vector("gravity", gravity, 3), np.zeros(3))
-        robot = cls(model, extra_columns=extra_columns, name=model.name or loaded.path.stem)
+        robot = cls(
+            model,
+            extra_columns=extra_columns,
+            name=model.name or loaded.path.stem,
+            check_physics=check_physics,
+        )
         robot.mjcf_path = loaded.path
         return robot
 
@@ -337,6 +368,7 @@ class RobotModel:
         extra_columns: Iterable[str] = (),
         floating_base: bool | None = None,
         gravity: Any = None,
+        check_physics: bool = True,
     ) -> RobotModel:
         """Load a robot of ``example-robot-data`` by name (e.g. "ur5", "panda").
 
@@ -352,13 +384,21 @@ class RobotModel:
             Unknown name (the message lists the available robots).
         """
         loaded = load_example_robot_data(
-            name, locked_joints=locked_joints, floating_base=floating_base
+            name,
+            locked_joints=locked_joints,
+            floating_base=floating_base,
+            check_physics=check_physics,
         )
         return cls.from_loaded(loaded, extra_columns=extra_columns, gravity=gravity, name=name)
 
     @classmethod
     def from_pinocchio(
-        cls, model: pin.Model, *, extra_columns: Iterable[str] = (), name: str | None = None
+        cls,
+        model: pin.Model,
+        *,
+        extra_columns: Iterable[str] = (),
+        name: str | None = None,
+        check_physics: bool = True,
     ) -> RobotModel:
         """Wrap a copy of a Pinocchio model (built depth-first, as ``addJoint`` requires).
 
@@ -376,6 +416,9 @@ class RobotModel:
             (see :mod:`.extra_terms`).
         name : str, optional
             Robot name (default: ``model.name``, else ``"robot"``).
+        check_physics : bool
+            Refuse bodies no rigid body can be and zero joint axes (:mod:`.consistency`);
+            default on.
 
         Returns
         -------
@@ -392,10 +435,17 @@ class RobotModel:
             A joint type the regressor does not support.
         InvalidInputError
             An unknown extra column kind.
+        PhysicalConsistencyError
+            A body with negative mass, non-finite or impossible inertia, or a zero axis.
         """
         if not isinstance(model, pin.Model):
             raise ModelError(f"expected a pinocchio.Model, got {type(model).__name__}")
-        return cls(model.copy(), extra_columns=extra_columns, name=name)
+        robot = cls(
+            model.copy(), extra_columns=extra_columns, name=name, check_physics=check_physics
+        )
+        if check_physics:
+            check_model(robot.pinocchio_model, name or model.name or "pinocchio model")
+        return robot
 
     @classmethod
     def from_loaded(
@@ -434,6 +484,7 @@ class RobotModel:
             urdf_path=loaded.path,
             urdf_xml=loaded.xml_text,
             mimic=loaded.mimic if reduce_mimic else (),
+            check_physics=loaded.check_physics,
         )
 
     # ------------------------------------------------------------------ descriptions
@@ -751,19 +802,39 @@ class RobotModel:
             return self.mass_matrix(q)
         return pin.crba(self.pinocchio_model, self.pinocchio_data, q)
 
-    def with_parameters(self, pi: Any) -> RobotModel:
+    def with_parameters(self, pi: Any, *, check_physics: bool | None = None) -> RobotModel:
         """Independent copy with parameter vector ``pi`` (shape ``(p,)``).
+
+        Parameters
+        ----------
+        pi : array_like, shape (p,)
+            The parameters, in the order of :attr:`parameter_names`.
+        check_physics : bool, optional
+            Refuse bodies no rigid body can be (each link's 10-vector: ``m >= 0``, the
+            inertia about the centre of mass ``I_c = I_O - m (|c|^2 1 - c c^T)`` positive
+            semi-definite with the triangle inequality, within the tolerance of
+            :mod:`.consistency`). Default: :attr:`check_physics` of this model (on,
+            unless it was loaded with ``check_physics=False``).
 
         Raises
         ------
         ShapeError, NonFiniteError
             Wrong shape or NaN/inf.
+        PhysicalConsistencyError
+            A body with negative mass or an impossible inertia (names the link).
         ModelError
-            A body with non-positive mass (Pinocchio stores ``c = h / m``).
+            A body with zero mass (Pinocchio stores ``c = h / m``).
         """
         pi = _vector("pi", pi, self._n_params)
+        check = self.check_physics if check_physics is None else bool(check_physics)
+        if check:
+            check_parameters(
+                pi[: self._n_inertial], self._link_names, f"{self.name} parameters"
+            )
         model = self.pinocchio_model.copy()
-        set_model_inertial_parameters(model, pi[: self._n_inertial])
+        set_model_inertial_parameters(
+            model, pi[: self._n_inertial], allow_negative_mass=not check
+        )
         for kind, attr in (
             ("armature", "armature"),
             ("viscous", "damping"),
@@ -780,6 +851,7 @@ class RobotModel:
             urdf_xml=self.urdf_xml,
             continuous_joints=self.continuous_joints,
             mimic=self.mimic_joints,
+            check_physics=check,
         )
         out.mjcf_path = self.mjcf_path
         return out

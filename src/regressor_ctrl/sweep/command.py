@@ -83,6 +83,13 @@ def add_parser(sub: Any, formatter_class: Any = argparse.HelpFormatter) -> Any:
         help="local: replace a broken process pool up to N times; Ray: retries of a task "
         "whose worker died",
     )
+    p.add_argument(
+        "--no-physics-check",
+        action="store_true",
+        help="load the robot even if its inertial data are physically impossible "
+        "(negative mass, inertia violating the triangle inequality, ...); same as "
+        "robot.check_physics = false in SPEC",
+    )
     p.add_argument("--no-figures", action="store_true", help="do not write the figures")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     p.set_defaults(func=run)
@@ -143,7 +150,7 @@ def run(args: argparse.Namespace) -> int:
     from .engine import run_sweep
     from .spec import load_spec
 
-    spec = load_spec(args.spec)
+    spec = load_spec(args.spec, check_physics=False if args.no_physics_check else None)
     backend = _backend(args)
     results = run_sweep(
         spec,

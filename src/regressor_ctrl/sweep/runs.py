@@ -136,15 +136,18 @@ def _nominal(robot: Any) -> Any:
     from ..factory import load_model
     from ..models.mit_arm import MIT_ARM_URDF
 
+    check = robot.check_physics
     if robot.is_mit_arm:
-        return ClosedChainModel.from_urdf(MIT_ARM_URDF)
+        return ClosedChainModel.from_urdf(MIT_ARM_URDF, check_physics=check)
     if robot.urdf is not None:  # a tree or, with <loop_closure>, a closed chain
-        return load_model(robot.urdf, locked_joints=list(robot.locked_joints))
+        return load_model(
+            robot.urdf, locked_joints=list(robot.locked_joints), check_physics=check
+        )
     if robot.locked_joints:
         return RobotModel.from_example_robot_data(
-            robot.name, locked_joints=list(robot.locked_joints)
+            robot.name, locked_joints=list(robot.locked_joints), check_physics=check
         )
-    return RobotModel.from_example_robot_data(robot.name)
+    return RobotModel.from_example_robot_data(robot.name, check_physics=check)
 
 
 @functools.lru_cache(maxsize=8)
@@ -213,7 +216,9 @@ def _matched_gains(
     if isinstance(model, PaperArmModel):
         d = np.diag(PaperArmModel(parameters).mass_matrix(q0))
     else:
-        d = np.diag(model.with_parameters(parameters).mass_matrix(q0))
+        # the controller's estimate, not a plant: no physical-consistency check
+        estimate = model.with_parameters(parameters, check_physics=False)
+        d = np.diag(estimate.mass_matrix(q0))
     lam = np.asarray(lam, dtype=float)
     kd = float(kd) if not isinstance(kd, tuple) else np.asarray(kd, dtype=float)
     return lam + kd / d, lam * kd / d

@@ -24,6 +24,8 @@ File format (TOML; read with :mod:`tomllib` on Python >= 3.11, the ``tomli`` pac
     # urdf = "arm.urdf"        # or a URDF file (relative to the spec file); not with name
     plant = "closed_form"      # mit_arm only: "closed_form" | "reduced" | "constraint"
     locked_joints = []         # URDF / example-robot-data: joints to lock
+    check_physics = true       # refuse physically impossible inertial data (the default;
+                               # false, or `sweep --no-physics-check`, loads it anyway)
 
     [payload]                  # optional; without it every scenario is unloaded
     link = "link2"             # link the payload is attached to (frame of com, inertia)
@@ -292,6 +294,7 @@ class RobotSpec:
     urdf: str | None = None
     plant: str = "closed_form"
     locked_joints: tuple[str, ...] = ()
+    check_physics: bool = True
 
     @property
     def is_mit_arm(self) -> bool:
@@ -653,7 +656,8 @@ def _unique(names: list[str], key: str) -> None:
 
 
 def _parse_robot(raw: Any, base_dir: Path) -> RobotSpec:
-    _check_keys(raw, ["name", "urdf", "plant", "locked_joints"], "robot")
+    _check_keys(raw, ["name", "urdf", "plant", "locked_joints", "check_physics"], "robot")
+    check = _bool(raw.get("check_physics", True), "robot.check_physics")
     if ("name" in raw) == ("urdf" in raw):
         raise SweepSpecError("robot", "give exactly one of robot.name and robot.urdf")
     locked = raw.get("locked_joints", [])
@@ -669,17 +673,23 @@ def _parse_robot(raw: Any, base_dir: Path) -> RobotSpec:
         if "plant" in raw:
             raise SweepSpecError("robot.plant", "only for robot.name = 'mit_arm'")
         return RobotSpec(
-            name=None, urdf=str(path.resolve()), plant="model", locked_joints=tuple(locked)
+            name=None,
+            urdf=str(path.resolve()),
+            plant="model",
+            locked_joints=tuple(locked),
+            check_physics=check,
         )
     name = _string(raw["name"], "robot.name")
     if name == "mit_arm":
         if locked:
             raise SweepSpecError("robot.locked_joints", "the MIT arm has no joint to lock")
         plant = _string(raw.get("plant", "closed_form"), "robot.plant", _MIT_PLANTS)
-        return RobotSpec(name=name, plant=plant)
+        return RobotSpec(name=name, plant=plant, check_physics=check)
     if "plant" in raw:
         raise SweepSpecError("robot.plant", "only for robot.name = 'mit_arm'")
-    return RobotSpec(name=name, plant="model", locked_joints=tuple(locked))
+    return RobotSpec(
+        name=name, plant="model", locked_joints=tuple(locked), check_physics=check
+    )
 
 
 def _parse_payload(raw: Any) -> PayloadSpec:
@@ -972,8 +982,11 @@ def _toml_module() -> Any:
     return tomli
 
 
-def load_spec(path: str | os.PathLike) -> SweepSpec:
+def load_spec(path: str | os.PathLike, *, check_physics: bool | None = None) -> SweepSpec:
     """Read a TOML sweep spec (see the module docstring).
+
+    ``check_physics`` (if given) replaces the file's ``robot.check_physics`` (the
+    command line's ``--no-physics-check``).
 
     Raises
     ------
@@ -988,4 +1001,9 @@ def load_spec(path: str | os.PathLike) -> SweepSpec:
         data = toml.loads(path.read_text(encoding="utf-8"))
     except toml.TOMLDecodeError as err:
         raise SweepSpecError(str(path), f"not valid TOML: {err}") from None
+    if check_physics is not None and isinstance(data.get("robot", {}), dict):
+        data["robot"] = {
+            **data.get("robot", {"name": "mit_arm"}),
+            "check_physics": check_physics,
+        }
     return SweepSpec.from_dict(data, base_dir=path.parent, name=path.stem)
