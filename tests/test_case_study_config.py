@@ -54,3 +54,21 @@ def test_config_rejects_bad_values():
     ):
         with pytest.raises(InvalidInputError, match=next(iter(bad))):
             CaseStudyConfig(**bad)
+
+
+def test_stiction_option_adds_the_presets_break_away_torque():
+    from regressor_ctrl.simulation import Imperfections
+
+    config = CaseStudyConfig(stiction=True)
+    imp = config.plant_imperfections
+    assert (imp.static_friction, imp.stribeck_velocity, imp.coulomb) == (0.075, 0.01, 0.05)
+    assert config.imperfections.static_friction is None  # the setting itself is unchanged
+    assert CaseStudyConfig().plant_imperfections.static_friction is None
+    with pytest.raises(InvalidInputError, match="use frictionloss"):
+        CaseStudyConfig(plant="mujoco", stiction=True)
+    with pytest.raises(InvalidInputError, match=r"imperfections=None \(ideal\) has none"):
+        CaseStudyConfig(imperfections=None, stiction=True)
+    with pytest.raises(InvalidInputError, match="give one or the other"):
+        CaseStudyConfig(imperfections=Imperfections.mit_arm(stiction=True), stiction=True)
+    with pytest.raises(InvalidInputError, match="stiction must be True or False"):
+        CaseStudyConfig(stiction=1)

@@ -248,6 +248,98 @@ def test_mujoco_friction_loss_gives_the_papers_static_friction_steady_state(resu
     assert np.ptp(run.log.q[late, 1]) < np.deg2rad(1e-4)
 
 
+# --- stick-slip friction (CaseStudyConfig.stiction) --------------------------------------
+def test_stiction_gives_the_papers_small_steady_state_errors(case_study_closed_form):
+    # closed-form plant (the reduced plant gives the same numbers to 1e-4 deg), no load,
+    # the stick-slip preset: break-away 0.075 N.m, Coulomb 0.05, Stribeck 0.01 rad/s.
+    # Measured final errors (deg) with stiction / with the smooth friction:
+    #   PD               0.0190 / 0.1201   vs 0.0024 / 0.0319
+    #   computed torque  0.0715 / 0.1034   vs 0.0120 / 0.0087
+    #   adaptive         0.0091 / 0.0460   vs 0.0020 / 0.0021
+    # The adaptive arm is stuck for 94 / 99 % of the regulation phase and does not move at
+    # all over the last 0.2 s: its errors are held inside the band where the feedback
+    # K_D Lambda e cannot break the joints away, F_s / (K_D Lambda_i) = 0.107 / 0.143 deg.
+    # Bounds: the measured numbers to 1e-4 deg (the run is seeded and deterministic).
+    from regressor_ctrl.simulation import MIT_ARM_STATIC_FRICTION
+
+    config = CaseStudyConfig(plant="closed_form", stiction=True)
+    res = run_case_study(config, scenarios=["no_load"])
+    runs, smooth = res["no_load"], case_study_closed_form["no_load"]
+    assert res.plant.endswith("stick-slip friction") and res.findings() == {
+        "adaptive_beats_pd_no_load": True
+    }
+    measured = {
+        "pd": [0.0190091, 0.1201246],
+        "computed_torque": [0.0715074, 0.1034027],
+        "adaptive": [0.0090612, 0.0460049],
+    }
+    for name, final in measured.items():
+        np.testing.assert_allclose(runs[name].final_error_deg, final, rtol=0, atol=1e-4)
+        # the worst joint's final error grows 3.8x (PD), 8.6x (computed torque), 22x
+        assert runs[name].final_error_deg.max() > 3 * smooth[name].final_error_deg.max()
+    adaptive = runs["adaptive"]
+    band = np.rad2deg(
+        MIT_ARM_STATIC_FRICTION / (config.adaptive_kd * np.asarray(config.Lambda))
+    )
+    assert np.all(adaptive.final_error_deg < band)
+    assert np.all(adaptive.final_error_deg > 4 * smooth["adaptive"].final_error_deg)
+    late = adaptive.log.t >= config.duration - 0.2
+    assert np.all(adaptive.log.v[late] == 0.0) and np.all(
+        adaptive.log.q[late] == adaptive.log.q[-1]
+    )
+    regulation = adaptive.log.t >= config.motion_time
+    assert np.all(np.mean(adaptive.log.v[regulation] == 0.0, axis=0) > 0.9)
+
+
+#: The default case study's errors (deg; max over the motion, final) as measured on main
+#: at acbef0a, before the stick-slip model existed: the default configuration (smooth
+#: friction) must give them to 1e-9 (they are in fact bit for bit the same). A change of
+#: the default controllers or imperfections changes them: re-measure then.
+DEFAULT_NUMBERS = {
+    ("no_load", "pd"): (
+        [3.684383803653807, 1.755602288123987],
+        [0.0024381579209737957, 0.03192631679912926],
+    ),
+    ("no_load", "computed_torque"): (
+        [0.2365864138801836, 0.2806885085762972],
+        [0.01200432067989374, 0.008714485150898864],
+    ),
+    ("no_load", "adaptive"): (
+        [0.6934502321978495, 0.42654891162181696],
+        [0.002003761274140877, 0.0020829316973514068],
+    ),
+    ("large_load", "pd"): (
+        [9.470759090475491, 5.969714462154873],
+        [0.38241700073344015, 0.033331822922178206],
+    ),
+    ("large_load", "computed_torque"): (
+        [2.539176904059609, 4.194398180138047],
+        [0.012883099594222347, 0.002070008797634927],
+    ),
+    ("large_load", "adaptive"): (
+        [1.1332494589487767, 1.1242504624369694],
+        [0.0299865432235811, 0.02564163834403042],
+    ),
+    ("large_load_warm", "computed_torque"): (
+        [1.0548994351136771, 1.9016678836406935],
+        [0.037867770792502344, 0.03910643362751202],
+    ),
+    ("large_load_warm", "adaptive"): (
+        [0.47337908556308966, 0.38703699447142254],
+        [0.0016524703173664277, 0.0007861862095213393],
+    ),
+}
+
+
+def test_default_case_study_is_unchanged_by_the_stick_slip_model(results):
+    assert not results.config.stiction
+    assert results.config.plant_imperfections.static_friction is None
+    for (scenario, controller), (max_error, final) in DEFAULT_NUMBERS.items():
+        run = results[scenario][controller]
+        np.testing.assert_allclose(run.max_error_deg, max_error, rtol=1e-9, atol=0)
+        np.testing.assert_allclose(run.final_error_deg, final, rtol=1e-9, atol=0)
+
+
 # --- other adaptation laws (CaseStudyConfig.law) ----------------------------------------
 def _paper_error(run) -> float:
     return float(np.linalg.norm(run.a_hat_final - run.a_true) / np.linalg.norm(run.a_true))

@@ -576,6 +576,20 @@ def test_case_study_mujoco_options_reach_the_config(
     assert "needs plant='mujoco'" in line
 
 
+def test_case_study_stiction_option_reaches_the_config(
+    capsys, monkeypatch, case_study_closed_form
+):
+    seen = _replay_case_study(monkeypatch, case_study_closed_form)
+    assert main(["case-study", "--plant", "closed-form", "--stiction", "--quiet"]) == 0
+    (config,) = seen
+    assert config.stiction and config.plant_imperfections.static_friction == 0.075
+    capsys.readouterr()
+    line = _one_line_error(capsys, ["case-study", "--stiction", "--plant", "mujoco"], 1)
+    assert "use frictionloss" in line
+    line = _one_line_error(capsys, ["case-study", "--stiction", "--ideal"], 1)
+    assert "ideal" in line
+
+
 def test_simulate_on_mujoco_with_matched_physics_gives_the_builtin_run(capsys):
     # the UR5 with a 1 kg payload (welded in MuJoCo; add_payload for the built-in plant),
     # adaptive on the payload, 0.3 s: the two plants differ by round-off (1e-14 rad,

@@ -32,6 +32,7 @@ from regressor_ctrl.exceptions import (
     UnsupportedJointError,
 )
 from regressor_ctrl.models.mit_arm import MIT_ARM_URDF, PaperArmModel
+from regressor_ctrl.simulation import Friction
 from regressor_ctrl.simulation.integrator import rk4_step
 
 pytest.importorskip("mujoco", reason="mujoco (extra `mujoco`) is needed for the MuJoCo plant")
@@ -136,6 +137,17 @@ def test_frictionloss_sticks_below_its_level_and_slides_above(ur5):
             q, _ = plant.step(g + extra, 1e-3)
         moved.append(np.abs(q - Q0).max())
     assert moved[0] < 1e-6 and moved[1] > 0.3
+
+
+def test_stick_slip_friction_is_refused_pointing_to_frictionloss(ur5):
+    # MuJoCo's dry friction has one level for sticking and sliding: the break-away model
+    # is the built-in plant's, and MuJoCo says so rather than dropping it
+    for friction in (
+        rc.Imperfections(coulomb=0.3, static_friction=0.45),
+        Friction.from_imperfections(rc.Imperfections(static_friction=0.45), 6),
+    ):
+        with pytest.raises(InvalidInputError, match=r"Unmodelled\(frictionloss=\.\.\.\)"):
+            MujocoPlant.from_model(ur5, friction=friction)
 
 
 def test_a_floor_stops_a_falling_arm(ur5):

@@ -80,6 +80,14 @@ def test_controller_grid_expands_into_named_controllers():
     assert spec.controllers[3].swept == {"Gamma": 0.5}
 
 
+def test_stick_slip_imperfections_are_read():
+    spec = SweepSpec.from_dict(
+        small_sweep(imperfections={"preset": "mit_arm", "static_friction": 0.075})
+    )
+    imp = spec.imperfections[0].build()
+    assert (imp.static_friction, imp.coulomb) == (0.075, 0.05)
+
+
 def test_digest_identifies_the_spec():
     a = SweepSpec.from_dict(small_sweep())
     assert a.digest() == SweepSpec.from_dict(small_sweep()).digest()
@@ -144,6 +152,10 @@ BAD_SPECS = {
     "imperfection": (
         _bad(imperfections={"preset": "mit_arm", "torque_limit": -1.0}),
         "imperfections: ",
+    ),
+    "stick-slip": (
+        _bad(imperfections={"preset": "mit_arm", "stribeck_velocity": 0.01}),
+        "imperfections: Imperfections.stribeck_velocity shapes the fall",
     ),
     "controller kind": (_ctrl(0, kind="lqr"), "controllers[0].kind: must be one of"),
     "gain sign": (_ctrl(2, Gamma=-0.2), "controllers[2].Gamma: must be > 0"),

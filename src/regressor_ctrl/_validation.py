@@ -33,6 +33,7 @@ __all__ = [
     "as_vector",
     "bounded_limits",
     "check_finite",
+    "check_not_below",
     "check_time",
 ]
 
@@ -439,6 +440,29 @@ def as_mask(name: str, x: Any, size: int) -> np.ndarray:
     except ValueError:
         hint = "give a scalar or one value each"
         raise ShapeError(name, (size,), arr.shape, hint=hint) from None
+
+
+def check_not_below(
+    name: str, x: np.ndarray, lower: np.ndarray, lower_name: str
+) -> np.ndarray:
+    """Raise unless ``x[i] >= lower[i]`` for every entry (two ``(n,)`` arrays); return ``x``.
+
+    For per-joint settings bounded by another setting (e.g. a break-away torque that must
+    reach the Coulomb level); the message names the joints (0-based) and both values.
+
+    Raises
+    ------
+    InvalidInputError
+        ``"<name> must be >= <lower_name> on every joint; joint i: <x_i> < <lower_i>"``.
+    """
+    bad = np.flatnonzero(~(x >= lower))
+    if bad.size:
+        pairs = "; ".join(f"joint {i}: {x[i]:g} < {lower[i]:g}" for i in bad[:8])
+        raise InvalidInputError(
+            f"{name} must be >= {lower_name} on every joint ({pairs}): raise {name} or "
+            f"lower {lower_name}"
+        )
+    return x
 
 
 def as_positive_gain(name: str, x: Any) -> float:

@@ -170,6 +170,14 @@ def build_parser() -> argparse.ArgumentParser:
         "torque), in place of the smooth Coulomb friction of the imperfections",
     )
     cs.add_argument(
+        "--stiction",
+        action="store_true",
+        help="stick-slip friction on the built-in plant: the joints stick at rest until "
+        "the torque exceeds a break-away level of 0.075 N.m (1.5x the Coulomb level; "
+        "Stribeck velocity 0.01 rad/s), the paper's 4.1 static friction (not with --plant "
+        "mujoco: use --frictionloss there)",
+    )
+    cs.add_argument(
         "--ideal",
         action="store_true",
         help="switch the imperfections off (no friction, noise, quantization, saturation)",
@@ -468,7 +476,7 @@ def _cmd_case_study(args: argparse.Namespace) -> int:
     extra: dict[str, Any] = {"imperfections": None} if args.ideal else {}
     config = CaseStudyConfig(
         seed=args.seed, plant=args.plant.replace("-", "_"), load_mass=args.load_mass,
-        frictionloss=args.frictionloss, law=args.law, **extra,
+        frictionloss=args.frictionloss, law=args.law, stiction=args.stiction, **extra,
     )  # fmt: skip
 
     def mit_arm() -> tuple[Any, str]:

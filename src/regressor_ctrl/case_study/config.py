@@ -11,7 +11,7 @@ import numpy as np
 
 from .._validation import as_int, as_scalar, as_vector
 from ..exceptions import InvalidInputError
-from ..simulation import Imperfections
+from ..simulation import MIT_ARM_STATIC_FRICTION, MIT_ARM_STRIBECK_VELOCITY, Imperfections
 
 __all__ = [
     "CONTROLLERS",
@@ -85,6 +85,15 @@ class CaseStudyConfig:
         MuJoCo's dry friction per joint (N.m, ``>= 0``; ``plant="mujoco"`` only), which
         has a static (sticking) regime; when positive it replaces the imperfections'
         smooth Coulomb term. Default 0.
+    stiction : bool
+        Stick-slip friction on the built-in plants (not ``"mujoco"``: use
+        ``frictionloss`` there): the imperfections get the MIT-arm preset's break-away
+        torque :data:`~regressor_ctrl.simulation.MIT_ARM_STATIC_FRICTION` (0.075 N.m,
+        1.5 times the Coulomb level) and Stribeck velocity
+        :data:`~regressor_ctrl.simulation.MIT_ARM_STRIBECK_VELOCITY` (0.01 rad/s), as
+        ``Imperfections.mit_arm(stiction=True)``; the joints then stick at rest
+        (``docs/stiction.md``). Default ``False`` (the smooth friction of the paper's
+        findings table).
     seed : int
         Seed of the sensor noise.
     law : {"tracking", "composite", "natural"}
@@ -111,6 +120,7 @@ class CaseStudyConfig:
     seed: int = 0
     frictionloss: float = 0.0
     law: str = "tracking"
+    stiction: bool = False
 
     def __post_init__(self) -> None:
         from ..adaptation_study import CASE_STUDY_LAWS
@@ -155,12 +165,43 @@ class CaseStudyConfig:
                 f"frictionloss ({self.frictionloss:g} N.m) is MuJoCo's dry friction: it needs "
                 f"plant='mujoco', got plant={self.plant!r}"
             )
+        if not isinstance(self.stiction, (bool, np.bool_)):
+            raise InvalidInputError(f"stiction must be True or False, got {self.stiction!r}")
+        if self.stiction:
+            if self.plant == "mujoco":
+                raise InvalidInputError(
+                    "stiction is the built-in plant's stick-slip friction; MuJoCo has its "
+                    "own dry friction: use frictionloss (e.g. 0.05 N.m) with plant='mujoco', "
+                    "or another plant with stiction"
+                )
+            if self.imperfections is None:
+                raise InvalidInputError(
+                    "stiction adds a break-away torque to the imperfections' friction, and "
+                    "imperfections=None (ideal) has none: give imperfections (e.g. "
+                    "Imperfections.mit_arm()) or leave stiction=False"
+                )
+            if self.imperfections.static_friction is not None:
+                raise InvalidInputError(
+                    "stiction=True sets the preset's static friction, and the imperfections "
+                    f"already have static_friction={self.imperfections.static_friction!r}: "
+                    "give one or the other"
+                )
         as_int("seed", self.seed)
 
     @property
     def plant_imperfections(self) -> Imperfections:
-        """The imperfections simulated (``Imperfections.ideal()`` for ``None``)."""
-        return Imperfections.ideal() if self.imperfections is None else self.imperfections
+        """The imperfections simulated (``Imperfections.ideal()`` for ``None``).
+
+        With ``stiction``, the given imperfections plus the stick-slip preset.
+        """
+        if self.imperfections is None:
+            return Imperfections.ideal()
+        if self.stiction:
+            return self.imperfections.replace(
+                static_friction=MIT_ARM_STATIC_FRICTION,
+                stribeck_velocity=MIT_ARM_STRIBECK_VELOCITY,
+            )
+        return self.imperfections
 
 
 def computed_torque_gains(

@@ -205,6 +205,7 @@ class CaseStudyResults:
                 "control_rate_hz": c.control_rate,
                 "plant_rate_hz": self.plant_rate_used,
                 "frictionloss_nm": c.frictionloss,
+                "stiction": c.stiction,
                 "pd": {"kp": list(c.kp), "kd": c.kd},
                 "computed_torque": {
                     "parameters": DRAWING_PARAMETERS.tolist(),

@@ -224,7 +224,7 @@ def _simulate(
 ) -> Any:
     from ..simulation import simulate
 
-    imperfections = config.imperfections
+    imperfections = None if config.imperfections is None else config.plant_imperfections
     plant_rate: float | None = config.plant_rate
     if config.plant == "mujoco":  # the friction is the plant's, its rate MuJoCo's
         plant_rate = None
@@ -345,6 +345,6 @@ def run_case_study(
     return CaseStudyResults(
         config=config,
         runs=runs,
-        plant=_PLANTS[config.plant],
+        plant=_PLANTS[config.plant] + (", stick-slip friction" if config.stiction else ""),
         wall_time=time.perf_counter() - started,
     )

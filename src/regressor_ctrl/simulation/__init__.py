@@ -5,7 +5,8 @@
   with the preset :meth:`Imperfections.mit_arm`;
 - :class:`Plant`, the protocol of a simulated robot stepped one control period at a time,
   and :class:`RK4Plant`, the built-in one (any model, fixed-step RK4, with its
-  :class:`Friction`);
+  :class:`Friction`, or the stick-slip :class:`StickSlipFriction` integrated across its
+  switches);
 - :func:`rk4_step`, the fixed-step integrator;
 - ``simulate(..., dynamics="constraint")`` runs a closed-chain plant on Pinocchio's
   constraint dynamics of the closed tree;
@@ -15,21 +16,31 @@
 
 from __future__ import annotations
 
-from .imperfections import MIT_ARM_ENCODER_RESOLUTION, Imperfections
+from .imperfections import (
+    MIT_ARM_ENCODER_RESOLUTION,
+    MIT_ARM_STATIC_FRICTION,
+    MIT_ARM_STRIBECK_VELOCITY,
+    Imperfections,
+)
 from .integrator import rk4_step
 from .log import SimulationLog
 from .mujoco_plant import MujocoPlant, Table, Unmodelled
 from .plant import Friction, Plant, RK4Plant
 from .simulator import simulate
+from .stiction import StickSlipFriction, StickSlipStepper
 
 __all__ = [
     "MIT_ARM_ENCODER_RESOLUTION",
+    "MIT_ARM_STATIC_FRICTION",
+    "MIT_ARM_STRIBECK_VELOCITY",
     "Friction",
     "Imperfections",
     "MujocoPlant",
     "Plant",
     "RK4Plant",
     "SimulationLog",
+    "StickSlipFriction",
+    "StickSlipStepper",
     "Table",
     "Unmodelled",
     "rk4_step",

@@ -15,14 +15,25 @@ over the control period (zero-order hold), with the plant's own friction
 
     tau_friction(v) = viscous * v + coulomb * tanh(v / coulomb_velocity)
 
-(unknown to the controller). Notes on each choice:
+(unknown to the controller). With ``static_friction`` set, the friction is stick-slip
+instead (:class:`~regressor_ctrl.simulation.StickSlipFriction`, ``docs/stiction.md``): a
+joint at rest stays at rest while the torque needed to hold it is within
+``static_friction`` (the friction then balances it exactly), and slides against
+
+    tau_f = sign(v) (coulomb + (static_friction - coulomb) exp(-(v / stribeck_velocity)^2))
+            + viscous * v
+
+otherwise (no Stribeck term, i.e. ``tau_f = coulomb sign(v) + viscous v``, when
+``stribeck_velocity`` is ``None``; ``coulomb_velocity`` is not used then). Notes on each
+choice:
 
 - Saturation is applied after the gain error: ``torque_limit`` is what the motor can
   physically deliver (9 N.m on the MIT arm).
-- Coulomb friction is smoothed by ``tanh`` with a small velocity ``coulomb_velocity``
-  (default 0.01 rad/s) so that the fixed-step RK4 stays accurate; at 0.1 rad/s the
-  smoothed force is within 1e-8 of the discontinuous one. Static friction (stiction) is
-  not modelled.
+- Without ``static_friction``, Coulomb friction is smoothed by ``tanh`` with a small
+  velocity ``coulomb_velocity`` (default 0.01 rad/s) so that the fixed-step RK4 stays
+  accurate; at 0.1 rad/s the smoothed force is within 1e-8 of the discontinuous one.
+  Nothing sticks: the smoothed force vanishes at rest. With ``static_friction`` the plant
+  integrates the stick-slip switches as events (``docs/stiction.md``).
 - Encoders round to the nearest count (a mid-tread quantizer: error within half a count)
   relative to ``q = 0``.
 - The delay holds the first ``delay_steps`` commands at zero torque.
@@ -38,14 +49,33 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import as_broadcast
+from .._validation import as_broadcast, check_not_below
 from ..exceptions import InvalidInputError, ShapeError
 
-__all__ = ["MIT_ARM_ENCODER_RESOLUTION", "Imperfections"]
+__all__ = [
+    "MIT_ARM_ENCODER_RESOLUTION",
+    "MIT_ARM_STATIC_FRICTION",
+    "MIT_ARM_STRIBECK_VELOCITY",
+    "Imperfections",
+]
 
 #: The MIT arm's encoder step, 0.045 deg as the paper prints it (in rad). (The paper's
 #: "12 bits/180 deg" would be 0.0439 deg; the printed 0.045 deg is used.)
 MIT_ARM_ENCODER_RESOLUTION: float = float(np.deg2rad(180.0 / 4000.0))
+
+#: Break-away (static friction) torque of the MIT arm's joints in the stick-slip preset
+#: (``Imperfections.mit_arm(stiction=True)``), N.m. The paper gives no friction numbers;
+#: this is 1.5 times the preset's Coulomb level of 0.05 N.m (a break-away torque above
+#: the sliding level is what makes friction stick; 1.5 is a chosen ratio, documented in
+#: ``docs/stiction.md``). With the paper's feedback ``K_D Lambda = [40, 30]`` N.m/rad it
+#: holds the arm at rest for errors up to 0.075 / 40 rad = 0.107 deg (joint 1) and
+#: 0.143 deg (joint 2), 2.4 and 3.2 encoder counts: "small steady-state errors".
+MIT_ARM_STATIC_FRICTION: float = 0.075
+#: Stribeck velocity of the stick-slip preset (rad/s): the friction falls from the
+#: break-away level to the Coulomb level within a few times 0.01 rad/s, the speed the
+#: smooth model already treats as "near rest" (its ``coulomb_velocity``) and the
+#: tachometer noise's standard deviation.
+MIT_ARM_STRIBECK_VELOCITY: float = 0.01
 
 
 def _per_joint(name: str, value: Any, nv: int, *, positive: bool = False) -> np.ndarray:
@@ -82,6 +112,14 @@ class Imperfections:
         ``t_k``; 1: from ``t_{k+1}``).
     seed : int, optional
         Seed of the noise; ``None`` uses the simulator's ``seed``.
+    static_friction : float or array_like (nv,), optional
+        Break-away torque ``F_s`` (N.m), ``>= coulomb`` on every joint: switches the
+        plant's friction to stick-slip (see the module docstring and
+        ``docs/stiction.md``); the Coulomb term is then exact (``sign(v)``, no ``tanh``).
+    stribeck_velocity : float or array_like (nv,), optional
+        Stribeck velocity ``v_s`` (rad/s), ``> 0``: the sliding friction falls from
+        ``static_friction`` at rest to ``coulomb`` as ``exp(-(v / v_s)^2)``. Needs
+        ``static_friction``; ``None``: it drops to ``coulomb`` as soon as the joint slides.
     """
 
     torque_limit: float | np.ndarray | None = None
@@ -93,6 +131,8 @@ class Imperfections:
     velocity_noise_std: float | np.ndarray | None = None
     delay_steps: int = 0
     seed: int | None = None
+    static_friction: float | np.ndarray | None = None
+    stribeck_velocity: float | np.ndarray | None = None
     _validated: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -118,6 +158,8 @@ class Imperfections:
             "coulomb",
             "encoder_resolution",
             "velocity_noise_std",
+            "static_friction",
+            "stribeck_velocity",
         ):
             val = getattr(self, f)
             if val is not None and np.ndim(val) > 0:
@@ -154,8 +196,13 @@ class Imperfections:
         return cls()
 
     @classmethod
-    def mit_arm(cls, **overrides: Any) -> Imperfections:
+    def mit_arm(cls, *, stiction: bool = False, **overrides: Any) -> Imperfections:
         """Return the MIT arm of the paper (sections 3.1, 4.4); keywords override fields.
+
+        ``stiction=True`` adds the stick-slip friction of the paper's remark in 4.1
+        ("small steady-state errors due to static friction"): break-away torque
+        :data:`MIT_ARM_STATIC_FRICTION` (0.075 N.m, 1.5 times the Coulomb level) and
+        Stribeck velocity :data:`MIT_ARM_STRIBECK_VELOCITY` (0.01 rad/s) on each joint.
 
         From the paper: 9 N.m saturation per motor, encoders of 0.045 deg. Not given in
         the paper, chosen here as plausible for the hardware and documented as choices:
@@ -177,6 +224,11 @@ class Imperfections:
             "velocity_noise_std": 0.01,
             "delay_steps": 0,
         }
+        if not isinstance(stiction, (bool, np.bool_)):
+            raise InvalidInputError(f"stiction must be True or False, got {stiction!r}")
+        if stiction:
+            params["static_friction"] = MIT_ARM_STATIC_FRICTION
+            params["stribeck_velocity"] = MIT_ARM_STRIBECK_VELOCITY
         params.update(overrides)
         return cls(**params)
 
@@ -203,13 +255,14 @@ class Imperfections:
                     f"got {self.gain_error!r}"
                 )
             gain = 1.0 + g
+        coulomb = None if self.coulomb is None else _per_joint("coulomb", self.coulomb, nv)
         res = _Resolved(
             torque_limit=None
             if self.torque_limit is None
             else _per_joint("torque_limit", self.torque_limit, nv, positive=True),
             gain=gain,
             viscous=None if self.viscous is None else _per_joint("viscous", self.viscous, nv),
-            coulomb=None if self.coulomb is None else _per_joint("coulomb", self.coulomb, nv),
+            coulomb=coulomb,
             coulomb_velocity=float(self.coulomb_velocity),
             encoder_resolution=None
             if self.encoder_resolution is None
@@ -218,9 +271,37 @@ class Imperfections:
             if self.velocity_noise_std is None
             else _per_joint("velocity_noise_std", self.velocity_noise_std, nv),
             delay_steps=int(self.delay_steps),
+            **self._resolve_stiction(nv, coulomb),
         )
         self._validated[nv] = res
         return res
+
+    def _resolve_stiction(
+        self, nv: int, coulomb: np.ndarray | None
+    ) -> dict[str, np.ndarray | None]:
+        """``static_friction`` (>= coulomb per joint) and ``stribeck_velocity`` (> 0)."""
+        static = None
+        if self.static_friction is not None:
+            static = _per_joint("static_friction", self.static_friction, nv)
+            check_not_below(
+                "Imperfections.static_friction",
+                static,
+                np.zeros(nv) if coulomb is None else coulomb,
+                "Imperfections.coulomb (the break-away torque is at least the sliding "
+                "friction)",
+            )
+        stribeck = None
+        if self.stribeck_velocity is not None:
+            if static is None:
+                raise InvalidInputError(
+                    "Imperfections.stribeck_velocity shapes the fall from the break-away "
+                    "torque to the Coulomb level: give static_friction too (or leave "
+                    "stribeck_velocity=None)"
+                )
+            stribeck = _per_joint(
+                "stribeck_velocity", self.stribeck_velocity, nv, positive=True
+            )
+        return {"static_friction": static, "stribeck_velocity": stribeck}
 
 
 @dataclass(frozen=True)
@@ -235,10 +316,16 @@ class _Resolved:
     encoder_resolution: np.ndarray | None
     velocity_noise_std: np.ndarray | None
     delay_steps: int
+    static_friction: np.ndarray | None = None
+    stribeck_velocity: np.ndarray | None = None
 
     @property
     def has_friction(self) -> bool:
-        return self.viscous is not None or self.coulomb is not None
+        return (
+            self.viscous is not None
+            or self.coulomb is not None
+            or self.static_friction is not None
+        )
 
     def actuate(self, tau_cmd: np.ndarray) -> np.ndarray:
         """``clip((1 + gain_error) tau_cmd, -limit, limit)`` (N.m)."""
@@ -248,7 +335,11 @@ class _Resolved:
         return tau
 
     def friction(self, v: np.ndarray) -> np.ndarray:
-        """Plant friction torque opposing the motion (N.m)."""
+        """Return the smooth plant friction ``viscous v + coulomb tanh(v / v_c)`` (N.m).
+
+        Without ``static_friction`` only; the stick-slip friction is the plant's
+        (:class:`~regressor_ctrl.simulation.StickSlipFriction`).
+        """
         out: np.ndarray = np.zeros_like(v) if self.viscous is None else self.viscous * v
         if self.coulomb is not None:
             out = out + self.coulomb * np.tanh(v * (1.0 / self.coulomb_velocity))

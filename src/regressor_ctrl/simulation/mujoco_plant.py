@@ -665,6 +665,19 @@ class MujocoPlant:
         resolve = getattr(friction, "resolve", None)
         if resolve is not None:  # an Imperfections
             friction = resolve(nv)
+        from .stiction import StickSlipFriction
+
+        if isinstance(friction, StickSlipFriction) or (
+            getattr(friction, "static_friction", None) is not None
+        ):  # a StickSlipFriction, or an Imperfections with static_friction
+            raise InvalidInputError(
+                "the MuJoCo plant does not simulate the stick-slip friction "
+                "(static_friction, StickSlipFriction: a break-away torque above the "
+                "Coulomb level, integrated with its events by the built-in plant); MuJoCo's "
+                "own dry friction has one level for sticking and sliding: use "
+                "Unmodelled(frictionloss=...) and leave static_friction out, or simulate "
+                "the built-in plant"
+            )
         if not hasattr(friction, "coulomb_velocity"):
             raise InvalidInputError(
                 "friction must be a regressor_ctrl.simulation.Friction or an Imperfections, "

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import partial
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
@@ -44,6 +45,7 @@ from ..exceptions import (
     SimulationDivergedError,
 )
 from .integrator import rk4_step
+from .stiction import StickSlipFriction, StickSlipStepper
 
 __all__ = ["Friction", "Plant", "RK4Plant", "default_plant_rate"]
 
@@ -95,11 +97,20 @@ class Friction:
     coulomb_velocity: float = 0.01
 
     @classmethod
-    def from_imperfections(cls, imperfections: Any, nv: int) -> Friction | None:
-        """Return the friction of an :class:`Imperfections` for ``nv`` joints, or None."""
+    def from_imperfections(
+        cls, imperfections: Any, nv: int
+    ) -> Friction | StickSlipFriction | None:
+        """Return the plant friction of an :class:`Imperfections` for ``nv`` joints.
+
+        ``None`` without friction; a :class:`~regressor_ctrl.simulation.StickSlipFriction`
+        when ``static_friction`` is set (stick-slip, integrated with its events by
+        :class:`RK4Plant`); else the smooth :class:`Friction`.
+        """
         res = imperfections.resolve(nv)
         if not res.has_friction:
             return None
+        if res.static_friction is not None:
+            return StickSlipFriction.from_imperfections(imperfections, nv)
         return cls(res.viscous, res.coulomb, res.coulomb_velocity)
 
     def __post_init__(self) -> None:
@@ -160,7 +171,10 @@ class RK4Plant:
         ``round(rate * dt)`` RK4 steps, which must be an integer.
     friction : callable, optional
         ``friction(v) -> tau_f`` (N.m), subtracted from the held torque at every stage
-        (e.g. a :class:`Friction`); default none.
+        (e.g. a :class:`Friction`); default none. A
+        :class:`~regressor_ctrl.simulation.StickSlipFriction` is integrated as a hybrid
+        system instead (stuck joints held exactly, the stick/slip switches located inside
+        the RK4 steps: :mod:`regressor_ctrl.simulation.stiction`, ``docs/stiction.md``).
     max_velocity : float, optional
         Divergence bound on ``|v_i|`` (rad/s or m/s), checked after every RK4 step;
         default 1e3.
@@ -171,6 +185,8 @@ class RK4Plant:
         As given.
     time : float
         Simulated time since :meth:`reset` (s): ``periods * dt``.
+    stick_slip : StickSlipStepper or None
+        The hybrid integrator of a stick-slip friction (its modes and event count).
 
     Raises
     ------
@@ -240,6 +256,32 @@ class RK4Plant:
         self.time = 0.0
         self._q = np.zeros(nv)
         self._v = np.zeros(nv)
+        self.stick_slip = (
+            StickSlipStepper(self._fd, friction, nv)
+            if isinstance(friction, StickSlipFriction)
+            else None
+        )
+
+    @property
+    def stuck(self) -> np.ndarray:
+        """Joints held by static friction now, shape ``(nv,)`` bool (none without it)."""
+        if self.stick_slip is None:
+            return np.zeros(self._nv, dtype=bool)
+        return self.stick_slip.stuck
+
+    def friction_torque(self, tau: np.ndarray) -> np.ndarray:
+        """Friction torque at the current state under the actuator torque ``tau`` (N.m).
+
+        Shape ``(nv,)``. With stick-slip friction, a joint at rest that sticks gets the
+        torque holding it (the one that makes its acceleration 0, within its break-away
+        level); zeros without friction.
+        """
+        tau = as_vector("tau", tau, self._nv)
+        if self.stick_slip is not None:
+            return self.stick_slip.friction_torque(self._q, self._v, tau)
+        if self.friction is None:
+            return np.zeros(self._nv)
+        return np.asarray(self.friction(self._v), dtype=np.float64)
 
     @property
     def nv(self) -> int:
@@ -273,6 +315,8 @@ class RK4Plant:
         self._v = as_vector("v", v, self._nv).copy()
         self._periods = 0
         self.time = 0.0
+        if self.stick_slip is not None:
+            self.stick_slip.reset()
 
     def step(self, tau: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """Hold ``tau`` (N.m, ``(nv,)``) for ``dt`` s; return the new ``(q, v)`` (copies)."""
@@ -286,6 +330,15 @@ class RK4Plant:
         self, tau: np.ndarray, substeps: int, h: float, t0: float
     ) -> tuple[np.ndarray, np.ndarray]:
         """``substeps`` RK4 steps of ``h`` from time ``t0``; the state is kept (no copy)."""
+        if self.stick_slip is not None:
+            try:
+                q, v = self.stick_slip.advance(
+                    self._q, self._v, tau, substeps, h, t0, self.max_velocity
+                )
+            except _DYNAMICS_FAULTS as exc:
+                raise _dynamics_failure(exc, self.stick_slip.step_time, self._nv) from exc
+            self._q, self._v = q, v
+            return q, v
         fd = self._fd
         fr = self.friction
         q, v = self._q, self._v
@@ -392,6 +445,14 @@ def _torque_along(model: Any, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np
     )
 
 
+def _sliding_accel(
+    fd: Any, friction: StickSlipFriction, tau: np.ndarray, sigma: np.ndarray,
+    q: np.ndarray, v: np.ndarray,
+) -> np.ndarray:  # fmt: skip
+    """``fd(q, v, tau - friction.sliding(v, sigma))``: a probe sliding in directions sigma."""
+    return np.asarray(fd(q, v, tau - friction.sliding(v, sigma)))
+
+
 def default_plant_rate(
     model: Any,
     control_rate: float,
@@ -418,6 +479,10 @@ def default_plant_rate(
     (default :data:`PLANT_RATE_TOLERANCE` = 1e-9 rad). ``m`` is predicted from ``e(1) ~ C``
     and ``e(m) ~ C / m^4``, then checked and raised until it passes. The rate is
     ``m * control_rate``.
+
+    With a :class:`~regressor_ctrl.simulation.StickSlipFriction` the probes measure the
+    smooth flow between its events (the plant locates the events itself): each probe
+    slides in the direction of its desired velocity (``friction.sliding(v, sign(v_d))``).
 
     The probe follows the desired motion, not the closed loop, whose feedback, friction
     near zero speed and sensor noise amplify integration errors: the safety factor 30
@@ -485,6 +550,10 @@ def default_plant_rate(
 
                     def f(qs, vs, tau=tau):
                         return fd(qs, vs, tau)
+                elif isinstance(friction, StickSlipFriction):
+                    # the smooth flow between the stick/slip events (which the plant
+                    # locates): sliding in the desired motion's direction
+                    f = partial(_sliding_accel, fd, friction, tau, np.sign(v))
                 else:
 
                     def f(qs, vs, tau=tau):

@@ -74,6 +74,7 @@ from .plant import (
     default_plant_rate,
     steps_per_period,
 )
+from .stiction import StickSlipFriction
 from .units import linear_coordinates
 
 if TYPE_CHECKING:  # annotations only
@@ -99,7 +100,7 @@ def _build_plant(
     dynamics: str,
     control_rate: float,
     plant_rate: float | None,
-    friction: Friction | None,
+    friction: Friction | StickSlipFriction | None,
     max_velocity: float,
 ) -> tuple[Any, Any, float]:
     """Return ``(plant, model, plant_rate)``: the Plant to step and the model it simulates."""
@@ -120,9 +121,9 @@ def _build_plant(
             )
         if friction is not None:
             raise InvalidInputError(
-                "Imperfections with friction (viscous, coulomb) act inside the plant: build "
-                f"{type(plant).__name__} with that friction and leave it out of the "
-                "imperfections (see regressor_ctrl.simulation.Friction)"
+                "Imperfections with friction (viscous, coulomb, static_friction) act inside "
+                f"the plant: build {type(plant).__name__} with that friction and leave it "
+                "out of the imperfections (see regressor_ctrl.simulation.Friction)"
             )
         model = getattr(plant, "model", plant)
         return plant, model, float(getattr(plant, "rate", math.nan))

@@ -48,7 +48,8 @@ File format (TOML; read with :mod:`tomllib` on Python >= 3.11, the ``tomli`` pac
     preset = "mit_arm"         # "ideal" | "mit_arm"; the fields below override it
     # torque_limit (N.m), gain_error, viscous (N.m.s/rad), coulomb (N.m),
     # coulomb_velocity (rad/s), encoder_resolution_deg, velocity_noise_std (rad/s),
-    # delay_steps: a number (every joint) or one per joint
+    # delay_steps, static_friction (N.m, stick-slip), stribeck_velocity (rad/s): a number
+    # (every joint) or one per joint
 
     [seeds]                    # noise seeds of the scenarios
     count = 5                  # spawned: SeedSequence(seed).spawn(2)[1].spawn(count)
@@ -147,6 +148,8 @@ _IMPERFECTION_FIELDS = (
     "encoder_resolution_deg",
     "velocity_noise_std",
     "delay_steps",
+    "static_friction",
+    "stribeck_velocity",
 )
 
 
