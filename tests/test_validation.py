@@ -10,6 +10,7 @@ from regressor_ctrl._validation import (
     as_broadcast,
     as_fraction,
     as_gain_matrix,
+    as_gain_vector,
     as_int,
     as_mask,
     as_scalar,
@@ -272,3 +273,17 @@ def test_masks_are_booleans_or_zeros_and_ones():
             as_mask("m", bad, 2)
     with pytest.raises(ShapeError, match=r"m must have shape \(2,\), got \(3,\)"):
         as_mask("m", [True, False, True], 2)
+
+
+def test_gain_vectors_are_one_positive_gain_each():
+    np.testing.assert_array_equal(as_gain_vector("gamma", 2, 3), [2.0, 2.0, 2.0])
+    g = np.array([1.0, 3.0])
+    out = as_gain_vector("gamma", g, 2)
+    out[0] = 9.0
+    assert g[0] == 1.0  # a copy
+    for bad in ([1.0], [1.0, 0.0], [1.0, np.inf], [[1.0, 2.0]], True, "1", [1 + 1j, 1.0]):
+        with pytest.raises(
+            GainError, match=r"^gain gamma must be a positive scalar or 2 positive values"
+        ) as e:
+            as_gain_vector("gamma", bad, 2)
+        assert e.value.value is bad

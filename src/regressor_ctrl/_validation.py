@@ -25,6 +25,7 @@ __all__ = [
     "as_broadcast",
     "as_fraction",
     "as_gain_matrix",
+    "as_gain_vector",
     "as_int",
     "as_mask",
     "as_positive_gain",
@@ -473,6 +474,28 @@ def as_positive_gain(name: str, x: Any) -> float:
         return as_scalar(name, x, positive=True)
     except InvalidInputError:
         raise GainError(name, x, "must be a positive finite scalar") from None
+
+
+def as_gain_vector(name: str, gain: Any, size: int) -> np.ndarray:
+    """Return a scalar or ``(size,)`` gain as a vector of positive finite floats.
+
+    One gain per joint, per block, ...: a scalar is repeated ``size`` times.
+
+    Raises
+    ------
+    GainError
+        ``"gain <name> must be a positive scalar or <size> positive values"``: another
+        shape, a non-real dtype, NaN/inf, or an entry ``<= 0``; ``.value`` holds the gain.
+    """
+    try:
+        arr = as_real_array(name, gain, (size,))
+    except ShapeError:
+        arr = None
+    if arr is not None and arr.ndim == 0:
+        arr = np.full(size, float(arr))
+    if arr is None or arr.shape != (size,) or not np.all(np.isfinite(arr) & (arr > 0)):
+        raise GainError(name, gain, f"must be a positive scalar or {size} positive values")
+    return arr.copy()
 
 
 def _row_labels(labels: Sequence[str] | None, size: int) -> list[str]:

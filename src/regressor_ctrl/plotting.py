@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._validation import as_broadcast
 from .exceptions import InvalidInputError
 
 if TYPE_CHECKING:  # annotations only
@@ -320,7 +321,7 @@ def plot_torques(
     mask = np.zeros(n, dtype=bool) if linear is None else np.asarray(linear, dtype=bool)
     limits = None
     if torque_limit is not None:
-        limits = np.broadcast_to(np.asarray(torque_limit, dtype=float), (n,))
+        limits = as_broadcast("torque_limit", torque_limit, n, positive=True)  # N.m
 
     def limit_lines(j: int, ax: Any) -> None:
         if limits is not None:

@@ -53,7 +53,7 @@ from typing import Any, cast
 
 import numpy as np
 
-from .._validation import as_vector
+from .._validation import as_gain_vector, as_vector
 from ..dynamics.inertial import (
     _DJ,
     _W,
@@ -61,7 +61,7 @@ from ..dynamics.inertial import (
     inertial_parameters_of_pseudo_inertia,
     pseudo_inertia,
 )
-from ..exceptions import GainError, InvalidInputError
+from ..exceptions import InvalidInputError
 from .adaptive import AdaptiveController, _inertial_blocks
 from .base import StepInputs
 from .composite import AppliedTorqueObserver, PredictionErrorFilter
@@ -234,13 +234,7 @@ class NaturalAdaptiveController(AppliedTorqueObserver, AdaptiveController):
                     "the prior of natural adaptation must be a consistent body"
                 )
         super().__init__(param, Lambda, Kd, 1.0, a_hat0=a0, robust=robust)
-        gam = np.asarray(gamma, dtype=np.float64)
-        gam = np.broadcast_to(gam, (blocks,)).copy() if gam.ndim == 0 else gam
-        if gam.shape != (blocks,) or not np.all(np.isfinite(gam)) or np.any(gam <= 0):
-            raise GainError(
-                "gamma", gamma, f"must be a positive scalar or {blocks} positive values"
-            )
-        self.gamma = gam
+        self.gamma = as_gain_vector("gamma", gamma, blocks)
         self.n_blocks = blocks
         if torque not in ("commanded", "applied"):
             raise InvalidInputError(f"torque must be 'commanded' or 'applied', got {torque!r}")

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from .._validation import as_int, as_scalar
 from ..exceptions import InvalidInputError, RegressorCtrlError, ShapeError
 from .hooks import controller_hooks, trajectory_hooks
 from .safety import Fault, SafetyLimits, as_measurement
@@ -59,10 +60,9 @@ class TimingStats:
     """
 
     def __init__(self, period: float | None = None, capacity: int = 1 << 16) -> None:
-        if period is not None and not (math.isfinite(period) and period > 0):
-            raise InvalidInputError(f"period must be > 0 s, got {period!r}")
-        if not (isinstance(capacity, int) and capacity >= 1):
-            raise InvalidInputError(f"capacity must be a positive integer, got {capacity!r}")
+        if period is not None:
+            period = as_scalar("period", period, positive=True, unit="s")
+        capacity = as_int("capacity", capacity, minimum=1)
         self.period = period
         self._budget_ns = math.inf if period is None else period * 1e9
         self._buf = np.zeros(capacity, dtype=np.int64)

@@ -262,9 +262,7 @@ class PaperArmModel:
         a = DRAWING_PARAMETERS if parameters is None else parameters
         self._a = as_vector("parameters", a, 4).copy()
         self._a.setflags(write=False)
-        lengths = as_vector("link_lengths", link_lengths, 2)
-        if np.any(lengths <= 0):
-            raise InvalidInputError(f"link_lengths must be positive, got {lengths}")
+        lengths = as_vector("link_lengths", link_lengths, 2, positive=True)  # m
         self.l1, self.l2 = float(lengths[0]), float(lengths[1])
         self.name = "mit_arm_closed_form"
 

@@ -85,7 +85,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .._validation import as_vector
+from .._validation import as_broadcast, as_scalar, as_vector
 from ..exceptions import (
     InvalidInputError,
     JointMappingError,
@@ -144,9 +144,7 @@ class Table:
 
     def __post_init__(self) -> None:
         c = as_vector("Table.center", self.center, 3)
-        h = as_vector("Table.half_size", self.half_size, 3)
-        if np.any(h <= 0):
-            raise InvalidInputError(f"Table.half_size must be positive (m), got {h.tolist()}")
+        h = as_vector("Table.half_size", self.half_size, 3, positive=True)  # m
         object.__setattr__(self, "center", tuple(float(x) for x in c))
         object.__setattr__(self, "half_size", tuple(float(x) for x in h))
 
@@ -202,13 +200,11 @@ class Unmodelled:
                     f"Unmodelled.payload must be a regressor_ctrl.Payload, got "
                     f"{type(self.payload).__name__}"
                 )
-        if self.floor is not None and not math.isfinite(float(self.floor)):
-            raise InvalidInputError(f"Unmodelled.floor must be finite (m), got {self.floor!r}")
+        if self.floor is not None:
+            as_scalar("Unmodelled.floor", self.floor, unit="m")
         if self.table is not None and not isinstance(self.table, Table):
             raise InvalidInputError("Unmodelled.table must be a Table(center, half_size)")
-        r = float(self.contact_radius)
-        if not (math.isfinite(r) and r > 0):
-            raise InvalidInputError(f"Unmodelled.contact_radius must be > 0 (m), got {r!r}")
+        as_scalar("Unmodelled.contact_radius", self.contact_radius, positive=True, unit="m")
 
     @property
     def has_contacts(self) -> bool:
@@ -220,18 +216,13 @@ class Unmodelled:
         value = getattr(self, name)
         if value is None:
             return np.zeros(nv)
-        arr = np.asarray(value, dtype=np.float64)
-        try:
-            arr = np.broadcast_to(arr, (nv,)).copy()
-        except ValueError:
-            raise ShapeError(
-                f"Unmodelled.{name}", (nv,), arr.shape, hint="a scalar or one value per joint"
-            ) from None
-        if not np.all(np.isfinite(arr) & (arr >= 0)):
-            raise InvalidInputError(
-                f"Unmodelled.{name} must be finite and >= 0, got {arr.tolist()}"
-            )
-        return arr
+        return as_broadcast(
+            f"Unmodelled.{name}",
+            value,
+            nv,
+            non_negative=True,
+            hint="a scalar or one per joint",
+        )
 
 
 @dataclass(frozen=True)
@@ -345,9 +336,7 @@ class MujocoPlant:
                 f"unmodelled must be an Unmodelled instance, got {type(extras).__name__}"
             )
         self.unmodelled = extras
-        timestep = float(timestep)
-        if not (math.isfinite(timestep) and timestep > 0):
-            raise InvalidInputError(f"timestep must be positive (s), got {timestep!r}")
+        timestep = as_scalar("timestep", timestep, positive=True, unit="s")
         if integrator not in _INTEGRATORS:
             raise InvalidInputError(
                 f"integrator must be one of {list(_INTEGRATORS)}, got {integrator!r}"

@@ -21,7 +21,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_broadcast, check_time
+from .._validation import as_broadcast, as_real_array, check_finite, check_time
 from ..exceptions import InvalidInputError, ShapeError
 from .base import Trajectory, TrajectoryBase
 from .quintic import QuinticTrajectory
@@ -142,13 +142,11 @@ class MultiSegment(TrajectoryBase):
         -------
         MultiSegment
         """
-        W = np.asarray(waypoints, dtype=np.float64)
+        W = check_finite("waypoints", as_real_array("waypoints", waypoints, ("n>=2", "dim")))
         if W.ndim == 1:
             W = W[:, None]
         if W.ndim != 2 or W.shape[0] < 2:
             raise ShapeError("waypoints", ("n>=2", "dim"), W.shape)
-        if not np.all(np.isfinite(W)):
-            raise InvalidInputError("waypoints must be finite")
         durs = np.asarray(durations, dtype=np.float64).ravel()
         n = W.shape[0]
         if durs.size != n - 1:
