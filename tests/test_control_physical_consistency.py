@@ -16,6 +16,7 @@ from regressor_ctrl import cli
 from regressor_ctrl.control import AdaptationLaw, AdaptationOptions, AdaptiveController
 from regressor_ctrl.dynamics import RobotModel, add_payload
 from regressor_ctrl.dynamics.inertial import (
+    ConsistencyProjector,
     inertial_parameters_of_pseudo_inertia,
     project_physically_consistent,
     pseudo_inertia,
@@ -129,6 +130,65 @@ def test_projection_rejects_bad_margin_and_metric():
         project_physically_consistent(np.zeros(10), metric=-np.eye(10))
 
 
+def _unit_scaled_metric(r: float) -> np.ndarray:
+    """``Gamma_0^-1`` of the default gain design: ``diag(1, r^2, r^4)`` inverted."""
+    return np.diag(1.0 / np.array([1.0] + [r**2] * 3 + [r**4] * 6))
+
+
+def _plain_admm(phi: np.ndarray, M: np.ndarray, iterations: int) -> np.ndarray:
+    """Reference solver written independently: ADMM on J(x) = Z, Z >= eps' 1, unscaled,
+    a fixed number of iterations (no stopping rule)."""
+    DJ = np.column_stack([pseudo_inertia(e).ravel() for e in np.eye(10)])
+    lam = np.linalg.eigvalsh(pseudo_inertia(phi))
+    floor = EPS + 64.0 * np.finfo(float).eps * max(np.abs(lam).max(), EPS)
+
+    def clip(Y):
+        w, V = np.linalg.eigh(Y)
+        return (V * np.maximum(w, floor)) @ V.T
+
+    rho = np.linalg.eigvalsh(M)[-1] / np.linalg.eigvalsh(DJ.T @ DJ)[-1]
+    K = np.linalg.inv(2.0 * M + rho * DJ.T @ DJ)
+    Z, U = clip(pseudo_inertia(phi)), np.zeros((4, 4))
+    for _ in range(iterations):
+        x = K @ (2.0 * M @ phi + rho * DJ.T @ (Z - U).ravel())
+        Jx = (DJ @ x).reshape(4, 4)
+        Z = clip(Jx + U)
+        U += Jx - Z
+    return inertial_parameters_of_pseudo_inertia(0.5 * (Z + Z.T))
+
+
+def test_scaled_projector_matches_a_long_unscaled_admm_on_the_default_gain_metric(rng):
+    # Second derivation: the length-scaled solver at its default tolerance against a plain
+    # ADMM run for 15000 iterations, in the metric Gamma_0^-1 of the default gains
+    # (r = 0.15 m, condition 5200 for the unscaled splitting; measured: the unscaled
+    # iteration is within 1e-10 of the solution after 10000 iterations, 1e-3 after 2000,
+    # the former cap). Measured agreement <= 5e-11 relative, the scaled solver in 50-200
+    # iterations.
+    M = _unit_scaled_metric(0.15)
+    projector = ConsistencyProjector(M, EPS)
+    assert 0.1 < projector.length_scale < 0.25
+    assert projector.condition < 20.0
+    checked = 0
+    while checked < 2:
+        phi = _body(rng)
+        phi[4:] *= rng.uniform(-0.5, 0.2)  # break the inertia: out of the set
+        if _min_eig(phi) >= EPS:
+            continue
+        got = projector(phi)
+        assert 0 < projector.iterations <= 300
+        ref = _plain_admm(phi, M, 15000)
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-9 * np.abs(ref).max())
+        assert _min_eig(got) >= EPS
+        checked += 1
+
+
+def test_projector_rejects_bad_stopping_rule():
+    with pytest.raises(InvalidInputError, match="max_iter"):
+        ConsistencyProjector(np.eye(10), EPS, max_iter=0)
+    with pytest.raises(InvalidInputError, match="tol"):
+        ConsistencyProjector(np.eye(10), EPS, tol=float("nan"))
+
+
 # --- the option ----------------------------------------------------------------------
 def test_option_validation():
     with pytest.raises(InvalidInputError, match="bounds"):
@@ -237,7 +297,7 @@ PANDA_5KG = [
     "0",
     "0.15",
     "--duration",
-    "2",
+    "4",
     "--no-progress",
 ]
 
@@ -251,18 +311,17 @@ def test_cli_physical_keeps_panda_payload_consistent(tmp_path, capsys):
     a_hat = log["a_hat"]
     assert min(_min_eig(a) for a in a_hat) >= EPS
     # The property under test: every estimate along the run is consistent (above). The
-    # run is 2 s, not 4 s: with the unit-scaled default Gamma the projection's ADMM needs
-    # many more iterations and the 4 s run took 83 s of the suite's 3-minute budget.
-    # Measured at 2 s (default gains, Gamma_0 = diag(1, r^2, r^4), r = 0.15 m): final |e|
-    # = [2.43, 0.03, 2.60, 0.01, 0.95, 1.30, 1.61] deg (still converging), joint 7 max in
-    # the second half 3.31 deg, mass estimate 5.35 kg. With --duration 4 the same command
-    # ends at final max 0.656 deg, joint 7 1.08 deg, 5.043 kg (measured; not run here).
-    # Without --physical the estimate is not consistent (min eig J = -0.044 at 4 s).
-    # Bounds: the measured values with ~30 % margin.
+    # projection is the scaled ADMM of ConsistencyProjector (22-170 iterations per call
+    # here; the unscaled solver needed 360-3400 and this run took 83 s of the suite).
+    # Measured (default gains, Gamma_0 = diag(1, r^2, r^4), r = 0.15 m): final |e| =
+    # [0.158, 0.027, 0.139, 0.105, 0.656, 0.181, 0.310] deg, joint 7 max in the second
+    # half 1.08 deg, mass estimate 5.043 kg (at 2 s: final max 2.60 deg, still
+    # converging). Without --physical the estimate is not consistent (min eig J = -0.044
+    # at 4 s). Bounds: the measured values with ~30 % margin.
     final = np.array(summary["final_error"])
-    assert final.max() < 3.4
-    assert summary["max_error_second_half"][6] < 4.3
-    assert a_hat[-1][0] == pytest.approx(5.0, abs=0.5)
+    assert final.max() < 0.85
+    assert summary["max_error_second_half"][6] < 1.4
+    assert a_hat[-1][0] == pytest.approx(5.0, abs=0.15)
 
 
 def test_cli_physical_needs_a_payload(capsys):

@@ -36,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import as_gain_matrix, as_vector
-from ..dynamics.inertial import N_INERTIAL, project_physically_consistent
+from ..dynamics.inertial import N_INERTIAL, ConsistencyProjector
 from ..exceptions import GainError, InvalidInputError, ShapeError
 
 __all__ = ["AdaptationLaw", "AdaptationOptions"]
@@ -236,7 +236,10 @@ class AdaptationLaw:
                 )
         self._bounded = options.bounds is not None
         if self._n_blocks:
-            self._metrics = self._block_metrics()
+            self._projectors = [
+                ConsistencyProjector(M, float(self.options.consistency_margin))
+                for M in self._block_metrics()
+            ]
             self.a_hat0 = self._project(self.a_hat0, self._frozen0)
         self.reset()
 
@@ -381,11 +384,10 @@ class AdaptationLaw:
     def _project(self, a: np.ndarray, frozen: np.ndarray) -> np.ndarray:
         """Each 10-vector block without frozen entries projected onto ``J >= eps 1``."""
         out = a.copy()
-        eps = float(self.options.consistency_margin)
-        for b in range(self._n_blocks):
+        for b, project in enumerate(self._projectors):
             sl = slice(N_INERTIAL * b, N_INERTIAL * (b + 1))
             if not frozen[sl].any():
-                out[sl] = project_physically_consistent(a[sl], eps, metric=self._metrics[b])
+                out[sl] = project(a[sl])
         return out
 
     def _apply(self, inc: np.ndarray) -> None:

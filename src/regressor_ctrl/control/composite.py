@@ -456,8 +456,8 @@ class CompositeAdaptiveController(AppliedTorqueObserver, AdaptiveController):
                 return
             self.stack[where] = pair
         self.stack_sigma_min = self._sigma_min(self.stack, m)
-        self._zrz = sum(Wj.T @ self.R @ Wj for Wj, _ in self.stack)
-        self._zry = sum(Wj.T @ (self.R @ yj) for Wj, yj in self.stack)
+        self._zrz = np.sum([Wj.T @ self.R @ Wj for Wj, _ in self.stack], axis=0)
+        self._zry = np.sum([Wj.T @ (self.R @ yj) for Wj, yj in self.stack], axis=0)
 
     def continuous_law(  # type: ignore[override]
         self,

@@ -31,6 +31,7 @@ from ..exceptions import InvalidInputError, ModelError, SingularMassMatrixError
 __all__ = [
     "INERTIAL_SUFFIXES",
     "N_INERTIAL",
+    "ConsistencyProjector",
     "body_names",
     "check_mass_matrix",
     "inertial_parameter_names",
@@ -226,12 +227,9 @@ def project_physically_consistent(
 
     ``metric=M`` (symmetric positive definite, (10, 10)): the nearest point in
     ``(phi' - phi)^T M (phi' - phi)``, e.g. ``M = Gamma^-1`` of an adaptive law's
-    Lyapunov function. No closed form; solved by ADMM on ``min (x - phi)^T M (x - phi)``
-    subject to ``J(x) = Z``, ``Z >= eps' 1`` (the ``Z`` step is the eigenvalue clipping
-    above), stopped when the residuals ``||J(x) - Z||_F`` and ``||Z_k - Z_(k-1)||_F`` are
-    below ``tol (||J(phi)||_F + eps)``, or after ``max_iter`` iterations. The result is
-    built from ``Z``, so it is in the set even if the iteration stopped early; only its
-    optimality is to the tolerance.
+    Lyapunov function. No closed form: solved by :class:`ConsistencyProjector` (ADMM in
+    length-scaled coordinates, see there), which this function sets up for one call; an
+    adaptive law projecting at every step keeps one projector per body instead.
 
     ``eps'`` is ``eps`` plus a few rounding units of ``||J||`` so that the result passes
     the membership test ``min eig J >= eps`` despite the rounding of the reconstruction;
@@ -261,35 +259,179 @@ def project_physically_consistent(
     GainError
         ``metric`` not symmetric positive definite.
     """
+    if metric is not None:
+        projector = ConsistencyProjector(metric, eps, tol=tol, max_iter=max_iter)
+        return projector(as_vector("phi", phi, N_INERTIAL))
     phi = as_vector("phi", phi, N_INERTIAL)
-    eps = float(eps)
-    if not (np.isfinite(eps) and eps > 0.0):
-        raise InvalidInputError(f"eps must be a finite positive number, got {eps!r}")
-    M = None if metric is None else as_gain_matrix("metric", metric, N_INERTIAL)
+    eps = _margin(eps)
     J = pseudo_inertia(phi)
     lam = np.linalg.eigvalsh(J)
     if lam[0] >= eps:
         return phi.copy()
-    floor = eps + 64.0 * np.finfo(float).eps * max(float(np.abs(lam).max()), eps)
+    return inertial_parameters_of_pseudo_inertia(_clip_above(J, _floor(eps, lam) * np.eye(4)))
 
-    def clip(Z: np.ndarray) -> np.ndarray:
-        w, U = np.linalg.eigh(Z)
-        Zc = (U * np.maximum(w, floor)) @ U.T
-        return 0.5 * (Zc + Zc.T)
 
-    Z = clip(J)
-    if M is not None:
-        rho = float(np.linalg.eigvalsh(M)[-1] / np.linalg.eigvalsh(_W)[-1])
-        K = np.linalg.inv(2.0 * M + rho * _W)
-        b = 2.0 * (M @ phi)
-        U_dual = np.zeros((4, 4))
-        stop = tol * (float(np.linalg.norm(J)) + eps)
-        for _ in range(int(max_iter)):
-            x = K @ (b + rho * (_DJ.T @ (Z - U_dual).ravel()))
-            Jx = (_DJ @ x).reshape(4, 4)
+def _margin(eps: float) -> float:
+    eps = float(eps)
+    if not (np.isfinite(eps) and eps > 0.0):
+        raise InvalidInputError(f"eps must be a finite positive number, got {eps!r}")
+    return eps
+
+
+def _floor(eps: float, lam: np.ndarray) -> float:
+    """``eps'``: ``eps`` plus 64 rounding units of the largest ``|eig J|``."""
+    return eps + 64.0 * np.finfo(float).eps * max(float(np.abs(lam).max()), eps)
+
+
+def _clip_above(Y: np.ndarray, L: np.ndarray) -> np.ndarray:
+    """Frobenius projection of the symmetric ``Y`` onto ``{Z : Z >= L}``.
+
+    ``L`` is a fixed symmetric 4x4 matrix; ``>=`` is the Loewner order.
+    """
+    w, U = np.linalg.eigh(Y - L)
+    Zc = (U * np.maximum(w, 0.0)) @ U.T
+    return 0.5 * (Zc + Zc.T) + L
+
+
+#: Candidate length scales ``r`` (m) of :class:`ConsistencyProjector`: 1 mm to 1 km.
+_LENGTH_SCALES = np.logspace(-3.0, 3.0, 61)
+
+
+class ConsistencyProjector:
+    r"""Projection onto ``{phi : J(phi) >= eps 1}`` in a fixed metric ``M``, set up once.
+
+    Solves ``min (x - phi)^T M (x - phi)`` subject to ``J(x) >= eps' 1`` (``eps'`` as in
+    :func:`project_physically_consistent`) by ADMM on the splitting ``D J(x) D = Z``,
+    ``Z >= eps' D^2`` with the length scaling ``D = diag(1/r, 1/r, 1/r, 1)``:
+
+    - ``x``-step: ``x = (2 M + rho A^T A)^-1 (2 M phi + rho A^T vec(Z - U))``, where
+      ``A vec``-maps ``x`` to ``D J(x) D`` (``(16, 10)``; the inverse is precomputed);
+    - ``Z``-step: ``Z = eps' D^2 + V max(w, 0) V^T`` with ``V w V^T`` the eigen-
+      decomposition of ``A x + U - eps' D^2`` (the exact Frobenius projection onto the
+      shifted cone);
+    - dual step ``U += A x - Z``; stopped when ``||A x - Z||_F`` and ``||Z_k - Z_(k-1)||_F``
+      are below ``tol (||D J(phi) D||_F + eps)`` or after ``max_iter`` iterations. The
+      result is built from ``Z`` (``J = D^-1 Z D^-1 >= eps' 1``), so it is in the set even
+      if the iteration stopped early; only its optimality is to the tolerance.
+
+    Why the scaling: ``J``'s blocks carry kg, kg.m and kg.m^2, and a metric from a
+    unit-scaled adaptation gain (``Gamma_0 = diag(1, r^2, r^4)``, see
+    :mod:`~regressor_ctrl.control.gain_design`) weighs them by ``1, r^-2, r^-4``; against
+    the unscaled Frobenius norm of ``J`` the problem's condition number is then in the
+    thousands and ADMM needs hundreds to thousands of iterations. Expressing lengths in
+    the unit ``r`` (the congruence ``D J D``: the constraint is the same, since
+    ``D J D >= eps' D^2`` iff ``J >= eps' 1``) makes the metric and the splitting's
+    norm alike. ``r`` is the candidate of ``1 mm .. 1 km`` (61 log-spaced values)
+    minimising the condition number ``kappa`` of the pencil ``(M, A^T A)``, and
+    ``rho = sqrt(lambda_min lambda_max)`` of that pencil (the step minimising the
+    contraction factor for a strongly convex quadratic). Measured on the Panda payload
+    run with the default gains (``M = Gamma^-1``, ``kappa`` 5220 unscaled, 8.3 at
+    ``r = 0.17 m``): 22-170 iterations instead of 360-3400.
+
+    Parameters
+    ----------
+    metric : array_like, shape (10, 10)
+        ``M``, symmetric positive definite.
+    eps : float
+        Margin ``> 0`` on the eigenvalues of ``J`` (SI units of ``J``).
+    tol, max_iter : float, int
+        Stopping rule.
+
+    Attributes
+    ----------
+    length_scale : float
+        ``r`` (m).
+    condition : float
+        ``kappa`` of the scaled problem.
+    iterations : int
+        ADMM iterations of the last call (0 when ``phi`` was already in the set).
+
+    Raises
+    ------
+    InvalidInputError
+        ``eps`` not a finite positive number, ``tol``/``max_iter`` not positive.
+    GainError
+        ``metric`` not symmetric positive definite.
+    """
+
+    def __init__(
+        self,
+        metric: np.ndarray,
+        eps: float = 1e-6,
+        *,
+        tol: float = 1e-10,
+        max_iter: int = 2000,
+    ) -> None:
+        self.metric = as_gain_matrix("metric", metric, N_INERTIAL)
+        self.eps = _margin(eps)
+        self.tol = float(tol)
+        self.max_iter = int(max_iter)
+        if not (np.isfinite(self.tol) and self.tol > 0.0 and self.max_iter >= 1):
+            raise InvalidInputError(
+                f"tol must be a finite positive number and max_iter >= 1, got {tol!r}, "
+                f"{max_iter!r}"
+            )
+        M = self.metric
+        best: tuple[float, float, np.ndarray, float] | None = None
+        for r in _LENGTH_SCALES:
+            A = _scaled_map(float(r))
+            lam = _pencil_eigenvalues(M, A.T @ A)
+            kappa = float(lam[-1] / lam[0])
+            if best is None or kappa < best[0]:
+                best = (kappa, float(r), A, float(np.sqrt(lam[0] * lam[-1])))
+        assert best is not None
+        self.condition, self.length_scale, self._A, self._rho = best
+        d = np.array([1.0 / self.length_scale] * 3 + [1.0])
+        self._d = d
+        self._d2 = np.diag(d * d)
+        self._K = np.linalg.inv(2.0 * M + self._rho * (self._A.T @ self._A))
+        self._rho_At = self._rho * self._A.T
+        self.iterations = 0
+
+    def __call__(self, phi: np.ndarray) -> np.ndarray:
+        """Return the projection of the 10-vector ``phi`` (a copy if already in the set)."""
+        J = pseudo_inertia(phi)
+        lam = np.linalg.eigvalsh(J)
+        self.iterations = 0
+        if lam[0] >= self.eps:
+            return np.array(phi, dtype=np.float64)
+        d = self._d
+        L = _floor(self.eps, lam) * self._d2
+        JD = J * np.outer(d, d)
+        Z = _clip_above(JD, L)
+        A, K, rho_At = self._A, self._K, self._rho_At
+        b = 2.0 * (self.metric @ phi)
+        U = np.zeros((4, 4))
+        stop = self.tol * (float(np.linalg.norm(JD)) + self.eps)
+        iterations = 0
+        for _ in range(self.max_iter):
+            iterations += 1
+            x = K @ (b + rho_At @ (Z - U).ravel())
+            Ax = (A @ x).reshape(4, 4)
             Z_prev = Z
-            Z = clip(Jx + U_dual)
-            U_dual += Jx - Z
-            if np.linalg.norm(Jx - Z) <= stop and np.linalg.norm(Z - Z_prev) <= stop:
+            Z = _clip_above(Ax + U, L)
+            U += Ax - Z
+            if np.linalg.norm(Ax - Z) <= stop and np.linalg.norm(Z - Z_prev) <= stop:
                 break
-    return inertial_parameters_of_pseudo_inertia(Z)
+        self.iterations = iterations
+        return inertial_parameters_of_pseudo_inertia(Z / np.outer(d, d))
+
+    def __repr__(self) -> str:
+        return (
+            f"ConsistencyProjector(length_scale={self.length_scale:.3g} m, "
+            f"condition={self.condition:.3g}, eps={self.eps:g})"
+        )
+
+
+def _scaled_map(r: float) -> np.ndarray:
+    """``(16, 10)`` matrix of ``x -> vec(D J(x) D)``, ``D = diag(1/r, 1/r, 1/r, 1)``."""
+    d = np.array([1.0 / r] * 3 + [1.0])
+    return _DJ * np.outer(d, d).ravel()[:, None]
+
+
+def _pencil_eigenvalues(M: np.ndarray, W: np.ndarray) -> np.ndarray:
+    """Ascending eigenvalues of ``M x = lambda W x`` (``W`` SPD), by Cholesky of ``W``."""
+    Lw = np.linalg.cholesky(W)
+    Li = np.linalg.inv(Lw)
+    S = Li @ M @ Li.T
+    return np.linalg.eigvalsh(0.5 * (S + S.T))

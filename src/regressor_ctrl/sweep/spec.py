@@ -346,11 +346,13 @@ class PayloadSpec:
                     d.draw(rng) if d is not None and d.is_random else c
                     for d, c in zip(parts, combo, strict=True)
                 ]
+                mass, com, inertia = vals
+                assert mass is not None and com is not None  # both always drawn or given
                 out.append(
                     (
-                        float(vals[0]),
-                        tuple(vals[1]),
-                        None if vals[2] is None else tuple(vals[2]),
+                        float(mass),
+                        tuple(com),
+                        None if inertia is None else tuple(inertia),
                     )
                 )
         return out
