@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -406,3 +408,128 @@ def test_bare_model_means_all_parameters(panda_with_payload):
             bare(0.01 * k, *args), explicit(0.01 * k, *args), rtol=1e-12
         )
         np.testing.assert_allclose(bare.a_hat, explicit.a_hat, rtol=1e-12)
+
+
+@pytest.fixture(scope="module")
+def lean_cases(panda):
+    """label -> factory of one fresh controller (the parameterisations built once)."""
+    from regressor_ctrl.dynamics import RobotModel
+    from regressor_ctrl.parameterization import base_parameters, payload_parameters
+
+    rng = np.random.default_rng(5)
+    link7 = payload_parameters(panda, "panda_link7")  # a column slice plus pi_known
+    hand = payload_parameters(panda, "panda_hand")  # welded on: a 10x10 block
+    base = base_parameters(panda)  # a dense block
+    L, Kd = random_spd(7, rng, 5.0, 5.0), random_spd(7, rng, 5.0, 10.0)
+    G10 = random_spd(10, rng, 20.0, 0.1)
+    friction = RobotModel.from_example_robot_data("panda", extra_columns=("viscous",))
+    return {
+        "all, scalar gains": lambda: AdaptiveController(panda, 10.0, 20.0, 0.1),
+        "payload slice, vector gains": lambda: AdaptiveController(
+            link7, np.linspace(5, 11, 7), np.linspace(10, 30, 7), np.geomspace(0.1, 10, 10)
+        ),
+        "welded payload, full Lambda and Kd": lambda: AdaptiveController(hand, L, Kd, 1.0),
+        "base parameters, Remark 3": lambda: AdaptiveController.remark3(
+            base, 8.0, 6.0, 0.05, a_hat0=base.coordinates_of(panda.parameters)
+        ),
+        "full Gamma, frozen mass, robust term": lambda: AdaptiveController(
+            link7,
+            10.0,
+            20.0,
+            G10,
+            options=AdaptationOptions(frozen=[True] + [False] * 9),
+            robust=SlidingModeTerm(0.5, 0.1),
+        ),
+        "bounds, trapezoidal, sigma, dead zone": lambda: AdaptiveController(
+            link7,
+            10.0,
+            20.0,
+            1.0,
+            options=AdaptationOptions(
+                bounds=(-5.0, 5.0), discrete=False, sigma=0.1, dead_zone=0.05
+            ),
+        ),
+        "friction columns (checked kernel)": lambda: AdaptiveController(
+            friction, 10.0, 20.0, 0.1, a_hat0=friction.parameters
+        ),
+        "closed form (no unchecked kernel)": lambda: AdaptiveController(
+            PaperArmModel(), **PAPER_GAINS
+        ),
+    }
+
+
+@pytest.mark.parametrize(
+    "label",
+    [
+        "all, scalar gains",
+        "payload slice, vector gains",
+        "welded payload, full Lambda and Kd",
+        "base parameters, Remark 3",
+        "full Gamma, frozen mass, robust term",
+        "bounds, trapezoidal, sigma, dead zone",
+        "friction columns (checked kernel)",
+        "closed form (no unchecked kernel)",
+    ],
+)
+def test_one_function_step_is_the_layered_step_bit_for_bit(label, lean_cases, monkeypatch):
+    # float64 arrays take AdaptiveController.__call__'s one-function step; the same
+    # values as lists take the layered one (check_step_inputs, _step, _signals, the law,
+    # _torque). Same arithmetic in the same order: equal to the last bit, over a run
+    # that adapts, with a freeze and a set_a_hat in the middle.
+    import regressor_ctrl.control.base as base_module
+
+    lean, layered = lean_cases[label](), lean_cases[label]()
+    a_hat0 = lean.a_hat
+    calls = []
+    checked = base_module.check_step_inputs
+
+    def spy(*args, **kwargs):
+        calls.append(1)
+        return checked(*args, **kwargs)
+
+    monkeypatch.setattr(base_module, "check_step_inputs", spy)
+    n = lean.nv
+    q0 = PANDA_Q0 if n == 7 else D([45.0, 134.0])
+    rng = np.random.default_rng(7)
+    for k in range(12):
+        q = q0 + rng.normal(0, 0.2, n)
+        args = (q, rng.normal(0, 1, n), q + rng.normal(0, 0.05, n), rng.normal(0, 1, n),
+                rng.normal(0, 1, n))  # fmt: skip
+        t = 1e-3 * k
+        before = len(calls)
+        tau = lean(t, *args)
+        assert len(calls) == before  # the one-function step validated by itself
+        tau_ref = layered(t, *(x.tolist() for x in args))
+        assert len(calls) == before + 1
+        np.testing.assert_array_equal(tau, tau_ref)
+        np.testing.assert_array_equal(lean.a_hat, layered.a_hat)
+        np.testing.assert_array_equal(lean.a_hat_dot, layered.a_hat_dot)
+        np.testing.assert_array_equal(lean.s, layered.s)
+        if k == 5:
+            for c in (lean, layered):
+                c.freeze(np.arange(c.n_coordinates) % 3 == 0)
+        if k == 8:
+            a_new = lean.a_hat * 1.01
+            for c in (lean, layered):
+                c.unfreeze()
+                c.set_a_hat(a_new)
+    assert np.any(lean.a_hat != a_hat0)  # it adapted
+
+
+def test_one_function_step_raises_what_the_layered_step_raises(panda):
+    ctrl = AdaptiveController(panda, 10.0, 20.0, 0.1)
+    q = PANDA_Q0.copy()
+    good = (q, np.zeros(7), q, np.zeros(7), np.zeros(7))
+    for i, bad in enumerate((np.nan, np.inf, -np.inf)):
+        for j, name in enumerate(("q (measured)", "v (measured)", "q_d", "v_d", "a_d")):
+            args = [x.copy() for x in good]
+            args[j][i] = bad
+            with pytest.raises(NonFiniteError, match=rf"^{re.escape(name)} contains"):
+                ctrl(0.0, *args)
+    with pytest.raises(ShapeError, match="q_d"):
+        ctrl(0.0, q, np.zeros(7), q[:6], np.zeros(7), np.zeros(7))
+    with pytest.raises(NonFiniteError):
+        ctrl(float("nan"), *good)
+    ctrl(1.0, *good)
+    with pytest.raises(InvalidInputError, match="backwards"):
+        ctrl(0.5, *good)

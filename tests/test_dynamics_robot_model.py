@@ -19,6 +19,7 @@ import pytest
 
 from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.dynamics import RobotModel
+from regressor_ctrl.dynamics.slotine_li import SlotineLiRegressor
 
 RTOL = 1e-10
 MODEL_FIXTURES = [
@@ -135,10 +136,21 @@ def test_forward_dynamics_inverts_inverse_dynamics(fixture, request, rng):
 def test_unchecked_kernels_are_the_checked_ones(fixture, request, rng):
     # the simulator's inner loop: same Pinocchio calls without validation, bit for bit;
     # crba's binding returns the full matrix, lower triangle copied from the upper one
+    # (the regressor kernel of the controllers too, also against SlotineLiRegressor's
+    # own evaluation of the same formula)
     model: RobotModel = request.getfixturevalue(fixture)
     pm, pd = model.pinocchio_model, model.pinocchio_model.createData()
+    sl = SlotineLiRegressor(pm, pd)
     for _ in range(3):
-        q, v, _, a = _state(model, rng)
+        q, v, vr, a = _state(model, rng)
+        Y = model.regressor(q, v, vr, a)
+        assert np.array_equal(model.regressor_unchecked(q, v, vr, a), Y)
+        if (
+            model.regressor_path == "fast"
+            and not model.extra_columns
+            and not model.mimic_joints
+        ):
+            assert np.array_equal(sl.fast(q, v, vr, a), Y)
         tau = model.inverse_dynamics(q, v, a)
         assert np.array_equal(model.forward_dynamics_unchecked(q, v, tau),
                               model.forward_dynamics(q, v, tau))  # fmt: skip

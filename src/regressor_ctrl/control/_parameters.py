@@ -15,6 +15,7 @@ class _AllParameters:
     """Minimal stand-in for ``all_parameters(model)``: ``a = pi``, ``S = I``."""
 
     kind = "all"
+    column_map = None  # S = 1 (see Parameterization.column_map)
 
     def __init__(self, model: Any) -> None:
         self.model = model

@@ -235,6 +235,9 @@ class AdaptationLaw:
                     "start the estimates inside the box"
                 )
         self._bounded = options.bounds is not None
+        # -Gamma_ii: the diagonal rate (-Gamma_ii) g_i is bit for bit -(Gamma_ii g_i), one
+        # NumPy call instead of two
+        self._neg_gdiag = -self._gdiag
         if self._n_blocks:
             self._projectors = [
                 ConsistencyProjector(M, float(self.options.consistency_margin))
@@ -279,8 +282,9 @@ class AdaptationLaw:
             return np.zeros(self.m)
         g = Yts + self._sigma * (a - self.a_hat0) if self._has_sigma else Yts
         if self._diag:
-            r = -(self._gdiag * g)
-            r[self.frozen] = 0.0
+            r = self._neg_gdiag * g
+            if self._any_frozen:  # (a boolean-mask assignment costs ~3 vector operations)
+                r[self.frozen] = 0.0
         elif self._free is None:
             r = -(self.Gamma @ g)
         else:  # the reduced law on the free estimates: r_F = -Gamma_FF g_F
@@ -290,7 +294,8 @@ class AdaptationLaw:
 
     def _update_free_block(self) -> None:
         """Cache the free indices ``F`` and ``Gamma_FF`` (non-diagonal Gamma only)."""
-        if self._diag or not self.frozen.any():
+        self._any_frozen = bool(self.frozen.any())
+        if self._diag or not self._any_frozen:
             self._free: np.ndarray | None = None
             return
         self._free = np.flatnonzero(~self.frozen)

@@ -34,6 +34,7 @@ A parameterisation ``pi = pi_known + S a`` (all, base or payload parameters) ent
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -45,13 +46,18 @@ from ..exceptions import GainError, InvalidInputError
 from ..protocol import DynamicsModel
 from ._parameters import as_parameterization
 from .adaptation import AdaptationLaw, AdaptationOptions
-from .base import ControllerBase, StepInputs
+from .base import ControllerBase, StepInputs, check_time
 from .robust import SlidingModeTerm
 
 if TYPE_CHECKING:  # the layer below, for annotations only
     from ..parameterization import Parameterization
 
 __all__ = ["AdaptiveController"]
+
+_F64 = np.dtype(np.float64)
+_NDARRAY = np.ndarray
+_isfinite = math.isfinite
+_mul, _sub = np.multiply, np.subtract
 
 _VARIANTS = ("joint", "remark3")
 
@@ -223,6 +229,117 @@ class AdaptiveController(ControllerBase):
         self.s = np.zeros(n)
         self._L = _diagonal_or_matrix(self.Lambda)
         self._Kd = None if self.Kd is None else _diagonal_or_matrix(self.Kd)
+        self._lean = self._lean_plan()
+
+    def _lean_plan(self) -> tuple[Any, ...] | None:
+        """Constants of the one-function step of :meth:`__call__` (None: the layered one).
+
+        Only for this class's own law (a subclass that overrides a layer of the step
+        keeps the layered step): the model's unchecked regressor kernel where it has one
+        (:meth:`RobotModel.regressor_unchecked`), the parameterisation's column layout
+        (``column_map`` of :class:`~regressor_ctrl.parameterization.Parameterization`)
+        and work vectors for the tracking errors.
+        """
+        cls = type(self)
+        if (
+            cls._step is not AdaptiveController._step
+            or cls._signals is not AdaptiveController._signals
+            or cls._torque is not AdaptiveController._torque
+            or cls._check is not ControllerBase._check
+        ):
+            return None
+        param, n = self.parameterization, self.nv
+        kernel = getattr(self.model, "regressor_unchecked", None) or self.model.regressor
+        # None (S = 1), (rows, block), or else any object's project(Y_full)
+        columns = getattr(param, "column_map", param.project)
+        L, Kd = self._L, self._Kd
+        return (
+            (n,),
+            kernel,
+            columns,
+            L if L.ndim == 1 else None,
+            None if L.ndim == 1 else L,
+            None if Kd is None or Kd.ndim == 2 else Kd,
+            None if Kd is None or Kd.ndim == 1 else Kd,
+            np.full(n, self.lam) if self.lam else None,
+            np.empty(n),
+            np.empty(n),
+            np.empty(n),
+            np.empty(n),
+        )
+
+    def __call__(self, t: float, q: Any, v: Any, q_d: Any, v_d: Any, a_d: Any) -> np.ndarray:
+        """One control step at time ``t`` (s): torques ``tau``, shape ``(nv,)`` (N.m).
+
+        The layered step of :class:`ControllerBase` (validate; ``_step``: ``_signals``,
+        the law, ``_torque``) written as one function for float64 arrays of the right
+        shapes, with the same arithmetic in the same order (bit for bit the same
+        numbers, tested): the finiteness probe of
+        :func:`~regressor_ctrl.control.base.check_step_inputs`, then the reference
+        signals into work vectors, the model's unchecked regressor kernel, and the dot
+        products. Anything else (lists, other dtypes or shapes, NaN/inf) takes the
+        layered step, which raises the specific error.
+
+        Raises
+        ------
+        ShapeError, NonFiniteError
+            A measurement or desired vector has the wrong shape or holds NaN/inf.
+        InvalidInputError
+            ``t`` is not a real number, or is earlier than the previous step's (call
+            ``reset()``).
+        """
+        lean = self._lean
+        if (
+            lean is None
+            or type(q) is not _NDARRAY
+            or not (type(q) is type(v) is type(q_d) is type(v_d) is type(a_d))
+            or not (q.dtype is v.dtype is q_d.dtype is v_d.dtype is a_d.dtype is _F64)
+            or not (q.shape == v.shape == q_d.shape == v_d.shape == a_d.shape == lean[0])
+            or not _isfinite(
+                sum(q.tolist() + v.tolist() + q_d.tolist() + v_d.tolist() + a_d.tolist())
+            )
+        ):
+            return self._step(check_time(t), self._check(q, v, q_d, v_d, a_d))
+        if type(t) is not float or not _isfinite(t):
+            t = check_time(t)  # a float, or the error
+        _, kernel, columns, Ld, Lm, Kdd, Kdm, lam, e, e_dot, Le, tmp = lean
+        # _signals
+        _sub(q, q_d, e)
+        _sub(v, v_d, e_dot)
+        if Ld is not None:
+            _mul(Ld, e, Le)
+            qr_dot = v_d - Le
+            qr_ddot = a_d - _mul(Ld, e_dot, tmp)
+        else:
+            np.matmul(Lm, e, Le)
+            qr_dot = v_d - Le
+            qr_ddot = a_d - Lm @ e_dot
+        s = e_dot + Le
+        if lam is not None:
+            qr_ddot = qr_ddot - _mul(lam, s, tmp)
+        Y_full = kernel(q, v, qr_dot, qr_ddot)
+        if columns is None:
+            Y = Y_full
+        elif type(columns) is tuple:
+            rows, block = columns
+            Y = Y_full[:, rows] if block is None else Y_full[:, rows] @ block
+        else:
+            Y = columns(Y_full)
+        # the law, then _torque
+        a_hat = self.law.step(t, s.dot(Y), s)
+        self.s = s
+        tau = Y.dot(a_hat)
+        offset = self._offset
+        if offset is not None:
+            tau += Y_full.dot(offset)
+        if Kdd is not None:
+            tau -= _mul(Kdd, s, tmp)
+        elif Kdm is not None:
+            tau -= Kdm.dot(s)
+        robust = self.robust
+        if robust is not None:
+            tau += robust(s)
+        return tau
 
     @classmethod
     def remark3(

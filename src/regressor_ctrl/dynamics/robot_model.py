@@ -649,11 +649,12 @@ class RobotModel:
         """
         # Hot path (1-DoF tree, no extra columns, float64 arrays of the right shapes):
         # the exact 2-call polarisation of slotine_li.SlotineLiRegressor.fast, inlined.
-        # Finiteness probe: a NaN/inf entry makes the sum of all 4 nv entries non-finite
-        # (inf - inf = nan); Python float sums never warn, and a finite overflow falls
-        # through to the exact per-argument checks. One sum over one list is cheaper than
-        # four sums, math.fsum, np.isfinite on a concatenation or dot products (measured:
-        # 0.64 vs 0.79, 0.75, 1.8, 1.3 us on UR5).
+        # Finiteness probe, after the first velocity w = v + vr/4 is formed: w is
+        # non-finite wherever v or vr is (inf - inf = nan), so one Python sum over the
+        # entries of q, w and ar is non-finite iff one of the four inputs is (Python float
+        # sums never warn); a finite overflow falls through to the exact per-argument
+        # checks. Measured, in units of one raw Pinocchio call on the Panda: 0.19 for the
+        # sum over these 3 lists, 0.25 over the 4 inputs, 0.25 for two dot products.
         fast = self._fast
         if (
             path is None
@@ -661,14 +662,34 @@ class RobotModel:
             and type(q) is type(v) is type(vr) is type(ar) is _NDARRAY
             and q.dtype is v.dtype is vr.dtype is ar.dtype is _F64
             and q.shape == v.shape == vr.shape == ar.shape == self._shape
-            and _isfinite(sum(q.tolist() + v.tolist() + vr.tolist() + ar.tolist()))
         ):
             pm, pd, pm0, zero, quarter, t, w = fast
             _mul(vr, quarter, t)  # t = vr / 4, in place (positional out: the fastest)
-            Y = _JTR(pm, pd, q, _add(v, t, w), ar)
-            Y -= _JTR(pm0, pd, q, _sub(v, t, w), zero)
-            return Y
+            _add(v, t, w)
+            if _isfinite(sum(q.tolist() + w.tolist() + ar.tolist())):
+                Y = _JTR(pm, pd, q, w, ar)
+                Y -= _JTR(pm0, pd, q, _sub(v, t, w), zero)
+                return Y
         return self._regressor_checked(q, v, vr, ar, path)
+
+    def regressor_unchecked(
+        self, q: np.ndarray, v: np.ndarray, vr: np.ndarray, ar: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`regressor` without input validation (the controllers' inner kernel).
+
+        ``q`` (``(nq,)``), ``v``, ``vr``, ``ar`` (``(nv,)``) must be finite float64
+        arrays (the caller validated them once, at its own boundary); the result is a
+        new array, bit for bit the one of :meth:`regressor`. A model off the hot path
+        (extra columns, mimic joints, multi-DoF joints) takes the checked path.
+        """
+        fast = self._fast
+        if fast is None:
+            return self._regressor_checked(q, v, vr, ar, None)
+        pm, pd, pm0, zero, quarter, t, w = fast
+        _mul(vr, quarter, t)
+        Y = _JTR(pm, pd, q, _add(v, t, w), ar)
+        Y -= _JTR(pm0, pd, q, _sub(v, t, w), zero)
+        return Y
 
     def _regressor_checked(self, q: Any, v: Any, vr: Any, ar: Any, path: str | None):
         sl = self._sl

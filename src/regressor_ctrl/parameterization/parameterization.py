@@ -150,6 +150,19 @@ class Parameterization:
         """True when ``S`` is a column selection (the regressor is a column slice)."""
         return self._block is None
 
+    @property
+    def column_map(self) -> tuple[np.ndarray | slice, np.ndarray | None] | None:
+        """The layout :meth:`project` uses: ``None`` when ``S = 1``, else ``(rows, block)``.
+
+        ``Y_full S == Y_full[:, rows]`` when ``block`` is ``None`` (a column selection;
+        ``rows`` is a slice when the columns are contiguous), else
+        ``Y_full[:, rows] @ block`` (``block`` the non-zero rows of ``S``, shape
+        ``(len(rows), m)``). For inner loops that skip :meth:`project`'s checks.
+        """
+        if self._identity:
+            return None
+        return self._rows, self._block
+
     def check(self) -> None:
         """Validate shapes, finiteness, rank and ``P S = 1``.
 
