@@ -20,6 +20,8 @@ from regressor_ctrl.dynamics.consistency import (
     MIN_AXIS_NORM,
     ROUNDING_REFUSED,
     ROUNDING_SILENT,
+    check_model,
+    check_xml,
     inertia_scale,
     parameter_violations,
     rigid_body_violations,
@@ -27,6 +29,7 @@ from regressor_ctrl.dynamics.consistency import (
 )
 from regressor_ctrl.exceptions import (
     InertiaError,
+    InvalidInputError,
     ModelError,
     PhysicalConsistencyError,
     PhysicalConsistencyWarning,
@@ -173,8 +176,13 @@ def test_every_violation_is_listed_at_once():
     with pytest.raises(PhysicalConsistencyError) as info:
         RobotModel.from_urdf(urdf)
     found = [(v.where, v.condition) for v in info.value.violations]
-    assert found == [("link 'arm'", "finite"), ("joint 'j'", "unit axis")]
-    info.value.violations[0].detail.startswith("<inertia izz> 'x' is not a finite number")
+    assert found == [
+        ("link 'arm'", "finite"),
+        ("link 'arm'", "mass >= 0"),
+        ("joint 'j'", "unit axis"),
+    ]
+    assert info.value.violations[0].detail.startswith("<inertia izz> 'x' is not a finite")
+    assert "mass -2 kg < 0" in str(info.value)
 
 
 def test_a_point_mass_and_a_disk_are_consistent():
@@ -412,3 +420,20 @@ def test_sweep_spec_and_command_carry_the_opt_out(tmp_path):
     sub = argparse.ArgumentParser().add_subparsers()
     args = add_parser(sub).parse_args([str(toml), "--out", "o", "--no-physics-check"])
     assert args.no_physics_check is True
+
+
+@pytest.mark.parametrize(
+    ("call", "exc"),
+    [
+        (lambda: rigid_body_violations("b", "abc", np.eye(3)), InvalidInputError),
+        (lambda: rigid_body_violations("b", 1.0, np.eye(2)), InvalidInputError),
+        (lambda: inertia_scale(1.0, [1.0, 2.0]), InvalidInputError),
+        (lambda: rounding_level(1.5), InvalidInputError),
+        (lambda: parameter_violations(np.ones(9), ["a"]), InvalidInputError),
+        (lambda: check_model("not a model", "s"), ModelError),
+        (lambda: check_xml("<robot/>", "s"), InvalidInputError),
+    ],
+)
+def test_bad_arguments_to_the_checks_are_the_package_errors(call, exc):
+    with pytest.raises(exc):
+        call()

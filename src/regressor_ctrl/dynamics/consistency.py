@@ -50,7 +50,15 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import PhysicalConsistencyError, PhysicalConsistencyWarning, format_names
+from .._validation import as_int, as_real_array, as_vector
+from ..exceptions import (
+    InvalidInputError,
+    ModelError,
+    PhysicalConsistencyError,
+    PhysicalConsistencyWarning,
+    ShapeError,
+    format_names,
+)
 from .inertial import body_names
 
 __all__ = [
@@ -75,7 +83,7 @@ __all__ = [
 
 def rounding_level(digits: int) -> float:
     """``rho_d = 1/2 10^(1 - d)``: the relative error of rounding to ``d`` digits."""
-    return 0.5 * 10.0 ** (1 - digits)
+    return 0.5 * 10.0 ** (1 - as_int("digits", digits, minimum=1))
 
 
 #: Defects within the rounding of 6 significant digits pass silently (5e-6).
@@ -137,7 +145,9 @@ def _band(refused: bool, limit: float) -> str:
 
 def inertia_scale(mass: float, moments: np.ndarray) -> float:
     """``s = |I1| + |I2| + |I3| + max(m, 0) l^2`` (kg.m^2), the scale of the tolerances."""
-    return float(np.abs(moments).sum()) + max(float(mass), 0.0) * POINT_MASS_LENGTH**2
+    moments = as_vector("moments", moments, 3, finite=False)
+    m = float(as_vector("mass", mass, 1, finite=False)[0])
+    return float(np.abs(moments).sum()) + max(m, 0.0) * POINT_MASS_LENGTH**2
 
 
 def _defects(inertia: np.ndarray) -> tuple[np.ndarray, float, float]:
@@ -155,7 +165,10 @@ def rigid_body_violations(where: str, mass: float, inertia: np.ndarray) -> list[
     :data:`ROUNDING_REFUSED` and warned beyond :data:`ROUNDING_SILENT` (relative to
     :func:`inertia_scale`).
     """
-    inertia = np.asarray(inertia, dtype=float)
+    mass = float(as_vector("mass", mass, 1, finite=False)[0])
+    inertia = as_real_array("inertia", inertia, (3, 3))
+    if inertia.shape != (3, 3):
+        raise ShapeError("inertia", (3, 3), inertia.shape)
     if not (math.isfinite(mass) and np.all(np.isfinite(inertia))):
         return [
             Violation(where, "finite", f"non-finite mass or inertia (mass {mass!r} kg)", True)
@@ -267,6 +280,8 @@ def _inertial_values(
             if got is not None:
                 entries[key] = got[0]
     if bad or mass is None:
+        if mass is not None and mass < 0.0:  # reported with the unreadable entries
+            bad.append(Violation(where, "mass >= 0", f"mass {_g(mass)} kg < 0", True))
         return bad
     e = entries
     inertia = np.array(
@@ -407,6 +422,8 @@ def model_violations(model: pin.Model, root: ET.Element | None = None) -> list[V
     band of the body it is welded into is reported (a warning) if the body itself is
     consistent; links welded to the world are not judged on their inertia.
     """
+    if not isinstance(model, pin.Model):
+        raise ModelError(f"expected a pinocchio.Model, got {type(model).__name__}")
     names = body_names(model)
     links = _links_by_body(model)
     out: list[Violation] = []
@@ -495,7 +512,8 @@ def parameter_violations(pi: np.ndarray, bodies: Sequence[str]) -> list[Violatio
     with ``m == 0`` is left to :func:`.inertial.set_model_inertial_parameters`.
     """
     out: list[Violation] = []
-    pi = np.asarray(pi, dtype=float)
+    bodies = [str(b) for b in bodies]
+    pi = as_vector("pi", pi, 10 * len(bodies))
     for k, body in enumerate(bodies):
         m, h = float(pi[10 * k]), pi[10 * k + 1 : 10 * k + 4]
         ixx, ixy, iyy, ixz, iyz, izz = pi[10 * k + 4 : 10 * k + 10]
@@ -535,6 +553,11 @@ def check_xml(root: ET.Element, source: str, *, kind: str = "urdf") -> None:
 
     See :func:`urdf_violations` and :func:`mjcf_violations`.
     """
+    if not isinstance(root, ET.Element) or kind not in ("urdf", "mjcf"):
+        raise InvalidInputError(
+            f"check_xml needs an XML element and kind 'urdf' or 'mjcf', got "
+            f"{type(root).__name__} and {kind!r}"
+        )
     found = urdf_violations(root) if kind == "urdf" else mjcf_violations(root)
     enforce(found, source, stacklevel=4)
 
