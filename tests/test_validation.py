@@ -273,6 +273,8 @@ def test_masks_are_booleans_or_zeros_and_ones():
             as_mask("m", bad, 2)
     with pytest.raises(ShapeError, match=r"m must have shape \(2,\), got \(3,\)"):
         as_mask("m", [True, False, True], 2)
+    with pytest.raises(ShapeError, match=r"m must have shape \(2,\), got \(1,\)"):
+        as_mask("m", [True], 2)
 
 
 def test_gain_vectors_are_one_positive_gain_each():

@@ -416,8 +416,9 @@ def as_box(name: str, bounds: Any, size: int | None) -> tuple[np.ndarray, np.nda
 def as_mask(name: str, x: Any, size: int) -> np.ndarray:
     """Return a boolean scalar or vector as a bool vector of shape ``(size,)``.
 
-    A scalar is repeated ``size`` times. Booleans, and integers or floats equal to 0 or
-    1, are accepted; other values are refused rather than read as true.
+    A scalar is repeated ``size`` times (a single-entry vector is not a scalar here).
+    Booleans, and integers or floats equal to 0 or 1, are accepted; other values are
+    refused rather than read as true.
 
     Raises
     ------
@@ -436,11 +437,11 @@ def as_mask(name: str, x: Any, size: int) -> np.ndarray:
                 f"{name} must be booleans (True/False, or 0/1), got {format_value(x)}"
             )
         arr = arr != 0
-    try:
-        return np.broadcast_to(arr, (size,)).copy()
-    except ValueError:
-        hint = "give a scalar or one value each"
-        raise ShapeError(name, (size,), arr.shape, hint=hint) from None
+    if arr.ndim == 0:
+        return np.full(size, bool(arr))
+    if arr.shape != (size,):
+        raise ShapeError(name, (size,), arr.shape, hint="give a scalar or one value each")
+    return arr.copy()
 
 
 def check_not_below(

@@ -35,11 +35,13 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import as_gain_matrix, as_vector
+from .._validation import as_box, as_broadcast, as_gain_matrix, as_mask, as_vector
 from ..dynamics.inertial import N_INERTIAL, ConsistencyProjector
-from ..exceptions import GainError, InvalidInputError, ShapeError
+from ..exceptions import GainError, InvalidInputError
 
 __all__ = ["AdaptationLaw", "AdaptationOptions"]
+
+_PER_PARAMETER = "a scalar or one per parameter"
 
 
 @dataclass(frozen=True)
@@ -213,21 +215,14 @@ class AdaptationLaw:
                 "of the Lyapunov function) only for a diagonal Gamma; use a diagonal "
                 "Gamma (a vector, shape (m,)) or drop the bounds",
             )
-        self._sigma = self._per_parameter("sigma", options.sigma)
+        self._sigma = as_broadcast("sigma", options.sigma, m, hint=_PER_PARAMETER)
         self._has_sigma = bool(np.any(self._sigma > 0))
-        self._frozen0 = self._per_parameter("frozen", options.frozen, dtype=bool)
+        self._frozen0 = as_mask("frozen", options.frozen, m)
         if options.bounds is None:
             self.lower = np.full(m, -np.inf)
             self.upper = np.full(m, np.inf)
         else:
-            self.lower = self._per_parameter("bounds[0]", options.bounds[0], finite=False)
-            self.upper = self._per_parameter("bounds[1]", options.bounds[1], finite=False)
-            if np.any(np.isnan(self.lower)) or np.any(np.isnan(self.upper)):
-                raise InvalidInputError("bounds must not contain NaN")
-            if np.any(self.lower > self.upper):
-                raise InvalidInputError(
-                    f"bounds: lower must be <= upper, got {self.lower} > {self.upper}"
-                )
+            self.lower, self.upper = as_box("bounds", options.bounds, m)
             outside = np.flatnonzero((self.a_hat0 < self.lower) | (self.a_hat0 > self.upper))
             if outside.size:
                 raise InvalidInputError(
@@ -245,18 +240,6 @@ class AdaptationLaw:
             ]
             self.a_hat0 = self._project(self.a_hat0, self._frozen0)
         self.reset()
-
-    def _per_parameter(
-        self, name: str, x: Any, *, dtype: type = np.float64, finite: bool = True
-    ) -> np.ndarray:
-        arr: np.ndarray = np.asarray(x, dtype=dtype)
-        if arr.ndim == 0:
-            return np.full(self.m, arr, dtype=dtype)
-        if arr.shape != (self.m,):
-            raise ShapeError(name, (self.m,), arr.shape, hint="a scalar or one per parameter")
-        if finite and dtype is np.float64 and not np.all(np.isfinite(arr)):
-            raise InvalidInputError(f"{name} must be finite, got {arr.tolist()}")
-        return arr.copy()
 
     @property
     def inertial_blocks(self) -> int:
@@ -360,7 +343,7 @@ class AdaptationLaw:
 
         Takes effect at once: a pending update of a newly frozen estimate is dropped.
         """
-        self.frozen = np.array(np.broadcast_to(np.asarray(mask, dtype=bool), (self.m,)))
+        self.frozen = as_mask("mask", mask, self.m)
         self._update_free_block()
         self._rate_prev = np.where(self.frozen, 0.0, self._rate_prev)
 

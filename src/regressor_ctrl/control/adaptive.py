@@ -40,7 +40,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_gain_matrix, as_positive_gain, as_vector
+from .._validation import as_gain_matrix, as_mask, as_positive_gain, as_vector
 from ..dynamics.inertial import INERTIAL_SUFFIXES, N_INERTIAL
 from ..exceptions import GainError, InvalidInputError
 from ..protocol import DynamicsModel
@@ -395,8 +395,7 @@ class AdaptiveController(ControllerBase):
 
     def freeze(self, mask: ArrayLike = True) -> None:
         """Freeze all estimates (``True``) or those where ``mask`` (shape ``(m,)``) is true."""
-        m = np.broadcast_to(np.asarray(mask, dtype=bool), (self.n_coordinates,))
-        self.law.set_frozen(self.law.frozen | m)
+        self.law.set_frozen(self.law.frozen | as_mask("mask", mask, self.n_coordinates))
 
     def unfreeze(self) -> None:
         """Resume adapting every estimate (from the next sample on)."""

@@ -35,13 +35,11 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .._validation import as_vector, bounded_limits, check_finite
+from .._validation import as_vector, bounded_limits
 from ..exceptions import (
-    DtypeError,
     InvalidInputError,
     MissingInertiaWarning,
     ModelError,
-    ShapeError,
     UnknownNameError,
 )
 from .consistency import check_model, check_parameters
@@ -80,21 +78,6 @@ _NDARRAY = np.ndarray
 _JTR = pin.computeJointTorqueRegressor
 _mul, _add, _sub = np.multiply, np.add, np.subtract
 _isfinite = math.isfinite
-_REAL_KINDS = frozenset("fiu")
-
-
-def _vector(name: str, x: Any, size: int) -> np.ndarray:
-    """Return ``x`` as a finite float64 vector of shape ``(size,)`` (else raise)."""
-    if type(x) is _NDARRAY and x.dtype is _F64 and x.shape == (size,):
-        # cheap probe (see RobotModel.regressor); the exact check runs only if it fails
-        return x if _isfinite(sum(x.tolist())) else check_finite(name, x)
-    try:
-        arr = np.asarray(x)
-    except (TypeError, ValueError) as exc:
-        raise ShapeError(name, (size,), (), hint=f"not a numeric array ({exc})") from None
-    if arr.dtype.kind not in _REAL_KINDS:
-        raise DtypeError(name, arr.dtype, (size,))
-    return as_vector(name, arr, size)
 
 
 class RobotModel:
@@ -542,7 +525,7 @@ class RobotModel:
     # ------------------------------------------------------------------ validation
     def _q(self, q: Any) -> np.ndarray:
         """Validate ``q`` (shape ``(nq,)``) and return the TREE configuration."""
-        q = _vector("q", q, self._nq)
+        q = as_vector("q", q, self._nq)
         if self._mimic is not None:
             q = self._mimic.tree_configuration(q)
         if self._nq_t != self._nv_t and not pin.isNormalized(self.pinocchio_model, q, 1e-6):
@@ -554,7 +537,7 @@ class RobotModel:
 
     def _v(self, name: str, x: Any) -> np.ndarray:
         """Validate a velocity-like vector (shape ``(nv,)``); return the tree's ``G x``."""
-        x = _vector(name, x, self._nv)
+        x = as_vector(name, x, self._nv)
         return x if self._mimic is None else self._mimic.tree_velocity(x)
 
     def _reduce(self, x: np.ndarray) -> np.ndarray:
@@ -778,7 +761,7 @@ class RobotModel:
 
     def forward_dynamics(self, q: Any, v: Any, tau: Any) -> np.ndarray:
         """Acceleration ``a = H^-1 (tau - C v - g - f(v))``, shape ``(nv,)`` (ABA)."""
-        q, v, tau = self._q(q), self._v("v", v), _vector("tau", tau, self._nv)
+        q, v, tau = self._q(q), self._v("v", v), as_vector("tau", tau, self._nv)
         f = self._friction(v)
         model, data = self.pinocchio_model, self.pinocchio_data
         if self._mimic is None:
@@ -846,7 +829,7 @@ class RobotModel:
         ModelError
             A body with zero mass (Pinocchio stores ``c = h / m``).
         """
-        pi = _vector("pi", pi, self._n_params)
+        pi = as_vector("pi", pi, self._n_params)
         check = self.check_physics if check_physics is None else bool(check_physics)
         if check:
             check_parameters(
