@@ -2,20 +2,34 @@
 
 The Slotine-Li step is one regressor call plus O(nv m) algebra and input validation, so
 the ratio (step / regressor) says how much the control layer adds on top of the model.
-``kernel`` is ``controller._step`` on inputs validated once (what the validation costs is
-step - kernel); ``one ufunc`` is one ``np.subtract`` on two ``(nv,)`` vectors, the unit
-of the kernel's remaining cost: the Panda payload step makes about 26 such NumPy calls
-around its regressor (7 for the reference algebra, 2 for the projection and ``Y^T s``,
-12 in the trapezoidal ``AdaptationLaw.step``, 5 for the torque), so the ratio's floor
-without fusing those calls into compiled code is about ``1 + 26 * (one ufunc)``.
+Columns (many short interleaved windows: ratios of the best windows, and in brackets the
+median of the per-window ratios):
+
+- ``step``: ``controller(t, q, v, q_d, v_d, a_d)`` with float64 arrays: for
+  :class:`AdaptiveController` the one-function step (validation, reference signals, the
+  model's unchecked regressor kernel, the law, the torque);
+- ``/reg``: over ``model.regressor`` (validated), ``/param``: over the adapted
+  coordinates' regressor ``parameterization.regressor`` (what ``speedup.py`` divides by);
+- ``layered``: ``controller._step`` on inputs validated once (the layered step that list
+  inputs and the subclasses take; its validation comes on top);
+- for the Panda joint-space cases, ``floor``: a prototype of the least a NumPy step can
+  do (not the library's code, and not bit-equal to it): the reference algebra as one
+  concatenation and one matrix product whose last row probes NaN/inf, the two raw
+  Pinocchio calls and the matrix subtraction, ``Y^T s`` and ``Y pi`` as two dot
+  products, the Euler update as two vector operations, the rate as one and the damping
+  as one (9 NumPy calls and the 2 raw calls, the payload kept inside the full parameter
+  vector); ``2 raw`` is the two raw calls and the subtraction alone.
+
 Run: ``.venv/bin/python benchmarks/controller_step.py``.
 """
 
 from __future__ import annotations
 
-import timeit
+import math
+import time
 
 import numpy as np
+import pinocchio as pin
 
 from regressor_ctrl import (
     AdaptiveController,
@@ -25,60 +39,147 @@ from regressor_ctrl import (
 )
 from regressor_ctrl.models.mit_arm import PaperArmModel
 
+PANDA_Q0 = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 
-def best_us(fns: dict, rounds: int = 10, number: int = 20, repeat: int = 30) -> dict:
-    """Best per-call time (us) of each function over many short interleaved windows.
+
+def best_us(fns: dict, rounds: int = 200, number: int = 20) -> dict:
+    """Per-call time (us) of each function over many short interleaved windows.
 
     Each window is ``number`` calls; on a loaded machine the shortest window is the least
     disturbed, and interleaving the functions round by round exposes all alike. Returns
-    the best time of each and, under ``"<k>/reg"``, its ratio to ``fns["reg"]``'s.
+    the best window of each (``out[k]``) and the median over rounds of the per-round
+    ratio to ``fns["reg"]`` (``out[k + "~"]``).
     """
-    best = {k: np.inf for k in fns}
+    clock = time.perf_counter_ns
+    times: dict[str, list[float]] = {k: [] for k in fns}
     for fn in fns.values():
         fn()
     for _ in range(rounds):
         for k, fn in fns.items():
-            w = min(timeit.repeat(fn, number=number, repeat=repeat)) / number * 1e6
-            best[k] = min(best[k], w)
-    out = dict(best)
+            t0 = clock()
+            for _ in range(number):
+                fn()
+            times[k].append((clock() - t0) / number / 1000.0)
+    reg = np.asarray(times["reg"])
+    out = {k: float(np.min(t)) for k, t in times.items()}
     for k in fns:
-        out[f"{k}/reg"] = best[k] / best["reg"]
+        out[k + "~"] = float(np.median(np.asarray(times[k]) / reg))
     return out
 
 
-def bench(label: str, model, controller, q, v, desired) -> None:
+def floor_step(model: RobotModel, payload_link: str | None, lam: float, kd: float, gamma):
+    """The prototype step of the module docstring, for scalar Lambda, Kd and Gamma.
+
+    Returns ``step(t, q, v, q_d, v_d, a_d) -> tau``; it agrees with the library's step
+    to rounding (~1e-15 relative, checked in ``main``).
+    """
+    n = model.nv
+    pm = model.pinocchio_model
+    pd = pm.createData()
+    pm0 = pm.copy()
+    pm0.gravity = pin.Motion.Zero()
+    jtr = pin.computeJointTorqueRegressor
+    eye, Z = np.eye(n), np.zeros((n, n))
+    E = np.hstack([eye, Z, -eye, Z, Z])  # z = [q, v, q_d, v_d, a_d]: e = E z
+    Ed = np.hstack([Z, eye, Z, -eye, Z])
+    V, Vd, Ad = (np.hstack([Z] * k + [eye] + [Z] * (4 - k)) for k in (1, 3, 4))
+    S = Ed + lam * E
+    qr_dot, qr_ddot = Vd - lam * E, Ad - lam * Ed
+    M = np.vstack([V + 0.25 * qr_dot, V - 0.25 * qr_dot, qr_ddot, S, -kd * S, np.ones(5 * n)])
+    z, out = np.empty(5 * n), np.empty(5 * n + 1)
+    w1, w2, ar, s, minus_kd_s = (out[k * n : (k + 1) * n] for k in range(5))
+    zero = np.zeros(n)
+    p = model.n_params
+    if payload_link is None:
+        pi = np.zeros(p)
+        neg_gamma = np.full(p, -gamma)
+    else:
+        param = payload_parameters(model, payload_link)
+        pi = np.array(param.offset)
+        rows = param.column_map[0]
+        neg_gamma = np.zeros(p)
+        neg_gamma[rows] = -gamma
+    r, inc = np.zeros(p), np.empty(p)
+    t_prev = [None]
+    mul, add, cat, isfinite = np.multiply, np.add, np.concatenate, math.isfinite
+
+    def step(t, q, v, q_d, v_d, a_d):
+        if not (
+            type(q) is type(v) is type(q_d) is type(v_d) is type(a_d) is np.ndarray
+            and q.shape == v.shape == q_d.shape == v_d.shape == a_d.shape == (n,)
+        ):
+            raise TypeError("float64 arrays of shape (nv,)")
+        cat((q, v, q_d, v_d, a_d), out=z)
+        M.dot(z, out=out)
+        if not isfinite(out[-1]):
+            raise ValueError("NaN or inf")
+        Y = jtr(pm, pd, q, w1, ar)
+        Y -= jtr(pm0, pd, q, w2, zero)
+        if t_prev[0] is not None and t > t_prev[0]:
+            add(pi, mul(r, t - t_prev[0], inc), pi)
+        t_prev[0] = t
+        mul(neg_gamma, s.dot(Y), r)
+        tau = Y.dot(pi)
+        tau += minus_kd_s
+        return tau
+
+    return step
+
+
+def bench(label, model, controller, q, v, desired, param=None, floor=None) -> None:
     rng = np.random.default_rng(0)
     vr, ar = rng.normal(size=model.nv), rng.normal(size=model.nv)
-    t = [0.0]
-    x = controller._check(q, v, *desired)  # validated once, as the kernel's inputs
+    clock = [0.0]
+    x = controller._check(q, v, *desired)  # validated once, as the layered step's inputs
 
     def step():
-        t[0] += 1e-3
-        controller(t[0], q, v, *desired)
+        clock[0] += 1e-3
+        controller(clock[0], q, v, *desired)
 
-    def kernel():
-        t[0] += 1e-3
-        controller._step(t[0], x)
+    def layered():
+        clock[0] += 1e-3
+        controller._step(clock[0], x)
 
-    r = best_us(
-        {
-            "reg": lambda: model.regressor(q, v, vr, ar),
-            "step": step,
-            "kernel": kernel,
-            "ufunc": lambda: np.subtract(q, v),
-        }
-    )
-    print(
-        f"{label:<40s} regressor {r['reg']:7.1f} us  step {r['step']:7.1f} us "
-        f"({r['step/reg']:4.2f}x)  kernel {r['kernel/reg']:4.2f}x  "
-        f"one ufunc {r['ufunc/reg']:5.3f}x"
-    )
+    fns = {
+        "reg": lambda: model.regressor(q, v, vr, ar),
+        "param": (lambda: param.regressor(q, v, vr, ar)) if param is not None else None,
+        "step": step,
+        "layered": layered,
+    }
+    if floor is not None:
+        jtr = pin.computeJointTorqueRegressor
+        pm = model.pinocchio_model
+        pd = pm.createData()
+        zero = np.zeros(model.nv)
+
+        def two():
+            Y = jtr(pm, pd, q, v, ar)
+            Y -= jtr(pm, pd, q, vr, zero)
+
+        def floor_call():
+            clock[0] += 1e-3
+            floor(clock[0], q, v, *desired)
+
+        fns.update(floor=floor_call, two=two)
+    r = best_us({k: f for k, f in fns.items() if f is not None})
+    reg = r["reg"]
+
+    def ratio(k: str, den: str = "reg") -> str:
+        return f"{r[k] / r[den]:4.2f}x" + (f" ({r[k + '~']:4.2f})" if den == "reg" else "")
+
+    line = f"{label:<40s} regressor {reg:6.1f} us  step {r['step']:6.1f} us {ratio('step')}"
+    line += f" /param {ratio('step', 'param')}" if "param" in r else " " * 14
+    line += f"  layered {ratio('layered')}"
+    if "floor" in r:
+        line += f"  floor {ratio('floor')}  2 raw {ratio('two')}"
+    print(line)
 
 
 def main() -> None:
     print(
-        "adaptive controller step vs regressor (best of 300 interleaved windows of 20 calls; "
-        "kernel: _step on inputs validated once; one ufunc: np.subtract on (nv,))"
+        "adaptive controller step vs regressor: ratios of the best of 200 interleaved windows "
+        "of 20 calls (in brackets: the median of the per-window ratios); see the module "
+        "docstring for the columns"
     )
     mit = PaperArmModel()
     q, v = np.deg2rad([45.0, 134.0]), np.array([0.5, -0.3])
@@ -110,26 +211,35 @@ def main() -> None:
     )
 
     panda = RobotModel.from_example_robot_data("panda")
-    q = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
-    v = np.linspace(-0.5, 0.5, 7)
+    q, v = PANDA_Q0, np.linspace(-0.5, 0.5, 7)
     joint_des = (q + 0.01, np.zeros(7), np.ones(7))
-    bench(
-        "Panda, all parameters (m=70)",
-        panda,
-        AdaptiveController(panda, 10.0, 20.0, 0.1),
-        q,
-        v,
-        joint_des,
-    )
     payload = payload_parameters(panda, "panda_link7")
-    bench(
-        "Panda, payload parameters (m=10)",
-        panda,
-        AdaptiveController(payload, 10.0, 20.0, 1.0),
-        q,
-        v,
-        joint_des,
-    )
+    floors = {
+        "all": floor_step(panda, None, 10.0, 20.0, 0.1),
+        "payload": floor_step(panda, "panda_link7", 10.0, 20.0, 1.0),
+    }
+    cases = {
+        "all": AdaptiveController(panda, 10.0, 20.0, 0.1),
+        "payload": AdaptiveController(payload, 10.0, 20.0, 1.0),
+    }
+    rng = np.random.default_rng(1)
+    for key, ctrl in cases.items():  # the prototype computes the same law
+        worst = 0.0
+        for k in range(20):
+            qk = q + rng.normal(0, 0.2, 7)
+            args = (qk, rng.normal(0, 1, 7), qk + 0.01, rng.normal(0, 1, 7), np.ones(7))
+            a, b = ctrl(1e-3 * k, *args), floors[key](1e-3 * k, *args)
+            worst = max(worst, float(np.abs(a - b).max() / np.abs(a).max()))
+        assert worst < 1e-12, (key, worst)
+        ctrl.reset()
+    floors = {  # fresh prototypes (their estimate moved in the check)
+        "all": floor_step(panda, None, 10.0, 20.0, 0.1),
+        "payload": floor_step(panda, "panda_link7", 10.0, 20.0, 1.0),
+    }
+    bench("Panda, all parameters (m=70)", panda, cases["all"], q, v, joint_des,
+          param=panda, floor=floors["all"])  # fmt: skip
+    bench("Panda, payload parameters (m=10)", panda, cases["payload"], q, v, joint_des,
+          param=payload, floor=floors["payload"])  # fmt: skip
     cart = CartesianAdaptiveController(
         payload, "panda_hand", 10.0, 20.0, 1.0, null_space_gain=2.0, q_null=q
     )
@@ -140,6 +250,7 @@ def main() -> None:
         q,
         v,
         (cart.task_position(q) + 0.001, np.zeros(3), np.zeros(3)),
+        param=payload,
     )
 
 

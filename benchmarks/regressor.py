@@ -1,11 +1,21 @@
 """Cost of the Slotine-Li regressor against one raw Pinocchio regressor call.
 
-For the vertical 2-DoF planar arm, UR5 and Panda (fingers locked) this prints the median
-time of ``model.regressor`` (validated inputs, automatic path), of one raw
-``pinocchio.computeJointTorqueRegressor`` call, their ratio, the ratio of two raw calls
-(the floor of the exact fast path), and the general path's time, all measured in this
-process in interleaved rounds. Target: fast path <= 3x one raw call on UR5 and Panda (the
-exact polarisation needs 2 raw calls; the rest is Python overhead).
+For the vertical 2-DoF planar arm, UR5 and Panda (fingers locked) this prints, measured
+in this process in interleaved rounds (each round times every function over a short
+window; ratios of the best windows, and the median of the per-round ratios):
+
+- ``regressor``: ``model.regressor`` (validated inputs, automatic path);
+- ``raw``: one ``pinocchio.computeJointTorqueRegressor`` call;
+- ``unchecked``: ``model.regressor_unchecked`` (the controllers' kernel: the same two
+  calls and four NumPy operations, no validation);
+- ``2 raw + sub``: the two raw calls and the matrix subtraction alone, the floor of the
+  exact polarisation ``Y = Y_P(q, v + vr/4, ar) - Y_P^0(q, v - vr/4, 0)``;
+- the general (Newton-Euler) path's time.
+
+Target (issue 10): regressor <= 2.6x one raw call on UR5 and Panda. What stands between
+the two calls and the validated result: three vector operations (``vr/4``, ``v +- vr/4``),
+the matrix subtraction, the type/shape checks and the NaN/inf probe; the ``unchecked``
+column is the first two, so ``regressor - unchecked`` is the validation.
 
 Run: ``.venv/bin/python benchmarks/regressor.py``
 """
@@ -13,7 +23,7 @@ Run: ``.venv/bin/python benchmarks/regressor.py``
 from __future__ import annotations
 
 import sys
-import timeit
+import time
 from pathlib import Path
 
 import numpy as np
@@ -25,24 +35,35 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from conftest import PLANAR_ARM_URDF
 
 
-def _per_call_us(fn, number: int) -> float:
-    return timeit.timeit(fn, number=number) / number * 1e6
+def _window_us(fn, number: int) -> float:
+    clock = time.perf_counter_ns
+    t0 = clock()
+    for _ in range(number):
+        fn()
+    return (clock() - t0) / number / 1000.0
 
 
-def interleaved(fns: dict, number: int = 2000, rounds: int = 15) -> dict:
-    """Median per-call time (us) of each function, timed in interleaved rounds.
+def interleaved(fns: dict, number: int = 20, rounds: int = 300) -> dict:
+    """Per-call time (us) of each function over many short interleaved windows.
 
-    Each round times every function once, so a load change on the shared machine hits
-    all of them alike; ratios are medians of the per-round ratios to ``fns["raw"]``.
+    Each round times every function over ``number`` calls, one after the other, so a load
+    change on the shared machine hits all of them alike. Returns the best window of each
+    (``out[k]``, the least disturbed) and two ratios to the raw call: of the best windows
+    (``out[k + "/raw"]``) and the median over rounds of the per-round ratio
+    (``out[k + "/raw~"]``); on a quiet machine they agree, and where they do not, the
+    load moved faster than a round.
     """
-    times = {k: [] for k in fns}
+    for fn in fns.values():
+        fn()
+    times: dict[str, list[float]] = {k: [] for k in fns}
     for _ in range(rounds):
         for k, fn in fns.items():
-            times[k].append(_per_call_us(fn, number))
-    out = {k: float(np.median(t)) for k, t in times.items()}
+            times[k].append(_window_us(fn, number))
     raw = np.asarray(times["raw"])
+    out = {k: float(np.min(t)) for k, t in times.items()}
     for k in fns:
-        out[f"{k}/raw"] = float(np.median(np.asarray(times[k]) / raw))
+        out[f"{k}/raw"] = out[k] / out["raw"]
+        out[f"{k}/raw~"] = float(np.median(np.asarray(times[k]) / raw))
     return out
 
 
@@ -54,21 +75,32 @@ def main() -> None:
         "panda": RobotModel.from_example_robot_data("panda"),
     }
     header = (
-        f"{'model':<14}{'regressor us':>14}{'raw call us':>13}{'ratio':>8}"
-        f"{'2 raw calls':>13}{'general us':>12}{'general/raw':>13}"
+        f"{'model':<14}{'regressor us':>13}{'raw us':>8}{'ratio':>14}{'unchecked':>14}"
+        f"{'2 raw + sub':>14}{'general/raw':>13}"
     )
     print(header)
     print("-" * len(header))
+    jtr = pin.computeJointTorqueRegressor
     for name, model in models.items():
         q = model.random_configuration(rng)
         v, vr, ar = rng.normal(size=(3, model.nv))
-        pm, pd = model.pinocchio_model, model.pinocchio_model.createData()
-        jtr = pin.computeJointTorqueRegressor
+        pm = model.pinocchio_model
+        pd = pm.createData()
+        pm0 = pm.copy()
+        pm0.gravity = pin.Motion.Zero()
+        zero = np.zeros(model.nv)
+
+        def two(pm=pm, pd=pd, pm0=pm0, q=q, v=v, vr=vr, ar=ar, zero=zero):
+            Y = jtr(pm, pd, q, v, ar)
+            Y -= jtr(pm0, pd, q, vr, zero)
+            return Y
+
         fast = interleaved(
             {
                 "model": lambda: model.regressor(q, v, vr, ar),  # noqa: B023
                 "raw": lambda: jtr(pm, pd, q, v, ar),  # noqa: B023
-                "two": lambda: (jtr(pm, pd, q, v, ar), jtr(pm, pd, q, vr, ar)),  # noqa: B023
+                "unchecked": lambda: model.regressor_unchecked(q, v, vr, ar),  # noqa: B023
+                "two": two,
             }
         )
         general = interleaved(
@@ -76,19 +108,24 @@ def main() -> None:
                 "general": lambda: model.regressor(q, v, vr, ar, path="general"),  # noqa: B023
                 "raw": lambda: jtr(pm, pd, q, v, ar),  # noqa: B023
             },
-            number=200,
-            rounds=7,
+            number=5,
+            rounds=40,
         )
+
+        def both(k: str, fast: dict = fast) -> str:
+            return f"{fast[k + '/raw']:.2f}x ({fast[k + '/raw~']:.2f})"
+
         print(
-            f"{name:<14}{fast['model']:>14.2f}{fast['raw']:>13.2f}{fast['model/raw']:>8.2f}"
-            f"{fast['two/raw']:>12.2f}x{general['general']:>12.1f}"
-            f"{general['general/raw']:>12.1f}x"
+            f"{name:<14}{fast['model']:>13.2f}{fast['raw']:>8.2f}{both('model'):>14}"
+            f"{both('unchecked'):>14}{both('two'):>14}{general['general/raw']:>12.1f}x"
         )
     print(f"\n(path: {', '.join(f'{n}={m.regressor_path}' for n, m in models.items())})")
     print(
-        "ratio = model.regressor / one raw pinocchio.computeJointTorqueRegressor call "
-        "(median of interleaved rounds).\nThe exact fast path needs 2 raw calls (floor 2x) "
-        "plus 3 vector ops, 1 matrix op and input validation."
+        "ratio = model.regressor / one raw pinocchio.computeJointTorqueRegressor call; "
+        "unchecked = model.regressor_unchecked;\n2 raw + sub = the two raw calls and the "
+        "matrix subtraction (the exact polarisation's floor). Ratios of the best of 300 "
+        "interleaved windows of 20 calls\n(in brackets: median of the 300 per-window "
+        "ratios). Target <= 2.6x on UR5 and Panda."
     )
 
 

@@ -15,11 +15,14 @@ Cases (the issue's targets):
 - ``panda_payload``: Panda with an unknown 2 kg payload, payload adaptation, 1 kHz
   control, 1 s, default plant rate (baseline: 10 kHz; new: the accuracy rule) and
   ``panda_payload_10k`` at 10 kHz in both;
-- micro-timings (microseconds, in the worker, best of 7): ``RobotModel.regressor`` /
-  one raw ``computeJointTorqueRegressor`` on Panda and UR5, the adaptive controller's
-  step / its regressor on Panda, the reduced MIT-arm forward dynamics along a path.
+- micro-timings (in the worker): ``RobotModel.regressor`` / one raw
+  ``computeJointTorqueRegressor`` on Panda and UR5, the adaptive controller's step / its
+  regressor (the parameterisation's) on Panda, as ratios of the best of 100 interleaved
+  windows of 50 calls; the reduced MIT-arm forward dynamics along a path (microseconds,
+  best of 7).
 
-Run: ``PYTHONPATH=src python benchmarks/speedup.py --rounds 3``
+Run: ``PYTHONPATH=src python benchmarks/speedup.py --rounds 3`` (``--micro``: the
+micro-timings only).
 """
 
 from __future__ import annotations
@@ -46,6 +49,24 @@ def _best_us(fn, number: int = 2000, repeat: int = 7) -> float:
     return float(np.min(timeit.repeat(fn, number=number, repeat=repeat))) / number * 1e6
 
 
+def _ratio(fn, ref, rounds: int = 100, number: int = 50) -> float:
+    """Best time of ``fn`` over the best time of ``ref``, many short interleaved windows.
+
+    On a loaded machine the shortest window of each is the least disturbed (a window of
+    thousands of calls is preempted more often than not).
+    """
+    clock = time.perf_counter_ns
+    best = [float("inf"), float("inf")]
+    fn(), ref()
+    for _ in range(rounds):
+        for i, f in enumerate((fn, ref)):
+            t0 = clock()
+            for _ in range(number):
+                f()
+            best[i] = min(best[i], clock() - t0)
+    return best[0] / best[1]
+
+
 def _panda_case(plant_rate):
     import regressor_ctrl as rc
 
@@ -69,21 +90,25 @@ def _panda_case(plant_rate):
     return run
 
 
-def worker() -> dict:
-    """Time every case with the regressor_ctrl found on the path; return the numbers."""
+def worker(micro: bool = False) -> dict:
+    """Time every case with the regressor_ctrl found on the path; return the numbers.
+
+    ``micro``: only the micro-timings (regressor and controller-step ratios).
+    """
     import pinocchio as pin
 
     import regressor_ctrl as rc
     from regressor_ctrl.case_study import CaseStudyConfig, run_case_study
 
     out: dict[str, float] = {}
-    for plant in ("reduced", "closed_form", "constraint"):
+    for plant in () if micro else ("reduced", "closed_form", "constraint"):
         config = CaseStudyConfig(plant=plant)
         run_case_study(config, scenarios=["no_load"])  # warm-up
         t0 = time.perf_counter()
         run_case_study(config)
         out[f"case_study_{plant}"] = time.perf_counter() - t0
-    for name, rate in (("panda_payload", None), ("panda_payload_10k", 10000.0)):
+    panda_runs = () if micro else (("panda_payload", None), ("panda_payload_10k", 10000.0))
+    for name, rate in panda_runs:
         run = _panda_case(rate)
         run(0.02)
         t0 = time.perf_counter()
@@ -97,12 +122,10 @@ def worker() -> dict:
         v, vr, ar = rng.normal(size=(3, model.nv))
         pm, pd = model.pinocchio_model, model.pinocchio_model.createData()
         jtr = pin.computeJointTorqueRegressor
-        ratios = []
-        for _ in range(7):
-            t_model = _best_us(lambda: model.regressor(q, v, vr, ar), repeat=1)  # noqa: B023
-            t_raw = _best_us(lambda: jtr(pm, pd, q, v, ar), repeat=1)  # noqa: B023
-            ratios.append(t_model / t_raw)
-        out[f"regressor_over_raw.{robot}"] = float(np.median(ratios))
+        out[f"regressor_over_raw.{robot}"] = _ratio(
+            lambda: model.regressor(q, v, vr, ar),  # noqa: B023
+            lambda: jtr(pm, pd, q, v, ar),  # noqa: B023
+        )
     panda = rc.RobotModel.from_example_robot_data("panda")
     q, v = PANDA_Q0, np.linspace(-0.5, 0.5, 7)
     des = (q + 0.01, np.zeros(7), np.ones(7))
@@ -118,13 +141,11 @@ def worker() -> dict:
             clock[0] += 1e-3
             ctrl(clock[0], q, v, *des)
 
-        ratios = []
-        for _ in range(7):
-            t_step = _best_us(step, repeat=1)
-            t_reg = _best_us(lambda reg=reg: reg(q, v, v, v), repeat=1)
-            ratios.append(t_step / t_reg)
-        out[f"adaptive_step_over_regressor.{label}"] = float(np.median(ratios))
-    arm = rc.RobotModel.from_urdf(rc.MIT_ARM_URDF)
+        out[f"adaptive_step_over_regressor.{label}"] = _ratio(
+            step, lambda reg=reg: reg(q, v, v, v)
+        )
+    # the reduced closed chain (0.1.0's from_urdf closed the loops itself)
+    arm = getattr(rc, "load_model", rc.RobotModel.from_urdf)(rc.MIT_ARM_URDF)
     t = np.arange(0.0, 2.0, 1e-3)
     path = np.column_stack([0.6 + 0.8 * np.sin(2 * t), 2.17 + 0.8 * np.sin(2 * t)])
     state = {"i": 0}
@@ -148,10 +169,10 @@ def _extract(revision: str, folder: Path) -> Path:
     return folder / "baseline" / "src"
 
 
-def _run_worker(src: Path) -> dict:
+def _run_worker(src: Path, micro: bool) -> dict:
     env = dict(os.environ, PYTHONPATH=str(src))
-    res = subprocess.run([sys.executable, __file__, "--worker"], env=env, capture_output=True,
-                         text=True, check=True)  # fmt: skip
+    cmd = [sys.executable, __file__, "--worker"] + (["--micro"] if micro else [])
+    res = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True)
     return json.loads(res.stdout.strip().splitlines()[-1])
 
 
@@ -160,16 +181,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--baseline", default="ceb3f24", help="git revision of the baseline")
     parser.add_argument("--rounds", type=int, default=3)
     parser.add_argument("--worker", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument(
+        "--micro", action="store_true", help="only the regressor and controller-step ratios"
+    )
     parser.add_argument("--json", type=Path, help="also write the raw rounds here")
     args = parser.parse_args(argv)
     if args.worker:
-        print(json.dumps(worker()))
+        print(json.dumps(worker(args.micro)))
         return 0
     rounds: list[tuple[dict, dict]] = []
     with tempfile.TemporaryDirectory() as tmp:
         old_src = _extract(args.baseline, Path(tmp))
         for i in range(args.rounds):
-            old, new = _run_worker(old_src), _run_worker(ROOT / "src")
+            old, new = _run_worker(old_src, args.micro), _run_worker(ROOT / "src", args.micro)
             rounds.append((old, new))
             print(f"round {i + 1}/{args.rounds} done", file=sys.stderr)
     if args.json:
