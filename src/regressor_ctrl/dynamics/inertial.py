@@ -25,8 +25,8 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .._validation import as_gain_matrix, as_vector
-from ..exceptions import InvalidInputError, ModelError, SingularMassMatrixError
+from .._validation import as_gain_matrix, as_int, as_scalar, as_vector
+from ..exceptions import ModelError, SingularMassMatrixError
 
 __all__ = [
     "INERTIAL_SUFFIXES",
@@ -263,19 +263,12 @@ def project_physically_consistent(
         projector = ConsistencyProjector(metric, eps, tol=tol, max_iter=max_iter)
         return projector(as_vector("phi", phi, N_INERTIAL))
     phi = as_vector("phi", phi, N_INERTIAL)
-    eps = _margin(eps)
+    eps = as_scalar("eps", eps, positive=True)
     J = pseudo_inertia(phi)
     lam = np.linalg.eigvalsh(J)
     if lam[0] >= eps:
         return phi.copy()
     return inertial_parameters_of_pseudo_inertia(_clip_above(J, _floor(eps, lam) * np.eye(4)))
-
-
-def _margin(eps: float) -> float:
-    eps = float(eps)
-    if not (np.isfinite(eps) and eps > 0.0):
-        raise InvalidInputError(f"eps must be a finite positive number, got {eps!r}")
-    return eps
 
 
 def _floor(eps: float, lam: np.ndarray) -> float:
@@ -363,14 +356,9 @@ class ConsistencyProjector:
         max_iter: int = 2000,
     ) -> None:
         self.metric = as_gain_matrix("metric", metric, N_INERTIAL)
-        self.eps = _margin(eps)
-        self.tol = float(tol)
-        self.max_iter = int(max_iter)
-        if not (np.isfinite(self.tol) and self.tol > 0.0 and self.max_iter >= 1):
-            raise InvalidInputError(
-                f"tol must be a finite positive number and max_iter >= 1, got {tol!r}, "
-                f"{max_iter!r}"
-            )
+        self.eps = as_scalar("eps", eps, positive=True)
+        self.tol = as_scalar("tol", tol, positive=True)
+        self.max_iter = as_int("max_iter", max_iter, minimum=1)
         M = self.metric
         best: tuple[float, float, np.ndarray, float] | None = None
         for r in _LENGTH_SCALES:

@@ -84,10 +84,6 @@ if TYPE_CHECKING:  # annotations only
 __all__ = ["simulate"]
 
 
-def _positive(name: str, x: Any) -> float:
-    return as_scalar(name, x, positive=True)
-
-
 def _describe(obj: Any) -> str:
     text = repr(obj)
     return text if len(text) <= 200 else text[:197] + "..."
@@ -146,7 +142,7 @@ def _build_plant(
     if plant_rate is None:
         rate = default_plant_rate(plant, control_rate, trajectory, duration, friction=friction)
     else:
-        rate = _positive("plant_rate", plant_rate)
+        rate = as_scalar("plant_rate", plant_rate, positive=True, unit="Hz")
     steps_per_period(1.0 / control_rate, rate)  # the rate check, before anything runs
     rk4 = RK4Plant(plant, rate, friction=friction, max_velocity=max_velocity)
     return rk4, plant, rate
@@ -306,11 +302,11 @@ def simulate(
             f"controller must be callable as controller(t, q, v, q_d, v_d, a_d), got "
             f"{type(controller).__name__}"
         )
-    duration = _positive("duration", duration)
-    control_rate = _positive("control_rate", control_rate)
+    duration = as_scalar("duration", duration, positive=True, unit="s")
+    control_rate = as_scalar("control_rate", control_rate, positive=True, unit="Hz")
     dt = 1.0 / control_rate
     n_periods = math.floor(duration * control_rate * (1.0 + 1e-9))
-    max_velocity = _positive("max_velocity", max_velocity)
+    max_velocity = as_scalar("max_velocity", max_velocity, positive=True, unit="rad/s or m/s")
     imp = Imperfections() if imperfections is None else imperfections
     if not isinstance(imp, Imperfections):
         raise InvalidInputError(
