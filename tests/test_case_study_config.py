@@ -72,3 +72,20 @@ def test_stiction_option_adds_the_presets_break_away_torque():
         CaseStudyConfig(imperfections=Imperfections.mit_arm(stiction=True), stiction=True)
     with pytest.raises(InvalidInputError, match="stiction must be True or False"):
         CaseStudyConfig(stiction=1)
+
+
+def test_adaptation_selects_the_tracking_laws_options():
+    from regressor_ctrl.adaptation_study import case_study_adaptive_controller
+    from regressor_ctrl.control import AdaptationOptions
+    from regressor_ctrl.models.mit_arm import PaperArmModel
+
+    for name, options in (
+        ("robust", AdaptationOptions()),
+        ("plain", AdaptationOptions.plain()),
+    ):
+        config = CaseStudyConfig(adaptation=name)
+        ctrl = case_study_adaptive_controller("tracking", config, PaperArmModel(), np.zeros(4))
+        assert ctrl.options == options
+    assert CaseStudyConfig().adaptation == "robust"
+    with pytest.raises(InvalidInputError, match="adaptation must be one of"):
+        CaseStudyConfig(adaptation="gentle")

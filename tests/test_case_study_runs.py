@@ -255,10 +255,12 @@ def test_stiction_gives_the_papers_small_steady_state_errors(case_study_closed_f
     # Measured final errors (deg) with stiction / with the smooth friction:
     #   PD               0.0190 / 0.1201   vs 0.0024 / 0.0319
     #   computed torque  0.0715 / 0.1034   vs 0.0120 / 0.0087
-    #   adaptive         0.0091 / 0.0460   vs 0.0020 / 0.0021
-    # The adaptive arm is stuck for 94 / 99 % of the regulation phase and does not move at
-    # all over the last 0.2 s: its errors are held inside the band where the feedback
-    # K_D Lambda e cannot break the joints away, F_s / (K_D Lambda_i) = 0.107 / 0.143 deg.
+    #   adaptive         0.0455 / 0.0335   vs 0.0014 / 0.0024   (robust default)
+    #                    0.0091 / 0.0460   vs 0.0020 / 0.0021   (adaptation="plain")
+    # The adaptive arm is stuck for 78 / 99 % of the regulation phase (plain: 94 / 99 %)
+    # and does not move at all over the last 0.2 s: its errors are held inside the band
+    # where the feedback K_D Lambda e cannot break the joints away,
+    # F_s / (K_D Lambda_i) = 0.107 / 0.143 deg.
     # Bounds: the measured numbers to 1e-4 deg (the run is seeded and deterministic).
     from regressor_ctrl.simulation import MIT_ARM_STATIC_FRICTION
 
@@ -271,11 +273,11 @@ def test_stiction_gives_the_papers_small_steady_state_errors(case_study_closed_f
     measured = {
         "pd": [0.0190091, 0.1201246],
         "computed_torque": [0.0715074, 0.1034027],
-        "adaptive": [0.0090612, 0.0460049],
+        "adaptive": [0.0454806, 0.0334988],
     }
     for name, final in measured.items():
         np.testing.assert_allclose(runs[name].final_error_deg, final, rtol=0, atol=1e-4)
-        # the worst joint's final error grows 3.8x (PD), 8.6x (computed torque), 22x
+        # the worst joint's final error grows 3.8x (PD), 8.6x (computed torque), 19x
         assert runs[name].final_error_deg.max() > 3 * smooth[name].final_error_deg.max()
     adaptive = runs["adaptive"]
     band = np.rad2deg(
@@ -288,13 +290,18 @@ def test_stiction_gives_the_papers_small_steady_state_errors(case_study_closed_f
         adaptive.log.q[late] == adaptive.log.q[-1]
     )
     regulation = adaptive.log.t >= config.motion_time
-    assert np.all(np.mean(adaptive.log.v[regulation] == 0.0, axis=0) > 0.9)
+    assert np.all(np.mean(adaptive.log.v[regulation] == 0.0, axis=0) > 0.75)
 
 
 #: The default case study's errors (deg; max over the motion, final) as measured on main
 #: at acbef0a, before the stick-slip model existed: the default configuration (smooth
 #: friction) must give them to 1e-9 (they are in fact bit for bit the same). A change of
-#: the default controllers or imperfections changes them: re-measure then.
+#: the default controllers or imperfections changes them: re-measure then. The rows of the
+#: adaptive controller (and of computed torque with its learned parameters) are those of
+#: the robust adaptation, the default since issue 9 (ROBUST_NUMBERS below); the paper's
+#: plain law, CaseStudyConfig(adaptation="plain"), gives the acbef0a rows below bit for
+#: bit (measured: largest relative difference 0; not re-run here, a reduced-plant case
+#: study is 11 s).
 DEFAULT_NUMBERS = {
     ("no_load", "pd"): (
         [3.684383803653807, 1.755602288123987],
@@ -331,10 +338,35 @@ DEFAULT_NUMBERS = {
 }
 
 
+#: The rows of DEFAULT_NUMBERS that the robust default changed, as measured with it.
+ROBUST_NUMBERS = {
+    ("no_load", "adaptive"): (
+        [0.6949365284368161, 0.4261387943323566],
+        [0.001384210770398862, 0.0023755994792938983],
+    ),
+    ("large_load", "adaptive"): (
+        [1.13253070755747, 1.1207574978819663],
+        [0.02988828497178419, 0.025854740002575573],
+    ),
+    ("large_load_warm", "computed_torque"): (
+        [1.051184609213416, 1.9126308390909852],
+        [0.03698675794431062, 0.038765989139885146],
+    ),
+    ("large_load_warm", "adaptive"): (
+        [0.4704784760005893, 0.39251295362863386],
+        [0.002020715552284216, 0.0004930643535778605],
+    ),
+}
+
+
 def test_default_case_study_is_unchanged_by_the_stick_slip_model(results):
     assert not results.config.stiction
     assert results.config.plant_imperfections.static_friction is None
-    for (scenario, controller), (max_error, final) in DEFAULT_NUMBERS.items():
+    assert results.config.adaptation == "robust"
+    for (scenario, controller), (max_error, final) in {
+        **DEFAULT_NUMBERS,
+        **ROBUST_NUMBERS,
+    }.items():
         run = results[scenario][controller]
         np.testing.assert_allclose(run.max_error_deg, max_error, rtol=1e-9, atol=0)
         np.testing.assert_allclose(run.final_error_deg, final, rtol=1e-9, atol=0)

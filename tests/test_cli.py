@@ -774,3 +774,31 @@ def test_the_header_names_the_robot_its_file_holds(capsys, monkeypatch, tmp_path
     assert captured.out.startswith(
         "robot: arm3 (3 DoF), loaded: URDF robot 'arm5' from arm5_robot.urdf, controller:"
     )
+
+
+# --- robust adaptation and run diagnostics (issue 9) --------------------------------------
+def test_simulate_prints_one_line_per_diagnostic_and_adaptation_is_an_option(capsys):
+    # A 0.05 N.m limit on the double pendulum, 1 s: measured, the torque limit is active
+    # in 82.0 % (plain) and 81.8 % (robust) of the samples; the plain law's estimates wind
+    # up to 136x their true scale (first above 10x at 0.57 s), the robust default's do not.
+    argv = ["simulate", "double_pendulum", "--torque-limit", "0.05", "--duration", "1"]
+    for adaptation in ("plain", "robust"):
+        assert main([*argv, "--adaptation", adaptation, "--no-progress"]) == 0
+        err = capsys.readouterr().err.splitlines()
+        warned = [ln for ln in err if ln.startswith("regressor-ctrl: warning: ")]
+        assert warned == err  # nothing else on stderr, one line each, no traceback
+        assert any("the torque limit was active in" in ln for ln in warned)
+        grew = [ln for ln in warned if "the parameter estimates grew to" in ln]
+        assert len(grew) == (adaptation == "plain")
+    args = build_parser().parse_args(["case-study", "--adaptation", "plain"])
+    assert args.adaptation == "plain"
+    assert build_parser().parse_args(["case-study"]).adaptation == "robust"
+
+
+def test_adaptation_with_another_law_is_a_one_line_error(capsys):
+    line = _one_line_error(
+        capsys,
+        ["simulate", "double_pendulum", "--law", "composite", "--adaptation", "plain"],
+        1,
+    )
+    assert "--adaptation plain chooses the tracking law's options" in line

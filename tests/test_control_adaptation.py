@@ -376,3 +376,94 @@ def test_bounds_with_a_non_diagonal_gamma_raise_gain_error(options):
     AdaptationLaw([1.0, 2.0, 3.0], np.zeros(3), options)
     with pytest.raises(GainError, match="diagonal"):  # and through the controller
         AdaptiveController(PaperArmModel(), 20.0, 2.0, _random_spd(4, 3), options=options)
+
+
+# --- the robust default: a dead zone sized from the declared noise ------------------------
+def test_chi2_survival_has_the_closed_forms_and_the_tabulated_quantiles():
+    import math
+
+    from regressor_ctrl.control.adaptation import chi2_isf, chi2_sf
+
+    for x in (0.1, 1.0, 7.3, 30.0):
+        assert chi2_sf(x, 1) == pytest.approx(math.erfc(math.sqrt(x / 2)), rel=1e-14)
+        assert chi2_sf(x, 2) == pytest.approx(math.exp(-x / 2), rel=1e-14)
+        assert chi2_sf(x, 4) == pytest.approx(math.exp(-x / 2) * (1 + x / 2), rel=1e-14)
+        # k = 3 against the density integrated numerically (independent of the series)
+        u = np.linspace(x, x + 200.0, 400_001)
+        f = np.sqrt(u) * np.exp(-u / 2) / (2**1.5 * math.gamma(1.5))
+        w = np.ones(u.size)
+        w[1:-1:2], w[2:-1:2] = 4.0, 2.0  # Simpson's rule
+        integral = float(w @ f) * (u[1] - u[0]) / 3
+        assert chi2_sf(x, 3) == pytest.approx(integral, rel=1e-8)
+    # 0.999 quantiles from the standard tables (5 significant digits)
+    table = {1: 10.828, 2: 13.816, 3: 16.266, 4: 18.467, 5: 20.515, 9: 27.877, 12: 32.909}
+    for k, x in table.items():
+        assert chi2_isf(1e-3, k) == pytest.approx(x, abs=1e-3)
+        assert chi2_sf(chi2_isf(1e-3, k), k) == pytest.approx(1e-3, rel=1e-10)
+
+
+def test_noise_dead_zone_is_the_documented_band_and_leaves_a_thousandth_of_the_noise():
+    from regressor_ctrl.control.adaptation import NOISE_TAIL, chi2_isf, noise_dead_zone
+    from regressor_ctrl.simulation import MIT_ARM_ENCODER_RESOLUTION as STEP
+
+    lam = np.array([20.0, 15.0])
+    delta = noise_dead_zone(lam, 0.01, STEP)
+    # by hand: 0.01 sqrt(chi2_4^-1(0.999)) + ||Lambda Delta / 2|| = 0.04297 + 0.00982
+    r_v = 0.01 * np.sqrt(chi2_isf(NOISE_TAIL, 4))
+    r_q = np.hypot(20.0 * STEP / 2, 15.0 * STEP / 2)
+    assert delta == pytest.approx(r_v + r_q, rel=1e-14)
+    assert delta == pytest.approx(0.05279, abs=1e-5)
+    # a full Lambda: |L| applied to the half steps, then the norm
+    L = np.array([[20.0, 3.0], [-2.0, 15.0]])
+    assert noise_dead_zone(L, None, [1e-3, 2e-3]) == pytest.approx(
+        np.linalg.norm([20e-3 / 2 + 3 * 2e-3 / 2, 2e-3 / 2 + 15 * 2e-3 / 2]), rel=1e-14
+    )
+    assert noise_dead_zone(lam) == 0.0
+    # Monte Carlo of the claim: the share of E||n_v||^2 outside r_v is the tail (1e-3);
+    # measured 1.00e-3 with 2e6 draws (sampling error ~ 5 %)
+    n = np.random.default_rng(1).standard_normal((2_000_000, 2)) * 0.01
+    sq = np.einsum("ij,ij->i", n, n)
+    share = sq[sq > r_v**2].sum() / sq.sum()
+    assert share == pytest.approx(NOISE_TAIL, rel=0.15)
+
+
+def test_robust_default_is_the_papers_law_until_noise_is_declared():
+    ctrl = AdaptiveController(PaperArmModel(), [20.0, 15.0], 2.0, 0.2)
+    assert ctrl.options == AdaptationOptions() and ctrl.options.robust
+    assert ctrl.dead_zone == 0.0  # nothing declared: no band
+    ctrl.declare_imperfections(velocity_noise_std=0.01, encoder_resolution=[1e-3, 1e-3])
+    from regressor_ctrl.control.adaptation import noise_dead_zone
+
+    assert ctrl.dead_zone == noise_dead_zone([20.0, 15.0], 0.01, 1e-3) > 0
+    ctrl.declare_imperfections()  # a new declaration replaces the old one
+    assert ctrl.dead_zone == 0.0
+    fixed = AdaptiveController(
+        PaperArmModel(), [20.0, 15.0], 2.0, 0.2, options=AdaptationOptions(dead_zone=0.3)
+    )
+    fixed.declare_imperfections(velocity_noise_std=0.01)
+    assert fixed.dead_zone == 0.3  # a number is kept
+    plain = AdaptationOptions.plain(sigma=0.1)
+    assert (plain.dead_zone, plain.saturation, plain.sigma, plain.robust) == (
+        0.0, "ignore", 0.1, False,
+    )  # fmt: skip
+    assert AdaptationOptions.named("plain") == AdaptationOptions.plain()
+    assert AdaptationOptions.named("robust") == AdaptationOptions()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"dead_zone": "big"}, "dead_zone must be 'auto' or a number"),
+        ({"dead_zone": float("nan")}, "dead_zone"),
+        ({"dead_zone": True}, "dead_zone"),
+        ({"saturation": "clip"}, "saturation must be one of"),
+    ],
+)
+def test_robust_options_refuse_bad_values(kwargs, match):
+    with pytest.raises(InvalidInputError, match=match):
+        AdaptationOptions(**kwargs)
+
+
+def test_unknown_adaptation_name_is_refused():
+    with pytest.raises(InvalidInputError, match="adaptation must be one of"):
+        AdaptationOptions.named("smart")

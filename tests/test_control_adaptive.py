@@ -533,3 +533,95 @@ def test_one_function_step_raises_what_the_layered_step_raises(panda):
     ctrl(1.0, *good)
     with pytest.raises(InvalidInputError, match="backwards"):
         ctrl(0.5, *good)
+
+
+# --- robust adaptation in closed loop (issue 9, items 1-2) --------------------------------
+def _mit_run(mode, duration, imperfections, *, traj=None, a_hat0=None, Gamma=0.2):
+    """The paper's controller on the closed-form MIT arm, through simulate()."""
+    import warnings
+
+    from regressor_ctrl.simulation import simulate
+    from regressor_ctrl.trajectories import QuinticTrajectory
+
+    q_s, q_e = np.deg2rad([20.0, 100.0]), np.deg2rad([70.0, 160.0])
+    traj = QuinticTrajectory(q_s, q_e, 0.5) if traj is None else traj
+    ctrl = AdaptiveController(
+        PaperArmModel(), [20.0, 15.0], 2.0, Gamma, a_hat0=a_hat0,
+        options=AdaptationOptions.named(mode),
+    )  # fmt: skip
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        log = simulate(
+            PaperArmModel(A_TRUE), ctrl, traj, duration, imperfections=imperfections,
+            q0=traj(0.0)[0], v0=np.zeros(2),
+        )  # fmt: skip
+    return log, ctrl, [type(w.message).__name__ for w in caught]
+
+
+def test_robust_default_stops_the_noise_driven_drift_the_plain_law_shows():
+    # A shortened drift scenario: holding a set point from the exact estimates with 5x
+    # the MIT arm's tachometer noise (0.05 rad/s) and Gamma = 1, so the plain law's
+    # drift Gamma lambda sigma^2 = 0.05 kg.m^2/s shows in 4 s (at the paper's 0.01 rad/s
+    # and Gamma = 0.2 the same drift needs minutes: benchmarks/soak.py).
+    from regressor_ctrl.simulation import Imperfections
+    from regressor_ctrl.trajectories import QuinticTrajectory
+
+    q = np.deg2rad([45.0, 130.0])
+    imp = Imperfections.mit_arm(velocity_noise_std=0.05)
+    hold = QuinticTrajectory(q, q, 1.0)
+    dev = {}
+    for mode in ("plain", "robust"):
+        log, ctrl, _ = _mit_run(mode, 4.0, imp, traj=hold, a_hat0=A_TRUE, Gamma=1.0)
+        dev[mode] = np.abs(log.a_hat - A_TRUE).max(axis=0)
+    # Measured: plain moved a1 by 0.220 (predicted 20 * 0.05^2 * 4 s = 0.20) and a2 by
+    # 0.200 kg.m^2 (8x its true 0.0285); robust (band 0.2247 rad/s, never left by the
+    # noise here) did not move at all.
+    assert dev["plain"][0] > 0.15 and dev["plain"][1] > 0.15
+    assert np.all(dev["robust"] == 0.0)
+    assert ctrl.dead_zone == pytest.approx(0.2247, abs=1e-4)
+
+
+def test_no_update_on_clipped_joints_stops_the_wind_up_under_a_half_newton_metre_limit():
+    # The issue's case: the case study's motion with a 0.5 N.m torque limit, 5 s.
+    from regressor_ctrl.simulation import Imperfections
+
+    imp = Imperfections.mit_arm(torque_limit=0.5)
+    growth, final = {}, {}
+    for mode in ("plain", "robust"):
+        log, _, caught = _mit_run(mode, 5.0, imp)
+        growth[mode] = np.abs(log.a_hat).max() / np.abs(A_TRUE).max()
+        final[mode] = np.rad2deg(np.abs(log.q[-1] - log.q_d[-1])).max()
+        assert "SaturationWarning" in caught
+        assert ("EstimateGrowthWarning" in caught) == (mode == "plain")
+    # Measured max |a_hat| / max |a_true| on this plant (MIT_A_TRUE): plain 133, robust
+    # 0.13; final error plain 5.3 deg, robust 0.004 deg (the arm gets there, slowly). On
+    # the case study's plant (the URDF's a) the same runs give 118 (the issue's 118x) and
+    # 0.20, 3.7 and 0.004 deg.
+    assert growth["plain"] > 100.0
+    assert growth["robust"] < 0.3
+    assert final["robust"] < 0.05 < final["plain"]
+
+
+def test_saturation_rule_recomputes_only_the_clipped_sample_with_zeroed_rows():
+    ctrl = AdaptiveController(PaperArmModel(), [20.0, 15.0], 2.0, 0.2)
+    ctrl.declare_imperfections(torque_limit=[1.0, 2.0])
+    q, v = np.array([0.3, 1.9]), np.array([0.2, -0.1])
+    args = (q, v, q + 0.05, v * 0, np.zeros(2))
+    ctrl(0.0, *args)
+    rate = ctrl.a_hat_dot
+    ctrl.observe_applied_torque(np.array([0.5, 1.5]))  # not clipped: untouched
+    np.testing.assert_array_equal(ctrl.a_hat_dot, rate)
+    ctrl.observe_applied_torque(np.array([-1.0, 1.5]))  # joint 1 at its limit
+    masked = -0.2 * ctrl._Y[1] * ctrl.s[1]  # -Gamma Y^T s with s_1 = 0
+    np.testing.assert_allclose(ctrl.a_hat_dot, masked, rtol=1e-15)
+    assert not np.allclose(masked, rate)
+    ctrl(0.005, *args)  # the held (recomputed) rate is what is integrated, from a_hat0 = 0
+    np.testing.assert_allclose(ctrl.a_hat, 0.005 * masked, rtol=1e-15)
+    plain = AdaptiveController(
+        PaperArmModel(), [20.0, 15.0], 2.0, 0.2, options=AdaptationOptions.plain()
+    )
+    plain.declare_imperfections(torque_limit=1.0)
+    plain(0.0, *args)
+    rate = plain.a_hat_dot
+    plain.observe_applied_torque(np.array([-1.0, 1.0]))  # "ignore": the paper's law
+    np.testing.assert_array_equal(plain.a_hat_dot, rate)

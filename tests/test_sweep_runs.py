@@ -126,9 +126,11 @@ def test_rows_are_deterministic_and_complete():
         "noise_seed",
     ):
         assert col in a
-    # a_hat(0) = 0 has error 1 exactly; 11 control steps (0.05 s) take it to 0.979
-    # (measured), the estimates have moved, a short run is far from converged
-    assert 0.95 < a["estimate_error"] < 1.0
+    # a_hat(0) = 0 has error 1 exactly; 11 control steps (0.05 s) take it to 1.012
+    # (measured with the sweep's default robust adaptation: one sample clips joint 2 at
+    # 9 N.m and skips its row; 0.979 with adaptation = "plain"): the estimates have
+    # moved, a short run is far from converged
+    assert 0.95 < a["estimate_error"] < 1.05 and a["estimate_error"] != 1.0
     pd = run_task(expand(spec)[0])
     assert math.isnan(pd["estimate_error"]) and "a_hat.a1" not in pd
 

@@ -88,6 +88,27 @@ def test_stick_slip_imperfections_are_read():
     assert (imp.static_friction, imp.coulomb) == (0.075, 0.05)
 
 
+def test_adaptation_key_picks_the_robust_or_plain_options_and_can_be_swept():
+    ctrls = small_sweep()["controllers"]
+    del ctrls[2]["options"]
+    robust = SweepSpec.from_dict(small_sweep(controllers=ctrls)).controllers[2]
+    assert robust.options == ADAPTATION_OPTION_DEFAULTS  # robust is the default
+    assert (robust.options["dead_zone"], robust.options["saturation"]) == ("auto", "stop")
+    ctrls[2] = {**ctrls[2], "adaptation": "plain", "options": {"sigma": 0.1}}
+    plain = SweepSpec.from_dict(small_sweep(controllers=ctrls)).controllers[2]
+    assert (plain.options["dead_zone"], plain.options["saturation"]) == (0.0, "ignore")
+    assert plain.options["sigma"] == 0.1
+    ctrls[2] = {**ctrls[2], "adaptation": "plain", "options": {"dead_zone": "auto"}}
+    mixed = SweepSpec.from_dict(small_sweep(controllers=ctrls)).controllers[2]
+    assert (mixed.options["dead_zone"], mixed.options["saturation"]) == ("auto", "ignore")
+    del ctrls[2]["adaptation"], ctrls[2]["options"]
+    ctrls[2]["grid"] = {"adaptation": ["plain", "robust"]}
+    spec = SweepSpec.from_dict(small_sweep(controllers=ctrls))
+    names = spec.controller_names[2:]
+    assert names == ['adaptive[adaptation="plain"]', 'adaptive[adaptation="robust"]']
+    assert [c.options["saturation"] for c in spec.controllers[2:]] == ["ignore", "stop"]
+
+
 def test_digest_identifies_the_spec():
     a = SweepSpec.from_dict(small_sweep())
     assert a.digest() == SweepSpec.from_dict(small_sweep()).digest()
@@ -166,6 +187,11 @@ BAD_SPECS = {
         "controllers[2].options.deadzone: unknown key",
     ),
     "warm source": (_ctrl(1, warm_from="nobody"), "controllers[1].warm_from: 'nobody'"),
+    "adaptation": (_ctrl(2, adaptation="smart"), "controllers[2].adaptation: must be one of"),
+    "saturation": (
+        _ctrl(2, options={"saturation": "clip"}),
+        "controllers[2].options.saturation: must be one of",
+    ),
     "gain shape": (_ctrl(0, Kp=[1.0, 2.0, 3.0]), "controllers[0] (pd): "),
 }
 

@@ -1,7 +1,9 @@
+from contextlib import nullcontext
+
 import numpy as np
 import pytest
 
-from regressor_ctrl.exceptions import InvalidInputError, ShapeError
+from regressor_ctrl.exceptions import InvalidInputError, RegressorCtrlWarning, ShapeError
 from regressor_ctrl.models import PaperArmModel
 from regressor_ctrl.simulation import Imperfections, simulate
 from regressor_ctrl.trajectories import (
@@ -139,15 +141,25 @@ def test_prevents_adaptation_windup_under_saturation_with_the_papers_imperfectio
     # The paper's adaptive controller (lambda = [20, 15], K_D = 2, gains 0.2, a_hat(0) = 0)
     # on an arm carrying a load (a2 x 2.5, a3 x 2.2), the paper's motion in 0.3 s, the MIT
     # arm's imperfections (9 N.m saturation, gain error, friction, encoder, noise).
-    from regressor_ctrl import AdaptiveController
+    # The paper's law as printed (AdaptationOptions.plain()): the robust default stops the
+    # update on clipped joints, which already prevents this wind-up (measured: peak
+    # command 27.9 N.m instead of 434; tests/test_control_adaptive.py); time scaling is
+    # the other remedy, shown here against the plain law.
+    from regressor_ctrl import AdaptationOptions, AdaptiveController
     from regressor_ctrl.models import DRAWING_PARAMETERS
 
     plant = PaperArmModel(DRAWING_PARAMETERS * np.array([1.6, 2.5, 2.2, 1.0]))
     base = QuinticTrajectory(Q_S, Q_E, 0.3)
     logs = {}
     for name, traj in (("plain", base), ("scaled", TimeScaledTrajectory(base, LIMIT))):
-        ctrl = AdaptiveController(PaperArmModel(), Lambda=[20.0, 15.0], Kd=2.0, Gamma=0.2)
-        logs[name] = simulate(plant, ctrl, traj, 1.0, imperfections=Imperfections.mit_arm())
+        ctrl = AdaptiveController(
+            PaperArmModel(), Lambda=[20.0, 15.0], Kd=2.0, Gamma=0.2,
+            options=AdaptationOptions.plain(),
+        )  # fmt: skip
+        with pytest.warns(RegressorCtrlWarning) if name == "plain" else nullcontext():
+            logs[name] = simulate(
+                plant, ctrl, traj, 1.0, imperfections=Imperfections.mit_arm()
+            )
     # measured: saturated, the estimates wind up and the commands reach 434 N.m with
     # 16.2 deg of error; slowed down (r >= 0.62), the peak command is 11.2 N.m and the
     # error 1.7 deg

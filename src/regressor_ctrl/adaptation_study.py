@@ -235,19 +235,23 @@ def case_study_adaptive_controller(
 ) -> Any:
     """Build the case study's adaptive controller for ``law`` (:data:`CASE_STUDY_LAWS`).
 
-    ``tracking``: the paper's law on ``a`` (``controller_model``, from ``a_hat0``);
+    ``tracking``: the paper's law on ``a`` (``controller_model``, from ``a_hat0``), with
+    ``config.adaptation``'s options (robust by default);
     ``composite``: momentum prediction with bounded-gain forgetting, ``P(0) = Gamma``;
     ``natural``: all 40 parameters of the URDF's reduced closed chain, from the URDF's
     (no-load) values, or from ``previous``'s final estimate (a warm start), seen through
     :class:`PaperCoordinates`.
     """
-    from .control import AdaptiveController
+    from .control import AdaptationOptions, AdaptiveController
     from .control.composite import CompositeAdaptiveController
     from .control.natural import NaturalAdaptiveController
 
     gains = {"Lambda": list(config.Lambda), "Kd": config.adaptive_kd}
     if law == "tracking":
-        return AdaptiveController(controller_model, **gains, Gamma=config.Gamma, a_hat0=a_hat0)
+        options = AdaptationOptions.named(getattr(config, "adaptation", "robust"))
+        return AdaptiveController(
+            controller_model, **gains, Gamma=config.Gamma, a_hat0=a_hat0, options=options
+        )
     if law == "composite":
         return CompositeAdaptiveController(
             controller_model, **gains, Gamma=config.Gamma, a_hat0=a_hat0, gain="bgf"
@@ -423,15 +427,20 @@ def make_controller(case: StudyCase, law: str) -> Any:
 
     g = case.gains
     base = {"Lambda": g["Lambda"], "Kd": g["Kd"]}
+    # the laws as published: the tracking law without the robust default's dead zone
+    # (which the study's noise would size) next to composite and natural, which have none
     if law == "tracking":
-        return AdaptiveController(case.param, **base, Gamma=g["Gamma"], a_hat0=case.a_prior)
+        return AdaptiveController(
+            case.param, **base, Gamma=g["Gamma"], a_hat0=case.a_prior,
+            options=AdaptationOptions.plain(),
+        )  # fmt: skip
     if law == "tracking_projected":
         if not case.payload:
             raise InvalidInputError(
                 "tracking_projected needs 10-vector estimates: not on the MIT arm's 4 paper "
                 "parameters"
             )
-        opts = AdaptationOptions(physical_consistency=True)
+        opts = AdaptationOptions.plain(physical_consistency=True)
         return AdaptiveController(
             case.param, **base, Gamma=g["Gamma"], a_hat0=case.a_prior, options=opts
         )

@@ -195,6 +195,9 @@ def build_parser() -> argparse.ArgumentParser:
         "(momentum prediction, bounded-gain forgetting); natural (the URDF's 40 inertial "
         "parameters in the log-det geometry, from the file's values; reported as a1..a4)",
     )
+    cs.add_argument(
+        "--adaptation", choices=("robust", "plain"), default="robust", help=_ADAPTATION_HELP
+    )
     cs.set_defaults(func=_cmd_case_study)
 
     sim = sub.add_parser(
@@ -409,6 +412,9 @@ def build_parser() -> argparse.ArgumentParser:
         "--payload-link). See docs/adaptation_laws.md",
     )
     sim.add_argument(
+        "--adaptation", choices=("robust", "plain"), default="robust", help=_ADAPTATION_HELP
+    )
+    sim.add_argument(
         "--prediction",
         choices=("momentum", "energy", "torque"),
         default="momentum",
@@ -469,6 +475,14 @@ def _fmt(x: Any, digits: int = 3) -> str:
 
 
 # --- case-study ------------------------------------------------------------------------
+_ADAPTATION_HELP = (
+    "the tracking law's options: robust (default: no update inside a dead zone sized from "
+    "the measurement noise, none on joints whose torque is clipped; "
+    "docs/robust_adaptation.md) or plain (the paper's eq. (7), which drifts under noise "
+    "and winds up under saturation)"
+)
+
+
 def _cmd_case_study(args: argparse.Namespace) -> int:
     from .case_study import CaseStudyConfig, run_case_study
 
@@ -476,7 +490,8 @@ def _cmd_case_study(args: argparse.Namespace) -> int:
     extra: dict[str, Any] = {"imperfections": None} if args.ideal else {}
     config = CaseStudyConfig(
         seed=args.seed, plant=args.plant.replace("-", "_"), load_mass=args.load_mass,
-        frictionloss=args.frictionloss, law=args.law, stiction=args.stiction, **extra,
+        frictionloss=args.frictionloss, law=args.law, stiction=args.stiction,
+        adaptation=args.adaptation, **extra,
     )  # fmt: skip
 
     def mit_arm() -> tuple[Any, str]:
@@ -604,7 +619,14 @@ def _controller(
         what = f"the {param.n_coordinates} {kind} ({start})"
     gains = _design(args, nominal, trajectory, param, **kw)
     _warn_sampling(args, gains)
-    options = AdaptationOptions(physical_consistency=True) if args.physical else None
+    options = None
+    if law == "tracking":
+        options = AdaptationOptions.named(args.adaptation, physical_consistency=args.physical)
+    elif args.adaptation != "robust":
+        raise InvalidInputError(
+            f"--adaptation {args.adaptation} chooses the tracking law's options; --law "
+            f"{law} has its own update: drop --adaptation"
+        )
     controller = adaptive_controller_for_law(
         law, param, Lambda=args.Lambda, Kd=gains.Kd, Gamma=gains.Gamma, a_hat0=a0,
         options=options, prediction=args.prediction,

@@ -18,6 +18,7 @@ __all__ = [
     "ConfigurationOutOfRangeError",
     "CoordinateMapError",
     "DtypeError",
+    "EstimateGrowthWarning",
     "GainError",
     "InertiaError",
     "InvalidInputError",
@@ -35,6 +36,7 @@ __all__ = [
     "RegressorCtrlError",
     "RegressorCtrlWarning",
     "RobotNameWarning",
+    "SaturationWarning",
     "ShapeError",
     "SimulationDivergedError",
     "SingularJacobianError",
@@ -642,3 +644,35 @@ class MissingMeshWarning(RegressorCtrlError, UserWarning):  # noqa: N818 (a warn
     A warning (``warnings.warn``), and a :class:`RegressorCtrlError` like everything the
     package raises or warns on purpose (so ``-W error`` turns it into one).
     """
+
+
+class SaturationWarning(RegressorCtrlWarning):
+    """A run spent more than a set share of its samples at the torque limit.
+
+    Attributes
+    ----------
+    share : float
+        Share of the samples with at least one joint at its limit (0..1).
+    joints : list[int]
+        The joints that were clipped.
+    """
+
+    def __init__(self, message: str, share: float, joints: Sequence[int]):
+        self.share, self.joints = float(share), list(joints)
+        super().__init__(message)
+
+
+class EstimateGrowthWarning(RegressorCtrlWarning):
+    """The parameter estimates grew beyond a bound relative to their scale.
+
+    Attributes
+    ----------
+    growth : float
+        Largest ``max_i |a_hat_i(t)| / scale`` of the run.
+    time : float
+        When it first exceeded the bound (s).
+    """
+
+    def __init__(self, message: str, growth: float, time: float):
+        self.growth, self.time = float(growth), float(time)
+        super().__init__(message)

@@ -101,6 +101,11 @@ class CaseStudyConfig:
         :func:`regressor_ctrl.adaptation_study.case_study_adaptive_controller`): the
         paper's (default), composite with bounded-gain forgetting, or natural on the
         URDF's 40 parameters (estimates reported as the paper's ``a``).
+    adaptation : {"robust", "plain"}
+        The tracking law's options (:meth:`regressor_ctrl.control.AdaptationOptions.named`):
+        ``"robust"`` (default: dead zone sized from the imperfections' noise, no update on
+        clipped joints) or ``"plain"``, the paper's eq. (7) as printed. The composite and
+        natural laws have their own update and ignore it.
     """
 
     q_start_deg: tuple[float, float] = (20.0, 100.0)
@@ -121,6 +126,7 @@ class CaseStudyConfig:
     frictionloss: float = 0.0
     law: str = "tracking"
     stiction: bool = False
+    adaptation: str = "robust"
 
     def __post_init__(self) -> None:
         from ..adaptation_study import CASE_STUDY_LAWS
@@ -132,6 +138,12 @@ class CaseStudyConfig:
             )
         if self.law not in CASE_STUDY_LAWS:
             raise InvalidInputError(f"law must be one of {CASE_STUDY_LAWS}, got {self.law!r}")
+        from ..control.adaptation import ADAPTATIONS
+
+        if self.adaptation not in ADAPTATIONS:
+            raise InvalidInputError(
+                f"adaptation must be one of {ADAPTATIONS}, got {self.adaptation!r}"
+            )
         scalars = ("motion_time", "duration", "control_rate", "plant_rate", "Gamma", "kd")
         for name in (*scalars, "adaptive_kd"):
             if name == "plant_rate" and self.plant_rate is None:

@@ -8,7 +8,7 @@ satisfying :class:`regressor_ctrl.protocol.DynamicsModel`.
 from __future__ import annotations
 
 from ..exceptions import SingularJacobianError
-from .adaptation import AdaptationLaw, AdaptationOptions
+from .adaptation import AdaptationLaw, AdaptationOptions, noise_dead_zone
 from .adaptive import AdaptiveController
 from .base import Controller
 from .cartesian import CartesianAdaptiveController
@@ -36,6 +36,7 @@ __all__ = [
     "SlidingModeTerm",
     "design_gains",
     "excitation_matrix",
+    "noise_dead_zone",
     "rate_limited_gamma",
     "reference_acceleration",
     "reference_velocity",

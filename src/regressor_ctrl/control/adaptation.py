@@ -7,7 +7,7 @@ joint-space, Remark-3 and Cartesian controllers share it.
 
 Continuous-time rate, before the bounds are applied::
 
-    r(a_hat) = 0                                             if |s| <= dead_zone
+    r(a_hat) = 0                                             if |s| <= delta
     r(a_hat) = -Gamma (Y^T s + sigma (a_hat - a_hat0))       otherwise,
     r_i = 0 for frozen parameters i (the free ones F use the sub-block Gamma_FF).
 
@@ -21,6 +21,28 @@ dt_k / 2 (r_{k-1} + r_k(a_{k-1} + dt_k r_{k-1}))``, which uses the current sampl
 second-order accurate; :meth:`AdaptationLaw.rate` gives the continuous-time rate itself
 for integrating ``a_hat`` together with the plant.
 
+Robust by default: ``delta`` is ``dead_zone`` when it is a number; with the default
+``dead_zone="auto"`` it is sized from the measurement noise the controller is told about
+(:meth:`AdaptationLaw.set_dead_zone`, called by
+:meth:`~regressor_ctrl.control.AdaptiveController.declare_imperfections`, which
+:func:`~regressor_ctrl.simulation.simulate` calls with its
+:class:`~regressor_ctrl.simulation.Imperfections`)::
+
+    delta = sigma_max sqrt(chi2_{n+2}^-1(1 - epsilon))
+          + sqrt(sum_i (sum_j |L_ij| Delta_j / 2)^2)
+
+(:func:`noise_dead_zone`; ``sigma`` the velocity-noise standard deviations, ``Delta``
+the encoder steps, ``L`` the gain on the position error in ``s``, ``epsilon`` =
+:data:`NOISE_TAIL`): noise alone leaves the band with at most a share ``epsilon`` of its
+second moment, so the noise-driven drift ``~ Gamma lambda sigma^2`` of the plain law is
+cut by that factor (derivation: ``docs/robust_adaptation.md``). No noise known: ``delta =
+0``, the paper's law. ``AdaptationOptions.plain()`` is the paper's law whatever the noise.
+
+Saturation (``saturation="stop"``, the default): when the controller is told the torque
+limit and the applied torque of a sample is clipped on joint ``i``, that sample's update
+uses ``s`` with ``s_i`` set to 0 (conditional integration: the rows of the clipped joints,
+whose torque equation the clipping broke, do not adapt).
+
 Physical consistency (``physical_consistency=True``): when ``a`` is made of 10-vectors of
 inertial parameters (a payload, or every body of a model), each block is projected after
 every update onto ``{phi : J(phi) >= eps 1}`` (``J`` the pseudo-inertia, Wensing, Kim &
@@ -30,30 +52,155 @@ Slotine 2018), in the metric ``Gamma^-1`` of the Lyapunov function
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
-from .._validation import as_box, as_broadcast, as_gain_matrix, as_mask, as_vector
+from .._validation import as_box, as_broadcast, as_gain_matrix, as_mask, as_scalar, as_vector
 from ..dynamics.inertial import N_INERTIAL, ConsistencyProjector
 from ..exceptions import GainError, InvalidInputError
 
-__all__ = ["AdaptationLaw", "AdaptationOptions"]
+__all__ = [
+    "ADAPTATIONS",
+    "NOISE_TAIL",
+    "AdaptationLaw",
+    "AdaptationOptions",
+    "chi2_isf",
+    "chi2_sf",
+    "noise_dead_zone",
+]
+
+#: Names of the adaptation presets (:meth:`AdaptationOptions.named`): ``"robust"`` (the
+#: default options: noise-sized dead zone, no update on clipped joints) and ``"plain"``
+#: (the paper's law, eq. (7), unmodified).
+ADAPTATIONS: tuple[str, ...] = ("robust", "plain")
+
+#: ``epsilon``: share of the velocity noise's second moment allowed outside the "auto"
+#: dead zone (:func:`noise_dead_zone`). 1e-3 cuts the plain law's noise-driven drift a
+#: thousandfold.
+NOISE_TAIL: float = 1e-3
+
+_SATURATION = ("stop", "ignore")
+
+
+def chi2_sf(x: float, k: int) -> float:
+    """Survival function ``P(X > x)`` of a chi-square variable with ``k >= 1`` dof.
+
+    Closed forms: ``k = 2m``: ``exp(-x/2) sum_{j<m} (x/2)^j / j!``; ``k = 2m + 1``:
+    ``erfc(sqrt(x/2)) + exp(-x/2) sum_{j=1..m} (x/2)^(j-1/2) / Gamma(j + 1/2)``.
+    """
+    if x <= 0:
+        return 1.0
+    h = 0.5 * x
+    if k % 2 == 0:
+        term, total = 1.0, 1.0
+        for j in range(1, k // 2):
+            term *= h / j
+            total += term
+        return math.exp(-h) * total
+    total = math.erfc(math.sqrt(h))
+    term = math.sqrt(h) / math.gamma(1.5)
+    for j in range(1, (k - 1) // 2 + 1):
+        total += math.exp(-h) * term
+        term *= h / (j + 0.5)
+    return total
+
+
+def chi2_isf(p: float, k: int) -> float:
+    """Return ``x`` with ``P(X > x) = p`` for ``X ~ chi2_k`` (bisection to 1e-12 relative)."""
+    lo, hi = 0.0, max(1.0, float(k))
+    while chi2_sf(hi, k) > p:
+        hi *= 2.0
+    while hi - lo > 1e-12 * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if chi2_sf(mid, k) > p else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def noise_dead_zone(
+    position_gain: Any,
+    velocity_noise_std: Any = None,
+    encoder_resolution: Any = None,
+    *,
+    tail: float = NOISE_TAIL,
+) -> float:
+    """Dead zone ``delta`` (rad/s) that measurement noise alone can leave only rarely.
+
+    The measured ``s = e_dot + L e`` carries ``n = n_v + L n_q``: the velocity noise
+    ``n_v`` (independent, ``N(0, sigma_i^2)``) and the encoder error ``n_q`` (``|n_q,j| <=
+    Delta_j / 2``). Then::
+
+        delta = sigma_max sqrt(chi2_{n+2}^-1(1 - tail))
+              + sqrt(sum_i (sum_j |L_ij| Delta_j / 2)^2)
+
+    The second term bounds ``||L n_q||`` for every encoder error; the first is the radius
+    ``r`` with ``E[||n_v||^2 1{||n_v|| > r}] <= tail E[||n_v||^2]`` (for equal ``sigma``
+    exactly: ``E[X 1{X > c}] = n P(chi2_{n+2} > c)`` for ``X ~ chi2_n``; unequal ``sigma``
+    are bounded by ``sigma_max``). By the triangle inequality ``||n|| > delta`` needs
+    ``||n_v|| > r``. See ``docs/robust_adaptation.md``.
+
+    Parameters
+    ----------
+    position_gain : array_like, shape (n, n) or (n,)
+        ``L``, the gain of the position error in ``s`` (``Lambda``; a vector is a diagonal).
+    velocity_noise_std : float or array_like, shape (n,), optional
+        ``sigma`` (rad/s), ``>= 0``.
+    encoder_resolution : float or array_like, shape (n,), optional
+        ``Delta`` (rad), ``> 0``.
+    tail : float
+        ``epsilon`` in ``(0, 1)``; default :data:`NOISE_TAIL`.
+
+    Returns
+    -------
+    float
+        ``delta >= 0`` (0 when neither noise is given).
+    """
+    L = np.asarray(position_gain, dtype=np.float64)
+    if L.ndim == 1:
+        L = np.diag(L)
+    n = L.shape[0]
+    tail = as_scalar("tail", tail, positive=True)
+    if tail >= 1:
+        raise InvalidInputError(f"tail must be in (0, 1), got {tail}")
+    delta = 0.0
+    if velocity_noise_std is not None:
+        sigma = as_broadcast("velocity_noise_std", velocity_noise_std, n, non_negative=True)
+        smax = float(sigma.max())
+        if smax > 0:
+            delta += smax * math.sqrt(chi2_isf(tail, n + 2))
+    if encoder_resolution is not None:
+        step = as_broadcast("encoder_resolution", encoder_resolution, n, positive=True)
+        delta += float(np.linalg.norm(np.abs(L) @ (0.5 * step)))
+    return delta
+
 
 _PER_PARAMETER = "a scalar or one per parameter"
 
 
 @dataclass(frozen=True)
 class AdaptationOptions:
-    """Modifications of the adaptation law (all off by default except sampling).
+    """Modifications of the adaptation law (robust by default: see the module docstring).
+
+    The defaults are the robust law: a dead zone sized from the measurement noise the
+    controller is told about (none: the paper's law) and no update on clipped joints
+    (torque limit told: see
+    :meth:`~regressor_ctrl.control.AdaptiveController.declare_imperfections`).
+    :meth:`plain` is the paper's law, eq. (7), whatever the noise.
 
     Parameters
     ----------
-    dead_zone : float
+    dead_zone : float or "auto"
         ``delta >= 0`` (rad/s): no adaptation while ``||s||_2 <= delta``. Stops noise and
         friction-induced residuals from driving the estimates (a robustness fix that
-        leaves a bounded tracking error of order ``delta``).
+        leaves a bounded tracking error of order ``delta``). ``"auto"`` (default):
+        ``delta`` from the declared noise (:func:`noise_dead_zone`), 0 without.
+    saturation : {"stop", "ignore"}
+        ``"stop"`` (default): a sample whose applied torque is clipped on some joints
+        adapts with those joints' ``s_i`` set to 0 (needs the torque limit declared;
+        the loop hook ``observe_applied_torque`` reports the applied torque);
+        ``"ignore"``: the paper's law, which winds up while the actuator saturates.
     bounds : tuple of (array_like, array_like), optional
         ``(lower, upper)``, each a scalar or shape ``(m,)`` (``-inf``/``inf`` allowed):
         the estimates are kept in this box. By default by projection: after each update
@@ -116,7 +263,8 @@ class AdaptationOptions:
         kg.m^2 in the second moments ``Sigma``); default ``1e-6``.
     """
 
-    dead_zone: float = 0.0
+    dead_zone: float | Literal["auto"] = "auto"
+    saturation: Literal["stop", "ignore"] = "stop"
     bounds: tuple[Any, Any] | None = None
     sigma: Any = 0.0
     stop_on_sign_change: bool = False
@@ -126,9 +274,17 @@ class AdaptationOptions:
     consistency_margin: float = 1e-6
 
     def __post_init__(self) -> None:
-        dz = float(self.dead_zone)
-        if not np.isfinite(dz) or dz < 0:
-            raise InvalidInputError(f"dead_zone must be finite and >= 0 (rad/s), got {dz}")
+        if not (isinstance(self.dead_zone, str) and self.dead_zone == "auto"):
+            if isinstance(self.dead_zone, str):
+                raise InvalidInputError(
+                    f"dead_zone must be 'auto' or a number >= 0 (rad/s), got "
+                    f"{self.dead_zone!r}"
+                )
+            as_scalar("dead_zone (rad/s)", self.dead_zone, non_negative=True)
+        if self.saturation not in _SATURATION:
+            raise InvalidInputError(
+                f"saturation must be one of {_SATURATION}, got {self.saturation!r}"
+            )
         sigma = np.asarray(self.sigma, dtype=np.float64)
         if sigma.ndim > 1 or not np.all(np.isfinite(sigma)) or np.any(sigma < 0):
             raise InvalidInputError(
@@ -152,6 +308,28 @@ class AdaptationOptions:
                 "projecting onto the consistent set, one after the other, is not the "
                 "projection onto their intersection): drop one of them"
             )
+
+    @classmethod
+    def plain(cls, **changes: Any) -> AdaptationOptions:
+        """Return the paper's law, eq. (7): no dead zone, adapting through saturation.
+
+        Other fields (``bounds``, ``sigma``, ...) may be given as keywords.
+        """
+        return cls(**{"dead_zone": 0.0, "saturation": "ignore", **changes})
+
+    @classmethod
+    def named(cls, name: str, **changes: Any) -> AdaptationOptions:
+        """Return the preset ``name`` of :data:`ADAPTATIONS`: ``"robust"`` or ``"plain"``."""
+        if name == "robust":
+            return cls(**changes)
+        if name == "plain":
+            return cls.plain(**changes)
+        raise InvalidInputError(f"adaptation must be one of {ADAPTATIONS}, got {name!r}")
+
+    @property
+    def robust(self) -> bool:
+        """True unless these are the paper's law's options (no dead zone, ``"ignore"``)."""
+        return not (self.dead_zone == 0 and self.saturation == "ignore")
 
 
 class AdaptationLaw:
@@ -233,6 +411,10 @@ class AdaptationLaw:
         # -Gamma_ii: the diagonal rate (-Gamma_ii) g_i is bit for bit -(Gamma_ii g_i), one
         # NumPy call instead of two
         self._neg_gdiag = -self._gdiag
+        self._auto_dz = isinstance(options.dead_zone, str)
+        #: Dead zone in force (rad/s): ``options.dead_zone``, or the declared noise's band.
+        self.dead_zone = 0.0 if self._auto_dz else float(options.dead_zone)
+        self._adapting_last = True
         if self._n_blocks:
             self._projectors = [
                 ConsistencyProjector(M, float(self.options.consistency_margin))
@@ -284,10 +466,27 @@ class AdaptationLaw:
         self._free = np.flatnonzero(~self.frozen)
         self._gamma_ff = self.Gamma[np.ix_(self._free, self._free)]
 
+    def set_dead_zone(self, delta: float) -> None:
+        """Set the band of ``dead_zone="auto"`` (rad/s, ``>= 0``); a fixed one is kept.
+
+        Called once at set-up (e.g. with :func:`noise_dead_zone` of the declared noise).
+        """
+        if self._auto_dz:
+            self.dead_zone = as_scalar("dead zone (rad/s)", delta, non_negative=True)
+
     def adapting(self, s: np.ndarray) -> bool:
-        """Return False inside the dead zone ``||s|| <= dead_zone``, else True."""
-        dz = self.options.dead_zone
+        """Return False inside the dead zone ``||s|| <= delta``, else True."""
+        dz = self.dead_zone
         return dz == 0.0 or float(np.sqrt(s @ s)) > dz
+
+    def replace_rate(self, Yts: np.ndarray) -> None:
+        """Recompute the held rate of the last sample from another ``Y^T s`` (shape ``(m,)``).
+
+        For the saturation rule: the controller passes ``Y^T s`` with the clipped joints'
+        ``s_i`` zeroed; the dead-zone decision of the sample is kept.
+        """
+        self._rate_prev = self._raw_rate(self.a_hat, Yts, self._adapting_last)
+        self.a_hat_dot = self._rate_prev
 
     def rate(self, a: np.ndarray, Yts: np.ndarray, s: np.ndarray) -> np.ndarray:
         """Continuous-time rate ``a_hat_dot`` at the estimate ``a``, shape ``(m,)``.
@@ -319,7 +518,7 @@ class AdaptationLaw:
         InvalidInputError
             If ``t`` is earlier than the previous sample.
         """
-        adapting = self.adapting(s)
+        adapting = self._adapting_last = self.adapting(s)
         if self._t_prev is not None:
             dt = t - self._t_prev
             if dt < 0:

@@ -40,12 +40,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_gain_matrix, as_mask, as_positive_gain, as_vector
+from .._validation import as_broadcast, as_gain_matrix, as_mask, as_positive_gain, as_vector
 from ..dynamics.inertial import INERTIAL_SUFFIXES, N_INERTIAL
 from ..exceptions import GainError, InvalidInputError
 from ..protocol import DynamicsModel
 from ._parameters import as_parameterization
-from .adaptation import AdaptationLaw, AdaptationOptions
+from .adaptation import AdaptationLaw, AdaptationOptions, noise_dead_zone
 from .base import ControllerBase, StepInputs, check_time
 from .robust import SlidingModeTerm
 
@@ -229,6 +229,8 @@ class AdaptiveController(ControllerBase):
         self.s = np.zeros(n)
         self._L = _diagonal_or_matrix(self.Lambda)
         self._Kd = None if self.Kd is None else _diagonal_or_matrix(self.Kd)
+        self._Y: np.ndarray | None = None  # the last step's Y (saturation rule)
+        self._clip_limit: np.ndarray | None = None  # declared torque limit ("stop")
         self._lean = self._lean_plan()
 
     def _lean_plan(self) -> tuple[Any, ...] | None:
@@ -328,6 +330,7 @@ class AdaptiveController(ControllerBase):
         # the law, then _torque
         a_hat = self.law.step(t, s.dot(Y), s)
         self.s = s
+        self._Y = Y
         tau = Y.dot(a_hat)
         offset = self._offset
         if offset is not None:
@@ -392,6 +395,7 @@ class AdaptiveController(ControllerBase):
         """Back to ``a_hat0`` and the options' frozen mask; forget the held sample."""
         self.law.reset()
         self.s = np.zeros(self.nv)
+        self._Y = None
 
     def freeze(self, mask: ArrayLike = True) -> None:
         """Freeze all estimates (``True``) or those where ``mask`` (shape ``(m,)``) is true."""
@@ -400,6 +404,77 @@ class AdaptiveController(ControllerBase):
     def unfreeze(self) -> None:
         """Resume adapting every estimate (from the next sample on)."""
         self.law.set_frozen(False)
+
+    # --- what the sensors and actuators do (robust adaptation) -----------------------
+    def _position_noise_gain(self) -> np.ndarray:
+        """``L`` of ``s = e_dot + L e`` through which encoder errors enter ``s``."""
+        return self.Lambda
+
+    @property
+    def dead_zone(self) -> float:
+        """Dead zone in force (rad/s): fixed, or sized from the declared noise."""
+        return self.law.dead_zone
+
+    def declare_imperfections(
+        self,
+        *,
+        velocity_noise_std: ArrayLike | None = None,
+        encoder_resolution: ArrayLike | None = None,
+        torque_limit: ArrayLike | None = None,
+    ) -> None:
+        """Tell the adaptation what the sensors and actuators do (SI units, per joint).
+
+        With ``AdaptationOptions(dead_zone="auto")`` (the default) the dead zone becomes
+        :func:`~regressor_ctrl.control.adaptation.noise_dead_zone` of ``Lambda`` and the
+        noise (0 when both are ``None``); with ``saturation="stop"`` (the default) the
+        torque limit enables the no-update-on-clipped-joints rule (the applied torque
+        comes through :meth:`observe_applied_torque`). Each call replaces the previous
+        declaration. :func:`~regressor_ctrl.simulation.simulate` calls it with its
+        :class:`~regressor_ctrl.simulation.Imperfections`; on hardware call it once.
+
+        Parameters
+        ----------
+        velocity_noise_std : float or array_like, shape (nv,), optional
+            Standard deviation of the velocity measurement (rad/s), ``>= 0``.
+        encoder_resolution : float or array_like, shape (nv,), optional
+            Position quantization step (rad), ``> 0``.
+        torque_limit : float or array_like, shape (nv,), optional
+            ``|tau_applied_i| <= torque_limit_i`` (N.m), ``> 0``.
+        """
+        n = self.nv
+        sigma = (
+            None
+            if velocity_noise_std is None
+            else as_broadcast("velocity_noise_std", velocity_noise_std, n, non_negative=True)
+        )
+        step = (
+            None
+            if encoder_resolution is None
+            else as_broadcast("encoder_resolution", encoder_resolution, n, positive=True)
+        )
+        limit = (
+            None
+            if torque_limit is None
+            else as_broadcast("torque_limit", torque_limit, n, positive=True)
+        )
+        self.law.set_dead_zone(noise_dead_zone(self._position_noise_gain(), sigma, step))
+        stop = self.options.saturation == "stop" and limit is not None
+        self._clip_limit = limit if stop else None
+
+    def observe_applied_torque(self, tau: np.ndarray) -> None:
+        """Take the torque applied over the period after the last step (N.m, ``(nv,)``).
+
+        With a declared torque limit and ``saturation="stop"``: where ``|tau_i|`` is at
+        the limit (clipped), the held update of the last sample is recomputed with
+        ``s_i = 0`` (the loop hook of :mod:`regressor_ctrl.loop.hooks`; nothing
+        otherwise).
+        """
+        limit = self._clip_limit
+        if limit is None or self._Y is None:
+            return
+        clipped = np.abs(tau) >= limit
+        if clipped.any():
+            self.law.replace_rate(self._Y.T @ np.where(clipped, 0.0, self.s))
 
     # --- the law ----------------------------------------------------------------------
     def _signals(self, x: StepInputs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -439,6 +514,7 @@ class AdaptiveController(ControllerBase):
         Y_full, Y, s = self._signals(x)
         a_hat = self.law.step(t, Y.T @ s, s)
         self.s = s
+        self._Y = Y
         return self._torque(Y_full, Y, s, a_hat)
 
     def continuous_law(

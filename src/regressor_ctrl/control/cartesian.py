@@ -265,6 +265,18 @@ class CartesianAdaptiveController(AdaptiveController):
         mu_dot = np.linalg.solve(M, rhs)
         return z + Jt_mu, z_dot + Jdot_t_mu + J.T @ mu_dot
 
+    def _position_noise_gain(self) -> np.ndarray:
+        """``(||Lambda_x||_2 + ||K_0||_2) I``: bounds how encoder errors enter ``s``.
+
+        A joint error ``n_q`` moves ``s = v - qr_dot`` by ``J^+ Lambda_x J n_q`` (plus
+        ``(1 - J^+ J) K_0 n_q`` with a null-space gain), of norm at most this gain times
+        ``||n_q||`` (exact for a square ``J`` and ``Lambda_x = lam I``).
+        """
+        gain = float(np.linalg.norm(self.Lambda_x, 2))
+        if self.K0 is not None:
+            gain += float(np.linalg.norm(self.K0, 2))
+        return gain * np.eye(self.nv)
+
     def _signals(self, x: StepInputs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return ``(Y_full, Y, s)`` from the Cartesian ``qr_dot, qr_ddot`` (one regressor)."""
         q, v = x.q, x.v

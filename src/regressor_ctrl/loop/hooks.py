@@ -20,6 +20,9 @@ hook                       what the loop does with it
 ``plied_torque(tau)``      ``observe_applied_torque(tau_applied)`` after each step (the
                            torque the actuators deliver over the coming period, after
                            delay, gain error and saturation; composite adaptation)
+``controller.declare_im``  :class:`DeclaresImperfections`: told once at set-up, by
+``perfections(...)``       :func:`~regressor_ctrl.simulation.simulate`, the simulated
+                           sensor noise and torque limit (robust adaptation)
 ``controller.parameteri``  :class:`Parameterized`: ``parameterization.coordinates_of(
 ``zation``                 pi)`` gives the true value of ``a_hat`` for a plant of
                            parameters ``pi`` (the log's ``a_true``)
@@ -45,6 +48,7 @@ import numpy as np
 __all__ = [
     "CartesianTarget",
     "ControllerHooks",
+    "DeclaresImperfections",
     "EstimateSettable",
     "Estimating",
     "HasSlidingVariable",
@@ -101,6 +105,21 @@ class ObservesAppliedTorque(Protocol):
 
 
 @runtime_checkable
+class DeclaresImperfections(Protocol):
+    """A controller that sizes its adaptation from the sensors and actuators."""
+
+    def declare_imperfections(
+        self,
+        *,
+        velocity_noise_std: Any = None,
+        encoder_resolution: Any = None,
+        torque_limit: Any = None,
+    ) -> None:
+        """Be told the velocity noise (rad/s), encoder step (rad), torque limit (N.m)."""
+        ...
+
+
+@runtime_checkable
 class Parameterized(Protocol):
     """A controller adapting ``a`` of a parameterisation ``pi = pi_known + S a``."""
 
@@ -142,6 +161,7 @@ class ControllerHooks:
     sliding: bool
     set_a_hat: Callable[[np.ndarray], None] | None
     observe_applied_torque: Callable[[np.ndarray], None] | None = None
+    declare_imperfections: Callable[..., None] | None = None
 
 
 @dataclass(frozen=True)
@@ -163,12 +183,14 @@ def controller_hooks(controller: Any) -> ControllerHooks:
     reset = getattr(controller, "reset", None)
     setter = getattr(controller, "set_a_hat", None)
     applied = getattr(controller, "observe_applied_torque", None)
+    declare = getattr(controller, "declare_imperfections", None)
     return ControllerHooks(
         reset=reset if callable(reset) else None,
         estimating=getattr(controller, "a_hat", None) is not None,
         sliding=getattr(controller, "s", None) is not None,
         set_a_hat=setter if callable(setter) else None,
         observe_applied_torque=applied if callable(applied) else None,
+        declare_imperfections=declare if callable(declare) else None,
     )
 
 

@@ -8,6 +8,8 @@
   :class:`Friction`, or the stick-slip :class:`StickSlipFriction` integrated across its
   switches);
 - :func:`rk4_step`, the fixed-step integrator;
+- :func:`diagnose`: the saturation and estimate-growth flags of a finished run
+  (:mod:`~regressor_ctrl.simulation.diagnostics`; ``simulate`` warns with them);
 - ``simulate(..., dynamics="constraint")`` runs a closed-chain plant on Pinocchio's
   constraint dynamics of the closed tree;
 - :class:`MujocoPlant` (with :class:`Unmodelled`, :class:`Table`): MuJoCo as the plant
@@ -16,6 +18,7 @@
 
 from __future__ import annotations
 
+from .diagnostics import diagnose
 from .imperfections import (
     MIT_ARM_ENCODER_RESOLUTION,
     MIT_ARM_STATIC_FRICTION,
@@ -43,6 +46,7 @@ __all__ = [
     "StickSlipStepper",
     "Table",
     "Unmodelled",
+    "diagnose",
     "rk4_step",
     "simulate",
 ]

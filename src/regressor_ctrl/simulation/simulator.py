@@ -63,6 +63,7 @@ from ..exceptions import (
     SimulationDivergedError,
 )
 from ..loop import ControlLoop, SafetyLimits
+from .diagnostics import diagnose, estimate_growth, saturated_samples, warn_diagnostics
 from .imperfections import Imperfections
 from .log import SimulationLog
 from .plant import (
@@ -175,10 +176,22 @@ class _Recorder:
             self.S = np.empty((self.n_rows, self.nv))
         self.S[k] = s
 
-    def build(self, n: int, **meta: Any) -> SimulationLog:
-        """Return the log of the first ``n`` rows (``meta``: the log's other fields)."""
+    def build(
+        self, n: int, torque_limit: np.ndarray | None = None, **meta: Any
+    ) -> SimulationLog:
+        """Return the log of the first ``n`` rows (``meta``: the log's other fields).
+
+        The flags of :mod:`~regressor_ctrl.simulation.diagnostics` go to ``extras``:
+        ``"saturated"`` (with a ``torque_limit``) and ``"estimate_growth"``.
+        """
         extras = {} if self.rates is None else {"time_scale_rate": self.rates[:n]}
         A_hat, S, X = self.A_hat, self.S, self.X
+        if torque_limit is not None:
+            extras["saturated"] = saturated_samples(self.TA[:n], torque_limit)
+        if A_hat is not None:
+            growth = estimate_growth(A_hat[:n], meta.get("a_true"))
+            if growth is not None:
+                extras["estimate_growth"] = growth
         return SimulationLog(
             t=self.T[:n], q=self.Q[:n], v=self.V[:n], q_d=self.QD[:n], v_d=self.VD[:n],
             a_d=self.AD[:n], tau_cmd=self.TC[:n], tau_applied=self.TA[:n],
@@ -267,7 +280,17 @@ def simulate(
     Returns
     -------
     SimulationLog
-        ``N = floor(duration * control_rate) + 1`` rows.
+        ``N = floor(duration * control_rate) + 1`` rows. Its ``extras`` flag the samples
+        at the torque limit (``"saturated"``, ``(N, nv)`` bool, with a torque limit) and
+        the growth of the estimates (``"estimate_growth"``, ``(N,)``), see
+        :mod:`~regressor_ctrl.simulation.diagnostics`.
+
+    Warns
+    -----
+    SaturationWarning
+        The torque limit was active in more than 5 % of the samples.
+    EstimateGrowthWarning
+        The estimates grew beyond 10x their scale (true values, else initial estimates).
 
     Raises
     ------
@@ -339,6 +362,13 @@ def simulate(
                 "a Cartesian trajectory does not define the joint configuration: pass q0"
             )
         model.frame_position(as_vector("q0", q0, nv), frame)  # checks the frame name
+    declare = loop.hooks.declare_imperfections
+    if declare is not None:  # the simulated sensors and actuators (robust adaptation)
+        declare(
+            velocity_noise_std=res.velocity_noise_std,
+            encoder_resolution=res.encoder_resolution,
+            torque_limit=res.torque_limit,
+        )
     first = loop.reset()  # controller.reset(), trajectory.reset(), trajectory(0) checked
     q = np.array(first[0], dtype=np.float64) if q0 is None else as_vector("q0", q0, nv).copy()
     if v0 is None:
@@ -371,7 +401,7 @@ def simulate(
             names = None if pn is None else [str(x) for x in pn]
         linear = linear_coordinates(model)
         return rec.build(
-            n, parameter_names=names,
+            n, torque_limit=res.torque_limit, parameter_names=names,
             a_true=a_true_value if rec.A_hat is not None else None, frame=frame,
             joint_names=None if joint_names is None else [str(x) for x in joint_names],
             linear_joints=linear if linear.any() else None,
@@ -486,7 +516,9 @@ def simulate(
                     float(T[k + 1]), np.flatnonzero(bad).tolist(), what, cause=cause,
                 ), k + 1)  # fmt: skip
 
-    return build(n_rows)
+    log = build(n_rows)
+    warn_diagnostics(diagnose(log))  # saturation, estimate growth: one warning each
+    return log
 
 
 def _resolve_a_true(a_true: Any, controller: Any, plant: Any) -> np.ndarray | None:

@@ -81,9 +81,12 @@ File format (TOML; read with :mod:`tomllib` on Python >= 3.11, the ``tomli`` pac
     # warm_from = "adaptive"   # start from the final estimates of that controller's run
     #                          # on the same scenario (computed torque: use them as its
     #                          # fixed parameters, gains re-matched)
+    adaptation = "robust"      # "robust" (default: dead zone sized from the noise, no
+                               # update on clipped joints) | "plain" (the paper's law)
     [controllers.options]      # AdaptationOptions, every field written out by the sweep
     discrete = true
-    dead_zone = 0.0            # rad/s
+    dead_zone = "auto"         # rad/s, or "auto" (default of "robust"; "plain": 0.0)
+    saturation = "stop"        # "stop" (default of "robust") | "ignore" ("plain")
     sigma = 0.0
     physical_consistency = false
 
@@ -126,9 +129,12 @@ __all__ = [
 #: Every :class:`~regressor_ctrl.control.AdaptationOptions` field a sweep passes, with the
 #: value used when the spec does not give it. The sweep always passes all of them, so a
 #: change of the library's defaults does not change a sweep's results silently.
+#: ``dead_zone`` and ``saturation`` are those of ``adaptation = "robust"`` (the default);
+#: ``adaptation = "plain"`` makes them ``0.0`` and ``"ignore"`` unless given.
 ADAPTATION_OPTION_DEFAULTS: dict[str, Any] = {
     "discrete": True,
-    "dead_zone": 0.0,
+    "dead_zone": "auto",
+    "saturation": "stop",
     "sigma": 0.0,
     "bounds": None,
     "stop_on_sign_change": False,
@@ -805,7 +811,7 @@ def _parse_seeds(raw: Any) -> tuple[tuple[int, ...] | None, int | None]:
 _CONTROLLER_KEYS = {
     "pd": ("Kp", "Kd"),
     "computed_torque": ("k1", "k2", "Lambda", "Kd", "parameters"),
-    "adaptive": ("Lambda", "Kd", "Gamma", "a_hat0", "adapt", "options"),
+    "adaptive": ("Lambda", "Kd", "Gamma", "a_hat0", "adapt", "adaptation", "options"),
 }
 
 
@@ -838,7 +844,13 @@ def _parse_controllers(raw: Any, robot: RobotSpec) -> tuple[ControllerSpec, ...]
             merged = {**table, **swept}
             gains = _parse_gains(kind, merged, key, robot, swept)
             options = (
-                _parse_options(merged.get("options", {}), f"{key}.options")
+                _parse_options(
+                    merged.get("options", {}),
+                    f"{key}.options",
+                    _string(
+                        merged.get("adaptation", "robust"), f"{key}.adaptation", _ADAPTATIONS
+                    ),
+                )
                 if kind == "adaptive"
                 else {}
             )
@@ -926,12 +938,21 @@ def _parameters(value: Any, key: str, words: Sequence[str]) -> str | tuple[float
     return _numbers(value, key)
 
 
-def _parse_options(raw: Any, key: str) -> dict[str, Any]:
+_ADAPTATIONS = ("robust", "plain")
+
+
+def _parse_options(raw: Any, key: str, adaptation: str = "robust") -> dict[str, Any]:
     _check_keys(raw, list(ADAPTATION_OPTION_DEFAULTS), key)
     out = dict(ADAPTATION_OPTION_DEFAULTS)
+    if adaptation == "plain":
+        out.update(dead_zone=0.0, saturation="ignore")
     for k, v in raw.items():
         k_path = f"{key}.{k}"
-        if k in ("discrete", "stop_on_sign_change", "physical_consistency"):
+        if k == "dead_zone" and v == "auto":
+            out[k] = "auto"
+        elif k == "saturation":
+            out[k] = _string(v, k_path, ("stop", "ignore"))
+        elif k in ("discrete", "stop_on_sign_change", "physical_consistency"):
             out[k] = _bool(v, k_path)
         elif k == "frozen":
             out[k] = (
