@@ -18,7 +18,7 @@ from _control_helpers import (
 from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.control import AdaptationOptions, AdaptiveController, SlidingModeTerm
 from regressor_ctrl.exceptions import GainError, InvalidInputError, NonFiniteError, ShapeError
-from regressor_ctrl.models.mit_arm import PaperArmModel
+from regressor_ctrl.models.mit_arm import MIT_ARM_URDF, PaperArmModel
 
 D = np.deg2rad
 PAPER_GAINS = {"Lambda": [20.0, 15.0], "Kd": 2.0, "Gamma": 0.2}
@@ -423,6 +423,7 @@ def lean_cases(panda):
     L, Kd = random_spd(7, rng, 5.0, 5.0), random_spd(7, rng, 5.0, 10.0)
     G10 = random_spd(10, rng, 20.0, 0.1)
     friction = RobotModel.from_example_robot_data("panda", extra_columns=("viscous",))
+    closed_chain = ClosedChainModel.from_urdf(MIT_ARM_URDF)
     return {
         "all, scalar gains": lambda: AdaptiveController(panda, 10.0, 20.0, 0.1),
         "payload slice, vector gains": lambda: AdaptiveController(
@@ -452,8 +453,11 @@ def lean_cases(panda):
         "friction columns (checked kernel)": lambda: AdaptiveController(
             friction, 10.0, 20.0, 0.1, a_hat0=friction.parameters
         ),
-        "closed form (no unchecked kernel)": lambda: AdaptiveController(
+        "closed form (its unchecked kernel)": lambda: AdaptiveController(
             PaperArmModel(), **PAPER_GAINS
+        ),
+        "closed chain (no unchecked kernel)": lambda: AdaptiveController(
+            closed_chain, **PAPER_GAINS, a_hat0=np.full(closed_chain.n_params, 0.01)
         ),
     }
 
@@ -468,7 +472,8 @@ def lean_cases(panda):
         "full Gamma, frozen mass, robust term",
         "bounds, trapezoidal, sigma, dead zone",
         "friction columns (checked kernel)",
-        "closed form (no unchecked kernel)",
+        "closed form (its unchecked kernel)",
+        "closed chain (no unchecked kernel)",
     ],
 )
 def test_one_function_step_is_the_layered_step_bit_for_bit(label, lean_cases, monkeypatch):

@@ -162,6 +162,15 @@ def test_unchecked_forward_dynamics_is_cramers_rule_of_the_same_equations():
                                    atol=1e-13)  # fmt: skip
 
 
+def test_unchecked_regressor_is_the_regressor_bit_for_bit():
+    # the controllers' kernel: the same closed form without the input checks
+    model = PaperArmModel(A_TEST)
+    for q, v, vr, a in _states(10, seed=8):
+        np.testing.assert_array_equal(
+            model.regressor_unchecked(q, v, vr, a), model.regressor(q, v, vr, a)
+        )
+
+
 def test_with_parameters_returns_an_independent_copy():
     model = PaperArmModel()
     other = model.with_parameters(A_TEST)

@@ -263,7 +263,6 @@ class AdaptiveController(ControllerBase):
             None if L.ndim == 1 else L,
             None if Kd is None or Kd.ndim == 2 else Kd,
             None if Kd is None or Kd.ndim == 1 else Kd,
-            np.full(n, self.lam) if self.lam else None,
             np.empty(n),
             np.empty(n),
             np.empty(n),
@@ -304,7 +303,7 @@ class AdaptiveController(ControllerBase):
             return self._step(check_time(t), self._check(q, v, q_d, v_d, a_d))
         if type(t) is not float or not _isfinite(t):
             t = check_time(t)  # a float, or the error
-        _, kernel, columns, Ld, Lm, Kdd, Kdm, lam, e, e_dot, Le, tmp = lean
+        _, kernel, columns, Ld, Lm, Kdd, Kdm, e, e_dot, Le, tmp = lean
         # _signals
         _sub(q, q_d, e)
         _sub(v, v_d, e_dot)
@@ -317,8 +316,8 @@ class AdaptiveController(ControllerBase):
             qr_dot = v_d - Le
             qr_ddot = a_d - Lm @ e_dot
         s = e_dot + Le
-        if lam is not None:
-            qr_ddot = qr_ddot - _mul(lam, s, tmp)
+        if self.lam:
+            qr_ddot = qr_ddot - self.lam * s
         Y_full = kernel(q, v, qr_dot, qr_ddot)
         if columns is None:
             Y = Y_full

@@ -312,6 +312,26 @@ class PaperArmModel:
             ]
         )
 
+    def regressor_unchecked(
+        self, q: np.ndarray, v: np.ndarray, vr: np.ndarray, ar: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`regressor` without input validation (the controllers' inner kernel).
+
+        ``q``, ``v``, ``vr``, ``ar`` must be finite float64 arrays of shape ``(2,)``; the
+        result is bit for bit :meth:`regressor`'s.
+        """
+        q1, q2 = q.tolist()
+        c, s = math.cos(q2 - q1), math.sin(q2 - q1)
+        v1, v2 = v.tolist()
+        vr1, vr2 = vr.tolist()
+        ar1, ar2 = ar.tolist()
+        return np.array(
+            [
+                [ar1, 0.0, c * ar2 - s * v2 * vr2, s * ar2 + c * v2 * vr2],
+                [0.0, ar2, c * ar1 + s * v1 * vr1, s * ar1 - c * v1 * vr1],
+            ]
+        )
+
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """``H(q) = [[a1, h], [h, a2]]``, ``h = a3 cos(q2-q1) + a4 sin(q2-q1)``; (2, 2)."""
         c, s = self._cs(q)
