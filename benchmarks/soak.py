@@ -25,7 +25,7 @@ relative to the largest ``|a_true|``) and the worst tracking error (deg); then t
 the process's resident-set growth per simulated second (psutil) and the log's own bytes
 per simulated second (the log is preallocated, so both are linear in the duration).
 
-Run: ``.venv/bin/python benchmarks/soak.py`` (about 15 minutes on a 2-core machine;
+Run: ``.venv/bin/python benchmarks/soak.py`` (about 30 minutes on a loaded 2-core machine;
 ``--scale 0.01`` for a 1 % version, ``--runs mit_setpoint,panda_payload`` to choose).
 ``tests/test_benchmarks_soak.py`` runs a shortened version.
 """
