@@ -115,6 +115,36 @@ def test_unwritable_output_folder_is_a_one_line_error(capsys, tmp_path):
     assert "cannot write to output folder" in line
 
 
+@pytest.mark.parametrize(
+    ("argv", "code", "expected"),
+    [
+        (["simulate", "panda", "--seed", "-1"], 2, "--seed: must be a non-negative integer"),
+        (["case-study", "--seed", "1.5"], 2, "--seed: '1.5' is not an integer"),
+        (["simulate", "panda", "--out", ""], 2, "--out: empty folder name"),
+        (["case-study", "--out", " "], 2, "--out: empty folder name"),
+        (["sweep", "spec.toml", "--out", ""], 2, "--out: empty folder name"),
+        # refused before anything is allocated or integrated (was MemoryError / a hang)
+        ([str(MIT_ARM_URDF), "--duration", "1e12"], 1, "the log of this run would take"),
+        ([str(MIT_ARM_URDF), "--plant-rate", "5e9"], 1, "1e+07 RK4 steps per control period"),
+    ],
+    ids=[
+        "seed-negative",
+        "seed-float",
+        "out-empty",
+        "out-blank",
+        "sweep-out-empty",
+        "duration-1e12",
+        "plant-rate-5e9",
+    ],
+)
+def test_absurd_options_are_one_line_errors_without_traceback(capsys, argv, code, expected):
+    if argv[0] == str(MIT_ARM_URDF):  # a PD run on the MIT arm: the cheapest set-up
+        argv = ["simulate", *argv, "--controller", "pd", "--kp", "40", "--kd", "2",
+                "--no-progress"]  # fmt: skip
+    line = _one_line_error(capsys, argv, code)
+    assert expected in line
+
+
 def test_unknown_subcommand_and_option_are_usage_errors(capsys):
     _one_line_error(capsys, ["fly"], 2)
     _one_line_error(capsys, ["case-study", "--no-such-option"], 2)

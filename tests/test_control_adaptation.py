@@ -467,3 +467,19 @@ def test_robust_options_refuse_bad_values(kwargs, match):
 def test_unknown_adaptation_name_is_refused():
     with pytest.raises(InvalidInputError, match="adaptation must be one of"):
         AdaptationOptions.named("smart")
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [({"bounds": 5}, "bounds must be a pair"), ({"bounds": "ab"}, "bounds must be a pair"),
+     ({"dead_zone": "abc"}, "dead_zone must be 'auto' or a number"),
+     ({"dead_zone": [1.0, 2.0]}, r"dead_zone \(rad/s\) must be a non-negative finite"),
+     ({"saturation": np.zeros(2)}, "saturation must be one of"),
+     ({"sigma": 1j}, "sigma must be a finite scalar"),
+     ({"discrete": np.zeros(2)}, "discrete must be True or False"),
+     ({"consistency_margin": None}, "consistency_margin must be a positive")],
+)  # fmt: skip
+def test_options_of_the_wrong_type_are_project_errors(options, message):
+    # (bounds=5 was "TypeError: object of type 'int' has no len()")
+    with pytest.raises(InvalidInputError, match=message):
+        AdaptationOptions(**options)

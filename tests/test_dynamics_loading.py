@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
@@ -182,3 +184,24 @@ def test_a_name_that_loads_another_robot_warns_naming_the_file(monkeypatch, tmp_
     assert name_conflict("ur3_limited", "ur3_joint_limited_robot", "ur3") == ""
     assert name_conflict("solo8", "solo", "solo") == ""  # no other model number there
     assert name_conflict("b1_z1", "b1-z1", "b1_description") == ""
+
+
+def test_urdfdom_rejection_carries_its_reason_and_prints_nothing(capfd):
+    # urdfdom explains on the C++ stderr; the error used to carry only Pinocchio's "The XML
+    # stream does not contain a valid URDF model" while the reason went to the terminal.
+    no_limit = """<robot name="r"><link name="a"/><link name="b"/>
+      <joint name="j" type="revolute"><parent link="a"/><child link="b"/>
+      <axis xyz="0 0 1"/></joint></robot>"""
+    missing_child = """<robot name="r"><link name="a"/>
+      <joint name="j" type="fixed"><parent link="a"/><child link="zz"/></joint></robot>"""
+    from regressor_ctrl.dynamics import RobotModel
+    from regressor_ctrl.exceptions import UrdfError
+
+    with pytest.raises(UrdfError, match=r"urdfdom: Joint \[j\] is of type REVOLUTE but it "
+                       "does not specify limits"):  # fmt: skip
+        RobotModel.from_urdf(no_limit)
+    with pytest.raises(UrdfError, match=r"child link \[zz\] of joint \[j\] not found"):
+        RobotModel.from_urdf(missing_child)
+    assert capfd.readouterr().err == ""  # the C++ text is in the errors, not on stderr
+    os.write(2, b"stderr restored\n")
+    assert capfd.readouterr().err == "stderr restored\n"

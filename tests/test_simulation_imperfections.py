@@ -154,3 +154,14 @@ def test_equality_compares_values_including_arrays():
     assert Imperfections.mit_arm() == Imperfections.mit_arm()
     assert Imperfections.mit_arm() != Imperfections.mit_arm(delay_steps=1)
     assert Imperfections() == Imperfections.ideal()
+
+
+@pytest.mark.parametrize(
+    ("field", "bad"),
+    [("seed", -1), ("seed", 1.5), ("seed", "abc"), ("gain_error", "abc"), ("gain_error", 1j),
+     ("coulomb_velocity", "abc"), ("viscous", [[1.0, 2.0], [3.0]]), ("torque_limit", 1j)],
+)  # fmt: skip
+def test_strings_complex_and_bad_seeds_are_project_errors(field, bad):
+    # (were TypeError / ValueError from float() and numpy)
+    with pytest.raises(InvalidInputError, match=f"Imperfections.{field}"):
+        Imperfections(**{field: bad})

@@ -115,7 +115,7 @@ def test_save_load_round_trip(tmp_path):
 def test_load_rejects_foreign_files(tmp_path):
     path = tmp_path / "other.npz"
     np.savez(path, t=np.zeros(3))
-    with pytest.raises(InvalidInputError, match="is not a saved SimulationLog"):
+    with pytest.raises(InvalidInputError, match="not a saved SimulationLog"):
         SimulationLog.load(path)
 
 
@@ -176,3 +176,76 @@ def test_cartesian_log_round_trip(tmp_path):
     np.testing.assert_allclose(back.final_error_mm()[:2], [20.0, 10.0], rtol=1e-6)
     assert back.a_hat is None and back.parameter_names is None
     assert "tip position error (mm)" in back.summary()
+
+
+# --- save / load round trips and refusals (issue 9, item 5) -----------------------------
+def test_save_without_suffix_writes_npz_and_load_finds_it_by_the_same_name(tmp_path):
+    log = hand_log(np.deg2rad([[0.0, 1.0], [2.0, -1.0]]))
+    log.save(tmp_path / "run")  # NumPy appends .npz
+    assert (tmp_path / "run.npz").is_file() and not (tmp_path / "run").exists()
+    for name in (tmp_path / "run", str(tmp_path / "run"), tmp_path / "run.npz"):
+        back = SimulationLog.load(name)
+        np.testing.assert_array_equal(back.q, log.q)  # bit for bit
+
+
+@pytest.mark.parametrize(
+    ("content", "reason"),
+    [
+        (b"not a zip at all\n", "not a saved SimulationLog"),  # a text file
+        (b"PK\x03\x04 truncated zip", "not a saved SimulationLog"),
+        (None, "no such file"),
+    ],
+    ids=["text", "broken-zip", "missing"],
+)
+def test_a_file_that_is_no_log_is_a_project_error_naming_the_file(tmp_path, content, reason):
+    from regressor_ctrl.exceptions import LogFileError
+
+    path = tmp_path / "run.npz"
+    if content is not None:
+        path.write_bytes(content)
+    with pytest.raises(LogFileError, match=reason) as info:
+        SimulationLog.load(path)
+    assert info.value.path == str(path) and isinstance(info.value, OSError)
+    assert "\n" not in str(info.value)
+
+
+def test_a_damaged_header_or_an_npy_file_is_a_project_error(tmp_path):
+    from regressor_ctrl.exceptions import LogFileError
+
+    np.savez(tmp_path / "bad.npz", header=np.array("{not json"), t=np.zeros(2))
+    with pytest.raises(LogFileError, match="JSONDecodeError"):  # was a raw JSONDecodeError
+        SimulationLog.load(tmp_path / "bad.npz")
+    np.savez(tmp_path / "list.npz", header=np.array("[1, 2]"))
+    with pytest.raises(LogFileError, match="bad header"):
+        SimulationLog.load(tmp_path / "list.npz")
+    np.save(tmp_path / "array.npy", np.zeros(3))
+    with pytest.raises(LogFileError, match="not a saved SimulationLog"):
+        SimulationLog.load(tmp_path / "array.npy")
+
+
+def test_object_extras_are_refused_at_save_not_at_load(tmp_path):
+    from regressor_ctrl.exceptions import LogFileError
+
+    log = hand_log(np.zeros((2, 2)))
+    log.extras["labels"] = np.array([{"a": 1}, None], dtype=object)
+    with pytest.raises(LogFileError, match=r"extras\['labels'\] holds Python objects"):
+        log.save(tmp_path / "run.npz")
+    assert not (tmp_path / "run.npz").exists()  # nothing half-written
+    log.extras["labels"] = np.array(["start", "end"])  # strings save and load
+    log.save(tmp_path / "run.npz")
+    assert SimulationLog.load(tmp_path / "run.npz").extras["labels"].tolist() == [
+        "start", "end",
+    ]  # fmt: skip
+
+
+def test_a_path_that_is_no_path_or_cannot_be_written_is_refused(tmp_path):
+    from regressor_ctrl.exceptions import LogFileError
+
+    log = hand_log(np.zeros((2, 2)))
+    for bad in (None, 3.5, "", b"run"):
+        with pytest.raises(InvalidInputError, match="path"):
+            log.save(bad)
+    with pytest.raises(LogFileError, match="cannot be written"):
+        log.save(tmp_path / "no" / "such" / "folder" / "run.npz")
+    with pytest.raises(InvalidInputError, match="t_start must be a time"):
+        log.max_error("0.5")

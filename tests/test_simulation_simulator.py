@@ -574,3 +574,22 @@ def test_a_plant_object_failing_on_a_nan_is_a_divergence():
     assert err.cause == "plant" and err.joints == [0]
     assert err.time == pytest.approx(0.1, abs=1e-12)  # the start of the failing period
     _assert_finite_log_until(err, 0.1)
+
+
+@pytest.mark.parametrize("seed", [-1, "abc", 1.5, True, None])
+def test_a_seed_that_is_no_non_negative_integer_is_refused(seed):
+    # (-1 was numpy's ValueError, 'abc' and 1.5 its TypeError)
+    with pytest.raises(InvalidInputError, match="seed must be a non-negative integer"):
+        simulate(*_args(), 0.1, seed=seed)
+
+
+@pytest.mark.parametrize(
+    ("option", "bad", "message"),
+    [("progress", np.zeros(3), "progress must be True or False"),
+     ("callback", "abc", "callback must be callable"),
+     ("dynamics", ["reduced"], "dynamics must be one of"),
+     ("a_true", [1j, 0.0], "a_true must be a real-valued")],
+)  # fmt: skip
+def test_options_of_the_wrong_kind_are_refused_before_the_run(option, bad, message):
+    with pytest.raises(InvalidInputError, match=message):
+        simulate(*_args(), 0.1, **{option: bad})

@@ -96,3 +96,17 @@ def test_mismatched_end_points_raise_shape_error():
 def test_nan_time_raises():
     with pytest.raises(InvalidInputError, match="finite number of seconds"):
         QuinticTrajectory([0.0], [1.0], 1.0)(np.nan)
+
+
+@pytest.mark.parametrize(
+    ("args", "error"),
+    [((["abc", 1.0], [0.0, 0.0], 1.0), InvalidInputError),
+     (([1j, 0.0], [0.0, 0.0], 1.0), InvalidInputError),
+     (([], [], 1.0), ShapeError),
+     (([0.0], [1.0], 1e300), InvalidInputError)],  # T^5 overflows (was OverflowError)
+)  # fmt: skip
+def test_strings_complex_empty_and_absurd_durations_are_refused(args, error):
+    with pytest.raises(error):
+        QuinticTrajectory(*args)
+    with pytest.raises(InvalidInputError, match="time t must be a real number"):
+        QuinticTrajectory([0.0], [1.0], 1.0)("abc")

@@ -289,3 +289,44 @@ def test_gain_vectors_are_one_positive_gain_each():
         ) as e:
             as_gain_vector("gamma", bad, 2)
         assert e.value.value is bad
+
+
+def test_seed_flag_names_choice_path_and_model_checks_refuse_what_they_cannot_use():
+    from regressor_ctrl._validation import (
+        as_choice,
+        as_flag,
+        as_int,
+        as_names,
+        as_path,
+        as_seed,
+        check_callable,
+        check_model,
+        ndim_of,
+    )
+
+    assert as_seed("seed", np.int64(3)) == 3 and as_seed("seed", None, allow_none=True) is None
+    for bad in (-1, 1.5, "abc", True, None):
+        with pytest.raises(InvalidInputError, match="seed must be a non-negative integer"):
+            as_seed("seed", bad)
+    assert as_flag("f", np.bool_(True)) is True and as_flag("f", 0) is False
+    for bad in (np.zeros(2), "yes", None, 2):
+        with pytest.raises(InvalidInputError, match="f must be True or False"):
+            as_flag("f", bad)
+    assert as_names("j", "elbow") == ("elbow",) and as_names("j", ["a", "b"]) == ("a", "b")
+    for bad in (None, 3, [1, 2], {"a": 1}, b"ab"):
+        with pytest.raises(InvalidInputError, match="j must be a list of"):
+            as_names("j", bad)
+    assert as_choice("mode", "a", ("a", "b")) == "a"
+    with pytest.raises(InvalidInputError, match="mode must be one of 'a', 'b'"):
+        as_choice("mode", np.array(["a"]), ("a", "b"))
+    with pytest.raises(InvalidInputError, match="cb must be callable as cb"):
+        check_callable("cb", "abc", "cb(t)")
+    assert as_path("path", "run") == "run"
+    for bad in ("", "a\0b", 3, None, b"run"):
+        with pytest.raises(InvalidInputError, match="path must be"):
+            as_path("path", bad)
+    with pytest.raises(InvalidInputError, match="model must be a robot; got str"):
+        check_model("model", "abc", ("nv",), "a robot")
+    assert ndim_of([[1.0, 2.0], [3.0]]) == -1 and ndim_of(np.zeros((2, 3))) == 2
+    with pytest.raises(InvalidInputError, match="n must be at most 10"):
+        as_int("n", 11, maximum=10)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, Literal, overload
 
 import numpy as np
 
@@ -21,21 +21,32 @@ from .exceptions import (
 
 __all__ = [
     "LIMIT_SENTINEL",
+    "MAX_JOINTS",
+    "MODEL_ATTRS",
+    "MODEL_KIND",
     "as_box",
     "as_broadcast",
+    "as_choice",
+    "as_flag",
     "as_fraction",
     "as_gain_matrix",
     "as_gain_vector",
     "as_int",
     "as_mask",
+    "as_names",
+    "as_path",
     "as_positive_gain",
     "as_real_array",
     "as_scalar",
+    "as_seed",
     "as_vector",
     "bounded_limits",
+    "check_callable",
     "check_finite",
+    "check_model",
     "check_not_below",
     "check_time",
+    "ndim_of",
 ]
 
 #: Joint limits at or beyond this magnitude mean "no limit" (Pinocchio stores a missing
@@ -154,7 +165,7 @@ def as_gain_matrix(
     """
     arr = as_real_array(name, gain, (size, size))
     if arr.ndim == 0:
-        arr = arr * np.eye(size)
+        arr = np.diag(np.full(size, arr))  # (not arr * I: inf * 0 would be NaN)
     elif arr.ndim == 1:
         if arr.shape != (size,):
             raise ShapeError(name, (size,), arr.shape, hint="a gain vector is a diagonal")
@@ -218,12 +229,14 @@ def as_scalar(
             raise InvalidInputError(_scalar_message(name, x, positive, non_negative, unit))
         return x
     message = _scalar_message(name, x, positive, non_negative, unit)
-    if isinstance(x, (bool, np.bool_)) or np.ndim(x) != 0:
+    if isinstance(x, (bool, np.bool_, str, bytes)):
         raise InvalidInputError(message)
     try:
+        if np.ndim(x) != 0:  # (a ragged list raises here)
+            raise InvalidInputError(message)
         kind = np.asarray(x).dtype.kind
         val = float(x)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise InvalidInputError(message) from None
     if kind not in "fiu" or not np.isfinite(val):
         raise InvalidInputError(message)
@@ -256,26 +269,183 @@ def as_fraction(name: str, x: Any, *, include_one: bool = False) -> float:
     return val
 
 
-def as_int(name: str, x: Any, *, minimum: int = 0) -> int:
+def as_int(name: str, x: Any, *, minimum: int = 0, maximum: int | None = None) -> int:
     """Return ``x`` as an int ``>= minimum`` (a count, an index, a number of steps).
 
     Python and NumPy integers are accepted; booleans, floats (even ``2.0``) and strings
-    are not.
+    are not. ``maximum`` (inclusive) bounds counts that size an allocation or a loop.
 
     Raises
     ------
     InvalidInputError
         ``"<name> must be a positive integer, got <x>"`` (``minimum=1``), ``"... a
         non-negative integer ..."`` (``minimum=0``), else ``"... an integer >= <minimum>
-        ..."``.
+        ..."``; ``"... at most <maximum> ..."`` above ``maximum``.
     """
     is_int = isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
     if is_int and x >= minimum:
+        if maximum is not None and x > maximum:
+            raise InvalidInputError(f"{name} must be at most {maximum}, got {x!r}")
         return int(x)
     rule = {0: "a non-negative integer", 1: "a positive integer"}.get(
         minimum, f"an integer >= {minimum}"
     )
-    raise InvalidInputError(f"{name} must be {rule}, got {x!r}")
+    raise InvalidInputError(f"{name} must be {rule}, got {_short(x)}")
+
+
+def _short(x: Any) -> str:
+    text = repr(x)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+@overload
+def as_seed(name: str, x: Any, *, allow_none: Literal[False] = False) -> int: ...
+@overload
+def as_seed(name: str, x: Any, *, allow_none: bool) -> int | None: ...
+def as_seed(name: str, x: Any, *, allow_none: bool = False) -> int | None:
+    """Return a random seed: a non-negative integer (NumPy's ``default_rng`` rule).
+
+    Raises
+    ------
+    InvalidInputError
+        ``"<name> must be a non-negative integer (a random seed), got <x>"``: negative,
+        a float (even ``1.0``), a boolean, a string, or ``None`` unless ``allow_none``.
+    """
+    if x is None and allow_none:
+        return None
+    is_int = isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
+    if is_int and x >= 0:
+        return int(x)
+    none = " or None" if allow_none else ""
+    raise InvalidInputError(
+        f"{name} must be a non-negative integer (a random seed){none}, got {_short(x)}"
+    )
+
+
+def as_flag(name: str, x: Any) -> bool:
+    """Return a yes/no option as a bool (``True``/``False``, NumPy booleans, 0 or 1).
+
+    Raises
+    ------
+    InvalidInputError
+        Anything else (an array, a string, ``None``, 2.5): it is refused rather than read
+        as true.
+    """
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, (int, np.integer)) and x in (0, 1):
+        return bool(x)
+    raise InvalidInputError(f"{name} must be True or False, got {_short(x)}")
+
+
+def as_names(name: str, x: Any, what: str = "name") -> tuple[str, ...]:
+    """Return a sequence of names (joints, links, columns) as a tuple of str.
+
+    A single string is one name. ``None`` is refused (callers map their own ``None``
+    default before calling).
+
+    Raises
+    ------
+    InvalidInputError
+        Not an iterable of strings (a number, a mapping, entries that are not str).
+    """
+    if isinstance(x, str):
+        return (x,)
+    hint = f"{name} must be a list of {what}s (strings), got {_short(x)}"
+    if isinstance(x, (bytes, dict)) or x is None:
+        raise InvalidInputError(hint)
+    try:
+        items = tuple(x)
+    except (TypeError, ValueError):
+        raise InvalidInputError(hint) from None
+    if not all(isinstance(item, str) for item in items):
+        raise InvalidInputError(hint)
+    return items
+
+
+def ndim_of(x: Any) -> int:
+    """``np.ndim(x)``, or -1 for what is no array at all (a ragged list, an object).
+
+    For dispatching on the kind of an argument before it is validated.
+    """
+    try:
+        return int(np.ndim(x))
+    except (TypeError, ValueError):
+        return -1
+
+
+def as_choice(name: str, x: Any, choices: Sequence[str]) -> str:
+    """Return ``x`` if it is one of the strings ``choices``, else raise.
+
+    Raises
+    ------
+    InvalidInputError
+        ``"<name> must be one of 'a', 'b', got <x>"``.
+    """
+    if isinstance(x, str) and x in choices:
+        return x
+    allowed = ", ".join(repr(c) for c in choices)
+    raise InvalidInputError(f"{name} must be one of {allowed}, got {_short(x)}")
+
+
+def check_callable(name: str, x: Any, how: str) -> Any:
+    """Return ``x`` if it is callable, else raise (``how``: the call it must support).
+
+    Raises
+    ------
+    InvalidInputError
+        ``"<name> must be callable as <how>, got <type>"``.
+    """
+    if not callable(x):
+        raise InvalidInputError(f"{name} must be callable as {how}, got {type(x).__name__}")
+    return x
+
+
+def as_path(name: str, x: Any) -> str:
+    """Return a file-system path (str or os.PathLike) as a non-empty str.
+
+    Raises
+    ------
+    InvalidInputError
+        Not a str/PathLike (numbers, bytes, None), empty, or holding a NUL character.
+    """
+    import os
+
+    if not isinstance(x, (str, os.PathLike)):
+        raise InvalidInputError(
+            f"{name} must be a path (str or pathlib.Path), got {_short(x)}"
+        )
+    path = os.fspath(x)
+    if not isinstance(path, str) or not path or "\0" in path:
+        raise InvalidInputError(f"{name} must be a non-empty path, got {_short(x)}")
+    return path
+
+
+#: Most degrees of freedom a number of joints given as an integer may state (``nv=``):
+#: far beyond any robot, it stops a mistyped count from sizing huge arrays.
+MAX_JOINTS = 10_000
+
+#: What the parameterisations need of a model (regressor_ctrl.protocol.DynamicsModel).
+MODEL_ATTRS = ("nv", "n_params", "parameter_names", "regressor")
+MODEL_KIND = "a robot model (RobotModel, ClosedChainModel or any DynamicsModel)"
+
+
+def check_model(name: str, x: Any, attrs: Sequence[str], what: str) -> Any:
+    """Return ``x`` if it has every attribute in ``attrs``, else raise.
+
+    ``what`` says what the argument must be (e.g. "a RobotModel or ClosedChainModel").
+
+    Raises
+    ------
+    InvalidInputError
+        ``"<name> must be <what>; got <type> (no attribute <attr>)"``.
+    """
+    for attr in attrs:
+        if not hasattr(x, attr):
+            raise InvalidInputError(
+                f"{name} must be {what}; got {type(x).__name__} (no attribute {attr!r})"
+            )
+    return x
 
 
 def check_time(t: Any, name: str = "t") -> float:
@@ -288,12 +458,18 @@ def check_time(t: Any, name: str = "t") -> float:
     NonFiniteError
         ``t`` is NaN or inf.
     """
-    try:
-        tf = float(t)
-    except (TypeError, ValueError):
-        raise InvalidInputError(
-            f"time {name} must be a real number of seconds, got {t!r}"
-        ) from None
+    if type(t) is float:  # the common case
+        tf = t
+    else:
+        try:
+            arr = np.asarray(t)  # (a ragged list raises here)
+            if arr.ndim != 0 or arr.dtype.kind not in "fiu":  # no bool, complex, str
+                raise TypeError
+            tf = float(arr)
+        except (TypeError, ValueError, OverflowError):
+            raise InvalidInputError(
+                f"time {name} must be a real number of seconds, got {_short(t)}"
+            ) from None
     if not math.isfinite(tf):
         raise NonFiniteError(
             name, [0], message=f"time {name} must be a finite number of seconds, got {t!r}"
@@ -469,7 +645,7 @@ def check_not_below(
 
 def as_positive_gain(name: str, x: Any) -> float:
     """Return a scalar gain as a positive finite float, else :class:`GainError`."""
-    if np.ndim(x) != 0:
+    if ndim_of(x) != 0:
         raise GainError(name, x, "must be a positive scalar")
     try:
         return as_scalar(name, x, positive=True)

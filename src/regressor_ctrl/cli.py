@@ -51,6 +51,7 @@ from .workflow import (
     ProgressBar,
     chain_callbacks,
     demo_trajectory,
+    folder_option,
     load_robot,
     prepare_output_folder,
     run_summary,
@@ -96,6 +97,17 @@ def _float_option(accept: Callable[[float], bool], what: str) -> Callable[[str],
     return parse
 
 
+def _seed(text: str) -> int:
+    """Argparse ``type`` for a random seed: a non-negative integer."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {text}")
+    return value
+
+
 _positive_float = _float_option(lambda x: x > 0, "a positive number")
 _non_negative_float = _float_option(lambda x: x >= 0, "a non-negative number")
 _finite_float = _float_option(lambda x: True, "a finite number")
@@ -130,7 +142,10 @@ def build_parser() -> argparse.ArgumentParser:
         ),
         formatter_class=fmt,
     )
-    cs.add_argument("--out", metavar="DIR", help="write DIR/results.json and the figures")
+    cs.add_argument(
+        "--out", metavar="DIR", type=folder_option,
+        help="write DIR/results.json and the figures",
+    )  # fmt: skip
     cs.add_argument(
         "--viz",
         action="store_true",
@@ -143,7 +158,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="with --viz, draw as fast as the simulation runs instead of pacing it to "
         "the wall clock",
     )
-    cs.add_argument("--seed", type=int, default=0, help="seed of the sensor noise")
+    cs.add_argument("--seed", type=_seed, default=0, help="seed of the sensor noise")
     cs.add_argument(
         "--load-mass",
         type=_non_negative_float,
@@ -430,8 +445,11 @@ def build_parser() -> argparse.ArgumentParser:
         "adapts without --payload-link (regressor_ctrl.base_parameters(rtol=...)); the "
         "default ignores dependencies broken only by geometry rounded in the file",
     )
-    sim.add_argument("--seed", type=int, default=0, help="seed of the measurement noise")
-    sim.add_argument("--out", metavar="DIR", help="write log.npz, summary.json and figures")
+    sim.add_argument("--seed", type=_seed, default=0, help="seed of the measurement noise")
+    sim.add_argument(
+        "--out", metavar="DIR", type=folder_option,
+        help="write log.npz, summary.json and figures",
+    )  # fmt: skip
     sim.add_argument("--viz", action="store_true", help="show the run live in Meshcat")
     _add_viz_host(sim)
     sim.add_argument(

@@ -23,6 +23,7 @@ __all__ = [
     "InertiaError",
     "InvalidInputError",
     "JointMappingError",
+    "LogFileError",
     "MimicJointError",
     "MissingDependencyError",
     "MissingInertiaWarning",
@@ -36,6 +37,7 @@ __all__ = [
     "RegressorCtrlError",
     "RegressorCtrlWarning",
     "RobotNameWarning",
+    "RunTooLargeError",
     "SaturationWarning",
     "ShapeError",
     "SimulationDivergedError",
@@ -178,7 +180,11 @@ class GainError(InvalidInputError):
     def __init__(self, name: str, value: Any, reason: str, *, concerned: Sequence[str] = ()):
         self.name, self.value, self.concerned = name, value, [str(c) for c in concerned]
         where = f" at {format_names(self.concerned)}" if self.concerned else ""
-        shown = "" if np.ndim(value) >= 2 else f"; got {format_value(value)}"
+        try:
+            wide = np.ndim(value) >= 2
+        except (TypeError, ValueError):  # a ragged list
+            wide = False
+        shown = "" if wide else f"; got {format_value(value)}"
         super().__init__(" ".join(f"gain {name} {reason}{where}{shown}".split()))
 
 
@@ -614,6 +620,45 @@ class SimulationDivergedError(RegressorCtrlError):
             (self.time, self.joints, self.reason),
             {"cause": self.cause, "log": self.log},
         )
+
+
+class RunTooLargeError(InvalidInputError):
+    """A simulation would allocate or integrate far more than intended (refused up front).
+
+    See :mod:`regressor_ctrl.simulation.limits` (the caps and how to raise them).
+
+    Attributes
+    ----------
+    estimate : float
+        What the run would take (bytes of log, or RK4 steps).
+    limit : float
+        The cap it exceeds (same unit).
+    """
+
+    def __init__(self, message: str, *, estimate: float, limit: float):
+        self.estimate, self.limit = float(estimate), float(limit)
+        super().__init__(message)
+
+
+class LogFileError(InvalidInputError, OSError):
+    """A :class:`~regressor_ctrl.simulation.SimulationLog` file cannot be written or read.
+
+    Missing, not a saved log (another ``.npz``, a text file, a corrupted header), or a log
+    holding what cannot be saved (object arrays). Also an ``OSError`` (and, as a bad
+    argument, an :class:`InvalidInputError`).
+
+    Attributes
+    ----------
+    path : str
+        The file.
+    """
+
+    def __init__(self, path: str, reason: str):
+        self.path = path
+        super().__init__(f"SimulationLog file {path!r}: {reason}")
+
+    def __str__(self) -> str:  # OSError would format its own (errno, strerror) pair
+        return str(self.args[0])
 
 
 # --- sweeps -----------------------------------------------------------------------------

@@ -16,6 +16,7 @@ import os
 from collections.abc import Iterable, Sequence
 from typing import Any
 
+from ._validation import as_flag
 from .closed_chain import ClosedChainModel
 from .dynamics import RobotModel
 from .dynamics.loading import (
@@ -107,8 +108,10 @@ def load_model(
     else:
         loaded = load_urdf(
             parse_urdf(source),
-            locked_joints=locked_joints or (),
-            floating_base=bool(floating_base),
+            locked_joints=() if locked_joints is None else locked_joints,
+            floating_base=False
+            if floating_base is None
+            else as_flag("floating_base", floating_base),
             check_physics=check_physics,
         )
         name = None

@@ -38,6 +38,7 @@ __all__ = [
     "ProgressBar",
     "chain_callbacks",
     "demo_trajectory",
+    "folder_option",
     "load_robot",
     "prepare_output_folder",
     "run_summary",
@@ -48,16 +49,39 @@ __all__ = [
 
 
 # --- output folder, progress, viewer ---------------------------------------------------
+def folder_option(text: str) -> str:
+    """Argparse ``type`` of an ``--out`` folder: a non-empty name ('.' for the current one).
+
+    Raises
+    ------
+    argparse.ArgumentTypeError
+        An empty (or blank) name, which would write into the current folder.
+    """
+    import argparse
+
+    if not text.strip():
+        raise argparse.ArgumentTypeError(
+            "empty folder name (it would write into the current folder: say '.' for that)"
+        )
+    return text
+
+
 def prepare_output_folder(folder: str | os.PathLike | None) -> Path | None:
     """Create ``folder`` and check it can be written; ``None`` passes through.
 
     Raises
     ------
+    InvalidInputError
+        An empty name (which would write into the current folder: say ``.`` for that).
     OSError
         One line saying which folder and why (a file of that name, no permission, ...).
     """
     if folder is None:
         return None
+    if not str(folder).strip():
+        raise InvalidInputError(
+            "the output folder name is empty: give a folder (or '.' for the current one)"
+        )
     path = Path(folder)
     if path.exists() and not path.is_dir():
         raise OSError(

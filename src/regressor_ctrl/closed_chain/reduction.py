@@ -63,7 +63,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .._validation import as_vector, bounded_limits
+from .._validation import as_flag, as_names, as_vector, bounded_limits
 from ..dynamics.mimic import MimicJoint
 from ..exceptions import (
     ClosureError,
@@ -221,7 +221,7 @@ class LoopReduction:
         self._mimic_rows(mimic)
         self.data = self.model.createData()
         self.m = 3 * len(self.closures) + len(self.mimic)
-        self.check_limits = bool(check_limits)
+        self.check_limits = as_flag("check_limits", check_limits)
         self.max_step = float(max_step)
         self.lower = np.array(self.model.lowerPositionLimit, dtype=float)
         self.upper = np.array(self.model.upperPositionLimit, dtype=float)
@@ -391,7 +391,7 @@ class LoopReduction:
             ]
             declared += [j for j in extra if j not in declared]
         else:
-            declared = list(independent_joints)
+            declared = list(as_names("independent_joints", independent_joints, "joint name"))
         for name in declared:
             if name not in self.joint_names:
                 raise UnknownNameError("joint", name, self.joint_names)

@@ -6,6 +6,7 @@ from typing import Any
 
 import numpy as np
 
+from .._validation import MAX_JOINTS, as_int, ndim_of
 from ..exceptions import InvalidInputError
 
 
@@ -17,9 +18,9 @@ def infer_size(nv: int | None, **gains: Any) -> int:
     InvalidInputError
         If every gain is a scalar and ``nv`` is not given, or the gains disagree.
     """
-    sizes = {name: int(np.shape(g)[0]) for name, g in gains.items() if np.ndim(g) in (1, 2)}
     if nv is not None:
-        return int(nv)
+        return as_int("nv", nv, minimum=1, maximum=MAX_JOINTS)
+    sizes = {name: int(np.shape(g)[0]) for name, g in gains.items() if ndim_of(g) in (1, 2)}
     if not sizes:
         names = ", ".join(gains)
         raise InvalidInputError(

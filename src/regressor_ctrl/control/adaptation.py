@@ -58,9 +58,18 @@ from typing import Any, Literal
 
 import numpy as np
 
-from .._validation import as_box, as_broadcast, as_gain_matrix, as_mask, as_scalar, as_vector
+from .._validation import (
+    as_box,
+    as_broadcast,
+    as_flag,
+    as_gain_matrix,
+    as_mask,
+    as_real_array,
+    as_scalar,
+    as_vector,
+)
 from ..dynamics.inertial import N_INERTIAL, ConsistencyProjector
-from ..exceptions import GainError, InvalidInputError
+from ..exceptions import GainError, InvalidInputError, format_value
 
 __all__ = [
     "ADAPTATIONS",
@@ -274,6 +283,8 @@ class AdaptationOptions:
     consistency_margin: float = 1e-6
 
     def __post_init__(self) -> None:
+        for flag in ("stop_on_sign_change", "discrete", "physical_consistency"):
+            as_flag(flag, getattr(self, flag))
         if not (isinstance(self.dead_zone, str) and self.dead_zone == "auto"):
             if isinstance(self.dead_zone, str):
                 raise InvalidInputError(
@@ -281,27 +292,33 @@ class AdaptationOptions:
                     f"{self.dead_zone!r}"
                 )
             as_scalar("dead_zone (rad/s)", self.dead_zone, non_negative=True)
-        if self.saturation not in _SATURATION:
+        if not (isinstance(self.saturation, str) and self.saturation in _SATURATION):
             raise InvalidInputError(
-                f"saturation must be one of {_SATURATION}, got {self.saturation!r}"
+                f"saturation must be one of {_SATURATION}, got {format_value(self.saturation)}"
             )
-        sigma = np.asarray(self.sigma, dtype=np.float64)
+        try:
+            sigma = as_real_array("sigma", self.sigma, ("m",))
+        except InvalidInputError:
+            sigma = np.array(np.nan)
         if sigma.ndim > 1 or not np.all(np.isfinite(sigma)) or np.any(sigma < 0):
             raise InvalidInputError(
-                f"sigma must be a finite scalar or vector >= 0, got {self.sigma!r}"
+                f"sigma must be a finite scalar or vector >= 0, got {format_value(self.sigma)}"
             )
-        if self.bounds is not None and len(self.bounds) != 2:
-            raise InvalidInputError("bounds must be a pair (lower, upper)")
+        if self.bounds is not None and (
+            isinstance(self.bounds, (str, bytes)) or not _is_pair(self.bounds)
+        ):
+            raise InvalidInputError(
+                f"bounds must be a pair (lower, upper) of scalars or vectors, got "
+                f"{format_value(self.bounds)}"
+            )
         if self.stop_on_sign_change and self.bounds is None:
             raise InvalidInputError(
                 "stop_on_sign_change stops an estimate at its bounds: give bounds=(lo, hi)"
             )
-        eps = float(self.consistency_margin)
-        if not (np.isfinite(eps) and eps > 0):
-            raise InvalidInputError(
-                f"consistency_margin must be finite and > 0 (SI units of the pseudo-inertia), "
-                f"got {self.consistency_margin!r}"
-            )
+        as_scalar(
+            "consistency_margin", self.consistency_margin, positive=True,
+            unit="SI units of the pseudo-inertia",
+        )  # fmt: skip
         if self.physical_consistency and self.bounds is not None:
             raise InvalidInputError(
                 "physical_consistency and bounds cannot be combined (clipping to the box and "
@@ -330,6 +347,13 @@ class AdaptationOptions:
     def robust(self) -> bool:
         """True unless these are the paper's law's options (no dead zone, ``"ignore"``)."""
         return not (self.dead_zone == 0 and self.saturation == "ignore")
+
+
+def _is_pair(x: Any) -> bool:
+    try:
+        return len(x) == 2
+    except TypeError:
+        return False
 
 
 class AdaptationLaw:

@@ -40,7 +40,15 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_broadcast, as_gain_matrix, as_mask, as_positive_gain, as_vector
+from .._validation import (
+    as_broadcast,
+    as_choice,
+    as_gain_matrix,
+    as_mask,
+    as_positive_gain,
+    as_vector,
+    ndim_of,
+)
 from ..dynamics.inertial import INERTIAL_SUFFIXES, N_INERTIAL
 from ..exceptions import GainError, InvalidInputError
 from ..protocol import DynamicsModel
@@ -166,8 +174,7 @@ class AdaptiveController(ControllerBase):
         *,
         lam: float | None = None,
     ) -> None:
-        if variant not in _VARIANTS:
-            raise InvalidInputError(f"variant must be one of {_VARIANTS}, got {variant!r}")
+        as_choice("variant", variant, _VARIANTS)
         self.variant = variant
         self.parameterization = param = as_parameterization(parameterization)
         self.model = param.model
@@ -219,7 +226,7 @@ class AdaptiveController(ControllerBase):
                     f"columns; got a {getattr(param, 'kind', 'custom')!r} parameterisation "
                     f"with {m} parameters"
                 )
-        if np.ndim(Gamma) == 2:  # name the parameters a bad gain is about
+        if ndim_of(Gamma) == 2:  # name the parameters a bad gain is about
             as_gain_matrix("Gamma", Gamma, m, labels=list(param.names))
         self.law = AdaptationLaw(Gamma, a0, self.options, inertial_blocks=blocks)
         self.Gamma = self.law.Gamma

@@ -103,12 +103,12 @@ def check_step_inputs(
     out = []
     for name, x, size in zip(names, values, sizes, strict=True):
         try:
-            arr = np.asarray(x, dtype=np.float64)
+            arr = np.asarray(x)
         except (TypeError, ValueError):
             arr = None
-        if arr is None or arr.shape != (size,):
+        if arr is None or arr.dtype.kind not in "fiu" or arr.shape != (size,):
             arr = as_vector(name, x, size)  # raises the specific error (or reshapes a scalar)
-        out.append(arr)
+        out.append(arr.astype(np.float64, copy=False))
     # One finiteness check for all five on the hot path; only if it fails, find which
     # argument is at fault.
     if not np.isfinite(np.concatenate(out)).all():

@@ -144,7 +144,10 @@ class CartesianAdaptiveController(AdaptiveController):
                 "frame_jacobian, frame_jacobian_dot_v): it cannot do Cartesian control"
             )
         self.frame = str(frame)
-        axes_arr = np.asarray(axes)
+        try:
+            axes_arr = np.asarray(axes)
+        except ValueError:  # a ragged list
+            axes_arr = np.zeros(0)
         if (
             axes_arr.ndim != 1
             or axes_arr.size == 0

@@ -48,10 +48,21 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import as_gain_matrix
+from .._validation import (
+    as_gain_matrix,
+    as_int,
+    as_real_array,
+    as_scalar,
+    as_vector,
+    check_callable,
+    check_model,
+)
 from ..dynamics.inertial import check_mass_matrix
-from ..exceptions import InvalidInputError, RegressorCtrlError
+from ..exceptions import InvalidInputError, RegressorCtrlError, format_value
 from ._parameters import as_parameterization
+
+#: Most trajectory samples :func:`design_gains` evaluates (each costs a regressor).
+MAX_SAMPLES = 100_000
 
 __all__ = [
     "DEFAULT_LENGTH_SCALE",
@@ -102,10 +113,13 @@ def excitation_matrix(
     param = as_parameterization(parameterization)
     model = param.model
     nv = int(model.nv)
+    check_callable("trajectory", trajectory, "trajectory(t) -> (q_d, v_d, a_d)")
     K = as_gain_matrix("Kd", Kd, nv)
-    ts = np.asarray(times, dtype=np.float64).ravel()
+    ts = as_real_array("times", times, ("n",)).ravel()
     if ts.size == 0 or not np.all(np.isfinite(ts)):
-        raise InvalidInputError(f"times must be a non-empty finite vector, got {times!r}")
+        raise InvalidInputError(
+            f"times must be a non-empty finite vector, got {format_value(times)}"
+        )
     K_chol = np.linalg.cholesky(K)
     m = int(param.n_coordinates)
     M = np.zeros((m, m))
@@ -153,17 +167,19 @@ def rate_limited_gamma(
     InvalidInputError
         ``max_rate`` not positive, or ``gamma0`` not positive finite (scalar or ``(m,)``).
     """
-    if not (np.isfinite(max_rate) and max_rate > 0):
-        raise InvalidInputError(f"max_rate must be a positive finite number, got {max_rate!r}")
+    max_rate = as_scalar("max_rate", max_rate, positive=True, unit="1/s")
     M = excitation_matrix(parameterization, trajectory, Kd, times)
     m = M.shape[0]
-    g = np.asarray(gamma0, dtype=np.float64)
+    try:
+        g = as_real_array("gamma0", gamma0, (m,))
+    except InvalidInputError:
+        g = np.array(np.nan)
     if g.ndim == 0:
         g = np.full(m, float(g))
     if g.shape != (m,) or not np.all(np.isfinite(g)) or np.any(g <= 0):
         raise InvalidInputError(
             f"gamma0 must be a positive finite scalar or {m} positive values (Gamma_0's "
-            f"diagonal), got {gamma0!r}"
+            f"diagonal), got {format_value(gamma0)}"
         )
     G = np.linalg.inv(M / max_rate + np.diag(1.0 / g))
     return 0.5 * (G + G.T)
@@ -414,7 +430,7 @@ def design_gains(
         The model whose ``H(q0)`` scales ``K_D`` and ``K_P`` (default ``model``); e.g. the
         plant when the nominal model has no masses.
     samples : int
-        Number of trajectory samples for ``M``.
+        Number of trajectory samples for ``M`` (1 to :data:`MAX_SAMPLES` = 100000).
 
     Returns
     -------
@@ -429,22 +445,17 @@ def design_gains(
         Non-positive ``Lambda``, ``gamma0``, ``max_rate``, ``duration`` or ``samples``;
         ``Kd`` or ``Kp`` not symmetric positive definite.
     """
-    for name, value in (("Lambda", Lambda), ("gamma0", gamma0)):
-        if not (np.isfinite(value) and value > 0):
-            raise InvalidInputError(f"{name} must be a positive finite number, got {value!r}")
-    duration = 2.0 if duration is None else float(duration)
-    if not (np.isfinite(duration) and duration > 0):
-        raise InvalidInputError(
-            f"duration must be a positive number of seconds, got {duration!r}"
-        )
-    if int(samples) < 1:
-        raise InvalidInputError(f"samples must be a positive integer, got {samples!r}")
-    lam = float(Lambda)
-    rate = 2.0 * lam if max_rate is None else float(max_rate)
+    check_model("model", model, ("nv", "mass_matrix"), "a robot model (e.g. a RobotModel)")
+    check_callable("trajectory", trajectory, "trajectory(t) -> (q_d, v_d, a_d)")
+    lam = as_scalar("Lambda", Lambda, positive=True, unit="1/s")
+    gamma0 = as_scalar("gamma0", gamma0, positive=True)
+    duration = 2.0 if duration is None else as_scalar("duration", duration, positive=True,
+                                                        unit="s")  # fmt: skip
+    samples = as_int("samples", samples, minimum=1, maximum=MAX_SAMPLES)
+    rate = 2.0 * lam if max_rate is None else as_scalar("max_rate", max_rate, positive=True)
     nv = int(model.nv)
-    q_start = (
-        np.asarray(trajectory(0.0)[0], dtype=float) if q0 is None else np.asarray(q0, float)
-    )
+    q_start = as_vector("q0" if q0 is not None else "trajectory(0)[0]",
+                        trajectory(0.0)[0] if q0 is None else q0, nv)  # fmt: skip
     source = model if inertia_model is None else inertia_model
     H = None
     if Kd is None or Kp is None:
@@ -459,12 +470,18 @@ def design_gains(
         )
     dofs = getattr(model, "dof_names", None)
     H0 = np.zeros((nv, nv)) if H is None else H  # H is None only if both gains are given
-    Kd = as_gain_matrix("Kd", Kd, nv, labels=dofs) if Kd is not None else 2.0 * lam * H0
-    Kp = as_gain_matrix("Kp", Kp, nv, labels=dofs) if Kp is not None else lam**2 * H0
+    with np.errstate(over="ignore", invalid="ignore"):  # checked below
+        Kd = as_gain_matrix("Kd", Kd, nv, labels=dofs) if Kd is not None else 2.0 * lam * H0
+        Kp = as_gain_matrix("Kp", Kp, nv, labels=dofs) if Kp is not None else lam * lam * H0
+    if not (np.all(np.isfinite(Kd)) and np.all(np.isfinite(Kp))):
+        raise InvalidInputError(
+            f"Lambda = {lam:g} 1/s is too large: the default gains K_D = 2 Lambda H(q0), "
+            "K_P = Lambda^2 H(q0) overflow"
+        )
     Gamma = weights = None
     if parameterization is not None:
         weights = gamma0 * gamma0_weights(parameterization)
-        times = np.linspace(0.0, duration, int(samples))
+        times = np.linspace(0.0, duration, samples)
         Gamma = rate_limited_gamma(
             parameterization, trajectory, Kd, times, gamma0=weights, max_rate=rate
         )

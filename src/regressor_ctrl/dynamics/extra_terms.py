@@ -29,6 +29,7 @@ from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from .._validation import as_names
 from ..exceptions import InvalidInputError
 
 __all__ = [
@@ -70,9 +71,7 @@ def normalize_extra_columns(extra: Iterable[str] | str) -> tuple[str, ...]:
     InvalidInputError
         On an unknown kind (the message lists the accepted ones).
     """
-    if isinstance(extra, str):
-        extra = (extra,)
-    requested = list(extra)
+    requested = list(as_names("extra_columns", extra, "column kind"))
     for kind in requested:
         if kind not in EXTRA_COLUMN_KINDS:
             raise InvalidInputError(

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .._validation import as_vector, check_finite
+from .._validation import as_real_array, as_vector, check_finite
 from ..exceptions import (
     InertiaError,
     InvalidInputError,
@@ -249,7 +249,7 @@ class Payload:
         if not m > 0.0:
             raise InertiaError("mass", f"must be > 0 kg, got {m!r}")
         c = as_vector("com", com, 3)
-        Ic = np.zeros((3, 3)) if inertia is None else np.asarray(inertia, dtype=float)
+        Ic = np.zeros((3, 3)) if inertia is None else as_real_array("inertia", inertia, (3, 3))
         if Ic.shape != (3, 3):
             raise ShapeError("inertia", (3, 3), Ic.shape, hint="a 3x3 matrix in kg.m^2")
         check_finite("inertia", Ic)

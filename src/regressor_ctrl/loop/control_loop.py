@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import as_int, as_scalar
+from .._validation import MAX_JOINTS, as_int, as_scalar
 from ..exceptions import InvalidInputError, RegressorCtrlError, ShapeError
 from .hooks import controller_hooks, trajectory_hooks
 from .safety import Fault, SafetyLimits, as_measurement
@@ -185,7 +185,7 @@ class ControlLoop:
                 raise InvalidInputError(
                     f"{type(controller).__name__} has no nv: pass ControlLoop(..., nv=...)"
                 )
-        self.nv = nv = int(nv)
+        self.nv = nv = as_int("nv", nv, minimum=1, maximum=MAX_JOINTS)
         self.controller = controller
         self.trajectory = trajectory
         self.traj_hooks = trajectory_hooks(trajectory)

@@ -40,12 +40,14 @@ from typing import Any
 import numpy as np
 
 from .._validation import (
+    MAX_JOINTS,
     as_box,
     as_broadcast,
     as_int,
     as_scalar,
     as_vector,
     bounded_limits,
+    check_model,
 )
 from ..exceptions import InvalidInputError, ShapeError
 
@@ -126,7 +128,7 @@ class SafetyLimits:
     _arrays: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self) -> None:
-        nv = as_int("SafetyLimits.nv", self.nv, minimum=1)
+        nv = as_int("SafetyLimits.nv", self.nv, minimum=1, maximum=MAX_JOINTS)
         arrays = self._arrays
         arrays["torque_limit"] = _limits("torque_limit", self.torque_limit, nv, positive=True)
         arrays["velocity_limit"] = _limits(
@@ -196,6 +198,7 @@ class SafetyLimits:
         position_margin = as_scalar(
             "position_margin", position_margin, non_negative=True, unit="rad"
         )
+        check_model("model", model, ("nv",), "a robot model (e.g. a RobotModel)")
         nv = int(model.nv)
         reduction = getattr(model, "reduction", None)
         pm = getattr(model, "pinocchio_model", None)

@@ -6,6 +6,7 @@ from typing import Any
 
 import numpy as np
 
+from .._validation import MODEL_ATTRS, MODEL_KIND, check_model
 from .parameterization import Parameterization
 
 __all__ = ["all_parameters"]
@@ -28,6 +29,7 @@ def all_parameters(model: Any) -> Parameterization:
     Parameterization
         ``kind == "all"``, ``n_coordinates == model.n_params``.
     """
+    check_model("model", model, MODEL_ATTRS, MODEL_KIND)
     p = int(model.n_params)
     return Parameterization(
         model=model,

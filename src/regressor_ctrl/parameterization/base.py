@@ -62,13 +62,23 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import as_fraction, as_int, as_real_array
+from .._validation import (
+    MODEL_ATTRS,
+    MODEL_KIND,
+    as_fraction,
+    as_int,
+    as_real_array,
+    as_seed,
+    check_model,
+)
 from ..exceptions import InvalidInputError, ModelError, ShapeError
 from .parameterization import Parameterization
 
 __all__ = ["BaseParameterization", "base_parameters", "coordinate_map_from_base"]
 
 _DROP_COEFFICIENT = 1e-11
+#: Most random samples of the regressor base_parameters stacks (each is a regressor call).
+MAX_SAMPLES = 100_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -179,7 +189,8 @@ def base_parameters(
         Any model (``regressor``, ``n_params``, ``parameter_names``, ``nv``, ``nq``, and
         ``random_configuration(rng)`` if its configurations are not a box of angles).
     n_samples : int, optional
-        Number of random states; default ``max(40, ceil(4 p / nv))``.
+        Number of random states; default ``max(40, ceil(4 p / nv))``; at most
+        :data:`MAX_SAMPLES` (100000).
     seed : int
         Seed of the state sampler (the result is deterministic for a given seed, and the
         count does not depend on it when the states excite the robot).
@@ -206,10 +217,12 @@ def base_parameters(
     ModelError
         The rank is ambiguous at this tolerance (no clear gap), or no parameter acts.
     """
+    check_model("model", model, MODEL_ATTRS, MODEL_KIND)
     p, nv = int(model.n_params), int(model.nv)
     if n_samples is None:
         n_samples = max(40, math.ceil(4 * p / max(nv, 1)))
-    n_samples = as_int("n_samples", n_samples, minimum=1)
+    n_samples = as_int("n_samples", n_samples, minimum=1, maximum=MAX_SAMPLES)
+    seed = as_seed("seed", seed)
     rtol = as_fraction("rtol", rtol)
     column_rtol = min(as_fraction("column_rtol", column_rtol), rtol)
 

@@ -35,7 +35,15 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import as_vector, check_finite
+from .._validation import (
+    MODEL_ATTRS,
+    MODEL_KIND,
+    as_names,
+    as_real_array,
+    as_vector,
+    check_finite,
+    check_model,
+)
 from ..exceptions import CoordinateMapError, InvalidInputError, ShapeError
 
 __all__ = ["RANGE_TOL", "Parameterization"]
@@ -99,18 +107,23 @@ class Parameterization:
     _check_range: bool = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        S = np.asarray(self.selection, dtype=np.float64)
+        check_model("model", self.model, MODEL_ATTRS, MODEL_KIND)
+        S = as_real_array("selection", self.selection, ("p", "m"))
         if S.ndim != 2:
             raise ShapeError("selection", ("p", "m"), S.shape, hint="S must be a matrix")
         object.__setattr__(self, "selection", _frozen_copy(S))
-        object.__setattr__(self, "offset", _frozen_copy(np.asarray(self.offset, dtype=float)))
-        object.__setattr__(self, "names", [str(n) for n in self.names])
+        offset = as_real_array("offset", self.offset, ("p",))
+        object.__setattr__(self, "offset", _frozen_copy(offset))
+        object.__setattr__(
+            self, "names", list(as_names("names", self.names, "parameter name"))
+        )
         P = self.coordinate_map
         object.__setattr__(self, "_check_range", P is None)
         if P is None:
             check_finite("selection", S)
             P = np.linalg.pinv(S) if S.size else np.zeros((S.shape[1], S.shape[0]))
-        object.__setattr__(self, "coordinate_map", _frozen_copy(np.asarray(P, dtype=float)))
+        P = as_real_array("coordinate_map", P, ("m", "p"))
+        object.__setattr__(self, "coordinate_map", _frozen_copy(P))
         self.check()
         # Hot-path layout: only the rows of S that are non-zero matter.
         nonzero = np.flatnonzero(np.any(S != 0.0, axis=1))

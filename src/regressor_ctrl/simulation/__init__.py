@@ -10,6 +10,8 @@
 - :func:`rk4_step`, the fixed-step integrator;
 - :func:`diagnose`: the saturation and estimate-growth flags of a finished run
   (:mod:`~regressor_ctrl.simulation.diagnostics`; ``simulate`` warns with them);
+- :class:`RunLimits` (:mod:`~regressor_ctrl.simulation.limits`): the caps on a run's log
+  memory and RK4 steps, checked before it starts;
 - ``simulate(..., dynamics="constraint")`` runs a closed-chain plant on Pinocchio's
   constraint dynamics of the closed tree;
 - :class:`MujocoPlant` (with :class:`Unmodelled`, :class:`Table`): MuJoCo as the plant
@@ -26,6 +28,7 @@ from .imperfections import (
     Imperfections,
 )
 from .integrator import rk4_step
+from .limits import RunLimits
 from .log import SimulationLog
 from .mujoco_plant import MujocoPlant, Table, Unmodelled
 from .plant import Friction, Plant, RK4Plant
@@ -41,6 +44,7 @@ __all__ = [
     "MujocoPlant",
     "Plant",
     "RK4Plant",
+    "RunLimits",
     "SimulationLog",
     "StickSlipFriction",
     "StickSlipStepper",

@@ -49,8 +49,8 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import as_broadcast, check_not_below
-from ..exceptions import InvalidInputError, ShapeError
+from .._validation import as_broadcast, as_scalar, as_seed, check_not_below, ndim_of
+from ..exceptions import InvalidInputError
 
 __all__ = [
     "MIT_ARM_ENCODER_RESOLUTION",
@@ -141,11 +141,13 @@ class Imperfections:
                 f"Imperfections.delay_steps must be a non-negative integer, got "
                 f"{self.delay_steps!r}"
             )
-        cv = float(self.coulomb_velocity)
-        if not (np.isfinite(cv) and cv > 0):
-            raise InvalidInputError(
-                f"Imperfections.coulomb_velocity must be positive (rad/s), got {cv!r}"
-            )
+        as_scalar(
+            "Imperfections.coulomb_velocity",
+            self.coulomb_velocity,
+            positive=True,
+            unit="rad/s",
+        )
+        as_seed("Imperfections.seed", self.seed, allow_none=True)
         # scalar sanity checks now; per-joint shapes are checked by resolve(nv)
         self.resolve(1 if self._all_scalar() else self._guess_nv())
 
@@ -162,15 +164,15 @@ class Imperfections:
             "stribeck_velocity",
         ):
             val = getattr(self, f)
-            if val is not None and np.ndim(val) > 0:
-                out.append(int(np.size(val)))
+            if val is not None and ndim_of(val) != 0:  # (-1: not an array, refused later)
+                out.append(int(np.size(val)) if ndim_of(val) > 0 else -1)
         return out
 
     def _all_scalar(self) -> bool:
         return not self._sizes()
 
     def _guess_nv(self) -> int:
-        sizes = self._sizes()
+        sizes = [n for n in self._sizes() if n >= 0] or [1]  # (resolve names a non-array)
         if len(set(sizes)) > 1:
             raise InvalidInputError(
                 f"Imperfections: per-joint fields have different lengths {sizes}"
@@ -244,11 +246,7 @@ class Imperfections:
             return get
         gain = None
         if self.gain_error is not None:
-            g = np.asarray(self.gain_error, dtype=np.float64)
-            try:
-                g = np.broadcast_to(g, (nv,)).copy()
-            except ValueError:
-                raise ShapeError("Imperfections.gain_error", (nv,), g.shape) from None
+            g = as_broadcast("Imperfections.gain_error", self.gain_error, nv, finite=False)
             if not np.all(np.isfinite(g) & (g > -1)):
                 raise InvalidInputError(
                     "Imperfections.gain_error must be finite and > -1, "

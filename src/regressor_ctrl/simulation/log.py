@@ -13,12 +13,14 @@ from __future__ import annotations
 
 import json
 import os
+import zipfile
 from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
 
-from ..exceptions import InvalidInputError
+from .._validation import as_path, as_real_array
+from ..exceptions import InvalidInputError, LogFileError
 from .units import display_scale, display_units
 
 __all__ = ["SimulationLog"]
@@ -210,6 +212,7 @@ class SimulationLog:
 
     # --- windowed metrics in named units ---------------------------------------------------
     def _window(self, t_start: float, t_end: float) -> np.ndarray:
+        t_start, t_end = _time_bound("t_start", t_start), _time_bound("t_end", t_end)
         mask = (self.t >= t_start - WINDOW_SLACK) & (self.t <= t_end + WINDOW_SLACK)
         if not mask.any():
             raise InvalidInputError(
@@ -382,14 +385,29 @@ class SimulationLog:
 
     # --- save / load ------------------------------------------------------------------
     def save(self, path: str | os.PathLike) -> None:
-        """Write the log to a compressed ``.npz`` file (readable by :meth:`load`)."""
+        """Write the log to a compressed ``.npz`` file (readable by :meth:`load`).
+
+        NumPy appends ``.npz`` to a path without it (``save("run")`` writes ``run.npz``;
+        ``load("run")`` finds it).
+
+        Raises
+        ------
+        InvalidInputError
+            ``path`` is not a path.
+        LogFileError
+            An array (a field or an ``extras`` entry) holds Python objects (dtype object:
+            a file read without pickle, as :meth:`load` does, cannot hold them; convert
+            it to numbers or strings), the metadata is not JSON, or the file cannot be
+            written (the operating system's reason).
+        """
+        target = as_path("path", path)
         data: dict[str, Any] = {}
         for name in _ARRAY_FIELDS:
             val = getattr(self, name)
             if val is not None:
-                data[name] = np.asarray(val)
+                data[name] = _savable(target, name, val)
         for key, val in self.extras.items():
-            data[f"extra__{key}"] = np.asarray(val)
+            data[f"extra__{key}"] = _savable(target, f"extras[{key!r}]", val)
         header = {
             "format": "regressor_ctrl.SimulationLog/1",
             "parameter_names": self.parameter_names,
@@ -402,28 +420,57 @@ class SimulationLog:
             "plant_rate": self.plant_rate,
             "metadata": self.metadata,
         }
-        data["header"] = np.array(json.dumps(header))
-        np.savez_compressed(path, **data)
+        try:
+            data["header"] = np.array(json.dumps(header))
+        except (TypeError, ValueError) as exc:
+            raise LogFileError(
+                target, f"the header (names, metadata) is not JSON ({exc}); give strings"
+            ) from None
+        try:
+            np.savez_compressed(target, **data)
+        except OSError as exc:
+            raise LogFileError(target, f"cannot be written ({exc})") from exc
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> SimulationLog:
-        """Read a log written by :meth:`save`.
+        """Read a log written by :meth:`save` (``path`` with or without ``.npz``).
 
         Raises
         ------
         InvalidInputError
-            If the file is not a saved :class:`SimulationLog`.
+            ``path`` is not a path.
+        LogFileError
+            The file is missing, or is not a saved :class:`SimulationLog` (another kind
+            of file, another ``.npz``, a damaged header or array), with the reason.
         """
-        with np.load(path, allow_pickle=False) as z:
-            if "header" not in z.files:
-                raise InvalidInputError(f"{os.fspath(path)!r} is not a saved SimulationLog")
-            header = json.loads(str(z["header"]))
-            if header.get("format") != "regressor_ctrl.SimulationLog/1":
-                raise InvalidInputError(
-                    f"{os.fspath(path)!r}: unknown log format {header.get('format')!r}"
-                )
-            kwargs: dict[str, Any] = {n: z[n] for n in _ARRAY_FIELDS if n in z.files}
-            extras = {k[7:]: z[k] for k in z.files if k.startswith("extra__")}
+        name = as_path("path", path)
+        if not os.path.isfile(name) and os.path.isfile(name + ".npz"):
+            name += ".npz"  # save("run") wrote run.npz
+        if not os.path.isfile(name):
+            tried = "" if name.endswith(".npz") else f" (nor {name + '.npz'!r})"
+            raise LogFileError(name, f"no such file{tried}")
+        try:
+            with np.load(name, allow_pickle=False) as z:
+                files = z.files  # (a .npy file gives an array, without .files)
+                if "header" not in files:
+                    raise LogFileError(name, "not a saved SimulationLog (no header)")
+                header = json.loads(str(z["header"]))
+                if not isinstance(header, dict):
+                    raise LogFileError(name, "not a saved SimulationLog (bad header)")
+                if header.get("format") != "regressor_ctrl.SimulationLog/1":
+                    raise LogFileError(name, f"unknown log format {header.get('format')!r}")
+                kwargs: dict[str, Any] = {n: z[n] for n in _ARRAY_FIELDS if n in files}
+                extras = {k[7:]: z[k] for k in files if k.startswith("extra__")}
+        except LogFileError:
+            raise
+        except (
+            OSError, ValueError, EOFError, KeyError, TypeError, AttributeError,
+            zipfile.BadZipFile,
+        ) as exc:  # fmt: skip
+            # a text file, another zip, a pickled array, a truncated file, a bad header
+            raise LogFileError(
+                name, f"not a saved SimulationLog ({type(exc).__name__}: {exc})"
+            ) from None
         known = {f.name for f in fields(cls)}
         for key in ("parameter_names", "joint_names", "frame", "control_rate", "plant_rate",
                     "metadata"):  # fmt: skip
@@ -432,3 +479,31 @@ class SimulationLog:
         if header.get("linear_joints") is not None:
             kwargs["linear_joints"] = np.asarray(header["linear_joints"], dtype=bool)
         return cls(**kwargs, extras=extras)
+
+
+def _savable(path: str, name: str, value: Any) -> np.ndarray:
+    """``value`` as an array :meth:`SimulationLog.load` can read back (no pickle)."""
+    arr = np.asarray(value)
+    if arr.dtype.kind == "O":
+        raise LogFileError(
+            path,
+            f"{name} holds Python objects (dtype object), which a log file read without "
+            "pickle cannot hold: convert it to numbers or strings (e.g. "
+            "np.asarray(x, dtype=float)) before saving",
+        )
+    return arr
+
+
+def _time_bound(name: str, x: Any) -> float:
+    """Return a window bound (s): a real number, ``-inf``/``inf`` allowed, not NaN."""
+    if type(x) is float and x == x:
+        return x
+    try:
+        arr = as_real_array(name, x, ())
+    except InvalidInputError:
+        arr = np.array(np.nan)
+    if arr.ndim != 0 or np.isnan(arr):
+        raise InvalidInputError(
+            f"{name} must be a time in s (a number; -inf/inf for no bound), got {x!r}"
+        )
+    return float(arr)

@@ -37,7 +37,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from .._validation import as_vector
+from .._validation import as_scalar, as_vector
 from ..exceptions import (
     InvalidInputError,
     ModelError,
@@ -45,6 +45,7 @@ from ..exceptions import (
     SimulationDivergedError,
 )
 from .integrator import rk4_step
+from .limits import check_steps_per_period
 from .stiction import StickSlipFriction, StickSlipStepper
 
 __all__ = ["Friction", "Plant", "RK4Plant", "default_plant_rate"]
@@ -141,8 +142,11 @@ def steps_per_period(dt: float, rate: float) -> int:
     ------
     InvalidInputError
         If ``rate * dt`` is not an integer (to 1e-9 relative) or is below 1.
+    RunTooLargeError
+        More than :data:`~regressor_ctrl.simulation.limits.MAX_STEPS_PER_PERIOD` steps.
     """
     ratio = rate * dt
+    check_steps_per_period(ratio, 1.0 / dt)
     m = round(ratio)
     if m < 1 or abs(ratio - m) > 1e-9 * ratio:
         control_rate = 1.0 / dt
@@ -228,14 +232,8 @@ class RK4Plant:
             require_vector_configuration(
                 model, "the simulator (it integrates q_dot = v) and the controllers"
             )
-        rate = float(rate)
-        if not (math.isfinite(rate) and rate > 0):
-            raise InvalidInputError(f"rate must be a positive finite number, got {rate!r}")
-        max_velocity = float(max_velocity)
-        if not (math.isfinite(max_velocity) and max_velocity > 0):
-            raise InvalidInputError(
-                f"max_velocity must be a positive finite number, got {max_velocity!r}"
-            )
+        rate = as_scalar("rate", rate, positive=True, unit="Hz")
+        max_velocity = as_scalar("max_velocity", max_velocity, positive=True)
         if friction is not None and not callable(friction):
             raise InvalidInputError(
                 "friction must be callable as friction(v) -> tau, got "
@@ -303,7 +301,8 @@ class RK4Plant:
 
     def substeps(self, dt: float) -> int:
         """Return the number of RK4 steps in a period of ``dt`` s (see steps_per_period)."""
-        if dt != self._dt:
+        if type(dt) is not float or dt != self._dt:
+            dt = as_scalar("dt", dt, positive=True, unit="s")
             self._substeps = steps_per_period(dt, self.rate)
             self._h = dt / self._substeps
             self._dt = dt
@@ -321,6 +320,7 @@ class RK4Plant:
     def step(self, tau: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
         """Hold ``tau`` (N.m, ``(nv,)``) for ``dt`` s; return the new ``(q, v)`` (copies)."""
         m = self.substeps(dt)
+        tau = as_vector("tau", tau, self._nv)  # (the hot path returns a float64 vector)
         q, v = self._step(tau, m, self._h, self._periods * dt)
         self._periods += 1
         self.time = self._periods * dt

@@ -54,7 +54,15 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from .._validation import as_scalar, as_vector
+from .._validation import (
+    as_choice,
+    as_flag,
+    as_real_array,
+    as_scalar,
+    as_seed,
+    as_vector,
+    check_callable,
+)
 from ..dynamics.inertial import check_mass_matrix
 from ..exceptions import (
     InvalidInputError,
@@ -65,6 +73,7 @@ from ..exceptions import (
 from ..loop import ControlLoop, SafetyLimits
 from .diagnostics import diagnose, estimate_growth, saturated_samples, warn_diagnostics
 from .imperfections import Imperfections
+from .limits import RunLimits
 from .log import SimulationLog
 from .plant import (
     _DYNAMICS_FAULTS,
@@ -101,10 +110,7 @@ def _build_plant(
     max_velocity: float,
 ) -> tuple[Any, Any, float]:
     """Return ``(plant, model, plant_rate)``: the Plant to step and the model it simulates."""
-    if dynamics not in ("reduced", "constraint"):
-        raise InvalidInputError(
-            f"dynamics must be 'reduced' or 'constraint', got {dynamics!r}"
-        )
+    as_choice("dynamics", dynamics, ("reduced", "constraint"))
     if not hasattr(plant, "forward_dynamics") and isinstance(plant, Plant):
         if dynamics != "reduced":
             raise InvalidInputError(
@@ -219,6 +225,7 @@ def simulate(
     a_true: np.ndarray | Literal["auto"] | None = "auto",
     max_velocity: float = 1e3,
     safety: SafetyLimits | None = None,
+    limits: RunLimits | None = None,
 ) -> SimulationLog:
     """Simulate ``controller`` tracking ``trajectory`` on ``plant`` (see the module docstring).
 
@@ -276,6 +283,9 @@ def simulate(
     safety : SafetyLimits, optional
         Run the loop's safety layer (:class:`regressor_ctrl.loop.SafetyLimits`: limits,
         watchdog, safe stop) as on hardware; default none (the controller's torque as is).
+    limits : RunLimits, optional
+        Caps on the memory of the log and the number of RK4 steps, checked before the run
+        starts (:mod:`regressor_ctrl.simulation.limits`; default 2 GiB and 1e9 steps).
 
     Returns
     -------
@@ -296,7 +306,11 @@ def simulate(
     ------
     InvalidInputError
         Non-positive ``duration`` or rates, ``plant_rate`` not an integer multiple of
-        ``control_rate``, missing ``q0`` for a Cartesian trajectory, bad imperfections.
+        ``control_rate``, missing ``q0`` for a Cartesian trajectory, bad imperfections,
+        a ``seed`` that is not a non-negative integer, a non-callable ``callback``.
+    RunTooLargeError
+        The log would take more memory, or the plant more RK4 steps, than ``limits``
+        allow (the message gives the estimate).
     ShapeError
         Trajectory of the wrong dimension, controller output or initial state of the
         wrong shape.
@@ -327,6 +341,13 @@ def simulate(
         )
     duration = as_scalar("duration", duration, positive=True, unit="s")
     control_rate = as_scalar("control_rate", control_rate, positive=True, unit="Hz")
+    seed = as_seed("seed", seed)
+    progress = as_flag("progress", progress)
+    if callback is not None:
+        check_callable("callback", callback, "callback(t, q, v, q_d=..., tau=...)")
+    limits = RunLimits() if limits is None else limits
+    if not isinstance(limits, RunLimits):
+        raise InvalidInputError(f"limits must be a RunLimits, got {type(limits).__name__}")
     dt = 1.0 / control_rate
     n_periods = math.floor(duration * control_rate * (1.0 + 1e-9))
     max_velocity = as_scalar("max_velocity", max_velocity, positive=True, unit="rad/s or m/s")
@@ -347,6 +368,12 @@ def simulate(
         plant, trajectory, duration, dynamics, control_rate, plant_rate, friction, max_velocity
     )
     n_rows = n_periods + 1
+    limits.check(
+        rows=n_rows, columns=_columns(controller, nv, loop, cartesian=loop.traj_hooks.frame
+                                      is not None),
+        duration=duration, control_rate=control_rate,
+        steps_per_period=stepped.substeps(dt) if isinstance(stepped, RK4Plant) else None,
+    )  # fmt: skip
 
     # --- the loop (controller side) and the trajectory --------------------------------
     frame = loop.traj_hooks.frame
@@ -521,6 +548,17 @@ def simulate(
     return log
 
 
+def _columns(controller: Any, nv: int, loop: ControlLoop, *, cartesian: bool) -> int:
+    """float64 values the recorder stores per control instant (see ``limits``)."""
+    a_hat = getattr(controller, "a_hat", None)
+    m = int(np.size(a_hat)) if a_hat is not None else 0
+    sliding = getattr(controller, "s", None) is not None
+    return (
+        1 + 6 * nv + 3 * loop.dim + (3 if cartesian else 0) + m + (nv if sliding else 0)
+        + (1 if loop.traj_hooks.rate is not None else 0)
+    )  # fmt: skip
+
+
 def _resolve_a_true(a_true: Any, controller: Any, plant: Any) -> np.ndarray | None:
     if a_true is None:
         return None
@@ -536,7 +574,7 @@ def _resolve_a_true(a_true: Any, controller: Any, plant: Any) -> np.ndarray | No
         if np.size(pi) != int(getattr(model, "n_params", -1)):
             return None
         return np.asarray(coords(np.asarray(pi, dtype=np.float64)), dtype=np.float64).copy()
-    arr = np.asarray(a_true, dtype=np.float64).ravel()
+    arr = as_real_array("a_true", a_true, ("m",)).ravel()
     if not np.all(np.isfinite(arr)):
         raise InvalidInputError("a_true must be finite")
     return arr

@@ -49,7 +49,12 @@ def add_parser(sub: Any, formatter_class: Any = argparse.HelpFormatter) -> Any:
         formatter_class=formatter_class,
     )
     p.add_argument("spec", metavar="SPEC", help="the sweep's TOML file")
-    p.add_argument("--out", metavar="DIR", required=True, help="output folder (created)")
+    from ..workflow import folder_option
+
+    p.add_argument(
+        "--out", metavar="DIR", required=True, type=folder_option,
+        help="output folder (created)",
+    )  # fmt: skip
     p.add_argument(
         "--backend",
         choices=BACKENDS,

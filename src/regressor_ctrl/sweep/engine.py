@@ -219,6 +219,10 @@ def run_sweep(
     journal_file: TextIO | None = None
     files: list[Path] = []
     if out is not None:
+        if not str(out).strip():
+            raise SweepError(
+                "the output folder name is empty: give a folder (or '.' for the current one)"
+            )
         out = Path(out)
         try:
             out.mkdir(parents=True, exist_ok=True)

@@ -20,7 +20,7 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_scalar, as_vector
+from .._validation import as_real_array, as_scalar, as_vector, check_model
 from ..exceptions import InvalidInputError, ShapeError
 from .base import Trajectory, TrajectoryBase
 from .quintic import QuinticTrajectory
@@ -54,11 +54,13 @@ class CartesianTrajectory(TrajectoryBase):
     """
 
     def __init__(self, profile: Trajectory, frame: str) -> None:
-        if int(profile.dim) != 3:
+        check_model("profile", profile, ("dim", "__call__"), "a trajectory of dimension 3")
+        dim = profile.dim
+        if not isinstance(dim, (int, np.integer)) or int(dim) != 3:
             raise ShapeError(
                 "profile.dim",
                 (3,),
-                (int(profile.dim),),
+                (dim,),
                 hint="a Cartesian trajectory is a 3-D position in world axes",
             )
         if not isinstance(frame, str) or not frame:
@@ -134,7 +136,7 @@ class CartesianWaypoints(CartesianTrajectory):
         *,
         via_velocities: Literal["zero", "smooth"] | np.ndarray = "zero",
     ) -> None:
-        W = np.asarray(waypoints, dtype=np.float64)
+        W = as_real_array("waypoints", waypoints, ("n", 3))
         if W.ndim != 2 or W.shape[1] != 3:
             raise ShapeError("waypoints", ("n", 3), W.shape)
         prof = MultiSegment.through_waypoints(W, durations, t0, via_velocities=via_velocities)
@@ -167,7 +169,7 @@ class CartesianSinusoid(CartesianTrajectory):
         *,
         phases: np.ndarray | float = 0.0,
     ) -> None:
-        A = np.asarray(amplitudes, dtype=np.float64)
+        A = as_real_array("amplitudes", amplitudes, (3, "K"))
         if A.shape[:1] != (3,):
             raise ShapeError("amplitudes", (3, "K"), A.shape)
         prof = SinusoidTrajectory(
@@ -259,7 +261,8 @@ class CartesianCircle(CartesianTrajectory):
         u = ref - (ref @ n) * n
         u /= np.linalg.norm(u)
         w = np.cross(n, u)
-        th0 = float(start_angle)
-        theta = QuinticTrajectory([th0], [th0 + 2 * np.pi * float(turns)], duration, t0)
+        th0 = as_scalar("start_angle", start_angle, unit="rad")
+        turns = as_scalar("turns", turns)
+        theta = QuinticTrajectory([th0], [th0 + 2 * np.pi * turns], duration, t0)
         self.center, self.radius, self.normal = c, r, n
         super().__init__(_CircleProfile(c, r, u, w, theta), frame)

@@ -23,7 +23,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_scalar, as_vector, check_time
+from .._validation import as_real_array, as_scalar, as_vector, check_time
+from ..exceptions import InvalidInputError, ShapeError
 from .base import TrajectoryBase
 
 __all__ = ["QuinticTrajectory", "quintic_coefficients"]
@@ -107,8 +108,10 @@ class QuinticTrajectory(TrajectoryBase):
         a_start: ArrayLike | None = None,
         a_end: ArrayLike | None = None,
     ) -> None:
-        qs = np.atleast_1d(np.asarray(q_start, dtype=np.float64))
+        qs = np.atleast_1d(as_real_array("q_start", q_start, ("dim",)))
         dim = qs.size
+        if dim == 0:
+            raise ShapeError("q_start", ("dim>=1",), qs.shape, hint="no coordinate to move")
         self.q_start = as_vector("q_start", qs, dim).copy()
         self.q_end = as_vector("q_end", q_end, dim).copy()
         T = as_scalar("duration", duration, positive=True)  # s
@@ -122,9 +125,19 @@ class QuinticTrajectory(TrajectoryBase):
         self.v_start, self.v_end = bc("v_start", v_start), bc("v_end", v_end)
         self.a_start, self.a_end = bc("a_start", a_start), bc("a_end", a_end)
         self.dim = dim
-        c = quintic_coefficients(
-            T, self.q_start, self.q_end, self.v_start, self.v_end, self.a_start, self.a_end
-        )
+        try:
+            with np.errstate(all="ignore"):  # checked below
+                c = quintic_coefficients(
+                    T, self.q_start, self.q_end, self.v_start, self.v_end, self.a_start,
+                    self.a_end,
+                )  # fmt: skip
+        except OverflowError:
+            c = np.full((6, dim), np.inf)
+        if not np.all(np.isfinite(c)):
+            raise InvalidInputError(
+                f"duration = {T:g} s is too long for a quintic of these end points: its "
+                "coefficients (in T^-5) are not representable; use a shorter duration"
+            )
         self._c = c
         # derivative coefficients: v = sum i c_i tau^(i-1), a = sum i (i-1) c_i tau^(i-2)
         self._cv = c[1:] * np.arange(1, 6)[:, None]
@@ -145,7 +158,7 @@ class QuinticTrajectory(TrajectoryBase):
 
     def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Return ``(q_d, v_d, a_d)`` at time ``t`` (s), each of shape ``(dim,)``."""
-        tau = float(t) - self.t0
+        tau = (t if type(t) is float else check_time(t)) - self.t0
         if tau != tau:  # NaN
             check_time(t)
         if tau < 0.0:

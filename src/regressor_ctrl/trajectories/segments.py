@@ -15,13 +15,21 @@ acceleration at both ends either way).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._validation import as_broadcast, as_real_array, check_finite, check_time
+from .._validation import (
+    as_broadcast,
+    as_flag,
+    as_real_array,
+    as_scalar,
+    check_finite,
+    check_model,
+    check_time,
+)
 from ..exceptions import InvalidInputError, ShapeError
 from .base import Trajectory, TrajectoryBase
 from .quintic import QuinticTrajectory
@@ -64,8 +72,16 @@ class MultiSegment(TrajectoryBase):
         check_continuity: bool = True,
         continuity_tol: float = 1e-9,
     ) -> None:
+        if isinstance(segments, (str, bytes)) or not isinstance(segments, Iterable):
+            raise InvalidInputError(
+                f"segments must be a list of trajectories, got {type(segments).__name__}"
+            )
         segs = list(segments)
-        durs = np.asarray(durations, dtype=np.float64).ravel()
+        for k, seg in enumerate(segs):
+            check_model(f"segments[{k}]", seg, ("dim", "__call__"), "a trajectory")
+        durs = as_real_array("segment durations", durations, ("n",)).ravel()
+        check_continuity = as_flag("check_continuity", check_continuity)
+        continuity_tol = as_scalar("continuity_tol", continuity_tol, non_negative=True)
         if not segs:
             raise InvalidInputError("MultiSegment needs at least one segment")
         if durs.size != len(segs):
@@ -145,9 +161,9 @@ class MultiSegment(TrajectoryBase):
         W = check_finite("waypoints", as_real_array("waypoints", waypoints, ("n>=2", "dim")))
         if W.ndim == 1:
             W = W[:, None]
-        if W.ndim != 2 or W.shape[0] < 2:
-            raise ShapeError("waypoints", ("n>=2", "dim"), W.shape)
-        durs = np.asarray(durations, dtype=np.float64).ravel()
+        if W.ndim != 2 or W.shape[0] < 2 or W.shape[1] < 1:
+            raise ShapeError("waypoints", ("n>=2", "dim>=1"), W.shape)
+        durs = as_real_array("leg durations", durations, ("n - 1",)).ravel()
         n = W.shape[0]
         if durs.size != n - 1:
             raise InvalidInputError(
@@ -168,7 +184,7 @@ class MultiSegment(TrajectoryBase):
                     f"got {via_velocities!r}"
                 )
         else:
-            V = np.asarray(via_velocities, dtype=np.float64)
+            V = as_real_array("via_velocities", via_velocities, W.shape)
             if V.shape != W.shape:
                 raise ShapeError("via_velocities", W.shape, V.shape)
         legs = [

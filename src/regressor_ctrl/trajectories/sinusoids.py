@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._validation import as_broadcast, as_real_array, check_time
-from ..exceptions import ShapeError
+from ..exceptions import InvalidInputError, ShapeError
 from .base import TrajectoryBase
 
 __all__ = ["SinusoidTrajectory"]
@@ -69,9 +69,15 @@ class SinusoidTrajectory(TrajectoryBase):
         self.phases = as_broadcast("phases", phases, shape, hint=_BROADCASTS)
         self.offset = as_broadcast("offset", offset, shape[0])
         self.dim = shape[0]
-        self._w = 2.0 * np.pi * self.frequencies
-        self._Aw = self.amplitudes * self._w
-        self._Aw2 = self._Aw * self._w
+        with np.errstate(over="ignore", invalid="ignore"):  # checked below
+            self._w = 2.0 * np.pi * self.frequencies
+            self._Aw = self.amplitudes * self._w
+            self._Aw2 = self._Aw * self._w
+        if not np.all(np.isfinite(self._Aw2)):
+            raise InvalidInputError(
+                "amplitudes * (2 pi frequencies)^2, the peak accelerations, overflow: give "
+                "amplitudes and frequencies of a motion a robot can follow"
+            )
 
     def __repr__(self) -> str:
         return (

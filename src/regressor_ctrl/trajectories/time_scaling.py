@@ -50,7 +50,7 @@ from bisect import bisect_right
 
 import numpy as np
 
-from .._validation import as_broadcast, as_fraction, as_scalar, check_time
+from .._validation import as_broadcast, as_fraction, as_int, as_scalar, check_model, check_time
 from ..exceptions import InvalidInputError, ShapeError
 from .base import Trajectory, TrajectoryBase
 from .cartesian import is_cartesian
@@ -96,8 +96,9 @@ class TimeScaledTrajectory(TrajectoryBase):
         recovery_time: float = 0.2,
         t0: float = 0.0,
     ) -> None:
+        check_model("base", base, ("dim", "__call__"), "a trajectory")
         self.base = base
-        self.dim = int(base.dim)
+        self.dim = as_int("base.dim", base.dim, minimum=1)
         if is_cartesian(base):
             #: frame of a Cartesian base trajectory (so the simulator treats this one alike)
             self.frame = base.frame  # type: ignore[attr-defined]
