@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .._validation import as_names
+from .._validation import as_flag, as_names
 from ..exceptions import (
     MimicJointError,
     RobotNameWarning,
@@ -422,6 +422,7 @@ def load_urdf(
         Inertial data or joint axes no physical robot has (``check_physics``).
     """
     doc = parse_urdf(urdf)
+    check_physics = as_flag("check_physics", check_physics)
     if check_physics:
         check_xml(doc.root, doc.source)
     with _urdfdom_messages() as messages:

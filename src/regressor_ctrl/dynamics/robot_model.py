@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .._validation import as_vector, bounded_limits
+from .._validation import as_flag, as_vector, bounded_limits
 from ..exceptions import (
     InvalidInputError,
     MissingInertiaWarning,
@@ -133,7 +133,9 @@ class RobotModel:
             raise ModelError(f"expected a pinocchio.Model, got {type(model).__name__}")
         #: Whether the model's inertial data were checked for physical consistency at
         #: load (:mod:`.consistency`); the default of :meth:`with_parameters`.
-        self.check_physics = bool(check_physics)
+        self.check_physics = as_flag("check_physics", check_physics)
+        if name is not None and not isinstance(name, str):
+            raise InvalidInputError(f"name must be a str or None, got {type(name).__name__}")
         # continuous joints, (cos, sin) in Pinocchio, become one unbounded angle each
         # (see .coordinates and docs/coordinates.md)
         model, converted = angle_coordinates(model)
@@ -830,7 +832,11 @@ class RobotModel:
             A body with zero mass (Pinocchio stores ``c = h / m``).
         """
         pi = as_vector("pi", pi, self._n_params)
-        check = self.check_physics if check_physics is None else bool(check_physics)
+        check = (
+            self.check_physics
+            if check_physics is None
+            else as_flag("check_physics", check_physics)
+        )
         if check:
             check_parameters(
                 pi[: self._n_inertial], self._link_names, f"{self.name} parameters"
