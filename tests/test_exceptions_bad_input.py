@@ -92,8 +92,9 @@ def _cases() -> dict[str, Case]:
     cases = [
         # --- control ------------------------------------------------------------------
         Case("AdaptationOptions", rc.AdaptationOptions, (), dict(
-            dead_zone=0.0, saturation="stop", bounds=None, sigma=0.0, stop_on_sign_change=False, frozen=False,
-            discrete=True, physical_consistency=False, consistency_margin=1e-6)),
+            dead_zone=0.0, saturation="stop", bounds=None, sigma=0.0,
+            stop_on_sign_change=False, frozen=False, discrete=True,
+            physical_consistency=False, consistency_margin=1e-6)),
         Case("AdaptiveController", rc.AdaptiveController, (param,), dict(
             Lambda=5.0, Kd=2.0, Gamma=0.1, a_hat0=None, options=None, robust=None,
             variant="joint")),
