@@ -43,10 +43,11 @@ def test_the_memory_estimate_is_the_log_the_run_allocates(adaptive):
     controller = ToyAdaptive(plant) if adaptive else PD([4.0, 4.0], [2.0, 2.0])
     log = simulate(plant, controller, TRAJ, 1.0)  # 201 rows
     need = _log_bytes(log)
-    # rows x (t, 6 nv joint columns, 3 dim desired columns [, m a_hat, nv s]) x 8 bytes:
-    # 201 x 19 x 8 = 30552 (PD); the toy adaptive law adds a_hat (2) and s (2): 37 032
-    assert need == 201 * 8 * (19 + (4 if adaptive else 0))
-    with pytest.raises(RunTooLargeError, match=r"would take (30\.6|37) kB") as info:
+    # rows x (t, 6 nv joint columns, 3 dim desired columns) x 8 bytes: 201 x 19 x 8 =
+    # 30552 (PD); the toy adaptive law adds a_hat (2), its growth flag (1) and s (2):
+    # 201 x 24 x 8 = 38592
+    assert need == 201 * 8 * (19 + (5 if adaptive else 0))
+    with pytest.raises(RunTooLargeError, match=r"would take (30\.6|38\.6) kB") as info:
         simulate(plant, controller, TRAJ, 1.0, limits=RunLimits(max_log_bytes=need - 1))
     assert info.value.estimate == need and info.value.limit == need - 1
     assert "201 control instants" in str(info.value) and "RunLimits(max_log_bytes" in str(
@@ -89,3 +90,16 @@ def test_limits_must_be_positive_numbers(bad):
         RunLimits(max_plant_steps=bad)
     with pytest.raises(InvalidInputError, match="limits must be a RunLimits"):
         simulate(UnitInertia(2), PD([4.0, 4.0], [2.0, 2.0]), TRAJ, 0.1, limits=1e9)
+
+
+def test_the_estimate_counts_the_saturation_flags_of_a_torque_limit():
+    from regressor_ctrl.simulation import Imperfections
+
+    log = simulate(UnitInertia(2), PD([4.0, 4.0], [2.0, 2.0]), TRAJ, 1.0,
+                   imperfections=Imperfections(torque_limit=0.5))  # fmt: skip
+    # the (201, 2) bool flags add 2 bytes a row: 201 x (19 x 8 + 2) = 30954
+    assert _log_bytes(log) == 201 * (19 * 8 + 2) == 30954
+    with pytest.raises(RunTooLargeError, match="201 control instants of 154 bytes"):
+        simulate(UnitInertia(2), PD([4.0, 4.0], [2.0, 2.0]), TRAJ, 1.0,
+                 imperfections=Imperfections(torque_limit=0.5),
+                 limits=RunLimits(max_log_bytes=30953))  # fmt: skip

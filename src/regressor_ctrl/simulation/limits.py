@@ -6,15 +6,16 @@ mistake (``duration=1e12``, ``plant_rate=5e9``) would otherwise ask the operatin
 for petabytes, or integrate for days, before failing. :class:`RunLimits` bounds both, and
 the run is refused up front with the estimate and the way to raise the limit:
 
-- **memory of the log**: ``rows * 8 bytes * columns``, with ``rows = floor(duration *
-  control_rate) + 1`` and the float64 columns the simulator records per control instant
-  (:func:`log_bytes`): time; true and measured ``q``, ``v`` (``4 nv``); desired
-  ``q_d``, ``v_d``, ``a_d`` (``3 dim``, ``dim = nv`` in joint space, 3 for a Cartesian
-  trajectory); commanded and applied torques (``2 nv``); the frame position of a Cartesian
-  trajectory (3); the estimate ``a_hat`` (``m``) and the sliding variable ``s`` (``nv``)
-  of an adaptive controller; the rate of a time-scaled trajectory (1). Default cap
+- **memory of the log**: ``rows * row_bytes``, with ``rows = floor(duration *
+  control_rate) + 1`` and the bytes the log holds per control instant, 8 per float64
+  column: time; true and measured ``q``, ``v`` (``4 nv``); desired ``q_d``, ``v_d``,
+  ``a_d`` (``3 dim``, ``dim = nv`` in joint space, 3 for a Cartesian trajectory);
+  commanded and applied torques (``2 nv``); the frame position of a Cartesian trajectory
+  (3); the estimate ``a_hat`` (``m``), its growth flag (1) and the sliding variable ``s``
+  (``nv``) of an adaptive controller; the rate of a time-scaled trajectory (1); and 1 per
+  joint for the saturation flags (bool) with a torque limit. Default cap
   :data:`DEFAULT_MAX_LOG_BYTES`, 2 GiB: about 2.6 h of a 7-DoF adaptive run on 70
-  parameters at 200 Hz (1.1 kB per row), 1 h of the MIT arm at 200 Hz takes 0.14 GB.
+  parameters at 200 Hz (1.1 kB per row); 1 h of the MIT arm at 200 Hz takes 0.15 GB.
 - **integration steps**: ``(rows - 1) * plant_rate / control_rate`` RK4 steps. Default
   cap :data:`DEFAULT_MAX_PLANT_STEPS`, 1e9 (hours of computation at ~10 us a step; a 1 h
   run at a 10 kHz plant rate is 3.6e7); and at most :data:`MAX_STEPS_PER_PERIOD` (1e6)
@@ -47,9 +48,9 @@ DEFAULT_MAX_PLANT_STEPS: float = 1e9
 MAX_STEPS_PER_PERIOD: int = 10**6
 
 
-def log_bytes(rows: int, columns: int) -> float:
-    """Memory (bytes) of ``rows`` rows of ``columns`` float64 values."""
-    return 8.0 * float(rows) * float(columns)
+def log_bytes(rows: int, row_bytes: int) -> float:
+    """Memory (bytes) of ``rows`` rows of ``row_bytes`` bytes."""
+    return float(rows) * float(row_bytes)
 
 
 def _size(x: float) -> str:
@@ -91,7 +92,7 @@ class RunLimits:
         self,
         *,
         rows: int,
-        columns: int,
+        row_bytes: int,
         duration: float,
         control_rate: float,
         steps_per_period: int | None,
@@ -102,8 +103,8 @@ class RunLimits:
         ----------
         rows : int
             Control instants of the run (rows of the log).
-        columns : int
-            float64 values recorded per row.
+        row_bytes : int
+            Bytes the log holds per row.
         duration, control_rate : float
             The run's (s, Hz), for the message.
         steps_per_period : int or None
@@ -114,11 +115,11 @@ class RunLimits:
         RunTooLargeError
             With the estimate (``estimate``, bytes or steps) and the cap (``limit``).
         """
-        need = log_bytes(rows, columns)
+        need = log_bytes(rows, row_bytes)
         if need > self.max_log_bytes:
             raise RunTooLargeError(
                 f"the log of this run would take {_size(need)} ({rows:.3g} control instants "
-                f"of {columns} values: {duration:g} s at {control_rate:g} Hz), above the "
+                f"of {row_bytes} bytes: {duration:g} s at {control_rate:g} Hz), above the "
                 f"limit of {_size(self.max_log_bytes)}: shorten the run or lower the control "
                 "rate, or raise the limit with simulate(..., limits=RunLimits("
                 "max_log_bytes=...))",

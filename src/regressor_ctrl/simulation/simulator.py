@@ -369,9 +369,9 @@ def simulate(
     )
     n_rows = n_periods + 1
     limits.check(
-        rows=n_rows, columns=_columns(controller, nv, loop, cartesian=loop.traj_hooks.frame
-                                      is not None),
-        duration=duration, control_rate=control_rate,
+        rows=n_rows, duration=duration, control_rate=control_rate,
+        row_bytes=_row_bytes(controller, nv, loop, cartesian=loop.traj_hooks.frame is not None,
+                             saturation=res.torque_limit is not None),
         steps_per_period=stepped.substeps(dt) if isinstance(stepped, RK4Plant) else None,
     )  # fmt: skip
 
@@ -548,15 +548,24 @@ def simulate(
     return log
 
 
-def _columns(controller: Any, nv: int, loop: ControlLoop, *, cartesian: bool) -> int:
-    """float64 values the recorder stores per control instant (see ``limits``)."""
+def _row_bytes(
+    controller: Any, nv: int, loop: ControlLoop, *, cartesian: bool, saturation: bool
+) -> int:
+    """Bytes the log holds per control instant (see :mod:`.limits`).
+
+    float64 columns: time, ``6 nv`` (true and measured ``q``, ``v``, both torques),
+    ``3 dim`` (desired motion), 3 (frame position), ``m`` and 1 (estimate and its growth
+    flag), ``nv`` (sliding variable), 1 (time-scaling rate); plus the ``(nv,)`` bool
+    saturation flags with a torque limit.
+    """
     a_hat = getattr(controller, "a_hat", None)
     m = int(np.size(a_hat)) if a_hat is not None else 0
     sliding = getattr(controller, "s", None) is not None
-    return (
-        1 + 6 * nv + 3 * loop.dim + (3 if cartesian else 0) + m + (nv if sliding else 0)
-        + (1 if loop.traj_hooks.rate is not None else 0)
+    columns = (
+        1 + 6 * nv + 3 * loop.dim + (3 if cartesian else 0) + (m + 1 if m else 0)
+        + (nv if sliding else 0) + (1 if loop.traj_hooks.rate is not None else 0)
     )  # fmt: skip
+    return 8 * columns + (nv if saturation else 0)
 
 
 def _resolve_a_true(a_true: Any, controller: Any, plant: Any) -> np.ndarray | None:
