@@ -49,7 +49,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import as_broadcast, as_scalar, as_seed, check_not_below, ndim_of
+from .._validation import as_broadcast, as_int, as_scalar, as_seed, check_not_below, ndim_of
 from ..exceptions import InvalidInputError
 
 __all__ = [
@@ -136,11 +136,7 @@ class Imperfections:
     _validated: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.delay_steps, (int, np.integer)) and self.delay_steps >= 0):
-            raise InvalidInputError(
-                f"Imperfections.delay_steps must be a non-negative integer, got "
-                f"{self.delay_steps!r}"
-            )
+        as_int("Imperfections.delay_steps", self.delay_steps)
         as_scalar(
             "Imperfections.coulomb_velocity",
             self.coulomb_velocity,
