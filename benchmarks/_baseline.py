@@ -158,7 +158,8 @@ def main(argv: list[str] | None = None) -> int:
             if key not in ref or key not in arrays or ref[key].shape != arrays[key].shape:
                 worst[key] = np.inf
                 continue
-            worst[key] = float(np.max(np.abs(ref[key] - arrays[key]), initial=0.0))
+            a, b = ref[key].astype(np.float64), arrays[key].astype(np.float64)  # bool logs
+            worst[key] = float(np.max(np.abs(a - b), initial=0.0))
         bad = worst.get("q", np.inf) > args.tol or any(np.isinf(list(worst.values())))
         others = max((v for k, v in worst.items() if k != "q"), default=0.0)
         print(f"{'FAIL' if bad else 'ok  '} {name:<52} |dq| {worst.get('q', np.inf):.2e} rad"

@@ -240,6 +240,13 @@ def main() -> None:
           param=panda, floor=floors["all"])  # fmt: skip
     bench("Panda, payload parameters (m=10)", panda, cases["payload"], q, v, joint_des,
           param=payload, floor=floors["payload"])  # fmt: skip
+    declared = AdaptiveController(payload, 10.0, 20.0, 1.0)  # the robust default in force
+    declared.declare_imperfections(
+        velocity_noise_std=0.005, encoder_resolution=1e-4, torque_limit=87.0
+    )
+    assert declared.dead_zone > 0
+    bench("Panda, payload, dead zone declared", panda, declared, q, v, joint_des,
+          param=payload)  # fmt: skip
     cart = CartesianAdaptiveController(
         payload, "panda_hand", 10.0, 20.0, 1.0, null_space_gain=2.0, q_null=q
     )

@@ -501,7 +501,8 @@ class AdaptationLaw:
     def adapting(self, s: np.ndarray) -> bool:
         """Return False inside the dead zone ``||s|| <= delta``, else True."""
         dz = self.dead_zone
-        return dz == 0.0 or float(np.sqrt(s @ s)) > dz
+        # math.sqrt of the dot product: bit for bit float(np.sqrt(s @ s)), half the cost
+        return dz == 0.0 or math.sqrt(s.dot(s)) > dz
 
     def replace_rate(self, Yts: np.ndarray) -> None:
         """Recompute the held rate of the last sample from another ``Y^T s`` (shape ``(m,)``).
