@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+from pathlib import Path
 from typing import ClassVar
 
 import numpy as np
@@ -45,6 +47,8 @@ from regressor_ctrl.parameterization import base_parameters
 # not independent of the fourth; the off-axis first moments mcz1, mcz2 add the rest. The
 # regressor's columns do not depend on the parameter values, so the count does not
 # either.)
+DATA = Path(__file__).parent / "data"
+
 EXPECTED_COUNTS = {
     "2r": 6,
     "2r_no_gravity": 4,
@@ -176,12 +180,52 @@ class _NearlyDependent:
         return np.array([[x, x * (1.0 + 1.5e-4 * self._rng.standard_normal())]])
 
 
-def test_ambiguous_rank_raises() -> None:
-    # noise at the tolerance: the second singular value sits next to rtol = 1e-4, and the
-    # message shows it and names both ways to set the tolerance
-    with pytest.raises(ModelError, match=r"ambiguous numerical rank at rtol=0\.0001") as err:
-        base_parameters(_NearlyDependent(), n_samples=50)
-    assert "near the tolerance: " in str(err.value) and "--base-rtol" in str(err.value)
+def test_default_tolerance_moves_away_from_a_singular_value_near_it() -> None:
+    # the second scaled singular value is 6.7e-5 (measured, noise at 1.5e-4): a fixed
+    # rtol = 1e-4 would count it or not with the sampling; the default is placed in the
+    # band [1e-4, 1e-3] farthest from every singular value, its top here (factor 15)
+    base = base_parameters(_NearlyDependent(), n_samples=50)
+    assert base.rtol == 1e-3 and base.n_coordinates == 1
+    assert 5e-5 < base.singular_values[1] < 1e-4
+    # an explicit tolerance is used as given
+    assert base_parameters(_NearlyDependent(), n_samples=50, rtol=1e-5).n_coordinates == 2
+
+
+def _linkage_gripper_arm(half_pi: str = repr(math.pi / 2)) -> RobotModel:
+    text = (DATA / "linkage_gripper_arm.urdf").read_text()
+    return RobotModel.from_urdf(text.replace("1.5707963267948966", half_pi))
+
+
+@pytest.mark.parametrize("half_pi", [repr(math.pi / 2), "1.570796325", "1.5708"])
+def test_mimic_linkage_count_is_the_same_rounded_or_exact_and_for_every_seed(half_pi):
+    # tests/data/linkage_gripper_arm.urdf: 3 DoF after the mimic reduction, 26 scaled
+    # singular values above 1e-4, two of them (1.6e-4, 1.2e-4, measured) from the nearly
+    # parallel knuckles. The fixed rtol 1e-4 raised "ambiguous numerical rank" (column
+    # scan 27, singular values 26) and counted 25 at seed 1; the placed tolerance is
+    # 5.1e-4 .. 5.6e-4 (measured), a factor >= 3 from both neighbours, and counts 24 for
+    # exact pi/2, 1.8e-9 (1.570796325) and 3.7e-6 (1.5708) off it, at every seed.
+    model = _linkage_gripper_arm(half_pi)
+    assert model.nv == 3
+    for seed in range(3):
+        base = base_parameters(model, seed=seed)
+        assert base.n_coordinates == 24
+        assert 4e-4 < base.rtol < 7e-4
+
+
+def test_tolerance_inside_a_weak_cluster_keeps_the_singular_values_count():
+    # rtol = 1e-4 given explicitly: the residual scan keeps 27 columns, the singular
+    # values count 26; the dependent columns then come from the singular vectors, 26 are
+    # kept, and Y_B beta reproduces Y pi to the regrouped directions' size (measured
+    # 1.8e-6 relative at the default tolerance; 1e-10 .. 1e-6 here)
+    model = _linkage_gripper_arm()
+    base = base_parameters(model, rtol=1e-4)
+    assert base.n_coordinates == int(np.count_nonzero(base.singular_values > 1e-4)) == 26
+    assert list(base.independent) == sorted(base.independent)
+    rng = np.random.default_rng(3)
+    beta = base.coordinate_map @ model.parameters
+    for state in random_states(model, rng, 5):
+        tau = model.regressor(*state) @ model.parameters
+        assert rel_err(base.regressor(*state) @ beta, tau) < 1e-5
 
 
 @pytest.mark.parametrize(

@@ -439,11 +439,12 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument(
         "--base-rtol",
         type=_fraction,
-        default=1e-4,
+        default=None,
         metavar="TOL",
         help="relative rank tolerance of the base parameters the adaptive controller "
-        "adapts without --payload-link (regressor_ctrl.base_parameters(rtol=...)); the "
-        "default ignores dependencies broken only by geometry rounded in the file",
+        "adapts without --payload-link (regressor_ctrl.base_parameters(rtol=...)); by "
+        "default placed in [1e-4, 1e-3] away from the sampled singular values, which "
+        "ignores dependencies broken only by geometry rounded in the file",
     )
     sim.add_argument("--seed", type=_seed, default=0, help="seed of the measurement noise")
     sim.add_argument(

@@ -25,10 +25,12 @@ Method
    pivoting where the pivot is the first column that is independent to ``rtol``: it keeps
    the earliest parameters and regroups the later ones into them, the classic regrouping
    (``link1.Izz + l1^2 * link2.m``).
-3. The numerical rank (singular values of the scaled ``W`` above ``rtol`` times the
-   largest) must equal ``|B|``; otherwise the sampled states do not separate the
-   columns clearly and :class:`~regressor_ctrl.exceptions.ModelError` is raised (raise
-   ``n_samples`` or change ``rtol``).
+3. The numerical rank ``r`` is the number of singular values of the scaled ``W`` above
+   ``rtol`` times the largest. Where the scan of 2. keeps another number (a cluster of
+   weak directions straddles ``rtol``: a column's residual is above it, the cluster's
+   singular values below), the ``p - r`` dependent columns are chosen instead from the
+   right singular vectors past ``r``, from the last parameter backwards (see
+   ``_null_space_scan``): the kept ones are again the earliest, and there are ``r``.
 4. The dependent columns ``D`` satisfy ``W_D = W_B K`` (least squares, exact up to
    round-off), hence ``beta = pi_B + K pi_D``: ``P[:, B] = 1``, ``P[:, D] = K``; entries of
    ``K`` whose contribution is below ``1e-11`` of the dependent column are set to zero.
@@ -46,16 +48,34 @@ so101 with every ``k pi/2`` of their files written exactly and with ``delta`` = 
 through a tilt) get norms ``~delta`` times the largest (7.8e-10 .. 1e-9 at 1.8e-9), while
 the smallest column that acts in exact geometry is 7.6e-5 (so100) and above; and
 near-dependent directions get scaled singular values 2e-8 .. 2e-6 at 1.8e-9 (6e-5 on
-kinova at 1e-7), while the smallest genuine one is 0.05. Hence the defaults: a column
-acts above ``column_rtol = 1e-7`` of the largest, and a direction counts above
-``rtol = 1e-4``: both sit in their gaps with a factor >= 50 (>= 100 for ``delta`` <=
-1e-8) on each side, and rounded files give the count of exact ones (tested). A
-direction at 1e-4 of the strongest is excited 1e-8 times as much (the adaptation rate
-goes with the squared singular value), so nothing identifiable in practice is lost.
+kinova at 1e-7), while the smallest genuine one of those arms is 0.05. Hence the
+defaults: a column acts above ``column_rtol = 1e-7`` of the largest, and a direction
+counts above ``rtol`` in the band ``[1e-4, 1e-3]`` (:data:`RTOL_BAND`), whose lower edge
+is a factor >= 50 above the directions rounding lifts (>= 100 for ``delta`` <= 1e-8),
+so rounded files give the count of exact ones (tested). A direction below 1e-3 of the
+strongest is excited at most 1e-6 times as much (the adaptation rate goes with the
+squared singular value: a time constant of hours under the default rate cap), so nothing
+identifiable in practice is lost by regrouping it.
+
+Weak genuine directions. Mimic-reduced linkages (parallel grippers whose inner and outer
+knuckles move together, a follower with a multiplier of 1e-5) have directions that are
+independent in exact geometry but weak: tiago_pro's two grippers 12 between 5.4e-3 and
+4.7e-5 (the same values with its ``1.5708`` and ``3.14`` written exactly), the HEBI
+A-2085-06G gripper 7 between 6.7e-3 and 4.1e-5 and 4 more at 1.8e-7 .. 4e-8. A fixed
+``rtol = 1e-4`` lands in such a cluster: the count then changes with the sampling seed,
+and the residual scan (2.) keeps more columns than the singular values count. So
+``rtol`` is placed, within the band, where it is farthest in ratio from every sampled
+singular value (``_placed_tolerance``): 1e-4 whenever nothing lies near the band (every
+robot above, whose counts are unchanged), 1.1e-4 .. 1.5e-4 on tiago_pro (147 for
+every seed, rounded or exact), 1.1e-4 .. 1.3e-4 on the HEBI arm (55). The regrouped weak
+directions make ``Y_B beta`` reproduce ``Y pi`` to the size of their singular values
+instead of round-off: measured 8e-8 (tiago_pro), 2.5e-7 (HEBI) and 1.8e-6
+(``tests/data/linkage_gripper_arm.urdf``) relative to the largest torque.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -74,11 +94,44 @@ from .._validation import (
 from ..exceptions import InvalidInputError, ModelError, ShapeError
 from .parameterization import Parameterization
 
-__all__ = ["BaseParameterization", "base_parameters", "coordinate_map_from_base"]
+__all__ = [
+    "RTOL_BAND",
+    "BaseParameterization",
+    "base_parameters",
+    "coordinate_map_from_base",
+]
 
 _DROP_COEFFICIENT = 1e-11
 #: Most random samples of the regressor base_parameters stacks (each is a regressor call).
 MAX_SAMPLES = 100_000
+#: Band of the default rank tolerance (relative singular value): above the directions
+#: that geometry rounded to ~1e-9 lifts from zero (<= 2e-6, factor >= 50), below 1e-3
+#: (directions excited <= 1e-6 as much as the strongest). See the module docstring.
+RTOL_BAND = (1e-4, 1e-3)
+
+
+def _placed_tolerance(sv: np.ndarray, band: tuple[float, float] = RTOL_BAND) -> float:
+    """Return the tolerance in ``band`` farthest, in ratio, from every value of ``sv``.
+
+    ``margin(t) = min_k |log(sv_k / t)|`` over the positive ``sv``; its maximum over the
+    band is at an edge of the band or at the geometric mean of two consecutive singular
+    values; ties go to the lower value. A spectrum with nothing near the band gives
+    ``band[0]``.
+    """
+    lo, hi = band
+    positive = np.sort(sv[sv > 0])[::-1]
+    logs = np.log(positive)
+    candidates = [lo, hi]
+    for a, b in itertools.pairwise(positive):
+        mid = math.sqrt(float(a) * float(b))
+        if lo < mid < hi:
+            candidates.append(mid)
+
+    def margin(t: float) -> float:
+        return float(np.min(np.abs(logs - math.log(t)))) if logs.size else math.inf
+
+    best = max(sorted(candidates), key=margin)  # max keeps the first (lowest) of ties
+    return float(f"{best:.2g}") if best not in band else best
 
 
 @dataclass(frozen=True, eq=False)
@@ -136,32 +189,40 @@ def _column_scan(Wn: np.ndarray, active: np.ndarray, rtol: float) -> list[int]:
     return kept
 
 
-def _gap_hint(Wn: np.ndarray, active: np.ndarray, sv: np.ndarray, rtol: float) -> str:
-    """Describe the singular values around ``rtol``; suggest a tolerance that works.
+def _null_space_scan(Wn: np.ndarray, active: np.ndarray, rank: int) -> list[int]:
+    """Return the ``rank`` columns to keep, choosing the dependent ones from the end.
 
-    The candidates are the geometric means of the gaps between consecutive singular
-    values in 1e-12..1e-1, widest first; the first at which the column scan and the
-    singular values agree is suggested.
+    ``N`` (rows: the active columns) spans the right singular vectors past ``rank``: a
+    set ``B`` of columns is independent exactly when the rows of ``N`` outside ``B`` are.
+    Those rows are picked from the last parameter backwards (Gram-Schmidt on rows,
+    twice), a row joining when its residual exceeds ``1 / (2 sqrt(n))`` for ``n`` rows:
+    the rows of ``N`` have orthonormal columns, so in any direction still missing some
+    row has a component ``>= 1 / sqrt(n)``, and the pass always finds ``n - rank`` rows.
+    The kept columns are the earliest ones, as in :func:`_column_scan`, and their count
+    is the singular values' (used where weak directions straddle the tolerance and the
+    residual scan disagrees with it).
     """
-    positive = sv[sv > 0]
-    near = sorted(positive, key=lambda x: abs(math.log(x / rtol)))[:4]
-    text = "singular values near the tolerance: " + ", ".join(
-        f"{x:.1e}" for x in sorted(near, reverse=True)
-    )
-    band = positive[(positive > 1e-12) & (positive < 1e-1)]
-    if band.size < 2:
-        return text
-    ratios = band[:-1] / band[1:]
-    for k in np.argsort(-ratios):
-        if ratios[k] < 3:
-            break
-        candidate = float(f"{math.sqrt(band[k] * band[k + 1]):.1e}")
-        if len(_column_scan(Wn, active, candidate)) == int(np.count_nonzero(sv > candidate)):
-            return (
-                f"{text}; rtol={candidate:.1e} (in the gap {band[k]:.1e} .. "
-                f"{band[k + 1]:.1e}) gives {int(np.count_nonzero(sv > candidate))}"
-            )
-    return text
+    n = Wn.shape[1]
+    k = n - rank
+    if k <= 0:
+        return [int(j) for j in active]
+    Vt = np.linalg.svd(Wn, full_matrices=Wn.shape[0] < n)[2]
+    N = Vt[rank:].T  # (n, k), orthonormal columns
+    tau = 0.5 / math.sqrt(n)
+    basis: list[np.ndarray] = []
+    dependent: set[int] = set()
+    for row in range(n - 1, -1, -1):
+        r = N[row].copy()
+        for _ in range(2):
+            for b in basis:
+                r -= (b @ r) * b
+        nr = float(np.linalg.norm(r))
+        if nr > tau:
+            basis.append(r / nr)
+            dependent.add(row)
+            if len(dependent) == k:
+                break
+    return [int(j) for i, j in enumerate(active) if i not in dependent]
 
 
 def _format_name(lead: str, terms: list[tuple[float, str]]) -> str:
@@ -178,7 +239,7 @@ def base_parameters(
     *,
     n_samples: int | None = None,
     seed: int = 0,
-    rtol: float = 1e-4,
+    rtol: float | None = None,
     column_rtol: float = 1e-7,
 ) -> BaseParameterization:
     """Parameterisation onto the base (identifiable) parameters ``beta = P pi``.
@@ -194,10 +255,12 @@ def base_parameters(
     seed : int
         Seed of the state sampler (the result is deterministic for a given seed, and the
         count does not depend on it when the states excite the robot).
-    rtol : float
-        Relative rank tolerance on the column-scaled regressor, in (0, 1) (see the module
-        docstring: the default 1e-4 makes files with geometry rounded to ~1e-9 give the
-        count of exact geometry).
+    rtol : float, optional
+        Relative rank tolerance on the column-scaled regressor, in (0, 1). Default: placed
+        in ``[1e-4, 1e-3]`` (:data:`RTOL_BAND`) where it is farthest, in ratio, from every
+        sampled singular value; 1e-4 unless weak directions crowd it (see the module
+        docstring: the band makes files with geometry rounded to ~1e-9 give the count of
+        exact geometry, and keeps the count away from weak directions of mimic linkages).
     column_rtol : float
         A column whose norm is below ``column_rtol`` times the largest does not act, in
         (0, 1) (default 1e-7; used as ``min(column_rtol, rtol)``).
@@ -215,7 +278,7 @@ def base_parameters(
     InvalidInputError
         ``n_samples < 1``, or ``rtol`` or ``column_rtol`` outside (0, 1).
     ModelError
-        The rank is ambiguous at this tolerance (no clear gap), or no parameter acts.
+        No parameter acts.
     """
     check_model("model", model, MODEL_ATTRS, MODEL_KIND)
     p, nv = int(model.n_params), int(model.nv)
@@ -223,8 +286,11 @@ def base_parameters(
         n_samples = max(40, math.ceil(4 * p / max(nv, 1)))
     n_samples = as_int("n_samples", n_samples, minimum=1, maximum=MAX_SAMPLES)
     seed = as_seed("seed", seed)
-    rtol = as_fraction("rtol", rtol)
-    column_rtol = min(as_fraction("column_rtol", column_rtol), rtol)
+    if rtol is not None:
+        rtol = as_fraction("rtol", rtol)
+    column_rtol = min(
+        as_fraction("column_rtol", column_rtol), RTOL_BAND[0] if rtol is None else rtol
+    )
 
     rng = np.random.default_rng(seed)
     W = np.vstack([model.regressor(*_random_state(model, rng)) for _ in range(n_samples)])
@@ -234,17 +300,15 @@ def base_parameters(
     active = np.flatnonzero(norms > column_rtol * norms.max())
     Wn = W[:, active] / norms[active]
 
-    kept = _column_scan(Wn, active, rtol)
     sv = np.linalg.svd(Wn, compute_uv=False)
     sv = sv / sv[0]
+    rtol = _placed_tolerance(sv) if rtol is None else float(rtol)
+    kept = _column_scan(Wn, active, rtol)
     rank = int(np.count_nonzero(sv > rtol))
     if rank != len(kept):
-        raise ModelError(
-            f"ambiguous numerical rank at rtol={rtol:g}: singular values give {rank}, "
-            f"column scan gives {len(kept)} ({_gap_hint(Wn, active, sv, rtol)}); choose "
-            "rtol inside a gap of the singular values (base_parameters(..., rtol=...), on "
-            "the command line --base-rtol), or sample more states (n_samples)"
-        )
+        # weak directions straddle rtol (mimic linkages): choose the dependent columns
+        # from the singular vectors instead, which gives their count (module docstring)
+        kept = _null_space_scan(Wn, active, rank)
 
     B = np.array(kept, dtype=int)
     D = np.setdiff1d(np.arange(p), B)
