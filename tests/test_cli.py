@@ -172,14 +172,16 @@ def test_simulate_mit_arm_urdf_with_payload_writes_log_summary_and_figures(capsy
     assert summary["command"]["payload_link"] == "end_effector"
     # The payload's mass estimate moves from 0 towards the true 0.3 kg, and the closed-loop
     # error stays small. Measured with the default gains (rate cap 2 lambda = 30/s,
-    # Gamma_0 = diag(1, r^2, r^4)): mass 0.108 kg after 0.6 s on this short quintic, max
-    # error 1.09 deg, 0.28 deg over the second half. (With a uniform Gamma_0 = 1: mass
-    # 0.057 kg, 0.56 / 0.41 deg, and an inertia estimate Izz = -0.051 kg.m^2 that no body
-    # has: the weights keep the estimated inertias near their scale, r^2 m ~ 0.01 kg.m^2.)
+    # Gamma_0 = diag(1, r^2, r^4), K_D = 2 lambda H_hat(q)): mass 0.129 kg after 0.6 s on
+    # this short quintic, max error 0.84 deg, 0.18 deg over the second half (with the
+    # former constant K_D = 2 lambda H(q0): 0.108 kg, 1.09 deg, 0.28 deg). (With a uniform
+    # Gamma_0 = 1 and the former K_D: mass 0.057 kg, 0.56 / 0.41 deg, and an inertia
+    # estimate Izz = -0.051 kg.m^2 that no body has: the weights keep the estimated
+    # inertias near their scale, r^2 m ~ 0.01 kg.m^2.)
     assert summary["a_true"][0] == pytest.approx(0.3)
-    # 0.108 kg is the measured figure (plant at 10x the control rate): +-0.01 kg catches
+    # 0.129 kg is the measured figure (plant at 10x the control rate): +-0.01 kg catches
     # a change of the law, the gain design or the payload map (adapting nothing leaves 0).
-    assert summary["a_hat_final"][0] == pytest.approx(0.108, abs=0.01)
+    assert summary["a_hat_final"][0] == pytest.approx(0.129, abs=0.01)
     assert abs(summary["a_hat_final"][-1]) < 0.005
     assert max(summary["max_error"]) < 1.2
     assert max(summary["max_error_second_half"]) < 0.35
@@ -298,10 +300,11 @@ def mit_arm_model():
 
 def test_simulate_panda_with_an_unknown_payload_estimates_its_mass(capsys, tmp_path):
     # The command of the README: 1 kg on the hand, adaptive on its 10 parameters, 3 s.
-    # Measured with the default rate-limited Gamma: mass estimate 1.0015 kg at the end,
-    # max error 1.47 deg (joint 4), 1.19 deg over the second half, final error 0.043 deg
-    # (the former plain Gamma = 1: 1.0028 kg, 1.46 deg, 1.07 deg: the payload's
-    # directions are excited below the cap, so the gain there is nearly the same).
+    # Measured with the default gains (rate-limited Gamma, K_D = 2 lambda H_hat(q)): mass
+    # estimate 0.938 kg at the end, max error 1.86 deg (joint 7), 0.85 deg over the
+    # second half, final error 0.24 deg (with the former constant K_D = 2 lambda H(q0):
+    # 1.0015 kg, 1.47, 1.19, 0.043 deg: the stiffer feedback leaves a smaller s to adapt
+    # from, so the mass converges more slowly on this short run).
     argv = ["simulate", "panda", "--payload-link", "panda_hand", "--duration", "3",
             "--no-progress", "--out", str(tmp_path)]  # fmt: skip
     assert main(argv) == 0
@@ -313,10 +316,10 @@ def test_simulate_panda_with_an_unknown_payload_estimates_its_mass(capsys, tmp_p
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert summary["parameter_names"][0] == "payload@panda_hand.m"
     assert summary["a_true"][0] == 1.0
-    assert summary["a_hat_final"][0] == pytest.approx(1.0, abs=0.01)
+    assert summary["a_hat_final"][0] == pytest.approx(0.938, abs=0.01)
     assert max(summary["max_error"]) < 2.0
-    assert max(summary["max_error_second_half"]) < 1.5
-    assert max(summary["final_error"]) < 0.1
+    assert max(summary["max_error_second_half"]) < 1.0
+    assert max(summary["final_error"]) < 0.3
     assert summary["error_units"] == ["deg"] * 7
 
 
@@ -474,19 +477,25 @@ def test_without_the_rate_cap_the_short_ur5_run_diverges(capsys):
     assert "simulation diverged at t = 0.012" in line  # 0.0125-0.0126 s (plant step)
 
 
-@pytest.mark.parametrize(("robot", "link"), [("panda", "panda_hand"), ("ur5", "wrist_3_link")])
-def test_four_second_payload_runs_estimate_the_mass(capsys, tmp_path, robot, link):
-    # 1 kg unknown payload, a_hat(0) = 0, default Gamma. Measured: mass 1.0007 kg (panda)
-    # and 0.9937 kg (ur5) at 4 s; max error 1.48 / 1.57 deg, second half 0.70 / 0.22
-    # deg, final 0.0019 / 0.017 deg.
+@pytest.mark.parametrize(
+    ("robot", "link", "mass", "final"),
+    [("panda", "panda_hand", 0.972, 0.15), ("ur5", "wrist_3_link", 0.986, 0.05)],
+)
+def test_four_second_payload_runs_estimate_the_mass(
+    capsys, tmp_path, robot, link, mass, final
+):
+    # 1 kg unknown payload, a_hat(0) = 0, default gains. Measured: mass 0.9722 kg (panda)
+    # and 0.9865 kg (ur5) at 4 s; max error 1.49 / 1.47 deg, second half 0.59 / 0.18
+    # deg, final 0.106 / 0.026 deg (with the former constant K_D = 2 lambda H(q0):
+    # 1.0007 / 0.9937 kg, 1.48 / 1.57, 0.70 / 0.22, 0.0019 / 0.017 deg).
     argv = ["simulate", robot, "--payload-link", link, "--duration", "4", "--no-progress",
             "--out", str(tmp_path)]  # fmt: skip
     assert main(argv) == 0
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert summary["a_hat_final"][0] == pytest.approx(1.0, abs=0.02)
+    assert summary["a_hat_final"][0] == pytest.approx(mass, abs=0.01)
     assert max(summary["max_error"]) < 2.0
     assert max(summary["max_error_second_half"]) < 1.0
-    assert max(summary["final_error"]) < 0.1
+    assert max(summary["final_error"]) < final
 
 
 PD_QUICK = ["simulate", str(MIT_ARM_URDF), "--controller", "pd", "--kp", "40", "--kd",
@@ -763,6 +772,16 @@ def test_a_urdf_without_masses_is_refused_in_one_line_and_runs_as_structure(caps
         "<inertial> data, or simulate the true robot with --plant-urdf FILE"
     )
     assert "sensor" not in err[1] and "gain" not in err[1]
+    # the payload run of such a file: the same refusal, naming the bodies still without
+    # mass (the payload gives the wrist one), not "body 1 would get mass 0.0" (the
+    # Motoman GP7 and ABB CRB 15000 vendor files met that one)
+    argv = ["simulate", massless, "--payload-link", "wrist", "--duration", "0.1"]
+    assert main(argv) == 1
+    err = capsys.readouterr().err.splitlines()
+    assert err[1].startswith(
+        f"regressor-ctrl: error: cannot simulate {massless}: its mass matrix is singular "
+        "(bodies without mass or inertial data: upper, forearm)"
+    )
     # As the controller's structure on the true arm: every body's 30 parameters from 0.
     # Measured max errors 0.63, 4.93, 2.84 deg, final 0.008, 0.070, 0.063 deg (the base
     # parameters from 0, the default: 1.88, 10.3, 3.26 deg, final 0.016, 6.3, 1.55 deg).

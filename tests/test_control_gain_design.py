@@ -159,16 +159,33 @@ def test_design_gains_is_the_documented_rule(light_wrist_arm):
     np.testing.assert_allclose(g.Kp, 100.0 * H0, rtol=1e-14)
     assert (g.k1, g.k2, g.max_rate) == (20.0, 100.0, 20.0)
     np.testing.assert_allclose(g.gamma0, gamma0_weights(par), rtol=0)
-    expected = rate_limited_gamma(
-        par, traj, g.Kd, np.linspace(0.0, 1.0, 201), gamma0=g.gamma0, max_rate=20.0
-    )
-    np.testing.assert_allclose(g.Gamma, expected, rtol=1e-13)
+    # the adaptive law: Remark 3, K_D = 2 lambda H_hat(q); M with 2 lambda H(q_d(t_k))
+    assert g.lam == 20.0
+    times = np.linspace(0.0, 1.0, 201)
+    M = np.zeros((10, 10))
+    for t in times:
+        q, v, a = traj(t)
+        Y = par.project(light_wrist_arm.regressor(q, v, v, a))
+        M += Y.T @ np.linalg.solve(20.0 * light_wrist_arm.mass_matrix(q), Y)
+    M /= times.size
+    expected = np.linalg.inv(M / 20.0 + np.diag(1.0 / g.gamma0))
+    np.testing.assert_allclose(g.Gamma, expected, rtol=1e-9)
     assert g.min_control_rate == pytest.approx((20.0 + 10.0) / 0.5)  # eig(H^-1 K_D) = 20
     ctrl = g.adaptive_controller()
-    assert np.array_equal(ctrl.Kd, g.Kd) and np.array_equal(ctrl.Gamma, g.Gamma)
+    assert ctrl.variant == "remark3" and ctrl.lam == 20.0 and ctrl.Kd is None
+    np.testing.assert_array_equal(ctrl.Gamma, g.Gamma)
+    # with feedback="constant" (laws without a Remark-3 form): the joint law, K_D = Kd
+    joint = design_gains(light_wrist_arm, traj, par, duration=1.0, feedback="constant")
+    assert joint.lam is None
+    np.testing.assert_allclose(
+        joint.Gamma,
+        rate_limited_gamma(par, traj, joint.Kd, times, gamma0=joint.gamma0, max_rate=20.0),
+        rtol=1e-13,
+    )
+    assert np.array_equal(joint.adaptive_controller().Kd, joint.Kd)
     # a user's K_D = 1 I on the 2.4e-4 kg.m^2 wrist: its mode 1 / 2.4e-4 = 4167/s
     stiff = design_gains(light_wrist_arm, traj, Kd=1.0, Kp=10.0)
-    assert stiff.Gamma is None
+    assert stiff.Gamma is None and stiff.lam is None
     assert stiff.min_control_rate == pytest.approx((1.0 / 2.4e-4 + 10.0) / 0.5, rel=1e-3)
 
 
@@ -190,9 +207,11 @@ def test_the_payload_run_on_a_light_wrist_holds_with_the_designed_gains(light_wr
     # controllers; 1 s at 500 Hz. Measured: with a uniform Gamma_0 = 1 (same K_D, same
     # rate cap) the payload's inertia estimates grow until the wrist's H_hat (0.1 kg.m^2
     # and more against the true 2.6e-3) makes -H_hat Lambda e_dot a derivative gain the
-    # sampled loop cannot take: divergence at t = 0.1832 s. With the designed Gamma_0
-    # (r^2 = 1.8e-3 m^2 on first moments, r^4 on inertias): max errors 1.36, 5.22, 52.7
-    # deg, mass 0.878 kg; computed torque ignoring the payload 3.37, 14.9, 125.9 deg.
+    # sampled loop cannot take: divergence at t = 0.1832 s. With the designed gains
+    # (Gamma_0 with r^2 = 1.8e-3 m^2 on first moments, r^4 on inertias; K_D = 2 lambda
+    # H_hat(q), Remark 3): max errors 0.897, 3.30, 31.0 deg, mass 0.804 kg (with the
+    # constant K_D = 2 lambda H(q0) of the joint law: 1.36, 5.22, 52.7 deg, 0.878 kg);
+    # computed torque ignoring the payload 3.37, 14.9, 125.9 deg.
     from regressor_ctrl.control.gain_design import design_gains
     from regressor_ctrl.dynamics import add_payload
     from regressor_ctrl.exceptions import SimulationDivergedError
@@ -217,9 +236,9 @@ def test_the_payload_run_on_a_light_wrist_holds_with_the_designed_gains(light_wr
         )
     }
     err = {k: np.rad2deg(np.abs(log.q - log.q_d).max(axis=0)) for k, log in runs.items()}
-    np.testing.assert_allclose(err["adaptive"], [1.36, 5.22, 52.7], rtol=0.01)
-    assert np.all(err["adaptive"] < 0.45 * err["computed torque"])
-    assert runs["adaptive"].a_hat[-1][0] == pytest.approx(0.878, abs=0.005)
+    np.testing.assert_allclose(err["adaptive"], [0.897, 3.30, 31.0], rtol=0.01)
+    assert np.all(err["adaptive"] < 0.3 * err["computed torque"])
+    assert runs["adaptive"].a_hat[-1][0] == pytest.approx(0.804, abs=0.005)
 
 
 def test_a_massless_urdf_as_the_structure_adapts_every_parameter_from_zero(

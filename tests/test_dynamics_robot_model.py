@@ -696,6 +696,63 @@ def test_a_name_shared_by_a_link_and_its_joint_resolves_to_the_link():
     assert arm.frame_jacobian(q, "crank").shape == (3, 2)
 
 
+def test_bodies_without_mass_keep_their_zero_10_vector_in_with_parameters():
+    # a massless body (no <inertial>) is a zero 10-vector: with_parameters stores it as
+    # such (the payload of a massless arm's last link went through here and was refused
+    # as "body 1 would get mass 0.0"); a mass 0 with a first moment is still refused
+    import warnings
+
+    from regressor_ctrl.exceptions import ModelError
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        model = RobotModel.from_urdf(Path(__file__).parent / "data" / "massless_arm.urdf")
+    pi = model.parameters.copy()
+    pi[20:30] = [0.5, 0.01, 0.0, 0.0, 1e-3, 0.0, 1e-3, 0.0, 0.0, 1e-3]  # the wrist
+    pi[14] = 2e-3  # the forearm: mass 0 and zero first moment, an inertia only
+    copy = model.with_parameters(pi)
+    np.testing.assert_array_equal(copy.parameters, pi)
+    pi[11] = 1e-3  # mass 0 with a first moment: not storable
+    with pytest.raises(ModelError, match=r"would get mass 0\.0; every body needs a positive"):
+        model.with_parameters(pi)
+
+
+PLACEHOLDER_URDF = """<?xml version="1.0"?>
+<robot name="placeholder">
+  <link name="base"><inertial><mass value="4"/>
+    <inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+  <link name="l1"><inertial><origin xyz="0 0 0.1"/><mass value="2.0"/>
+    <inertia ixx="1.0" ixy="0.0" ixz="0.0" iyy="1.0" iyz="0.0" izz="1.0"/></inertial></link>
+  <link name="l2"><inertial><origin xyz="0.1 0 0"/><mass value="1.0"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="1"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="50" velocity="5"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0 0 0.2"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="50" velocity="5"/></joint>
+</robot>
+"""
+
+
+def test_unit_inertia_tensors_warn_as_placeholders(tmp_path, capsys):
+    # Kawasaki's RS007N description writes ixx = iyy = izz = 1 kg.m^2 on every link:
+    # loading warns once, naming them (l2's tensor is not the unit one); the run goes on
+    from regressor_ctrl.exceptions import PlaceholderInertiaWarning
+
+    with pytest.warns(PlaceholderInertiaWarning) as record:
+        model = RobotModel.from_urdf(PLACEHOLDER_URDF)
+    assert len(record) == 1 and record[0].message.links == ["base", "l1"]
+    assert "unit inertia tensor" in str(record[0].message) and model.nv == 2
+    path = tmp_path / "placeholder.urdf"
+    path.write_text(PLACEHOLDER_URDF)
+    from regressor_ctrl.cli import main
+
+    assert main(["simulate", str(path), "--duration", "0.05", "--no-progress"]) == 0
+    err = capsys.readouterr().err
+    assert err.startswith(f"regressor-ctrl: warning: {path}: 2 links have the unit inertia")
+    assert err.count("\n") == 1
+
+
 def test_a_urdf_without_masses_loads_with_one_warning_naming_the_bodies():
     from regressor_ctrl.exceptions import MissingInertiaWarning
 

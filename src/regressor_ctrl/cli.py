@@ -591,9 +591,11 @@ def _design(
     )
 
 
-def _gain_text(args: argparse.Namespace) -> str:
+def _gain_text(args: argparse.Namespace, gains: Any = None) -> str:
     kp = f"{args.kp:g} I" if args.kp is not None else f"{args.Lambda**2:g} H(q0)"
     kd = f"{args.kd:g} I" if args.kd is not None else f"{2 * args.Lambda:g} H(q0)"
+    if gains is not None and gains.lam is not None:  # Remark 3: K_D = lam H_hat(q)
+        kd = f"{gains.lam:g} H_hat(q)"
     return f"Kp = {kp}, Kd = {kd}" if args.controller == "pd" else f"K_D = {kd}"
 
 
@@ -636,7 +638,9 @@ def _controller(
         start = "from 0" if not np.any(a0) else "from the nominal values"
         kind = "base parameters" if args.adapt == "base" else "parameters of every body"
         what = f"the {param.n_coordinates} {kind} ({start})"
-    gains = _design(args, nominal, trajectory, param, **kw)
+    # the tracking law takes K_D = 2 lambda H_hat(q) (Remark 3); the others a constant K_D
+    feedback = "inertia" if law == "tracking" else "constant"
+    gains = _design(args, nominal, trajectory, param, feedback=feedback, **kw)
     _warn_sampling(args, gains)
     options = None
     if law == "tracking":
@@ -646,10 +650,13 @@ def _controller(
             f"--adaptation {args.adaptation} chooses the tracking law's options; --law "
             f"{law} has its own update: drop --adaptation"
         )
-    controller = adaptive_controller_for_law(
-        law, param, Lambda=args.Lambda, Kd=gains.Kd, Gamma=gains.Gamma, a_hat0=a0,
-        options=options, prediction=args.prediction,
-    )  # fmt: skip
+    if gains.lam is not None:
+        controller = gains.adaptive_controller(a_hat0=a0, options=options)
+    else:
+        controller = adaptive_controller_for_law(
+            law, param, Lambda=args.Lambda, Kd=gains.Kd, Gamma=gains.Gamma, a_hat0=a0,
+            options=options, prediction=args.prediction,
+        )  # fmt: skip
     projected = ", projected onto the physically consistent set" if args.physical else ""
     kind = {
         "tracking": "Slotine-Li adaptive",
@@ -658,7 +665,8 @@ def _controller(
     }[law]
     return controller, (
         f"{kind} on {what}{projected} (Lambda = {args.Lambda:g}, "
-        f"{_gain_text(args)}, Gamma = (M / {gains.max_rate:g} + Gamma_0^-1)^-1, Gamma_0 = "
+        f"{_gain_text(args, gains)}, Gamma = (M / {gains.max_rate:g} + Gamma_0^-1)^-1, "
+        "Gamma_0 = "
         f"{args.gamma0:g} diag(1, r^2, r^4) for masses, first moments, inertias, M the "
         "excitation along the trajectory)"
     )

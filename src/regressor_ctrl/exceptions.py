@@ -34,6 +34,7 @@ __all__ = [
     "NonFiniteError",
     "PhysicalConsistencyError",
     "PhysicalConsistencyWarning",
+    "PlaceholderInertiaWarning",
     "RegressorCtrlError",
     "RegressorCtrlWarning",
     "RobotNameWarning",
@@ -393,6 +394,32 @@ class MissingInertiaWarning(RegressorCtrlWarning):
             f"no mass (no <inertial>): {format_names(self.bodies)}; as a plant its mass "
             "matrix may be singular (simulate refuses it), as a controller's structure it "
             "still serves (adapt all or base parameters from a_hat = 0)"
+        )
+
+
+class PlaceholderInertiaWarning(RegressorCtrlWarning):
+    """A URDF's links carry the unit inertia tensor, a placeholder rather than data.
+
+    ``ixx = iyy = izz = 1 kg.m^2`` with zero products: what description packages write
+    when the CAD inertia is not known (ROS-Industrial support packages, e.g. Kawasaki's).
+    The model uses the values as written, for the controller and the plant alike.
+
+    Attributes
+    ----------
+    links : list[str]
+        The links with the unit tensor.
+    source : str
+        The URDF file or robot name.
+    """
+
+    def __init__(self, source: str, links: Sequence[str]):
+        self.source, self.links = source, list(links)
+        n = len(self.links)
+        super().__init__(
+            f"{source}: {n} {'link has' if n == 1 else 'links have'} the unit inertia "
+            f"tensor (ixx = iyy = izz = 1 kg.m^2, a common placeholder): "
+            f"{format_names(self.links)}; the dynamics use it as written, so a run's "
+            "numbers are not the real robot's (give those links their inertia data)"
         )
 
 

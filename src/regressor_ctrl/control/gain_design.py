@@ -91,8 +91,10 @@ def excitation_matrix(
         columns.
     trajectory : callable
         ``trajectory(t) -> (q_d, v_d, a_d)``, each shape ``(nv,)`` (rad, rad/s, rad/s^2).
-    Kd : float or array_like, shape (nv,) or (nv, nv)
-        The controller's ``K_D`` (N.m.s/rad), symmetric positive definite.
+    Kd : float or array_like, shape (nv,) or (nv, nv), or callable
+        The controller's ``K_D`` (N.m.s/rad), symmetric positive definite; or
+        ``Kd(q) -> (nv, nv)`` for a configuration-dependent one (Remark 3's
+        ``lam H(q)``), taken at each ``q_d(t_k)``.
     times : array_like, shape (N,)
         Sample times (s), at least one.
 
@@ -114,18 +116,21 @@ def excitation_matrix(
     model = param.model
     nv = int(model.nv)
     check_callable("trajectory", trajectory, "trajectory(t) -> (q_d, v_d, a_d)")
-    K = as_gain_matrix("Kd", Kd, nv)
+    K_of_q = Kd if callable(Kd) else None
+    K_chol = None if K_of_q is not None else np.linalg.cholesky(as_gain_matrix("Kd", Kd, nv))
     ts = as_real_array("times", times, ("n",)).ravel()
     if ts.size == 0 or not np.all(np.isfinite(ts)):
         raise InvalidInputError(
             f"times must be a non-empty finite vector, got {format_value(times)}"
         )
-    K_chol = np.linalg.cholesky(K)
     m = int(param.n_coordinates)
     M = np.zeros((m, m))
     for t in ts:
         q_d, v_d, a_d = trajectory(float(t))
+        if K_of_q is not None:
+            K_chol = np.linalg.cholesky(as_gain_matrix("Kd", K_of_q(q_d), nv))
         Y = param.project(model.regressor(q_d, v_d, v_d, a_d))
+        assert K_chol is not None
         W = np.linalg.solve(K_chol, Y)  # W^T W = Y^T K^-1 Y
         M += W.T @ W
     M /= ts.size
@@ -302,7 +307,12 @@ class GainDesign:
         ``lambda`` (1/s): ``Lambda = lambda I`` of ``s = e_dot + Lambda e``, the
         computed-torque bandwidth, and every mode of the linearised PD loop.
     Kd : numpy.ndarray, shape (nv, nv)
-        ``K_D`` (N.m.s/rad) of the adaptive law and PD's velocity gain.
+        The constant ``K_D`` (N.m.s/rad): PD's velocity gain, and the adaptive law's when
+        ``lam`` is ``None``.
+    lam : float or None
+        ``lam`` (1/s) of the adaptive law's ``K_D = lam H_hat(q)`` (Remark 3, ``2 lambda``);
+        ``None`` when the adaptive law takes the constant ``Kd`` (a ``Kd`` given, or a
+        nominal model without masses).
     Kp : numpy.ndarray, shape (nv, nv)
         PD's position gain (N.m/rad).
     k1, k2 : float
@@ -317,7 +327,8 @@ class GainDesign:
     min_control_rate : float
         Lowest control rate (Hz) at which the sampled loop keeps the margin
         :data:`SAMPLING_MARGIN`: ``max(eig(H(q0)^-1 K_D) + lambda, max_rate) /
-        SAMPLING_MARGIN`` (``inf`` when ``H(q0)`` is singular).
+        SAMPLING_MARGIN`` with the adaptive law's ``K_D`` at the start (``lam H(q0)`` or
+        ``Kd``; ``inf`` when ``H(q0)`` is singular).
     parameterization : Parameterization or None
         What ``Gamma`` adapts.
     q0 : numpy.ndarray, shape (nv,)
@@ -326,6 +337,7 @@ class GainDesign:
 
     Lambda: float
     Kd: np.ndarray
+    lam: float | None
     Kp: np.ndarray
     k1: float
     k2: float
@@ -337,13 +349,26 @@ class GainDesign:
     q0: np.ndarray | None = None
 
     def adaptive_controller(self, *, a_hat0: Any = None, options: Any = None) -> Any:
-        """Return the :class:`AdaptiveController` with these gains (``a_hat0`` default 0)."""
+        """Return the :class:`AdaptiveController` with these gains (``a_hat0`` default 0).
+
+        ``K_D = lam H_hat(q)`` (Remark 3) when :attr:`lam` is set, else the constant
+        :attr:`Kd` (the joint law).
+        """
         from .adaptive import AdaptiveController
 
         if self.parameterization is None or self.Gamma is None:
             raise InvalidInputError(
                 "these gains were designed without a parameterisation: pass one to "
                 "design_gains(model, trajectory, parameterization) for an adaptive controller"
+            )
+        if self.lam is not None:
+            return AdaptiveController.remark3(
+                self.parameterization,
+                Lambda=self.Lambda,
+                lam=self.lam,
+                Gamma=self.Gamma,
+                a_hat0=a_hat0,
+                options=options,
             )
         return AdaptiveController(
             self.parameterization,
@@ -381,15 +406,28 @@ def design_gains(
     q0: Any = None,
     inertia_model: Any = None,
     samples: int = 201,
+    feedback: str = "inertia",
 ) -> GainDesign:
     r"""Derive every gain of the controllers from the robot's own numbers (the CLI's rule).
 
     The rule, for the nominal mass matrix ``H0 = H(q0)`` at the start:
 
-    1. ``K_D = 2 lambda H0`` and ``K_P = lambda^2 H0`` (PD), ``Lambda = lambda I``: every
-       mode of the linearised loop at ``lambda`` at the start however ill-conditioned
-       ``H0`` is (light wrists); computed torque ``k1 = 2 lambda``, ``k2 = lambda^2``.
-    2. ``Gamma_0 = gamma0 * diag(w)`` with the dimensionally consistent weights of
+    1. ``K_P = lambda^2 H0`` and ``K_D = 2 lambda H0`` (PD), ``Lambda = lambda I``:
+       every mode of the linearised PD loop at ``lambda`` at the start however
+       ill-conditioned ``H0`` is (light wrists); computed torque ``k1 = 2 lambda``,
+       ``k2 = lambda^2``.
+    2. The adaptive law's ``K_D`` is ``lam H_hat(q)`` with ``lam = 2 lambda`` (Remark 3
+       of the paper: ``tau = H_hat (qr_ddot - lam s) + C_hat qr_dot + g_hat``, which
+       makes ``Vdot = -lam s^T H s``): every mode at ``lambda`` at *every*
+       configuration, with the current estimate, not only at ``q0``. A constant
+       ``2 lambda H0`` is not enough where ``H(q)`` changes much along the motion:
+       kinova's wrist starts with joints 4 and 6 almost parallel (``H0``'s smallest
+       eigenvalue 8.8e-5 kg.m^2, 4.3e-4 at the end of the 20 deg move, its direction
+       turned), and the slowest mode of ``H(q)^-1 2 lambda H0`` falls from 20/s to
+       0.1/s (payload run: 28.5 deg, computed torque 19.5, ``lam H_hat(q)`` 6.2). A
+       ``Kd`` given, or a nominal model without masses (``H_hat(q0) = 0``), gives the
+       joint law with the constant ``Kd``.
+    3. ``Gamma_0 = gamma0 * diag(w)`` with the dimensionally consistent weights of
        :func:`gamma0_weights`: a mass ``1``, a first moment ``r^2``, an inertia ``r^4``,
        ``r`` the RMS distance of the body's mass from its joint (for a payload, that of
        the body carrying it). A uniform ``Gamma_0`` (one gain for kg and kg.m^2) lets
@@ -397,13 +435,15 @@ def design_gains(
        more than the wrist's own inertia; the estimated ``H_hat`` of a light wrist then
        turns ``-H_hat Lambda e_dot`` into a derivative gain the sampled loop cannot take
        (it needs ``T (K_D + lambda H_hat_ii) / H_ii < 2`` at the control period ``T``).
-    3. ``Gamma = (M / max_rate + Gamma_0^-1)^-1`` along the desired trajectory
-       (:func:`rate_limited_gamma`, ``max_rate = 2 lambda`` by default): no parameter
-       direction adapts faster than the sliding variable settles.
-    4. The control rate must keep ``T max(eig(H0^-1 K_D) + lambda, max_rate)`` below
-       :data:`SAMPLING_MARGIN` (0.5): ``min_control_rate`` is that bound (60 Hz for the
-       default ``lambda = 10``; a user's ``Kd = k I`` on a light wrist raises it, to
-       8.4 kHz for ``Kd = 1`` on a 2.4e-4 kg.m^2 wrist).
+    4. ``Gamma = (M / max_rate + Gamma_0^-1)^-1`` along the desired trajectory
+       (:func:`rate_limited_gamma` with the adaptive law's ``K_D`` at each sample,
+       ``max_rate = 2 lambda`` by default): no parameter direction adapts faster than
+       the sliding variable settles.
+    5. The control rate must keep ``T max(eig(H0^-1 K_D) + lambda, max_rate)`` below
+       :data:`SAMPLING_MARGIN` (0.5), ``K_D`` the adaptive law's at the start:
+       ``min_control_rate`` is that bound (60 Hz for the default ``lambda = 10``; a
+       user's ``Kd = k I`` on a light wrist raises it, to 8.4 kHz for ``Kd = 1`` on a
+       2.4e-4 kg.m^2 wrist).
 
     Parameters
     ----------
@@ -419,7 +459,8 @@ def design_gains(
         The scalar ``lambda`` of ``Lambda = lambda I`` (1/s).
     Kd, Kp : float or array_like, optional
         ``K_D`` (N.m.s/rad) and PD's ``K_P`` (N.m/rad) instead of the ``H0``-scaled
-        defaults: a scalar (times the identity), a diagonal or a matrix.
+        defaults: a scalar (times the identity), a diagonal or a matrix. A ``Kd`` given
+        is also the adaptive law's (joint law, no Remark 3).
     gamma0 : float
         The scalar of ``Gamma_0`` (SI units of a mass: kg^2 / J).
     max_rate : float, optional
@@ -428,9 +469,14 @@ def design_gains(
         The configuration for ``H0``; default ``q_d(0)``.
     inertia_model : DynamicsModel, optional
         The model whose ``H(q0)`` scales ``K_D`` and ``K_P`` (default ``model``); e.g. the
-        plant when the nominal model has no masses.
+        plant when the nominal model has no masses (the adaptive law then takes this
+        constant ``K_D``).
     samples : int
         Number of trajectory samples for ``M`` (1 to :data:`MAX_SAMPLES` = 100000).
+    feedback : {"inertia", "constant"}
+        The adaptive law's ``K_D``: ``"inertia"`` for ``2 lambda H_hat(q)`` (rule 2,
+        where it applies), ``"constant"`` for the joint law with ``Kd`` (e.g. for laws
+        without a Remark-3 form: composite, natural).
 
     Returns
     -------
@@ -443,8 +489,10 @@ def design_gains(
         (the message names the bodies without mass).
     InvalidInputError, GainError
         Non-positive ``Lambda``, ``gamma0``, ``max_rate``, ``duration`` or ``samples``;
-        ``Kd`` or ``Kp`` not symmetric positive definite.
+        ``Kd`` or ``Kp`` not symmetric positive definite; unknown ``feedback``.
     """
+    if feedback not in ("inertia", "constant"):
+        raise InvalidInputError(f"feedback must be 'inertia' or 'constant', got {feedback!r}")
     check_model("model", model, ("nv", "mass_matrix"), "a robot model (e.g. a RobotModel)")
     check_callable("trajectory", trajectory, "trajectory(t) -> (q_d, v_d, a_d)")
     lam = as_scalar("Lambda", Lambda, positive=True, unit="1/s")
@@ -468,6 +516,7 @@ def design_gains(
             fix="the default gains scale with H(q0): pass Kd= and Kp=, or inertia_model= "
             "a model with masses (e.g. the plant)",
         )
+    user_kd = Kd
     dofs = getattr(model, "dof_names", None)
     H0 = np.zeros((nv, nv)) if H is None else H  # H is None only if both gains are given
     with np.errstate(over="ignore", invalid="ignore"):  # checked below
@@ -478,21 +527,44 @@ def design_gains(
             f"Lambda = {lam:g} 1/s is too large: the default gains K_D = 2 Lambda H(q0), "
             "K_P = Lambda^2 H(q0) overflow"
         )
+    # Remark 3 (K_D = 2 lambda H_hat(q)) unless K_D is the user's or the nominal model
+    # has no masses to give H_hat (its estimate would start at 0: no feedback)
+    remark3 = feedback == "inertia" and user_kd is None and _has_mass(model, q_start)
+    adaptive_kd: Any = (
+        (lambda q: 2.0 * lam * _symmetric(model.mass_matrix(q))) if remark3 else Kd
+    )
     Gamma = weights = None
     if parameterization is not None:
         weights = gamma0 * gamma0_weights(parameterization)
         times = np.linspace(0.0, duration, samples)
         Gamma = rate_limited_gamma(
-            parameterization, trajectory, Kd, times, gamma0=weights, max_rate=rate
+            parameterization, trajectory, adaptive_kd, times, gamma0=weights, max_rate=rate
         )
     H_rate = np.asarray(source.mass_matrix(q_start), dtype=float) if H is None else H
+    K_start = Kd if not remark3 else 2.0 * lam * H_rate
     try:
-        fastest = float(np.max(np.real(np.linalg.eigvals(np.linalg.solve(H_rate, Kd)))))
+        fastest = float(np.max(np.real(np.linalg.eigvals(np.linalg.solve(H_rate, K_start)))))
     except np.linalg.LinAlgError:
         fastest = float("inf")
     min_rate = max(fastest + lam, rate) / SAMPLING_MARGIN
     return GainDesign(
-        Lambda=lam, Kd=Kd, Kp=Kp, k1=2.0 * lam, k2=lam**2, Gamma=Gamma,
-        gamma0=weights, max_rate=rate, min_control_rate=min_rate,
+        Lambda=lam, Kd=Kd, lam=2.0 * lam if remark3 else None, Kp=Kp, k1=2.0 * lam,
+        k2=lam**2, Gamma=Gamma, gamma0=weights, max_rate=rate, min_control_rate=min_rate,
         parameterization=parameterization, q0=q_start,
     )  # fmt: skip
+
+
+def _has_mass(model: Any, q: np.ndarray) -> bool:
+    """Whether ``model``'s ``H(q)`` is positive definite (it has masses to scale with)."""
+    from ..exceptions import SingularMassMatrixError
+
+    try:
+        check_mass_matrix(model, _symmetric(model.mass_matrix(q)))
+    except SingularMassMatrixError:
+        return False
+    return True
+
+
+def _symmetric(H: Any) -> np.ndarray:
+    A = np.asarray(H, dtype=float)
+    return 0.5 * (A + A.T)

@@ -138,22 +138,31 @@ def set_model_inertial_parameters(
     """Write stacked 10-vectors into ``model.inertias`` (in place).
 
     ``allow_negative_mass=True`` stores a negative mass too (a model whose physical
-    consistency was deliberately not checked, see :mod:`.consistency`).
+    consistency was deliberately not checked, see :mod:`.consistency`). A body of mass 0
+    with a zero first moment (a link without ``<inertial>``, whose 10-vector a payload
+    left unchanged) is stored as such: mass 0, its rotational inertia (zero for such a
+    link).
 
     Raises
     ------
     ModelError
-        If a body's mass is zero, or negative without ``allow_negative_mass``
-        (Pinocchio stores ``c = h / m``).
+        If a body's mass is 0 with a non-zero first moment, or negative without
+        ``allow_negative_mass`` (Pinocchio stores ``c = h / m``).
     """
     n = model.njoints - 1
     pi = as_vector("pi", pi, N_INERTIAL * n)
     for j in range(1, model.njoints):
         phi = pi[N_INERTIAL * (j - 1) : N_INERTIAL * j]
+        if phi[0] == 0.0 and not np.any(phi[1:4]):
+            ixx, ixy, iyy, ixz, iyz, izz = phi[4:]
+            inertia = np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+            model.inertias[j] = pin.Inertia(0.0, np.zeros(3), inertia)
+            continue
         if not (phi[0] > 0.0 or (allow_negative_mass and phi[0] < 0.0)):
             raise ModelError(
                 f"body {j} ({model.names[j]}) would get mass {float(phi[0])!r}; every body "
-                "needs a positive mass (Pinocchio stores the centre of mass as h / m)"
+                "needs a positive mass, or mass 0 with a zero first moment (a link without "
+                "<inertial>): Pinocchio stores the centre of mass as h / m"
             )
         model.inertias[j] = pin.Inertia.FromDynamicParameters(phi.copy())
 

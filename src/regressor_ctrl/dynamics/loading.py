@@ -215,6 +215,32 @@ def parse_urdf(urdf: str | os.PathLike | UrdfDocument) -> UrdfDocument:
     return UrdfDocument(xml_text, source, root, parse_mimic_joints(root, source))
 
 
+def placeholder_inertia_links(root: ET.Element) -> list[str]:
+    """Links (top-level ``<link>``, with a mass) whose inertia is the unit tensor.
+
+    ``<inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/>`` (numbers as floats) is
+    a placeholder, not a measured inertia (see
+    :class:`~regressor_ctrl.exceptions.PlaceholderInertiaWarning`). In file order.
+    """
+    out = []
+    for link in root.findall("link"):
+        inertial = link.find("inertial")
+        if inertial is None:
+            continue
+        mass, inertia = inertial.find("mass"), inertial.find("inertia")
+        if mass is None or inertia is None:
+            continue
+        try:
+            m = float(mass.get("value", "0"))
+            diag = [float(inertia.get(k, "nan")) for k in ("ixx", "iyy", "izz")]
+            off = [float(inertia.get(k, "0")) for k in ("ixy", "ixz", "iyz")]
+        except ValueError:
+            continue
+        if m > 0.0 and diag == [1.0, 1.0, 1.0] and off == [0.0, 0.0, 0.0]:
+            out.append(str(link.get("name")))
+    return out
+
+
 def mimic_joints(xml_text: str) -> dict[str, str]:
     """Joints of a URDF that declare ``<mimic joint="leader"/>``: ``{name: leader}``."""
     root = parse_xml(xml_text, _XML_SOURCE)

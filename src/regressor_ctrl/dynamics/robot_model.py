@@ -40,6 +40,7 @@ from ..exceptions import (
     InvalidInputError,
     MissingInertiaWarning,
     ModelError,
+    PlaceholderInertiaWarning,
     UnknownNameError,
 )
 from .consistency import check_model, check_parameters
@@ -59,6 +60,7 @@ from .loading import (
     load_example_robot_data,
     load_urdf,
     parse_urdf,
+    placeholder_inertia_links,
 )
 from .mimic import MimicCoupling, MimicJoint
 from .slotine_li import SlotineLiRegressor
@@ -459,9 +461,13 @@ class RobotModel:
         if gravity is not None:
             model.gravity = pin.Motion(as_vector("gravity", gravity, 3), np.zeros(3))
         missing = massless_bodies(model)
+        source = name if name is not None else loaded.source
         if missing:  # loads (the structure is usable), but cannot be simulated
-            source = name if name is not None else loaded.source
             warnings.warn(MissingInertiaWarning(source, missing), stacklevel=3)
+        if loaded.document is not None:
+            placeholders = placeholder_inertia_links(loaded.document.root)
+            if placeholders:
+                warnings.warn(PlaceholderInertiaWarning(source, placeholders), stacklevel=3)
         return cls(
             model,
             extra_columns=extra_columns,
