@@ -260,3 +260,42 @@ def test_a_massless_urdf_as_the_structure_adapts_every_parameter_from_zero(
     np.testing.assert_allclose(e.max(axis=0), [0.63, 4.93, 2.84], rtol=0.01)
     assert np.all(e[-1] < 0.1)
     np.testing.assert_array_equal(log.a_true, light_wrist_arm.parameters)
+
+
+def test_a_wrist_that_starts_near_a_singularity_keeps_its_bandwidth():
+    # example-robot-data kinova (Jaco2) starts at the middle of its limits with joints 4
+    # and 6 almost parallel: H0's smallest eigenvalue 8.8e-5 kg.m^2. Along the 20 deg
+    # quintic (here 1 s) the slowest mode of H(q)^-1 2 lambda H0 falls far below lambda
+    # (0.1/s at the end of the 2 s run), while K_D = 2 lambda H_hat(q) keeps every mode
+    # at lambda. Payload run, 0.87 kg on the last link, unknown, 500 Hz. Measured: max
+    # error 3.80 deg with the design's K_D = 2 lambda H_hat(q), 26.1 deg with the constant
+    # K_D (feedback="constant"), computed torque ignoring the payload 18.7 deg.
+    import warnings
+
+    from regressor_ctrl.control.gain_design import design_gains
+    from regressor_ctrl.dynamics import RobotModel, add_payload
+    from regressor_ctrl.parameterization import payload_parameters
+    from regressor_ctrl.simulation import simulate
+    from regressor_ctrl.workflow import demo_trajectory, start_configuration
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        arm = RobotModel.from_example_robot_data("kinova")
+    q0 = start_configuration(arm)
+    traj = demo_trajectory(arm, "quintic", 20.0, 1.0, q0)
+    H = [arm.mass_matrix(traj(t)[0]) for t in (0.0, 0.5)]
+    assert np.linalg.eigvalsh(H[0])[0] == pytest.approx(8.8e-5, rel=0.01)
+    slowest = np.linalg.eigvals(np.linalg.solve(H[1], 20.0 * H[0])).real.min()
+    assert slowest < 1.0  # the constant gain's mode at the end of the move (1/s)
+    plant = add_payload(arm, "j2s6s200_link_6", 0.87, (0.0, 0.0, 0.0))
+    par = payload_parameters(arm, "j2s6s200_link_6")
+    err = {}
+    for feedback in ("inertia", "constant"):
+        g = design_gains(arm, traj, par, duration=1.0, q0=q0, feedback=feedback)
+        log = simulate(plant, g.adaptive_controller(), traj, 1.0, control_rate=500.0, q0=q0)
+        err[feedback] = np.rad2deg(np.abs(log.q - log.q_d).max())
+    log = simulate(plant, g.computed_torque_controller(arm), traj, 1.0, control_rate=500.0)
+    err["ct"] = np.rad2deg(np.abs(log.q - log.q_d).max())
+    assert err["inertia"] == pytest.approx(3.80, rel=0.02)
+    assert err["constant"] == pytest.approx(26.1, rel=0.02)
+    assert err["ct"] == pytest.approx(18.7, rel=0.02)
