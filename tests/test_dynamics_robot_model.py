@@ -724,7 +724,7 @@ PLACEHOLDER_URDF = """<?xml version="1.0"?>
   <link name="l1"><inertial><origin xyz="0 0 0.1"/><mass value="2.0"/>
     <inertia ixx="1.0" ixy="0.0" ixz="0.0" iyy="1.0" iyz="0.0" izz="1.0"/></inertial></link>
   <link name="l2"><inertial><origin xyz="0.1 0 0"/><mass value="1.0"/>
-    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="1"/></inertial></link>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.015"/></inertial></link>
   <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
     <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="50" velocity="5"/></joint>
   <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
@@ -736,12 +736,13 @@ PLACEHOLDER_URDF = """<?xml version="1.0"?>
 
 def test_unit_inertia_tensors_warn_as_placeholders(tmp_path, capsys):
     # Kawasaki's RS007N description writes ixx = iyy = izz = 1 kg.m^2 on every link:
-    # loading warns once, naming them (l2's tensor is not the unit one); the run goes on
+    # loading warns once, naming the moving ones (l2's tensor is not the unit one; the
+    # base's never acts: example-robot-data's double_pendulum_simple has one there)
     from regressor_ctrl.exceptions import PlaceholderInertiaWarning
 
     with pytest.warns(PlaceholderInertiaWarning) as record:
         model = RobotModel.from_urdf(PLACEHOLDER_URDF)
-    assert len(record) == 1 and record[0].message.links == ["base", "l1"]
+    assert len(record) == 1 and record[0].message.links == ["l1"]
     assert "unit inertia tensor" in str(record[0].message) and model.nv == 2
     path = tmp_path / "placeholder.urdf"
     path.write_text(PLACEHOLDER_URDF)
@@ -749,7 +750,7 @@ def test_unit_inertia_tensors_warn_as_placeholders(tmp_path, capsys):
 
     assert main(["simulate", str(path), "--duration", "0.05", "--no-progress"]) == 0
     err = capsys.readouterr().err
-    assert err.startswith(f"regressor-ctrl: warning: {path}: 2 links have the unit inertia")
+    assert err.startswith(f"regressor-ctrl: warning: {path}: 1 link has the unit inertia")
     assert err.count("\n") == 1
 
 

@@ -465,7 +465,16 @@ class RobotModel:
         if missing:  # loads (the structure is usable), but cannot be simulated
             warnings.warn(MissingInertiaWarning(source, missing), stacklevel=3)
         if loaded.document is not None:
-            placeholders = placeholder_inertia_links(loaded.document.root)
+            static = {  # links welded to the world: their inertia never acts
+                f.name
+                for f in model.frames
+                if f.type == pin.FrameType.BODY and f.parentJoint == 0
+            }
+            placeholders = [
+                link
+                for link in placeholder_inertia_links(loaded.document.root)
+                if link not in static
+            ]
             if placeholders:
                 warnings.warn(PlaceholderInertiaWarning(source, placeholders), stacklevel=3)
         return cls(
