@@ -313,15 +313,17 @@ def test_cli_physical_keeps_panda_payload_consistent(tmp_path, capsys):
     # The property under test: every estimate along the run is consistent (above). The
     # projection is the scaled ADMM of ConsistencyProjector (22-170 iterations per call
     # here; the unscaled solver needed 360-3400 and this run took 83 s of the suite).
-    # Measured (default gains, Gamma_0 = diag(1, r^2, r^4), r = 0.15 m): final |e| =
-    # [0.158, 0.027, 0.139, 0.105, 0.656, 0.181, 0.310] deg, joint 7 max in the second
-    # half 1.08 deg, mass estimate 5.043 kg (at 2 s: final max 2.60 deg, still
-    # converging). Without --physical the estimate is not consistent (min eig J = -0.044
-    # at 4 s). Bounds: the measured values with ~30 % margin.
+    # Measured (default gains, Gamma_0 = diag(1, r^2, r^4), r = 0.15 m, K_D = 2 lambda
+    # H_hat(q)): final |e| = [0.084, 0.005, 0.030, 0.204, 0.528, 0.205, 0.231] deg,
+    # joint 7 max in the second half 2.25 deg, mass estimate 4.673 kg (with the former
+    # constant K_D = 2 lambda H(q0): final max 0.656 deg, joint 7 1.08 deg, 5.043 kg; the
+    # stiffer feedback leaves less s to adapt from). Without --physical the estimate is
+    # not consistent (min eig J = -0.044 at 4 s, former gains). Bounds: the measured
+    # values with ~30 % margin.
     final = np.array(summary["final_error"])
-    assert final.max() < 0.85
-    assert summary["max_error_second_half"][6] < 1.4
-    assert a_hat[-1][0] == pytest.approx(5.0, abs=0.15)
+    assert final.max() < 0.7
+    assert summary["max_error_second_half"][6] < 2.9
+    assert a_hat[-1][0] == pytest.approx(4.67, abs=0.15)
 
 
 def test_cli_physical_needs_a_payload(capsys):
