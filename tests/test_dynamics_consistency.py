@@ -262,11 +262,11 @@ def test_a_welded_link_is_judged_with_its_body():
     with pytest.raises(PhysicalConsistencyError, match="link 'tool': moment Izz"):
         RobotModel.from_urdf(arm_urdf(welded=diagonal(0.001, 0.001, -0.01)))
     # a welded link whose defect is below the body's rounding is silent (tiago's 1e-6 kg
-    # antennas on its 30 kg base)
+    # antennas on its 30 kg base; not the unit tensor, which warns as a placeholder)
     tiny = diagonal(2e-8, 2e-8, 9e-8)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        RobotModel.from_urdf(arm_urdf(mass="30", inertia=diagonal(1, 1, 1), welded=tiny))
+        RobotModel.from_urdf(arm_urdf(mass="30", inertia=diagonal(1, 1, 1.5), welded=tiny))
 
 
 def test_a_link_welded_to_the_world_moves_nothing_and_is_not_judged_on_inertia():
