@@ -337,7 +337,6 @@ class GainDesign:
 
     Lambda: float
     Kd: np.ndarray
-    lam: float | None
     Kp: np.ndarray
     k1: float
     k2: float
@@ -345,6 +344,7 @@ class GainDesign:
     gamma0: np.ndarray | None
     max_rate: float
     min_control_rate: float
+    lam: float | None = None
     parameterization: Any = None
     q0: np.ndarray | None = None
 
