@@ -21,7 +21,7 @@ case-study: $(BIN)/.installed
 	$(BIN)/regressor-ctrl case-study --out results
 
 test: $(BIN)/.installed
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n 2 --dist loadfile
 
 lint: $(BIN)/.installed
 	$(BIN)/ruff check . && $(BIN)/ruff format --check . && $(BIN)/mypy
