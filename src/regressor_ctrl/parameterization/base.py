@@ -178,15 +178,21 @@ def _column_scan(Wn: np.ndarray, active: np.ndarray, rtol: float) -> list[int]:
     basis: list[np.ndarray] = []
     kept: list[int] = []
     for k, j in enumerate(active):
-        r = Wn[:, k].copy()
-        for _ in range(2):
-            for b in basis:
-                r -= (b @ r) * b
+        r = _residual(Wn[:, k], basis)
         nr = float(np.linalg.norm(r))
         if nr > rtol:
             basis.append(r / nr)
             kept.append(int(j))
     return kept
+
+
+def _residual(x: np.ndarray, basis: list[np.ndarray]) -> np.ndarray:
+    """``x`` minus its components along the orthonormal ``basis`` (Gram-Schmidt, twice)."""
+    r = x.copy()
+    for _ in range(2):
+        for b in basis:
+            r -= (b @ r) * b
+    return r
 
 
 def _null_space_scan(Wn: np.ndarray, active: np.ndarray, rank: int) -> list[int]:
@@ -212,10 +218,7 @@ def _null_space_scan(Wn: np.ndarray, active: np.ndarray, rank: int) -> list[int]
     basis: list[np.ndarray] = []
     dependent: set[int] = set()
     for row in range(n - 1, -1, -1):
-        r = N[row].copy()
-        for _ in range(2):
-            for b in basis:
-                r -= (b @ r) * b
+        r = _residual(N[row], basis)
         nr = float(np.linalg.norm(r))
         if nr > tau:
             basis.append(r / nr)
