@@ -139,8 +139,13 @@ def test_bad_values_raise_clear_errors():
         Imperfections(torque_limit=0.0)
     with pytest.raises(InvalidInputError, match="delay_steps must be a non-negative integer"):
         Imperfections(delay_steps=-1)
-    with pytest.raises(InvalidInputError, match="gain_error must be finite and > -1"):
-        Imperfections(gain_error=-1.5)
+    for bad in (-1.5, -1.0, np.inf, np.nan, [0.05, -1.0]):
+        with pytest.raises(
+            InvalidInputError,
+            match=r"^Imperfections.gain_error must be finite numbers > -1 \(the motor "
+            r"delivers \(1 \+ gain_error\) tau_cmd\), got \[",
+        ):
+            Imperfections(gain_error=bad)
     with pytest.raises(InvalidInputError, match="viscous must be non-negative"):
         Imperfections(viscous=-0.1)
     with pytest.raises(ShapeError, match=r"Imperfections.torque_limit must have shape \(3,\)"):

@@ -247,5 +247,11 @@ def test_a_path_that_is_no_path_or_cannot_be_written_is_refused(tmp_path):
             log.save(bad)
     with pytest.raises(LogFileError, match="cannot be written"):
         log.save(tmp_path / "no" / "such" / "folder" / "run.npz")
-    with pytest.raises(InvalidInputError, match="t_start must be a time"):
+    with pytest.raises(
+        InvalidInputError,
+        match=r"^time t_start must be a real number of seconds \(-inf/inf for no bound\)",
+    ):
         log.max_error("0.5")
+    with pytest.raises(InvalidInputError, match="time t_end must be a number of seconds"):
+        log.max_error(0.0, float("nan"))
+    np.testing.assert_array_equal(log.max_error(-np.inf, np.inf), log.max_error())

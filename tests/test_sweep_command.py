@@ -83,7 +83,7 @@ def test_sweep_command_writes_the_table_and_prints_progress(spec_file, tmp_path,
 @pytest.mark.parametrize(
     ("change", "key"),
     [
-        ({"duration": "long"}, "sweep spec: duration: must be a number"),
+        ({"duration": "long"}, "sweep spec: duration: must be a positive finite number"),
         (
             {"controllers": [{"kind": "pd", "Kp": 40.0}]},
             "sweep spec: controllers[0].Kd: missing",

@@ -127,7 +127,10 @@ def _ctrl(i, **changes):
 
 BAD_SPECS = {
     "unknown top key": (_bad(durations=1.0), "durations: unknown key"),
-    "negative duration": (_bad(duration=-1.0), "duration: must be > 0"),
+    "negative duration": (
+        _bad(duration=-1.0),
+        "duration: must be a positive finite number, got -1.0",
+    ),
     "plant rate": (_bad(plant_rate=300.0), "plant_rate: must be an integer multiple"),
     "robot plant": (
         _bad(robot={"name": "mit_arm", "plant": "rigid"}),
@@ -169,7 +172,7 @@ BAD_SPECS = {
         ),
         "trajectory.duration: unknown key",
     ),
-    "seeds": (_bad(seeds={"count": 0}), "seeds.count: must be an integer >= 1"),
+    "seeds": (_bad(seeds={"count": 0}), "seeds.count: must be a positive integer, got 0"),
     "imperfection": (
         _bad(imperfections={"preset": "mit_arm", "torque_limit": -1.0}),
         "imperfections: ",
@@ -179,7 +182,10 @@ BAD_SPECS = {
         "imperfections: Imperfections.stribeck_velocity shapes the fall",
     ),
     "controller kind": (_ctrl(0, kind="lqr"), "controllers[0].kind: must be one of"),
-    "gain sign": (_ctrl(2, Gamma=-0.2), "controllers[2].Gamma: must be > 0"),
+    "gain sign": (
+        _ctrl(2, Gamma=-0.2),
+        "controllers[2].Gamma: must be a positive finite number, got -0.2",
+    ),
     "gain key": (_ctrl(1, lambda_=[1.0, 2.0]), "controllers[1].lambda_: unknown key"),
     "option": (_ctrl(2, options={"dead_zone": -1.0}), "controllers[2].options.dead_zone"),
     "option name": (
@@ -193,6 +199,41 @@ BAD_SPECS = {
         "controllers[2].options.saturation: must be one of",
     ),
     "gain shape": (_ctrl(0, Kp=[1.0, 2.0, 3.0]), "controllers[0] (pd): "),
+    "gain entry": (
+        _ctrl(0, Kp=[40.0, float("nan")]),
+        "controllers[0].Kp[1]: must be a positive finite number, got nan",
+    ),
+    "not a number": (
+        _bad(
+            trajectory={
+                "kind": "quintic",
+                "q_start_deg": [20.0, "up"],
+                "q_end_deg": [70.0, 160.0],
+                "motion_time": 0.5,
+            }
+        ),
+        "trajectory.q_start_deg[1]: must be a finite number, got 'up'",
+    ),
+    "seed": (_bad(seed=-1), "seed: must be a non-negative integer (a random seed), got -1"),
+    "seed value": (
+        _bad(seeds={"values": [0, 1.0]}),
+        "seeds.values[1]: must be a non-negative integer (a random seed), got 1.0",
+    ),
+    "frequency": (
+        _bad(
+            trajectory={
+                "kind": "sinusoid",
+                "amplitude_deg": [1.0, 2.0],
+                "frequency_hz": [0.5, 0.0],
+            }
+        ),
+        "trajectory.frequency_hz[1]: must be a positive finite number, got 0.0",
+    ),
+    "empty name": (_bad(name=""), "name: must be a non-empty string, got ''"),
+    "option flag": (
+        _ctrl(2, options={"discrete": 1}),  # TOML has booleans: 1 is not true here
+        "controllers[2].options.discrete: must be True or False, got 1",
+    ),
 }
 
 

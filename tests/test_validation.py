@@ -330,3 +330,71 @@ def test_seed_flag_names_choice_path_and_model_checks_refuse_what_they_cannot_us
     assert ndim_of([[1.0, 2.0], [3.0]]) == -1 and ndim_of(np.zeros((2, 3))) == 2
     with pytest.raises(InvalidInputError, match="n must be at most 10"):
         as_int("n", 11, maximum=10)
+
+
+def test_strict_flags_take_booleans_only_not_zero_or_one():
+    from regressor_ctrl._validation import as_flag
+
+    assert as_flag("f", True, strict=True) is True
+    assert as_flag("f", np.bool_(False), strict=True) is False
+    for bad in (0, 1, np.int64(1), 1.0, "true"):
+        with pytest.raises(InvalidInputError, match=r"^f must be True or False, got"):
+            as_flag("f", bad, strict=True)
+
+
+def test_texts_are_non_empty_strings():
+    from regressor_ctrl._validation import as_text
+
+    assert as_text("label", "run 1") == "run 1"
+    for bad in ("", None, 3, b"run", ["a"]):
+        with pytest.raises(InvalidInputError, match=r"^label must be a non-empty string, got"):
+            as_text("label", bad)
+
+
+def test_reason_of_drops_the_argument_name_for_a_front_end_label():
+    from regressor_ctrl._validation import reason_of
+
+    def message(check):
+        with pytest.raises(InvalidInputError) as info:
+            check()
+        return info.value
+
+    key = "controllers[2].Gamma"
+    err = message(lambda: as_scalar(key, -1.0, positive=True))
+    assert reason_of(err, key) == "must be a positive finite number, got -1.0"
+    err = message(lambda: as_gain_vector(key, 0.0, 2))
+    assert reason_of(err, key).startswith("must be a positive scalar or 2 positive values")
+    err = message(lambda: check_time("soon", "t_end"))
+    assert reason_of(err, "t_end") == "must be a real number of seconds, got 'soon'"
+    err = message(lambda: as_box("b", 1.0, 2))
+    assert reason_of(err, "b") == "must be a pair (lower, upper)"
+    assert reason_of(InvalidInputError("a rule about x"), "y") == "a rule about x"
+    # a name that is only the start of another word is not cut off
+    assert reason_of(InvalidInputError("gains must be set"), "gain") == "gains must be set"
+
+
+def test_unbounded_times_take_inf_for_no_bound_but_never_nan():
+    assert check_time(-np.inf, "t_start", unbounded=True) == -np.inf
+    assert check_time(np.float64(np.inf), "t_end", unbounded=True) == np.inf
+    with pytest.raises(NonFiniteError, match=r"^time t must be a finite number of seconds"):
+        check_time(np.inf)  # bounded is the default
+    with pytest.raises(
+        NonFiniteError,
+        match=r"^time t_end must be a number of seconds \(-inf/inf for no bound\), got nan$",
+    ):
+        check_time(float("nan"), "t_end", unbounded=True)
+    with pytest.raises(
+        InvalidInputError, match=r"^time t_start must be a real number of seconds \(-inf/inf"
+    ):
+        check_time("0.5", "t_start", unbounded=True)
+
+
+def test_broadcast_above_a_bound_is_strict_and_names_the_bound():
+    np.testing.assert_array_equal(as_broadcast("g", [-0.5, 2.0], 2, above=-1.0), [-0.5, 2.0])
+    for bad in ([-1.0, 0.0], [0.0, -3.0], [np.nan, 0.0], [np.inf, 0.0]):
+        with pytest.raises(
+            InvalidInputError, match=r"^g must be finite numbers > -1 \(a note\), got \["
+        ):
+            as_broadcast("g", bad, 2, above=-1.0, note="a note")
+    with pytest.raises(InvalidInputError, match=r"^g must be positive finite numbers > 2,"):
+        as_broadcast("g", 1.0, 2, positive=True, above=2.0)

@@ -39,6 +39,7 @@ __all__ = [
     "as_real_array",
     "as_scalar",
     "as_seed",
+    "as_text",
     "as_vector",
     "bounded_limits",
     "check_callable",
@@ -47,6 +48,7 @@ __all__ = [
     "check_not_below",
     "check_time",
     "ndim_of",
+    "reason_of",
 ]
 
 #: Joint limits at or beyond this magnitude mean "no limit" (Pinocchio stores a missing
@@ -322,8 +324,10 @@ def as_seed(name: str, x: Any, *, allow_none: bool = False) -> int | None:
     )
 
 
-def as_flag(name: str, x: Any) -> bool:
+def as_flag(name: str, x: Any, *, strict: bool = False) -> bool:
     """Return a yes/no option as a bool (``True``/``False``, NumPy booleans, 0 or 1).
+
+    ``strict``: booleans only, not 0 or 1 (a file format with a boolean type, TOML).
 
     Raises
     ------
@@ -333,7 +337,7 @@ def as_flag(name: str, x: Any) -> bool:
     """
     if isinstance(x, (bool, np.bool_)):
         return bool(x)
-    if isinstance(x, (int, np.integer)) and x in (0, 1):
+    if not strict and isinstance(x, (int, np.integer)) and x in (0, 1):
         return bool(x)
     raise InvalidInputError(f"{name} must be True or False, got {_short(x)}")
 
@@ -386,6 +390,35 @@ def as_choice(name: str, x: Any, choices: Sequence[str]) -> str:
         return x
     allowed = ", ".join(repr(c) for c in choices)
     raise InvalidInputError(f"{name} must be one of {allowed}, got {_short(x)}")
+
+
+def as_text(name: str, x: Any) -> str:
+    """Return ``x`` if it is a non-empty string (a label, a name, a file name).
+
+    Raises
+    ------
+    InvalidInputError
+        ``"<name> must be a non-empty string, got <x>"``: not a str (bytes, a number,
+        None), or ``""``.
+    """
+    if isinstance(x, str) and x:
+        return x
+    raise InvalidInputError(f"{name} must be a non-empty string, got {_short(x)}")
+
+
+def reason_of(err: InvalidInputError, name: str) -> str:
+    """Return the message of ``err`` (raised for the argument ``name``) without the name.
+
+    For front ends that put their own label before the rule: a sweep spec's key path
+    (``"sweep spec: runs[2].gamma0: must be ..."``), argparse's ``"argument --x: ..."``.
+    The validators here begin their messages with ``"<name> "`` (``"gain <name> "``
+    for gains, ``"time <name> "`` for times); any other message comes back whole.
+    """
+    text = str(err)
+    for prefix in (f"{name}: ", f"{name} ", f"gain {name} ", f"time {name} "):
+        if text.startswith(prefix):
+            return text[len(prefix) :]
+    return text
 
 
 def check_callable(name: str, x: Any, how: str) -> Any:
@@ -448,15 +481,18 @@ def check_model(name: str, x: Any, attrs: Sequence[str], what: str) -> Any:
     return x
 
 
-def check_time(t: Any, name: str = "t") -> float:
+def check_time(t: Any, name: str = "t", *, unbounded: bool = False) -> float:
     """Return a time ``t`` (s) as a finite float (cheap: called at every step).
+
+    With ``unbounded``, ``-inf`` and ``inf`` are accepted too (a window without a start
+    or an end); NaN never is.
 
     Raises
     ------
     InvalidInputError
         ``t`` is not a real number.
     NonFiniteError
-        ``t`` is NaN or inf.
+        ``t`` is NaN, or inf without ``unbounded``.
     """
     if type(t) is float:  # the common case
         tf = t
@@ -467,13 +503,17 @@ def check_time(t: Any, name: str = "t") -> float:
                 raise TypeError
             tf = float(arr)
         except (TypeError, ValueError, OverflowError):
+            note = " (-inf/inf for no bound)" if unbounded else ""
             raise InvalidInputError(
-                f"time {name} must be a real number of seconds, got {_short(t)}"
+                f"time {name} must be a real number of seconds{note}, got {_short(t)}"
             ) from None
-    if not math.isfinite(tf):
-        raise NonFiniteError(
-            name, [0], message=f"time {name} must be a finite number of seconds, got {t!r}"
+    if not math.isfinite(tf) and not (unbounded and tf == tf):
+        rule = (
+            "a number of seconds (-inf/inf for no bound)"
+            if unbounded
+            else ("a finite number of seconds")
         )
+        raise NonFiniteError(name, [0], message=f"time {name} must be {rule}, got {t!r}")
     return tf
 
 
@@ -484,6 +524,7 @@ def as_broadcast(
     *,
     positive: bool = False,
     non_negative: bool = False,
+    above: float | None = None,
     finite: bool = True,
     note: str = "",
     hint: str = "give a scalar or one value each",
@@ -494,9 +535,10 @@ def as_broadcast(
     per coordinate, per parameter ...); with ``size=None`` any 1-D length is accepted (a
     scalar gives shape ``(1,)``); with a shape tuple, anything that broadcasts to it by
     NumPy's rules (e.g. a ``(K,)`` row for a ``(dim, K)`` matrix). Sign rules as for
-    :func:`as_scalar`; ``finite=False`` accepts ``-inf``/``inf`` (not NaN), e.g. for
-    "no limit". ``note`` is named in the value message (a unit, or what inf means),
-    ``hint`` in the shape message.
+    :func:`as_scalar`; ``above``: every entry ``> above`` (e.g. ``-1`` for a relative
+    error ``g`` with ``1 + g > 0``); ``finite=False`` accepts ``-inf``/``inf`` (not NaN),
+    e.g. for "no limit". ``note`` is named in the value message (a unit, or what inf
+    means), ``hint`` in the shape message.
 
     Raises
     ------
@@ -522,9 +564,15 @@ def as_broadcast(
         except ValueError:
             raise ShapeError(name, expected, arr.shape, hint=hint) from None
     bad = ~np.isfinite(arr) if finite else np.isnan(arr)
-    if np.any(bad) or positive or non_negative:
+    if np.any(bad) or positive or non_negative or above is not None:
         return _check_sign(
-            name, arr, positive=positive, non_negative=non_negative, finite=finite, note=note
+            name,
+            arr,
+            positive=positive,
+            non_negative=non_negative,
+            above=above,
+            finite=finite,
+            note=note,
         )
     return arr
 
@@ -536,20 +584,27 @@ def _check_sign(
     positive: bool,
     non_negative: bool,
     finite: bool,
+    above: float | None = None,
     note: str = "",
 ) -> np.ndarray:
     """Return ``arr`` if it has no NaN (nor inf if ``finite``) and the sign asked, else raise.
 
-    ``positive``: every entry ``> 0``; else ``non_negative``: ``>= 0``.
+    ``positive``: every entry ``> 0``; else ``non_negative``: ``>= 0``; and with
+    ``above``, every entry ``> above``.
     """
     bad = ~np.isfinite(arr) if finite else np.isnan(arr)
     if positive:
         bad |= ~(arr > 0)
     elif non_negative:
         bad |= ~(arr >= 0)
+    if above is not None:
+        bad |= ~(arr > above)
     if np.any(bad):
         rule = _sign_rule(positive, non_negative)
-        numbers = f"{rule}{'finite ' if finite else ''}numbers{f' ({note})' if note else ''}"
+        bound = f" > {above:g}" if above is not None else ""
+        numbers = (
+            f"{rule}{'finite ' if finite else ''}numbers{bound}{f' ({note})' if note else ''}"
+        )
         got = arr.tolist() if arr.size <= MAX_LISTED else format_value(arr)
         raise InvalidInputError(f"{name} must be {numbers}, got {got}")
     return arr

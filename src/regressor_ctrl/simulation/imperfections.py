@@ -242,12 +242,10 @@ class Imperfections:
             return get
         gain = None
         if self.gain_error is not None:
-            g = as_broadcast("Imperfections.gain_error", self.gain_error, nv, finite=False)
-            if not np.all(np.isfinite(g) & (g > -1)):
-                raise InvalidInputError(
-                    "Imperfections.gain_error must be finite and > -1, "
-                    f"got {self.gain_error!r}"
-                )
+            g = as_broadcast(
+                "Imperfections.gain_error", self.gain_error, nv, above=-1.0,
+                note="the motor delivers (1 + gain_error) tau_cmd",
+            )  # fmt: skip
             gain = 1.0 + g
         coulomb = None if self.coulomb is None else _per_joint("coulomb", self.coulomb, nv)
         res = _Resolved(

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import as_path, as_real_array
+from .._validation import as_path, check_time
 from ..exceptions import InvalidInputError, LogFileError
 from .units import display_scale, display_units
 
@@ -212,7 +212,8 @@ class SimulationLog:
 
     # --- windowed metrics in named units ---------------------------------------------------
     def _window(self, t_start: float, t_end: float) -> np.ndarray:
-        t_start, t_end = _time_bound("t_start", t_start), _time_bound("t_end", t_end)
+        t_start = check_time(t_start, "t_start", unbounded=True)
+        t_end = check_time(t_end, "t_end", unbounded=True)
         mask = (self.t >= t_start - WINDOW_SLACK) & (self.t <= t_end + WINDOW_SLACK)
         if not mask.any():
             raise InvalidInputError(
@@ -492,18 +493,3 @@ def _savable(path: str, name: str, value: Any) -> np.ndarray:
             "np.asarray(x, dtype=float)) before saving",
         )
     return arr
-
-
-def _time_bound(name: str, x: Any) -> float:
-    """Return a window bound (s): a real number, ``-inf``/``inf`` allowed, not NaN."""
-    if type(x) is float and x == x:
-        return x
-    try:
-        arr = as_real_array(name, x, ())
-    except InvalidInputError:
-        arr = np.array(np.nan)
-    if arr.ndim != 0 or np.isnan(arr):
-        raise InvalidInputError(
-            f"{name} must be a time in s (a number; -inf/inf for no bound), got {x!r}"
-        )
-    return float(arr)

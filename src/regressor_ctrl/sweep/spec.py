@@ -102,17 +102,27 @@ import dataclasses
 import hashlib
 import itertools
 import json
-import math
 import os
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
 
-from ..exceptions import SweepSpecError
+from .._validation import (
+    as_choice,
+    as_flag,
+    as_int,
+    as_scalar,
+    as_seed,
+    as_text,
+    reason_of,
+)
+from ..exceptions import InvalidInputError, SweepSpecError
+
+_T = TypeVar("_T")
 
 __all__ = [
     "ADAPTATION_OPTION_DEFAULTS",
@@ -174,30 +184,34 @@ def _check_keys(table: Mapping[str, Any], allowed: Sequence[str], path: str) -> 
             )
 
 
+def _read(check: Callable[..., _T], key: str, value: Any, **rule: Any) -> _T:
+    """``check(key, value, **rule)``, a rule of :mod:`regressor_ctrl._validation`.
+
+    Its :class:`InvalidInputError` comes back as a :class:`SweepSpecError` at ``key``
+    (the key path, e.g. ``controllers[2].Gamma``), with the rule's own wording.
+    """
+    try:
+        return check(key, value, **rule)
+    except InvalidInputError as err:
+        raise SweepSpecError(key, reason_of(err, key)) from err
+
+
 def _number(value: Any, key: str, *, positive: bool = False, nonneg: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise SweepSpecError(key, f"must be a number, got {value!r}")
-    out = float(value)
-    if not math.isfinite(out):
-        raise SweepSpecError(key, f"must be finite, got {value!r}")
-    if positive and not out > 0:
-        raise SweepSpecError(key, f"must be > 0, got {value!r}")
-    if nonneg and out < 0:
-        raise SweepSpecError(key, f"must be >= 0, got {value!r}")
-    return out
+    return _read(as_scalar, key, value, positive=positive, non_negative=nonneg)
 
 
 def _int(value: Any, key: str, *, minimum: int = 0) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise SweepSpecError(key, f"must be an integer >= {minimum}, got {value!r}")
-    return int(value)
+    return _read(as_int, key, value, minimum=minimum)
 
 
-def _numbers(value: Any, key: str, *, length: int | None = None) -> tuple[float, ...]:
+def _numbers(
+    value: Any, key: str, *, length: int | None = None, positive: bool = False
+) -> tuple[float, ...]:
     """Return a number or a list of numbers as a tuple (one entry for a number)."""
     items = value if isinstance(value, (list, tuple)) else [value]
     out = tuple(
-        _number(v, f"{key}[{i}]" if len(items) > 1 else key) for i, v in enumerate(items)
+        _number(v, f"{key}[{i}]" if len(items) > 1 else key, positive=positive)
+        for i, v in enumerate(items)
     )
     if not out:
         raise SweepSpecError(key, "must not be empty")
@@ -207,27 +221,18 @@ def _numbers(value: Any, key: str, *, length: int | None = None) -> tuple[float,
 
 
 def _string(value: Any, key: str, choices: Sequence[str] | None = None) -> str:
-    if not isinstance(value, str) or not value:
-        raise SweepSpecError(key, f"must be a non-empty string, got {value!r}")
-    if choices is not None and value not in choices:
-        raise SweepSpecError(key, f"must be one of {list(choices)}, got {value!r}")
-    return value
+    if choices is not None:
+        return _read(as_choice, key, value, choices=choices)
+    return _read(as_text, key, value)
 
 
 def _bool(value: Any, key: str) -> bool:
-    if not isinstance(value, bool):
-        raise SweepSpecError(key, f"must be true or false, got {value!r}")
-    return value
+    return _read(as_flag, key, value, strict=True)  # (TOML's true/false, not 0/1)
 
 
 def _gain(value: Any, key: str) -> float | tuple[float, ...]:
     """Return a positive number, or a tuple of them (one per joint or parameter)."""
-    vals = _numbers(value, key)
-    for i, v in enumerate(vals):
-        if not v > 0:
-            raise SweepSpecError(
-                key if len(vals) == 1 else f"{key}[{i}]", f"must be > 0, got {v!r}"
-            )
+    vals = _numbers(value, key, positive=True)
     return vals[0] if not isinstance(value, (list, tuple)) else vals
 
 
@@ -602,7 +607,7 @@ def _parse(data: Mapping[str, Any], base_dir: Path, name: str | None) -> SweepSp
         split_time = _number(split_time, "split_time", positive=True)
         if split_time >= duration:
             raise SweepSpecError("split_time", f"must be < duration ({duration:g} s)")
-    seed = _int(data.get("seed", 0), "seed")
+    seed = _read(as_seed, "seed", data.get("seed", 0))
 
     if "trajectory" in data and "trajectories" in data:
         raise SweepSpecError("trajectories", "give [trajectory] or [[trajectories]], not both")
@@ -760,14 +765,12 @@ def _parse_trajectory(raw: Any, key: str, default_name: str | None) -> Trajector
         settings["amplitude_deg"] = _numbers(raw["amplitude_deg"], f"{key}.amplitude_deg")
         n = len(settings["amplitude_deg"])
         for k in ("frequency_hz", "offset_deg", "phase_deg"):
-            vals = _numbers(raw.get(k, 0.0), f"{key}.{k}")
+            vals = _numbers(raw.get(k, 0.0), f"{key}.{k}", positive=k == "frequency_hz")
             if len(vals) not in (1, n):
                 raise SweepSpecError(
                     f"{key}.{k}", f"must have 1 or {n} numbers, got {len(vals)}"
                 )
             settings[k] = vals if len(vals) == n else vals * n
-        if not all(f > 0 for f in settings["frequency_hz"]):
-            raise SweepSpecError(f"{key}.frequency_hz", "must be > 0")
     return TrajectorySpec(name=name, kind=kind, settings=settings)
 
 
@@ -802,7 +805,7 @@ def _parse_seeds(raw: Any) -> tuple[tuple[int, ...] | None, int | None]:
         raise SweepSpecError(
             "seeds.values", f"must be a non-empty list of integers, got {vals!r}"
         )
-    out = tuple(_int(v, f"seeds.values[{i}]") for i, v in enumerate(vals))
+    out = tuple(_read(as_seed, f"seeds.values[{i}]", v) for i, v in enumerate(vals))
     if len(set(out)) != len(out):
         raise SweepSpecError("seeds.values", f"has repeated seeds {list(out)}")
     return out, None
