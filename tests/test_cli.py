@@ -123,6 +123,28 @@ def test_unwritable_output_folder_is_a_one_line_error(capsys, tmp_path):
         (["simulate", "panda", "--out", ""], 2, "--out: empty folder name"),
         (["case-study", "--out", " "], 2, "--out: empty folder name"),
         (["sweep", "spec.toml", "--out", ""], 2, "--out: empty folder name"),
+        # the library's own rules (regressor_ctrl._validation), without the name "value"
+        (
+            ["simulate", "panda", "--duration", "-1"],
+            2,
+            "--duration: must be a positive finite number, got -1.0",
+        ),
+        (
+            ["simulate", "panda", "--duration", "inf"],
+            2,
+            "--duration: must be a positive finite number, got inf",
+        ),
+        (["simulate", "panda", "--duration", "soon"], 2, "--duration: 'soon' is not a number"),
+        (
+            ["sweep", "s.toml", "--out", "o", "--workers", "0"],
+            2,
+            "--workers: must be a positive integer, got 0",
+        ),
+        (
+            ["sweep", "s.toml", "--out", "o", "--workers", "2.5"],
+            2,
+            "--workers: '2.5' is not an integer",
+        ),
         # refused before anything is allocated or integrated (was MemoryError / a hang)
         ([str(MIT_ARM_URDF), "--duration", "1e12"], 1, "the log of this run would take"),
         ([str(MIT_ARM_URDF), "--plant-rate", "5e9"], 1, "1e+07 RK4 steps per control period"),
@@ -133,6 +155,11 @@ def test_unwritable_output_folder_is_a_one_line_error(capsys, tmp_path):
         "out-empty",
         "out-blank",
         "sweep-out-empty",
+        "duration-negative",
+        "duration-inf",
+        "duration-word",
+        "workers-zero",
+        "workers-float",
         "duration-1e12",
         "plant-rate-5e9",
     ],

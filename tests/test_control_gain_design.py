@@ -9,7 +9,7 @@ import pytest
 from _control_helpers import TwoLinkGravityArm, sinusoid_reference
 from regressor_ctrl.control import AdaptiveController
 from regressor_ctrl.control.gain_design import excitation_matrix, rate_limited_gamma
-from regressor_ctrl.exceptions import GainError, InvalidInputError
+from regressor_ctrl.exceptions import GainError, InvalidInputError, ShapeError
 
 REF = sinusoid_reference([0.3, 1.2], [[0.4, 0.1], [0.5, 0.2]], [[1.3, 3.1], [1.7, 4.3]])
 TIMES = np.linspace(0.0, 3.0, 61)
@@ -105,9 +105,10 @@ def test_rate_limited_gamma_works_in_the_controller_and_is_not_diagonal():
     [
         ({"max_rate": 0.0}, InvalidInputError, "max_rate must be a positive"),
         ({"max_rate": np.nan}, InvalidInputError, "max_rate must be a positive"),
-        ({"gamma0": -1.0}, InvalidInputError, "gamma0 must be a positive"),
-        ({"gamma0": [1.0, 2.0]}, InvalidInputError, "5 positive values"),
-        ({"times": []}, InvalidInputError, "times must be a non-empty"),
+        ({"gamma0": -1.0}, GainError, "^gain gamma0 must be a positive scalar or 5 posi"),
+        ({"gamma0": [1.0, 2.0]}, GainError, "gamma0 must be a positive scalar or 5 positive"),
+        ({"times": []}, ShapeError, r"times must have .* got \(0,\); give at least 1 value"),
+        ({"times": [0.0, np.nan]}, InvalidInputError, r"times must be finite numbers \(s\)"),
         ({"Kd": -1.0}, GainError, "Kd"),
     ],
 )

@@ -398,3 +398,15 @@ def test_broadcast_above_a_bound_is_strict_and_names_the_bound():
             as_broadcast("g", bad, 2, above=-1.0, note="a note")
     with pytest.raises(InvalidInputError, match=r"^g must be positive finite numbers > 2,"):
         as_broadcast("g", 1.0, 2, positive=True, above=2.0)
+
+
+def test_broadcast_of_any_length_can_require_a_minimum_size():
+    np.testing.assert_array_equal(as_broadcast("t", 0.5, None, min_size=1), [0.5])
+    np.testing.assert_array_equal(as_broadcast("t", [0.0, 1.0], None, min_size=2), [0, 1])
+    with pytest.raises(
+        ShapeError, match=r"t must have shape \('n',\), got \(0,\); give at least 1 value$"
+    ):
+        as_broadcast("t", [], None, min_size=1)
+    with pytest.raises(ShapeError, match=r"got \(1,\); give at least 2 values$"):
+        as_broadcast("t", 0.5, None, min_size=2)
+    assert as_broadcast("t", [], None).shape == (0,)  # no minimum by default

@@ -120,3 +120,30 @@ def test_a_viewer_session_on_a_network_interface_warns_and_is_closed(planar_arm,
 
     assert all(map(is_loopback, ["127.0.0.1", "127.0.1.1", "::1", "[::1]", "localhost"]))
     assert not any(map(is_loopback, ["0.0.0.0", "::", "192.0.2.2", "vm", ""]))
+
+
+def test_option_types_apply_the_library_rule_and_raise_what_argparse_needs():
+    import argparse
+    import functools
+
+    from regressor_ctrl._validation import as_int, as_scalar
+    from regressor_ctrl.workflow import option_type
+
+    positive = option_type(functools.partial(as_scalar, positive=True))
+    assert positive("2.5") == 2.5 and type(positive("3")) is float
+    for text, message in [
+        ("0", "must be a positive finite number, got 0.0"),
+        ("nan", "must be a positive finite number, got nan"),
+        ("fast", "'fast' is not a number"),
+    ]:
+        with pytest.raises(argparse.ArgumentTypeError) as info:
+            positive(text)
+        assert str(info.value) == message
+    count = option_type(functools.partial(as_int, minimum=1), int, "an integer")
+    assert count("4") == 4
+    with pytest.raises(
+        argparse.ArgumentTypeError, match=r"^must be a positive integer, got 0$"
+    ):
+        count("0")
+    with pytest.raises(argparse.ArgumentTypeError, match=r"^'1\.5' is not an integer$"):
+        count("1.5")

@@ -526,24 +526,27 @@ def as_broadcast(
     non_negative: bool = False,
     above: float | None = None,
     finite: bool = True,
+    min_size: int = 0,
     note: str = "",
     hint: str = "give a scalar or one value each",
 ) -> np.ndarray:
     """Return a scalar or an array broadcast to shape ``(size,)`` (or ``size``), float64.
 
     A scalar (or a single-entry vector) is repeated ``size`` times (one value per joint,
-    per coordinate, per parameter ...); with ``size=None`` any 1-D length is accepted (a
-    scalar gives shape ``(1,)``); with a shape tuple, anything that broadcasts to it by
-    NumPy's rules (e.g. a ``(K,)`` row for a ``(dim, K)`` matrix). Sign rules as for
-    :func:`as_scalar`; ``above``: every entry ``> above`` (e.g. ``-1`` for a relative
-    error ``g`` with ``1 + g > 0``); ``finite=False`` accepts ``-inf``/``inf`` (not NaN),
-    e.g. for "no limit". ``note`` is named in the value message (a unit, or what inf
-    means), ``hint`` in the shape message.
+    per coordinate, per parameter ...); with ``size=None`` any 1-D length from
+    ``min_size`` on is accepted (a scalar gives shape ``(1,)``); with a shape tuple,
+    anything that broadcasts to it by NumPy's rules (e.g. a ``(K,)`` row for a
+    ``(dim, K)`` matrix). Sign rules as for :func:`as_scalar`; ``above``: every entry
+    ``> above`` (e.g. ``-1`` for a relative error ``g`` with ``1 + g > 0``);
+    ``finite=False`` accepts ``-inf``/``inf`` (not NaN), e.g. for "no limit". ``note``
+    is named in the value message (a unit, or what inf means), ``hint`` in the shape
+    message.
 
     Raises
     ------
     DtypeError, ShapeError
-        Not real-valued, or neither a scalar nor a vector of ``size`` entries.
+        Not real-valued, or neither a scalar nor a vector of ``size`` entries (of at
+        least ``min_size`` with ``size=None``).
     InvalidInputError
         NaN (or inf with ``finite``) or an entry of the wrong sign (the message lists the
         values).
@@ -557,6 +560,11 @@ def as_broadcast(
             arr = arr.reshape(1)
         if arr.ndim != 1:
             raise ShapeError(name, expected, arr.shape, hint=hint)
+        if arr.size < min_size:
+            raise ShapeError(
+                name, expected, arr.shape,
+                hint=f"give at least {min_size} value{'s' if min_size > 1 else ''}",
+            )  # fmt: skip
         arr = arr.copy()
     else:
         try:

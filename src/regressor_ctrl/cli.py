@@ -30,7 +30,7 @@ from __future__ import annotations
 import argparse
 import contextlib
 import difflib
-import math
+import functools
 import os
 import sys
 import warnings
@@ -39,6 +39,7 @@ from typing import Any, NoReturn
 
 import numpy as np
 
+from ._validation import as_fraction, as_scalar, as_seed
 from .exceptions import (
     InvalidInputError,
     MimicJointError,
@@ -53,6 +54,7 @@ from .workflow import (
     demo_trajectory,
     folder_option,
     load_robot,
+    option_type,
     prepare_output_folder,
     run_summary,
     start_configuration,
@@ -82,36 +84,12 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{PROG}: error: {message} (see '{self.prog} --help')\n")
 
 
-def _float_option(accept: Callable[[float], bool], what: str) -> Callable[[str], float]:
-    """Argparse ``type`` for a finite float with ``accept(value)`` true, else ``what``."""
-
-    def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-        if not (math.isfinite(value) and accept(value)):
-            raise argparse.ArgumentTypeError(f"must be {what}, got {text}")
-        return value
-
-    return parse
-
-
-def _seed(text: str) -> int:
-    """Argparse ``type`` for a random seed: a non-negative integer."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be a non-negative integer, got {text}")
-    return value
-
-
-_positive_float = _float_option(lambda x: x > 0, "a positive number")
-_non_negative_float = _float_option(lambda x: x >= 0, "a non-negative number")
-_finite_float = _float_option(lambda x: True, "a finite number")
-_fraction = _float_option(lambda x: 0 < x < 1, "a number in (0, 1)")
+# argparse types: the library's own rules (regressor_ctrl._validation) on the parsed text
+_positive_float = option_type(functools.partial(as_scalar, positive=True))
+_non_negative_float = option_type(functools.partial(as_scalar, non_negative=True))
+_finite_float = option_type(as_scalar)
+_fraction = option_type(as_fraction)
+_seed = option_type(as_seed, int, "an integer")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -21,11 +21,11 @@ import tempfile
 import time
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, TextIO
+from typing import TYPE_CHECKING, Any, TextIO, TypeVar
 
 import numpy as np
 
-from ._validation import bounded_limits
+from ._validation import bounded_limits, reason_of
 from .exceptions import InvalidInputError
 from .simulation.units import linear_coordinates
 
@@ -33,6 +33,7 @@ if TYPE_CHECKING:  # annotations only
     from .protocol import DynamicsModel
     from .simulation import SimulationLog
 
+_T = TypeVar("_T")
 
 __all__ = [
     "ProgressBar",
@@ -40,12 +41,44 @@ __all__ = [
     "demo_trajectory",
     "folder_option",
     "load_robot",
+    "option_type",
     "prepare_output_folder",
     "run_summary",
     "start_configuration",
     "viewer_session",
     "write_run",
 ]
+
+
+# --- command-line options ---------------------------------------------------------------
+def option_type(
+    check: Callable[[str, Any], _T],
+    parse: Callable[[str], Any] = float,
+    what: str = "a number",
+) -> Callable[[str], _T]:
+    """Return an argparse ``type``: ``parse(text)``, then the shared rule ``check``.
+
+    ``check(name, value)`` is a validator of :mod:`regressor_ctrl._validation` (e.g.
+    ``functools.partial(as_scalar, positive=True)``), so an option obeys the same rule as
+    the library argument it sets. argparse wants :class:`argparse.ArgumentTypeError`
+    (it then prints ``argument --x: <message>``): the rule's
+    :class:`~regressor_ctrl.exceptions.InvalidInputError` is converted, its message
+    without the argument name (``"must be a positive finite number, got -1.0"``).
+    ``text`` that ``parse`` refuses gives ``"'<text>' is not <what>"``.
+    """
+    import argparse
+
+    def convert(text: str) -> _T:
+        try:
+            value = parse(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not {what}") from None
+        try:
+            return check("value", value)
+        except InvalidInputError as err:
+            raise argparse.ArgumentTypeError(reason_of(err, "value")) from err
+
+    return convert
 
 
 # --- output folder, progress, viewer ---------------------------------------------------

@@ -49,16 +49,17 @@ from typing import Any
 import numpy as np
 
 from .._validation import (
+    as_broadcast,
     as_gain_matrix,
+    as_gain_vector,
     as_int,
-    as_real_array,
     as_scalar,
     as_vector,
     check_callable,
     check_model,
 )
 from ..dynamics.inertial import check_mass_matrix
-from ..exceptions import InvalidInputError, RegressorCtrlError, format_value
+from ..exceptions import InvalidInputError, RegressorCtrlError
 from ._parameters import as_parameterization
 
 #: Most trajectory samples :func:`design_gains` evaluates (each costs a regressor).
@@ -107,8 +108,8 @@ def excitation_matrix(
 
     Raises
     ------
-    InvalidInputError
-        ``times`` empty or not finite.
+    ShapeError, InvalidInputError
+        ``times`` empty, not a vector, or not finite.
     GainError, ShapeError
         Bad ``Kd``.
     """
@@ -118,11 +119,7 @@ def excitation_matrix(
     check_callable("trajectory", trajectory, "trajectory(t) -> (q_d, v_d, a_d)")
     K_of_q = Kd if callable(Kd) else None
     K_chol = None if K_of_q is not None else np.linalg.cholesky(as_gain_matrix("Kd", Kd, nv))
-    ts = as_real_array("times", times, ("n",)).ravel()
-    if ts.size == 0 or not np.all(np.isfinite(ts)):
-        raise InvalidInputError(
-            f"times must be a non-empty finite vector, got {format_value(times)}"
-        )
+    ts = as_broadcast("times", times, None, min_size=1, note="s")
     m = int(param.n_coordinates)
     M = np.zeros((m, m))
     for t in ts:
@@ -170,22 +167,13 @@ def rate_limited_gamma(
     Raises
     ------
     InvalidInputError
-        ``max_rate`` not positive, or ``gamma0`` not positive finite (scalar or ``(m,)``).
+        ``max_rate`` not positive.
+    GainError
+        ``gamma0`` not positive finite (a scalar or ``(m,)``).
     """
     max_rate = as_scalar("max_rate", max_rate, positive=True, unit="1/s")
     M = excitation_matrix(parameterization, trajectory, Kd, times)
-    m = M.shape[0]
-    try:
-        g = as_real_array("gamma0", gamma0, (m,))
-    except InvalidInputError:
-        g = np.array(np.nan)
-    if g.ndim == 0:
-        g = np.full(m, float(g))
-    if g.shape != (m,) or not np.all(np.isfinite(g)) or np.any(g <= 0):
-        raise InvalidInputError(
-            f"gamma0 must be a positive finite scalar or {m} positive values (Gamma_0's "
-            f"diagonal), got {format_value(gamma0)}"
-        )
+    g = as_gain_vector("gamma0", gamma0, M.shape[0])  # Gamma_0's diagonal
     G = np.linalg.inv(M / max_rate + np.diag(1.0 / g))
     return 0.5 * (G + G.T)
 

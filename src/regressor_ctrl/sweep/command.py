@@ -11,6 +11,7 @@ are :class:`~regressor_ctrl.exceptions.RegressorCtrlError` and reach the user as
 from __future__ import annotations
 
 import argparse
+import functools
 import sys
 from typing import Any
 
@@ -18,18 +19,6 @@ from ..exceptions import SweepError
 from .backends import BACKENDS
 
 __all__ = ["add_parser", "run"]
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(
-            f"expected a positive integer, got {text!r}"
-        ) from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
-    return value
 
 
 def add_parser(sub: Any, formatter_class: Any = argparse.HelpFormatter) -> Any:
@@ -49,7 +38,8 @@ def add_parser(sub: Any, formatter_class: Any = argparse.HelpFormatter) -> Any:
         formatter_class=formatter_class,
     )
     p.add_argument("spec", metavar="SPEC", help="the sweep's TOML file")
-    from ..workflow import folder_option
+    from .._validation import as_int
+    from ..workflow import folder_option, option_type
 
     p.add_argument(
         "--out", metavar="DIR", required=True, type=folder_option,
@@ -65,7 +55,7 @@ def add_parser(sub: Any, formatter_class: Any = argparse.HelpFormatter) -> Any:
     )
     p.add_argument(
         "--workers",
-        type=_positive_int,
+        type=option_type(functools.partial(as_int, minimum=1), int, "an integer"),
         default=None,
         metavar="N",
         help="local processes, LocalCluster workers or local Ray CPUs (default: the "
