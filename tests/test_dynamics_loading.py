@@ -205,3 +205,27 @@ def test_urdfdom_rejection_carries_its_reason_and_prints_nothing(capfd):
     assert capfd.readouterr().err == ""  # the C++ text is in the errors, not on stderr
     os.write(2, b"stderr restored\n")
     assert capfd.readouterr().err == "stderr restored\n"
+
+
+def test_what_urdfdom_prints_about_an_accepted_file_is_a_warning_not_terminal_text(capfd):
+    # urdfdom accepts a link whose <visual> has an empty <geometry> (it drops the link's
+    # visuals) and explains on the C++ stderr; that text used to be replayed raw.
+    from regressor_ctrl.exceptions import NativeMessageWarning
+
+    text = """<robot name="r"><link name="a"/>
+      <link name="b"><inertial><mass value="1"/><origin xyz="0 0 0.1"/>
+        <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+        <visual><geometry/></visual></link>
+      <joint name="j" type="continuous"><parent link="a"/><child link="b"/>
+        <axis xyz="0 0 1"/></joint></robot>"""
+    with pytest.warns(NativeMessageWarning) as record:
+        model = RobotModel.from_urdf(text)
+    warning = record[0].message
+    assert warning.library == "urdfdom" and warning.source == "<xml string>"
+    assert warning.messages == (
+        "Geometry tag contains no child element",
+        "Could not parse visual element for Link [b]",
+    )
+    assert "at line" not in str(warning) and "\n" not in str(warning)
+    assert model.nv == 1 and model.parameters[0] == 1.0  # the mass is read
+    assert capfd.readouterr() == ("", "")

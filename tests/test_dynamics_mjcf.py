@@ -109,3 +109,44 @@ def test_bad_files_give_an_mjcf_error(tmp_path, content, match):
 def test_xml_text_instead_of_a_path_is_refused():
     with pytest.raises(MjcfError, match="path of the MJCF file, not its text"):
         RobotModel.from_mjcf(ARM.read_text())
+
+
+# --- what Pinocchio's parser prints (dynamics/mjcf.py through regressor_ctrl._native) ----
+def _arm_with(tmp_path, asset: str, geom: str = "") -> Path:
+    text = ARM.read_text().replace(
+        '<compiler angle="radian"/>', f'<compiler angle="radian"/>\n  <asset>{asset}</asset>'
+    )
+    text = text.replace('<site name="tip"', f'{geom}<site name="tip"')
+    path = tmp_path / "arm.xml"
+    path.write_text(text)
+    return path
+
+
+def test_what_the_parser_prints_on_an_accepted_file_is_a_warning_not_terminal_text(
+    tmp_path, capfd
+):
+    # A texture without a file (the form MuJoCo scenes use for generated textures):
+    # Pinocchio 4.1 prints "Warning - Only texture with files are supported" on its
+    # stdout; it used to reach the terminal untouched, now it is one warning.
+    from regressor_ctrl.exceptions import NativeMessageWarning
+
+    path = _arm_with(tmp_path, '<texture name="grid" type="2d"/>')
+    with pytest.warns(NativeMessageWarning, match="Only texture with files") as record:
+        model = RobotModel.from_mjcf(path)
+    assert record[0].message.library == "Pinocchio's MJCF parser"
+    assert record[0].message.source == str(path)
+    assert model.nv == 3
+    assert capfd.readouterr() == ("", "")
+
+
+def test_a_file_the_parser_rejects_gives_its_reason_without_the_cpp_location(tmp_path, capfd):
+    # Pinocchio's exception text is "From file: .../mjcf-graph.cpp in function: ... at
+    # line: ... message: hfields are not supported yet": the error keeps the message.
+    path = _arm_with(
+        tmp_path,
+        '<hfield name="floor" nrow="2" ncol="2" size="1 1 1 1"/>',
+        '<geom type="hfield" hfield="floor"/>',
+    )
+    with pytest.raises(MjcfError, match=r"cannot parse it \(hfields are not supported yet\)$"):
+        RobotModel.from_mjcf(path)
+    assert capfd.readouterr() == ("", "")

@@ -219,6 +219,28 @@ def test_a_urdf_mujoco_cannot_compile_gives_its_reason(planar_arm_urdf):
         MujocoPlant.from_urdf(massless, ["shoulder", "elbow"])
 
 
+def test_mujocos_divergence_warning_is_in_the_error_not_on_stdout_or_in_a_log_file(
+    tmp_path, monkeypatch, capfd
+):
+    # MuJoCo's default warning handler prints "WARNING: Nan, Inf or huge value in QACC
+    # ..." on stdout and appends it to MUJOCO_LOG.TXT in the working directory; the
+    # plant collects it into its SimulationDivergedError instead.
+    from pathlib import Path
+
+    from regressor_ctrl.exceptions import SimulationDivergedError
+
+    mujoco = import_mujoco()
+    monkeypatch.chdir(tmp_path)
+    arm = Path(__file__).parent / "data" / "three_link_arm.xml"
+    plant = MujocoPlant.from_mjcf(arm, ["yaw", "pitch1", "pitch2"])
+    plant.reset(np.zeros(3), np.zeros(3))
+    with pytest.raises(SimulationDivergedError, match=r"non-finite qacc \(MuJoCo: Nan, Inf"):
+        plant.step(np.full(3, 1e300), 0.002)
+    assert capfd.readouterr() == ("", "")
+    assert list(tmp_path.iterdir()) == []  # no MUJOCO_LOG.TXT
+    assert mujoco.get_mju_user_warning() is None  # the default handler is back
+
+
 def test_an_mjcf_with_a_free_joint_is_refused_for_a_fixed_base(tmp_path):
     from pathlib import Path
 

@@ -350,6 +350,33 @@ def test_missing_mesh_files_are_named_in_one_warning_and_a_stick_figure_fills_in
     )
 
 
+def test_an_unreadable_mesh_is_named_with_the_loaders_reason_and_nothing_is_printed(
+    tmp_path, capfd
+):
+    # The file exists but is not a mesh: coal's assimp loader raised, and the viewer used
+    # to fall back to the stick figure without a word.
+    from regressor_ctrl.exceptions import MissingMeshWarning
+
+    (tmp_path / "link2.stl").write_text("not a mesh\n")
+    text = TWO_LINK_URDF.replace(
+        f'<geometry><box size="{L2} 0.04 0.04"/></geometry>',
+        '<geometry><mesh filename="link2.stl"/></geometry>',
+    )
+    path = tmp_path / "two_link_mesh.urdf"
+    path.write_text(text)
+    model = pin.buildModelFromUrdf(str(path))
+    with pytest.warns(MissingMeshWarning) as record:
+        geom = build_visual_model(model, urdf_path=path)
+    message = str(record[0].message)
+    assert "\n" not in message and "From file" not in message
+    assert f"Could not load resource {tmp_path / 'link2.stl'}" in message
+    assert "drawing the robot as a stick figure" in message
+    assert all(
+        g.name.startswith(("joint_", "link_to_", "tip_of_")) for g in geom.geometryObjects
+    )
+    assert capfd.readouterr() == ("", "")
+
+
 # --- the server's bound address (issue 9, item 6) ---------------------------------------
 def _listening(pid: int) -> set[tuple[str, int]]:
     """(address, port) of every TCP socket process ``pid`` listens on, from /proc."""

@@ -31,6 +31,7 @@ __all__ = [
     "MjcfError",
     "ModelError",
     "MujocoCompileError",
+    "NativeMessageWarning",
     "NonFiniteError",
     "PhysicalConsistencyError",
     "PhysicalConsistencyWarning",
@@ -420,6 +421,34 @@ class PlaceholderInertiaWarning(RegressorCtrlWarning):
             f"tensor (ixx = iyy = izz = 1 kg.m^2, a common placeholder): "
             f"{format_names(self.links)}; the dynamics use it as written, so a run's "
             "numbers are not the real robot's (give those links their inertia data)"
+        )
+
+
+class NativeMessageWarning(RegressorCtrlWarning):
+    """A C++ library printed messages about a file it accepted (captured, not lost).
+
+    urdfdom, Pinocchio's MJCF parser, coal's mesh loader and MuJoCo write their
+    diagnostics to the process's stdout/stderr; the loaders capture them
+    (:mod:`regressor_ctrl._native`) and report them in one warning, e.g. a ``<visual>``
+    urdfdom could not parse (its shapes are then not drawn), or a texture Pinocchio skips.
+
+    Attributes
+    ----------
+    source : str
+        The file or robot name.
+    library : str
+        Which library spoke (``"urdfdom"``, ``"Pinocchio's MJCF parser"``, ...).
+    messages : tuple of str
+        What it said, one message per entry (source locations dropped).
+    """
+
+    def __init__(self, source: str, library: str, messages: Sequence[str], effect: str = ""):
+        self.source, self.library, self.messages = source, library, tuple(messages)
+        listed = "; ".join(self.messages[:MAX_LISTED])
+        if len(self.messages) > MAX_LISTED:
+            listed += f"; ... ({len(self.messages)} in all)"
+        super().__init__(
+            f"{source}: {library} says: {listed}" + (f"; {effect}" if effect else "")
         )
 
 

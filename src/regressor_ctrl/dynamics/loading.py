@@ -8,24 +8,23 @@ or an :class:`~regressor_ctrl.exceptions.UnknownNameError` (unknown joint to loc
 
 from __future__ import annotations
 
-import contextlib
 import math
 import os
 import re
-import sys
-import tempfile
 import warnings
 import xml.etree.ElementTree as ET
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
+from .._native import native_output
 from .._validation import as_flag, as_names
 from ..exceptions import (
     MimicJointError,
+    NativeMessageWarning,
     RobotNameWarning,
     UnknownNameError,
     UnknownRobotError,
@@ -342,69 +341,6 @@ def _names(names: Sequence[str]) -> str:
     return ", ".join(repr(n) for n in names)
 
 
-class _Captured:
-    """Text a C++ library wrote to file descriptor 2 while it was redirected."""
-
-    def __init__(self) -> None:
-        self.raw = b""
-
-    @property
-    def text(self) -> str:
-        return self.raw.decode("utf-8", "replace")
-
-    def replay(self) -> None:
-        """Write the captured bytes to the real stderr (nothing is hidden on success)."""
-        if self.raw:
-            with contextlib.suppress(OSError):
-                os.write(2, self.raw)
-
-
-@contextlib.contextmanager
-def _urdfdom_messages() -> Iterator[_Captured]:
-    """Capture what urdfdom prints on file descriptor 2 (C++ ``stderr``) meanwhile.
-
-    urdfdom reports why it rejects a file through console_bridge, on the process's
-    ``stderr``, not in the exception Pinocchio raises. The descriptor is pointed at a
-    temporary file for the parse (``os.dup2``) and restored afterwards; without a usable
-    descriptor 2 nothing is captured.
-    """
-    captured = _Captured()
-    try:
-        sys.stderr.flush()
-        saved = os.dup(2)
-    except (OSError, ValueError, AttributeError):  # no fd 2 (e.g. an embedded interpreter)
-        yield captured
-        return
-    try:
-        with tempfile.TemporaryFile() as tmp:
-            os.dup2(tmp.fileno(), 2)
-            try:
-                yield captured
-            finally:
-                os.dup2(saved, 2)
-                tmp.seek(0)
-                captured.raw = tmp.read()
-    finally:
-        os.close(saved)
-
-
-def _urdfdom_reason(text: str) -> str:
-    """Return the reasons urdfdom gives in ``text`` (its ``Error:`` lines), "; "-joined.
-
-    console_bridge writes ``Error:   <reason>`` then ``at line N in <file>.cpp``: the
-    reasons are kept, the source locations dropped, generic follow-ups ("joint xml is not
-    initialized correctly") kept last.
-    """
-    reasons = []
-    for line in text.splitlines():
-        line = line.strip()
-        if line.startswith(("Error:", "Warning:")):
-            reason = line.split(":", 1)[1].strip()
-            if reason and reason not in reasons:
-                reasons.append(reason)
-    return "; ".join(reasons)
-
-
 def load_urdf(
     urdf: str | os.PathLike | UrdfDocument,
     *,
@@ -451,7 +387,7 @@ def load_urdf(
     check_physics = as_flag("check_physics", check_physics)
     if check_physics:
         check_xml(doc.root, doc.source)
-    with _urdfdom_messages() as messages:
+    with native_output() as messages:
         try:
             if floating_base:
                 model = pin.buildModelFromXML(
@@ -463,14 +399,24 @@ def load_urdf(
         except (ValueError, RuntimeError) as exc:
             error = exc
     if error is not None:
-        said = _urdfdom_reason(messages.text)
+        said = "; ".join(messages.messages)
         because = f"urdfdom: {said}" if said else str(error).strip()
         raise UrdfError(
             doc.source,
             f"not a valid URDF ({because}); check that every <joint> has <parent>, "
             "<child> and, for revolute/prismatic joints, <limit>",
         ) from None
-    messages.replay()  # what urdfdom printed about a file it accepted (warnings)
+    if messages.messages:  # what urdfdom printed about a file it accepted
+        warnings.warn(
+            NativeMessageWarning(
+                doc.source,
+                "urdfdom",
+                messages.messages,
+                "the file is used as urdfdom read it (an element it could not parse, "
+                "e.g. a <visual> without a shape, is left out)",
+            ),
+            stacklevel=3,
+        )
     model = _lock_with_followers(model, locked_joints, doc.mimic, doc.source)
     if check_physics:
         check_model(model, doc.source, doc.root)

@@ -23,6 +23,7 @@ regressor must include it).
 from __future__ import annotations
 
 import os
+import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -30,7 +31,8 @@ from pathlib import Path
 
 import pinocchio as pin
 
-from ..exceptions import MjcfError, UnsupportedJointError
+from .._native import exception_text, native_output
+from ..exceptions import MjcfError, NativeMessageWarning, UnsupportedJointError
 from .consistency import check_model, check_xml
 from .loading import lock_joints
 
@@ -137,10 +139,26 @@ def load_mjcf(
         )
     if check_physics:
         check_xml(root, source, kind="mjcf")
-    try:
-        model = pin.buildModelFromMJCF(source)
-    except (ValueError, RuntimeError) as exc:
-        raise MjcfError(source, f"Pinocchio cannot parse it ({str(exc).strip()})") from None
+    with native_output() as printed:
+        try:
+            model = pin.buildModelFromMJCF(source)
+            error = None
+        except (ValueError, RuntimeError) as exc:
+            error = exc
+    if error is not None:
+        said = "; ".join([*printed.messages, exception_text(error)])
+        raise MjcfError(source, f"Pinocchio cannot parse it ({said})") from None
+    if printed.messages:
+        warnings.warn(
+            NativeMessageWarning(
+                source,
+                "Pinocchio's MJCF parser",
+                printed.messages,
+                "the file is used as Pinocchio read it (what it skips, e.g. textures "
+                "without files, concerns drawing only)",
+            ),
+            stacklevel=3,
+        )
     model = lock_joints(model, locked_joints)
     if check_physics:
         check_model(model, source)

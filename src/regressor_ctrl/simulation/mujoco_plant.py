@@ -78,6 +78,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -92,6 +93,7 @@ from ..exceptions import (
     MissingDependencyError,
     ModelError,
     MujocoCompileError,
+    NativeMessageWarning,
     ShapeError,
     SimulationDivergedError,
     UnknownNameError,
@@ -468,6 +470,7 @@ class MujocoPlant:
             for f, lead, a0, a1 in self._followers
         ]  # fmt: skip
         self._bad = int(mujoco.mjtWarning.mjWARN_BADQACC)
+        self._said: list[str] = []  # MuJoCo's warnings during a step (see step)
         self._substeps: dict[float, int] = {}
         mujoco.mj_forward(self.mj_model, self.mj_data)
 
@@ -811,19 +814,35 @@ class MujocoPlant:
         fr = self._friction
         applied = d.qfrc_applied
         applied[self._vadr] = tau
-        if fr.coulomb is None:
-            mj.mj_step(m, d, n)
-        else:
-            vadr, c, inv = self._vadr, fr.coulomb, 1.0 / fr.coulomb_velocity
-            for _ in range(n):
-                applied[vadr] = tau - c * np.tanh(d.qvel[vadr] * inv)
-                mj.mj_step(m, d)
+        # MuJoCo's default warning handler prints to stdout and appends to MUJOCO_LOG.TXT
+        # in the working directory: its warnings are collected here instead
+        said = self._said
+        previous = mj.get_mju_user_warning()
+        mj.set_mju_user_warning(said.append)
+        try:
+            if fr.coulomb is None:
+                mj.mj_step(m, d, n)
+            else:
+                vadr, c, inv = self._vadr, fr.coulomb, 1.0 / fr.coulomb_velocity
+                for _ in range(n):
+                    applied[vadr] = tau - c * np.tanh(d.qvel[vadr] * inv)
+                    mj.mj_step(m, d)
+        finally:
+            mj.set_mju_user_warning(previous)
         if d.warning[self._bad].number != warnings_before or not np.all(
             np.isfinite(d.qvel[self._vadr])
         ):
+            what = f" (MuJoCo: {' '.join(said[-1].split())})" if said else ""
+            said.clear()
             raise SimulationDivergedError(
-                float(d.time), list(range(self.nv)), "MuJoCo reported a non-finite qacc"
+                float(d.time),
+                list(range(self.nv)),
+                f"MuJoCo reported a non-finite qacc{what}",
             )
+        if said:
+            text = "; ".join(dict.fromkeys(" ".join(x.split()) for x in said))
+            said.clear()
+            warnings.warn(NativeMessageWarning(self.source, "MuJoCo", [text]), stacklevel=2)
         return d.qpos[self._qadr].copy(), d.qvel[self._vadr].copy()
 
     # ------------------------------------------------------------------ extras

@@ -17,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..exceptions import MissingMeshWarning
+from .._native import exception_text, native_output
+from ..exceptions import MissingMeshWarning, NativeMessageWarning
 
 __all__ = ["build_visual_model", "package_dirs_for", "robot_reach", "stick_figure"]
 
@@ -84,12 +85,34 @@ def build_visual_model(
     xml_text, missing, n_meshes, n_visuals = _drop_missing_meshes(xml_text, dirs, base_dir)
     geom = None
     if n_visuals > len(missing):
-        try:
-            geom = pin.buildGeomFromUrdfString(
-                model, xml_text, pin.GeometryType.VISUAL, None, dirs
+        with native_output() as printed:  # urdfdom and assimp print on fd 1 / 2
+            try:
+                geom = pin.buildGeomFromUrdfString(
+                    model, xml_text, pin.GeometryType.VISUAL, None, dirs
+                )
+                error = None
+            except (ValueError, RuntimeError) as exc:
+                error = exception_text(exc)  # e.g. an unreadable mesh file
+        source = str(urdf_path) if urdf_path is not None else "the URDF"
+        if printed.messages:
+            warnings.warn(
+                NativeMessageWarning(
+                    source,
+                    "the URDF parser of the viewer (urdfdom, assimp)",
+                    printed.messages,
+                    "the shapes it could not read are not drawn",
+                ),
+                stacklevel=3,
             )
-        except (ValueError, RuntimeError):
-            geom = None  # e.g. an unreadable mesh file: the stick figure shows the motion
+        if error is not None:
+            warnings.warn(
+                MissingMeshWarning(
+                    f"{source}: the visual shapes cannot be built ({error}); drawing the "
+                    "robot as a stick figure (spheres at the joints, cylinders along the "
+                    "links). Fix or replace the mesh file named, or pass package_dirs=[...]"
+                ),
+                stacklevel=3,
+            )
     if missing:
         shown = ", ".join(f"{m!r} ({link})" for link, m in missing[:3])
         more = f" and {len(missing) - 3} more" if len(missing) > 3 else ""
