@@ -399,6 +399,38 @@ def test_a_diverging_run_is_a_one_line_error_whose_first_suggestion_works(capsys
     assert main([*light, "--control-rate", "2000"]) == 0
 
 
+def test_a_run_above_the_size_caps_names_the_flag_that_raises_them_and_it_works(capsys):
+    # 2 s at 500 Hz on the double pendulum (PD): 1001 rows of 152 bytes = 152 kB
+    # (1.42e-4 GiB) against a cap of 1e-4 GiB; the message's flag (rounded up to two
+    # digits) lets the same run through.
+    argv = ["simulate", "double_pendulum", "--controller", "pd", "--no-progress"]
+    line = _one_line_error(capsys, [*argv, "--max-log-gib", "1e-4"], 1)
+    assert "the log of this run would take 152 kB" in line
+    assert line.endswith("raise the limit with --max-log-gib 0.00015"), line
+    assert "RunLimits" not in line
+    assert main([*argv, "--max-log-gib", "0.00015"]) == 0
+    # 0.5 s at an 8 kHz plant rate: 250 control periods of 16 RK4 steps = 4000 steps
+    fast = [*argv, "--duration", "0.5", "--plant-rate", "8000"]
+    line = _one_line_error(capsys, [*fast, "--max-plant-steps", "1000"], 1)
+    assert "this run would take 4e+03 RK4 steps of the plant" in line
+    assert "lower --plant-rate or shorten the run" in line
+    assert line.endswith("raise the limit with --max-plant-steps 4e+03"), line
+    assert main([*fast, "--max-plant-steps", "4e3"]) == 0
+
+
+@pytest.mark.parametrize("flag", ["--max-log-gib", "--max-plant-steps"])
+@pytest.mark.parametrize("bad", ["0", "-1", "nan", "inf", "2GB"])
+def test_the_size_caps_must_be_positive_numbers(capsys, flag, bad):
+    line = _one_line_error(capsys, ["simulate", "double_pendulum", flag, bad], 2)
+    assert f"argument {flag}:" in line
+
+
+def test_the_plant_step_cap_is_refused_with_the_mujoco_plant(capsys):
+    argv = ["simulate", "double_pendulum", "--plant", "mujoco", "--max-plant-steps", "1e3"]
+    line = _one_line_error(capsys, argv, 1)
+    assert "--max-plant-steps caps the built-in plant's RK4 steps" in line
+
+
 SLIDER_URDF = """<?xml version="1.0"?>
 <robot name="slider">
   <link name="base"/>

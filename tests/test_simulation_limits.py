@@ -8,6 +8,7 @@ from regressor_ctrl.simulation import RK4Plant, simulate
 from regressor_ctrl.simulation.limits import (
     DEFAULT_MAX_LOG_BYTES,
     MAX_STEPS_PER_PERIOD,
+    RAISE_WITH,
     RunLimits,
 )
 from regressor_ctrl.trajectories import QuinticTrajectory
@@ -50,6 +51,7 @@ def test_the_memory_estimate_is_the_log_the_run_allocates(adaptive):
     with pytest.raises(RunTooLargeError, match=r"would take (30\.6|38\.6) kB") as info:
         simulate(plant, controller, TRAJ, 1.0, limits=RunLimits(max_log_bytes=need - 1))
     assert info.value.estimate == need and info.value.limit == need - 1
+    assert info.value.option == "max_log_bytes"  # the RunLimits field that raises it
     assert "201 control instants" in str(info.value) and "RunLimits(max_log_bytes" in str(
         info.value
     )
@@ -74,12 +76,14 @@ def test_absurd_step_counts_are_refused_up_front_with_the_count():
     # the run's total: 200 periods x 50 steps = 1e4 > 5000
     with pytest.raises(RunTooLargeError, match=r"1e\+04 RK4 steps of the plant") as info:
         simulate(plant, ctrl, TRAJ, 1.0, plant_rate=1e4, limits=RunLimits(max_plant_steps=5e3))
-    assert info.value.estimate == 1e4
+    assert info.value.estimate == 1e4 and info.value.option == "max_plant_steps"
+    assert str(info.value).endswith(RAISE_WITH.format(option="max_plant_steps"))
     # RK4Plant.step on its own: at most MAX_STEPS_PER_PERIOD steps in one call
     rk4 = RK4Plant(plant, 1000.0)
     rk4.reset(np.zeros(2), np.zeros(2))
-    with pytest.raises(RunTooLargeError, match="above the limit of 1e"):
+    with pytest.raises(RunTooLargeError, match="above the limit of 1e") as info:
         rk4.step(np.zeros(2), 10.0 * MAX_STEPS_PER_PERIOD / 1000.0)
+    assert info.value.option is None  # a fixed cap: no RunLimits field raises it
 
 
 @pytest.mark.parametrize("bad", [0.0, -1.0, float("nan"), float("inf"), "2GB", None])

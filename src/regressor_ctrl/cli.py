@@ -31,6 +31,7 @@ import argparse
 import contextlib
 import difflib
 import functools
+import math
 import os
 import sys
 import warnings
@@ -44,6 +45,7 @@ from .exceptions import (
     InvalidInputError,
     MimicJointError,
     RegressorCtrlError,
+    RunTooLargeError,
     SimulationDivergedError,
     UnknownNameError,
 )
@@ -299,6 +301,22 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="HZ",
         help="integration rate, a multiple of the control rate (default: the library's "
         "accuracy rule, at most 16x)",
+    )
+    sim.add_argument(
+        "--max-log-gib",
+        type=_positive_float,
+        default=None,
+        metavar="GIB",
+        help="largest log the run may allocate (GiB; default 2): a longer or faster run "
+        "is refused before it starts, with its size",
+    )
+    sim.add_argument(
+        "--max-plant-steps",
+        type=_positive_float,
+        default=None,
+        metavar="N",
+        help="most RK4 steps the built-in plant may take in the run (default 1e9, hours "
+        "of computation): a run that needs more is refused before it starts",
     )
     sim.add_argument(
         "--plant",
@@ -763,7 +781,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
                 v0=trajectory(0.0)[1],
                 seed=args.seed,
                 callback=chain_callbacks(lambda t, *a, **k: progress.update(t), live),
+                limits=_run_limits(args),
             )
+        except RunTooLargeError as err:
+            raise _cli_run_too_large(err) from None
         except SimulationDivergedError as err:
             progress.finish()
             raise RegressorCtrlError(f"{err}; {_divergence_hint(args)}") from err
@@ -783,6 +804,38 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             )
             print(f"wrote {', '.join(written)} to {out}/")
     return 0
+
+
+def _run_limits(args: argparse.Namespace) -> Any:
+    """Return the ``RunLimits`` of ``--max-log-gib`` and ``--max-plant-steps``.
+
+    The library's defaults where they are not given (2 GiB, 1e9 RK4 steps).
+    """
+    from .simulation.limits import RunLimits
+
+    caps: dict[str, float] = {}
+    if args.max_log_gib is not None:
+        caps["max_log_bytes"] = args.max_log_gib * 1024.0**3
+    if args.max_plant_steps is not None:
+        caps["max_plant_steps"] = args.max_plant_steps
+    return RunLimits(**caps)
+
+
+def _cli_run_too_large(err: RunTooLargeError) -> RunTooLargeError:
+    """``err`` with the command-line flag that raises its cap in place of the API's."""
+    from .simulation.limits import RAISE_WITH
+
+    if err.option == "max_log_bytes":  # the estimate in GiB, two digits rounded up
+        gib = err.estimate / 1024.0**3
+        scale = 10.0 ** (math.floor(math.log10(gib)) - 1)
+        flag = f"--max-log-gib {math.ceil(gib / scale - 1e-9) * scale:.3g}"
+    elif err.option == "max_plant_steps":
+        flag = f"--max-plant-steps {err.estimate:.3g}"
+    else:
+        return err
+    text = str(err).replace(RAISE_WITH.format(option=err.option), flag)
+    text = text.replace("lower plant_rate", "lower --plant-rate")
+    return RunTooLargeError(text, estimate=err.estimate, limit=err.limit, option=err.option)
 
 
 _MUJOCO_OPTIONS = ("damping", "armature", "frictionloss", "floor", "mujoco_timestep")
@@ -820,6 +873,11 @@ def _mujoco_plant(args: argparse.Namespace, nominal: Any) -> Any:
     if args.plant_rate is not None:
         raise InvalidInputError(
             "--plant-rate sets the built-in plant's rate; MuJoCo steps at --mujoco-timestep"
+        )
+    if args.max_plant_steps is not None:
+        raise InvalidInputError(
+            "--max-plant-steps caps the built-in plant's RK4 steps; MuJoCo's are not "
+            "counted: drop it (or --plant mujoco)"
         )
     payload = Payload(args.payload_mass, args.payload_com) if args.payload_link else None
     unmodelled = Unmodelled(

@@ -689,10 +689,17 @@ class RunTooLargeError(InvalidInputError):
         What the run would take (bytes of log, or RK4 steps).
     limit : float
         The cap it exceeds (same unit).
+    option : str or None
+        The :class:`~regressor_ctrl.simulation.limits.RunLimits` field that raises the cap
+        (``"max_log_bytes"``, ``"max_plant_steps"``); ``None`` for a cap that cannot be
+        raised (the RK4 steps in one control period).
     """
 
-    def __init__(self, message: str, *, estimate: float, limit: float):
+    def __init__(
+        self, message: str, *, estimate: float, limit: float, option: str | None = None
+    ):
         self.estimate, self.limit = float(estimate), float(limit)
+        self.option = option
         super().__init__(message)
 
 

@@ -21,7 +21,10 @@ the run is refused up front with the estimate and the way to raise the limit:
   run at a 10 kHz plant rate is 3.6e7); and at most :data:`MAX_STEPS_PER_PERIOD` (1e6)
   RK4 steps in one control period, also for :meth:`RK4Plant.step` called directly.
 
-Raise them for one run with ``simulate(..., limits=RunLimits(max_log_bytes=16e9))``.
+Raise them for one run with ``simulate(..., limits=RunLimits(max_log_bytes=16e9))``
+(on the command line: ``regressor-ctrl simulate --max-log-gib 16 --max-plant-steps 1e10``).
+The refusal names the cap it hit (:attr:`RunTooLargeError.option`) and ends with
+:data:`RAISE_WITH` for that cap, so a front end can say it in its own terms.
 """
 
 from __future__ import annotations
@@ -36,6 +39,7 @@ __all__ = [
     "DEFAULT_MAX_LOG_BYTES",
     "DEFAULT_MAX_PLANT_STEPS",
     "MAX_STEPS_PER_PERIOD",
+    "RAISE_WITH",
     "RunLimits",
     "log_bytes",
 ]
@@ -46,6 +50,8 @@ DEFAULT_MAX_LOG_BYTES: float = 2.0 * 1024**3
 DEFAULT_MAX_PLANT_STEPS: float = 1e9
 #: Most RK4 steps in one control period (``plant_rate / control_rate``).
 MAX_STEPS_PER_PERIOD: int = 10**6
+#: How a refusal says to raise the cap ``option`` (a :class:`RunLimits` field name).
+RAISE_WITH = "simulate(..., limits=RunLimits({option}=...))"
 
 
 def log_bytes(rows: int, row_bytes: int) -> float:
@@ -121,10 +127,10 @@ class RunLimits:
                 f"the log of this run would take {_size(need)} ({rows:.3g} control instants "
                 f"of {row_bytes} bytes: {duration:g} s at {control_rate:g} Hz), above the "
                 f"limit of {_size(self.max_log_bytes)}: shorten the run or lower the control "
-                "rate, or raise the limit with simulate(..., limits=RunLimits("
-                "max_log_bytes=...))",
+                f"rate, or raise the limit with {RAISE_WITH.format(option='max_log_bytes')}",
                 estimate=need,
                 limit=self.max_log_bytes,
+                option="max_log_bytes",
             )
         if steps_per_period is not None:
             steps = float(max(rows - 1, 1)) * steps_per_period
@@ -133,10 +139,10 @@ class RunLimits:
                     f"this run would take {steps:.3g} RK4 steps of the plant ({rows - 1:.3g} "
                     f"control periods of {steps_per_period} steps), above the limit of "
                     f"{self.max_plant_steps:.3g}: lower plant_rate or shorten the run, or "
-                    "raise the limit with simulate(..., limits=RunLimits(max_plant_steps="
-                    "...))",
+                    f"raise the limit with {RAISE_WITH.format(option='max_plant_steps')}",
                     estimate=steps,
                     limit=self.max_plant_steps,
+                    option="max_plant_steps",
                 )
 
 
