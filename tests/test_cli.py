@@ -431,6 +431,50 @@ def test_the_plant_step_cap_is_refused_with_the_mujoco_plant(capsys):
     assert "--max-plant-steps caps the built-in plant's RK4 steps" in line
 
 
+def test_simulate_stiction_holds_the_joints_still_within_the_break_away_torque(
+    capsys, monkeypatch
+):
+    # PD on the MIT arm's URDF (no gravity in its plane), 2 s quintic: with the
+    # case-study's break-away level the joints end stuck, exactly still, with the PD
+    # torque inside +-0.075 N.m (measured final errors 0.386 / 0.749 deg, torques
+    # -0.0748 / -0.0376 N.m); without it they settle to 0.001 / 0.002 deg.
+    import regressor_ctrl.simulation as simulation
+
+    logs, run = [], simulation.simulate
+
+    def record(*args, **kwargs):  # the command's log, without writing figures
+        logs.append(run(*args, **kwargs))
+        return logs[-1]
+
+    monkeypatch.setattr(simulation, "simulate", record)
+    argv = ["simulate", str(MIT_ARM_URDF), "--controller", "pd", "--no-progress"]
+    assert main([*argv, "--stiction", "0.075"]) == 0
+    assert "plant friction: stick-slip, break-away 0.075 N.m, Coulomb 0.05 N.m" in (
+        capsys.readouterr().out
+    )
+    v, tau, e = logs[0].v, logs[0].tau_applied, logs[0].q - logs[0].q_d
+    assert np.all(v[-100:] == 0.0)  # the last 0.2 s: stuck, held bit for bit
+    assert np.all(np.abs(tau[-100:]) <= 0.075)
+    assert np.all(np.rad2deg(np.abs(e[-1])) > 0.3)  # stopped short
+    # the same friction as case-study --stiction (Imperfections.mit_arm(stiction=True))
+    from regressor_ctrl.cli import _stiction
+    from regressor_ctrl.simulation import Imperfections
+
+    preset = Imperfections.mit_arm(stiction=True)
+    fields = _stiction(build_parser().parse_args([*argv, "--stiction", "0.075"]))
+    for name in ("static_friction", "coulomb", "stribeck_velocity"):
+        assert fields[name] == pytest.approx(getattr(preset, name), rel=1e-15), name
+
+
+def test_simulate_stiction_is_refused_with_the_mujoco_plant(capsys):
+    argv = ["simulate", "double_pendulum", "--plant", "mujoco", "--stiction", "0.1"]
+    line = _one_line_error(capsys, argv, 1)
+    assert "--stiction is the built-in plant's stick-slip friction" in line
+    assert "--frictionloss" in line
+    line = _one_line_error(capsys, ["simulate", "double_pendulum", "--stiction", "-1"], 2)
+    assert "argument --stiction: must be a positive finite number, got -1.0" in line
+
+
 SLIDER_URDF = """<?xml version="1.0"?>
 <robot name="slider">
   <link name="base"/>

@@ -49,6 +49,7 @@ from .exceptions import (
     SimulationDivergedError,
     UnknownNameError,
 )
+from .simulation.imperfections import MIT_ARM_STRIBECK_VELOCITY
 from .simulation.units import linear_coordinates
 from .workflow import (
     ProgressBar,
@@ -405,6 +406,17 @@ def build_parser() -> argparse.ArgumentParser:
         "prismatic joints)",
     )
     sim.add_argument(
+        "--stiction",
+        type=_positive_float,
+        default=None,
+        metavar="N.M",
+        help="stick-slip friction on the built-in plant (unknown to the controller): the "
+        "joints stick at rest until the torque exceeds this break-away level (N.m; N on "
+        "prismatic joints), sliding against a Coulomb level 1/1.5 of it with a Stribeck "
+        "velocity of 0.01 rad/s: case-study --stiction's model (there 0.075 N.m). Not "
+        "with --plant mujoco (use --frictionloss there)",
+    )
+    sim.add_argument(
         "--physical",
         action="store_true",
         help="with --payload-link (adaptive controller): keep the payload estimate "
@@ -742,12 +754,19 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     imperfections = Imperfections(
         torque_limit=args.torque_limit,
         velocity_noise_std=args.velocity_noise or None,
+        **_stiction(args),
     )
     print(f"robot: {_robot_label(args, nominal)}, controller: {description}")
     if args.plant == "mujoco":
         print(f"plant: {plant!r}; unmodelled: {_unmodelled_text(args)}")
     if args.plant_urdf is not None:
         print(f"plant: {args.plant_urdf} (its own inertial data)")
+    if args.stiction is not None:
+        print(
+            f"plant friction: stick-slip, break-away {args.stiction:g} N.m, Coulomb "
+            f"{args.stiction / STICTION_RATIO:.4g} N.m, Stribeck velocity "
+            f"{MIT_ARM_STRIBECK_VELOCITY:g} rad/s (unknown to the controller)"
+        )
     if args.payload_link:
         print(
             f"plant payload: {args.payload_mass:g} kg on {args.payload_link!r} at "
@@ -804,6 +823,27 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             )
             print(f"wrote {', '.join(written)} to {out}/")
     return 0
+
+
+#: Break-away over Coulomb level of ``--stiction``: the MIT-arm preset's ratio
+#: (``MIT_ARM_STATIC_FRICTION`` = 0.075 N.m over its Coulomb 0.05 N.m, docs/stiction.md).
+STICTION_RATIO = 1.5
+
+
+def _stiction(args: argparse.Namespace) -> dict[str, Any]:
+    """Return the ``Imperfections`` fields of ``--stiction F_S`` (none without it).
+
+    Stick-slip friction as ``Imperfections.mit_arm(stiction=True)`` has it, scaled to the
+    break-away torque ``F_S``: Coulomb level ``F_S / 1.5``, Stribeck velocity
+    ``MIT_ARM_STRIBECK_VELOCITY`` (0.01 rad/s).
+    """
+    if args.stiction is None:
+        return {}
+    return {
+        "static_friction": args.stiction,
+        "coulomb": args.stiction / STICTION_RATIO,
+        "stribeck_velocity": MIT_ARM_STRIBECK_VELOCITY,
+    }
 
 
 def _run_limits(args: argparse.Namespace) -> Any:
@@ -873,6 +913,12 @@ def _mujoco_plant(args: argparse.Namespace, nominal: Any) -> Any:
     if args.plant_rate is not None:
         raise InvalidInputError(
             "--plant-rate sets the built-in plant's rate; MuJoCo steps at --mujoco-timestep"
+        )
+    if args.stiction is not None:
+        raise InvalidInputError(
+            "--stiction is the built-in plant's stick-slip friction; MuJoCo has its own "
+            "dry friction: use --frictionloss N.M with --plant mujoco (or drop --plant "
+            "mujoco)"
         )
     if args.max_plant_steps is not None:
         raise InvalidInputError(
