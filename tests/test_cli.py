@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -473,6 +474,37 @@ def test_simulate_stiction_is_refused_with_the_mujoco_plant(capsys):
     assert "--frictionloss" in line
     line = _one_line_error(capsys, ["simulate", "double_pendulum", "--stiction", "-1"], 2)
     assert "argument --stiction: must be a positive finite number, got -1.0" in line
+
+
+def test_a_pd_run_that_lost_the_motion_is_told_to_stiffen_not_to_sample_faster(capsys):
+    # talos_arm with the README table's payload (1.89 kg on the gripper), PD, 1.5 s:
+    # PD holds no gravity, the arm sags ~190 deg from the motion, where its gains from
+    # H(q0) put the fastest mode of H(q)^-1 K_D at 1.45e3/s (20/s at the start), above
+    # the 1000/s a 500 Hz loop holds: measured divergence at t = 1.064 s. A 4x control
+    # rate completes with ~175 deg errors (the old first suggestion); the new first
+    # suggestion, lambda 40, completes with 17.9 deg at most (sag ~ 1/lambda^2).
+    argv = ["simulate", "talos_arm", "--controller", "pd", "--payload-link",
+            "gripper_left_motor_double_link", "--payload-mass", "1.89", "--duration",
+            "1.5", "--no-progress"]  # fmt: skip
+    line = _one_line_error(capsys, argv, 1)
+    assert "simulation diverged at t = 1.06" in line
+    assert "PD does not compensate gravity or the payload: the arm was 1" in line
+    assert "deg off the desired motion" in line
+    mode = r"there the fastest mode of H\(q\)\^-1 K_D is 1\.\d+e\+03/s, 20/s at the start"
+    assert re.search(mode, line), line  # 1.45e+03/s measured
+    assert "try --lambda 40 (a stiffer loop" in line
+    assert "else --controller adaptive (it learns the payload) or computed-torque" in line
+    assert "--control-rate" not in line
+    assert main([*argv, "--lambda", "40"]) == 0
+    assert "max |e| (deg)             [3.566, 4.040, 1.464, 17.904," in (
+        capsys.readouterr().out
+    )
+    # an adaptive run whose sampled adaptation diverged (the UR5's 20 deg in 0.05 s with
+    # the rate cap lifted, measured t = 0.0126 s) keeps the sampled-loop diagnosis
+    argv = ["simulate", "ur5", "--duration", "0.1", "--no-progress", "--gamma-max-rate", "1e9"]
+    line = _error_after_warnings(capsys, argv)
+    assert "the sampled loop is unstable: try --gamma-max-rate 20" in line
+    assert "PD does not" not in line and "--lambda" not in line
 
 
 SLIDER_URDF = """<?xml version="1.0"?>

@@ -609,17 +609,23 @@ def _gain_text(args: argparse.Namespace, gains: Any = None) -> str:
 
 def _controller(
     args: argparse.Namespace, nominal: Any, trajectory: Any, **kw: Any
-) -> tuple[Any, str]:
+) -> tuple[Any, str, Any]:
+    """Return the controller of the options, its description and its ``GainDesign``.
+
+    The design is ``None`` for computed torque (its gains are ``2 lambda``, ``lambda^2``).
+    """
     from .control import ComputedTorqueController
 
     if args.controller == "pd":
         gains = _design(args, nominal, trajectory, **kw)
         _warn_sampling(args, gains)
-        return gains.pd_controller(), f"PD ({_gain_text(args)})"
+        return gains.pd_controller(), f"PD ({_gain_text(args)})", gains
     if args.controller == "computed-torque":
         lam = args.Lambda
-        return ComputedTorqueController(nominal, 2 * lam, lam**2), (
-            f"computed torque on the nominal model (k1 = {2 * lam:g}, k2 = {lam**2:g})"
+        return (
+            ComputedTorqueController(nominal, 2 * lam, lam**2),
+            (f"computed torque on the nominal model (k1 = {2 * lam:g}, k2 = {lam**2:g})"),
+            None,
         )
     from .adaptation_study import adaptive_controller_for_law
     from .control.adaptation import AdaptationOptions
@@ -671,12 +677,16 @@ def _controller(
         "natural": "natural (log-det) adaptive",
         "composite": f"composite adaptive ({args.prediction} prediction, BGF gain)",
     }[law]
-    return controller, (
-        f"{kind} on {what}{projected} (Lambda = {args.Lambda:g}, "
-        f"{_gain_text(args, gains)}, Gamma = (M / {gains.max_rate:g} + Gamma_0^-1)^-1, "
-        "Gamma_0 = "
-        f"{args.gamma0:g} diag(1, r^2, r^4) for masses, first moments, inertias, M the "
-        "excitation along the trajectory)"
+    return (
+        controller,
+        (
+            f"{kind} on {what}{projected} (Lambda = {args.Lambda:g}, "
+            f"{_gain_text(args, gains)}, Gamma = (M / {gains.max_rate:g} + Gamma_0^-1)^-1, "
+            "Gamma_0 = "
+            f"{args.gamma0:g} diag(1, r^2, r^4) for masses, first moments, inertias, M the "
+            "excitation along the trajectory)"
+        ),
+        gains,
     )
 
 
@@ -748,7 +758,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     gains_from = {}
     if args.plant_urdf is not None and not _has_inertia(nominal, q0):
         gains_from = {"inertia_model": plant}  # the nominal has no masses to scale with
-    controller, description = _controller(args, nominal, trajectory, **gains_from)
+    controller, description, gains = _controller(args, nominal, trajectory, **gains_from)
     if gains_from:
         description += "; K_D and K_P scaled by the plant's H(q0) (ROBOT has no masses)"
     imperfections = Imperfections(
@@ -806,7 +816,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             raise _cli_run_too_large(err) from None
         except SimulationDivergedError as err:
             progress.finish()
-            raise RegressorCtrlError(f"{err}; {_divergence_hint(args)}") from err
+            hint = _divergence_hint(
+                args, err, controller=controller, plant=plant,
+                min_control_rate=None if gains is None else gains.min_control_rate,
+            )  # fmt: skip
+            raise RegressorCtrlError(f"{err}; {hint}") from err
         progress.finish()
         summary = run_summary(log)
         _print_summary(summary)
@@ -1037,14 +1051,32 @@ def _warn_once(load: Callable[[], Any]) -> Any:
     return result
 
 
-def _divergence_hint(args: argparse.Namespace) -> str:
-    """Say what to change when a run diverges (its sampled loop is unstable).
+def _divergence_hint(
+    args: argparse.Namespace,
+    err: SimulationDivergedError | None = None,
+    *,
+    controller: Any = None,
+    plant: Any = None,
+    min_control_rate: float | None = None,
+) -> str:
+    """Say what to change when a run diverges, from the controller and what happened.
 
-    The first suggestion is the one that works: back to the designed default of an
-    option the user raised (``--gamma-max-rate``, ``--gamma0``, ``--kd``/``--kp``: the
-    defaults of :func:`regressor_ctrl.control.design_gains` keep the sampled loop's
-    margin), else a control rate four times higher (every sampled-loop bound of the
-    design scales with the control period).
+    The first suggestion is the one that works:
+
+    - an option the user raised, back to its designed default (``--gamma-max-rate``,
+      ``--gamma0``, ``--kd``/``--kp``: the defaults of
+      :func:`regressor_ctrl.control.design_gains` keep the sampled loop's margin);
+    - PD or computed torque that had lost the motion before the loop went unstable (a
+      tracking error above ``--amplitude`` in ``err.log``): PD does not compensate
+      gravity (computed torque does not know the payload), the arm sags far from ``q0``,
+      where PD's gains ``lambda^2 H(q0)``, ``2 lambda H(q0)`` were designed, and its
+      fastest mode ``eig(H(q)^-1 K_D)`` there can exceed the ``2 / dt`` a sampled loop
+      holds. A higher control rate then completes the run with the arm still fallen;
+      what helps is a stiffer loop (a larger ``--lambda``: the sag falls as
+      ``1/lambda^2``, up to what the control rate takes with the design's margin,
+      ``min_control_rate``) or a controller that models the load (adaptive);
+    - else the sampled loop is too fast for its rate: a control rate four times higher
+      (every sampled-loop bound of the design scales with the control period).
     """
     default_rate = 2.0 * args.Lambda
     first = []
@@ -1061,12 +1093,89 @@ def _divergence_hint(args: argparse.Namespace) -> str:
             )
         if args.gamma0 > 1.0:
             first.append(f"--gamma0 1 (the default; now {args.gamma0:g})")
+    elif not first:
+        lost = _lost_motion_hint(args, err, controller, plant, min_control_rate)
+        if lost is not None:
+            return lost
     higher = f"--control-rate {4 * args.control_rate:g} (now {args.control_rate:g} Hz)"
     if not first:
         first.append(higher)
         higher = ""
     rest = [x for x in (higher, f"a smaller --amplitude (now {args.amplitude:g})") if x]
     return f"the sampled loop is unstable: try {first[0]}; else {', '.join(first[1:] + rest)}"
+
+
+def _lost_motion_hint(
+    args: argparse.Namespace,
+    err: SimulationDivergedError | None,
+    controller: Any,
+    plant: Any,
+    min_control_rate: float | None,
+) -> str | None:
+    """Return the hint of a PD / computed-torque run that lost the motion, or ``None``.
+
+    ``None`` when the log before the divergence tracked within ``--amplitude`` (see
+    :func:`_divergence_hint`).
+    """
+    log = getattr(err, "log", None)
+    if log is None:
+        return None
+    worst = float(np.max(log.max_error()))  # deg (mm on prismatic joints)
+    if not worst > args.amplitude:
+        return None
+    lam, rate = args.Lambda, args.control_rate
+    unit = "deg/mm" if "mm" in log.error_units else "deg"
+    if args.controller == "pd":
+        what = (
+            "PD does not compensate gravity or the payload: the arm was "
+            f"{worst:.3g} {unit} off the desired motion before the loop went unstable, far "
+            "from q0 where its gains were designed"
+        )
+        what += _mode_text(controller, plant, log, rate)
+    else:
+        what = (
+            "computed torque's nominal model does not know the payload: the arm was "
+            f"{worst:.3g} {unit} off the desired motion before the loop went unstable"
+        )
+    suggestions = []
+    stiffer = 4.0 * lam
+    if min_control_rate is not None and min_control_rate > 0:  # what the rate takes
+        stiffer = min(stiffer, lam * rate / min_control_rate)
+    stiffer = float(f"{stiffer:.2g}") if stiffer < 10 else float(math.floor(stiffer))
+    if stiffer >= 1.5 * lam:
+        suggestions.append(
+            f"--lambda {stiffer:g} (a stiffer loop: the sag under a load the controller "
+            f"does not model falls as 1/lambda^2; now {lam:g})"
+        )
+    learns = "learns the payload" if args.payload_link else "learns the robot's parameters"
+    other = " or computed-torque (it models gravity)" if args.controller == "pd" else ""
+    suggestions.append(f"--controller adaptive (it {learns}){other}")
+    if len(suggestions) == 1:  # the control rate does not take a stiffer loop
+        suggestions.append(f"--control-rate {4 * rate:g} with a larger --lambda")
+    return f"{what}: try {suggestions[0]}; else {', '.join(suggestions[1:])}"
+
+
+def _mode_text(controller: Any, plant: Any, log: Any, rate: float) -> str:
+    """``" (there the fastest mode of H(q)^-1 K_D is ...)"``, or "" if not computable."""
+    mass_matrix = getattr(plant, "mass_matrix", None)
+    Kd = getattr(controller, "Kd", None)
+    if Kd is None or not callable(mass_matrix):
+        return ""
+    Kd = np.asarray(Kd, dtype=float)
+    Kd = np.diag(Kd) if Kd.ndim == 1 else Kd
+
+    def fastest(q: np.ndarray) -> float:
+        H = np.asarray(mass_matrix(q), dtype=float)
+        return float(np.max(np.real(np.linalg.eigvals(np.linalg.solve(H, Kd)))))
+
+    try:
+        there, start = fastest(log.q[-1]), fastest(log.q[0])
+    except (np.linalg.LinAlgError, RegressorCtrlError):
+        return ""
+    return (
+        f" (there the fastest mode of H(q)^-1 K_D is {there:.3g}/s, {start:.3g}/s at the "
+        f"start; a {rate:g} Hz loop holds up to {2 * rate:g}/s)"
+    )
 
 
 def _print_summary(summary: dict[str, Any]) -> None:
