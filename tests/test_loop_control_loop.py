@@ -83,3 +83,71 @@ def test_every_step_is_timed_and_counted_as_overrun_past_its_period():
         loop.step(0.001 * k, np.zeros(1), np.zeros(1))
     assert loop.timing.count == 5 and loop.timing.overruns == 5
     assert loop.timing.max_ns > 0
+
+
+def _clipping_loop(**kw):
+    """The paper's arm, a_hat(0) = 0, told the 1 N.m / no limit its ControlLoop clips to."""
+    from regressor_ctrl.control import AdaptiveController
+    from regressor_ctrl.loop import SafetyLimits
+    from regressor_ctrl.models.mit_arm import PaperArmModel
+
+    ctrl = AdaptiveController(PaperArmModel(), [20.0, 15.0], 2.0, 0.2)
+    ctrl.declare_imperfections(torque_limit=[1.0, np.inf])  # inf: no limit on joint 2
+    traj = QuinticTrajectory([0.35, 1.95], [0.35, 1.95], 1.0)  # hold q_d = (0.35, 1.95)
+    safety = SafetyLimits(nv=2, torque_limit=[1.0, np.inf])
+    return ctrl, ControlLoop(ctrl, traj, safety=safety, **kw)
+
+
+def _regressor(ctrl, loop, q, v):
+    """Y(q, v, qr_dot, qr_ddot) of the last step, from the model's public regressor."""
+    L = ctrl.Lambda
+    e, e_dot = q - loop.q_d, v - loop.v_d
+    Y = ctrl.model.regressor(q, v, loop.v_d - L @ e, loop.a_d - L @ e_dot)
+    np.testing.assert_allclose(ctrl.s, e_dot + L @ e, rtol=1e-15)
+    return ctrl.parameterization.project(Y)
+
+
+def test_a_clipped_joints_update_is_skipped_in_the_control_loop():
+    # q - q_d = (-0.05, -0.05) rad, v = (0.2, -0.1): the command is (1.6, 1.7) N.m
+    # (measured), joint 1 above its 1 N.m limit, clipped to 1.0; the loop tells the
+    # controller, whose held update is then -Gamma Y^T s with s_1 = 0 (the saturation
+    # rule), as simulate does with its actuator model.
+    q, v = np.array([0.3, 1.9]), np.array([0.2, -0.1])
+    ctrl, loop = _clipping_loop()
+    loop.reset()
+    tau = loop.step(0.0, q, v)
+    assert abs(loop.tau_cmd[0]) > 1.0 and tau[0] == 1.0 and tau[1] == loop.tau_cmd[1]
+    assert loop.saturated_steps == 1
+    Y = _regressor(ctrl, loop, q, v)
+    masked = -0.2 * Y[1] * ctrl.s[1]  # joint 1 (row 0 of Y) does not adapt
+    # rtol 1e-15: Y is the controller's to the bit; Gamma's product rounds (~1e-16)
+    np.testing.assert_allclose(ctrl.a_hat_dot, masked, rtol=1e-15)
+    unmasked = -0.2 * Y.T @ ctrl.s
+    assert np.abs(masked - unmasked).max() > 0.1 * np.abs(unmasked).max()
+    # a driver's later report replaces the loop's: unclipped, the full update again
+    ctrl.observe_applied_torque(np.array([0.9, tau[1]]))
+    np.testing.assert_allclose(ctrl.a_hat_dot, unmasked, rtol=1e-15)
+    ctrl.observe_applied_torque(tau)
+    np.testing.assert_allclose(ctrl.a_hat_dot, masked, rtol=1e-15)
+    loop.step(0.005, q, v)  # the held (masked) rate is what is integrated from 0
+    np.testing.assert_allclose(ctrl.a_hat, 0.005 * masked, rtol=1e-15)
+    # observe_applied=False (simulate's loop: it reports after its actuator model): the
+    # full update, as before
+    ctrl, loop = _clipping_loop(observe_applied=False)
+    loop.reset()
+    loop.step(0.0, q, v)
+    np.testing.assert_allclose(ctrl.a_hat_dot, -0.2 * _regressor(ctrl, loop, q, v).T @ ctrl.s,
+                               rtol=1e-15)  # fmt: skip
+    with pytest.raises(InvalidInputError, match="observe_applied"):
+        ControlLoop(ctrl, QuinticTrajectory([0.0] * 2, [1.0] * 2, 1), observe_applied="no")
+
+
+def test_an_infinite_declared_torque_limit_is_no_limit_and_minus_inf_is_refused():
+    from regressor_ctrl.control import AdaptiveController
+    from regressor_ctrl.models.mit_arm import PaperArmModel
+
+    ctrl = AdaptiveController(PaperArmModel(), [20.0, 15.0], 2.0, 0.2)
+    ctrl.declare_imperfections(torque_limit=np.inf)
+    for bad in (-np.inf, np.nan, 0.0):
+        with pytest.raises(InvalidInputError, match="torque_limit"):
+            ctrl.declare_imperfections(torque_limit=[1.0, bad])

@@ -237,6 +237,7 @@ class AdaptiveController(ControllerBase):
         self._L = _diagonal_or_matrix(self.Lambda)
         self._Kd = None if self.Kd is None else _diagonal_or_matrix(self.Kd)
         self._Y: np.ndarray | None = None  # the last step's Y (saturation rule)
+        self._masked = False  # the held rate was recomputed with clipped joints' s_i = 0
         self._clip_limit: np.ndarray | None = None  # declared torque limit ("stop")
         self._lean = self._lean_plan()
 
@@ -337,6 +338,7 @@ class AdaptiveController(ControllerBase):
         a_hat = self.law.step(t, s.dot(Y), s)
         self.s = s
         self._Y = Y
+        self._masked = False
         tau = Y.dot(a_hat)
         offset = self._offset
         if offset is not None:
@@ -402,6 +404,7 @@ class AdaptiveController(ControllerBase):
         self.law.reset()
         self.s = np.zeros(self.nv)
         self._Y = None
+        self._masked = False
 
     def freeze(self, mask: ArrayLike = True) -> None:
         """Freeze all estimates (``True``) or those where ``mask`` (shape ``(m,)``) is true."""
@@ -445,7 +448,10 @@ class AdaptiveController(ControllerBase):
         encoder_resolution : float or array_like, shape (nv,), optional
             Position quantization step (rad), ``> 0``.
         torque_limit : float or array_like, shape (nv,), optional
-            ``|tau_applied_i| <= torque_limit_i`` (N.m), ``> 0``.
+            ``|tau_applied_i| <= torque_limit_i`` (N.m), ``> 0`` (``inf`` for a joint
+            without one, as :meth:`~regressor_ctrl.loop.SafetyLimits.from_model` gives:
+            ``declare_imperfections(torque_limit=limits.array("torque_limit"))`` for the
+            clipping of a :class:`~regressor_ctrl.loop.ControlLoop`).
         """
         n = self.nv
         sigma = (
@@ -461,8 +467,11 @@ class AdaptiveController(ControllerBase):
         limit = (
             None
             if torque_limit is None
-            else as_broadcast("torque_limit", torque_limit, n, positive=True)
-        )
+            else as_broadcast(
+                "torque_limit", torque_limit, n, positive=True, finite=False,
+                note="inf for no limit",
+            )
+        )  # fmt: skip
         self.law.set_dead_zone(noise_dead_zone(self._position_noise_gain(), sigma, step))
         stop = self.options.saturation == "stop" and limit is not None
         self._clip_limit = limit if stop else None
@@ -473,7 +482,8 @@ class AdaptiveController(ControllerBase):
         With a declared torque limit and ``saturation="stop"``: where ``|tau_i|`` is at
         the limit (clipped), the held update of the last sample is recomputed with
         ``s_i = 0`` (the loop hook of :mod:`regressor_ctrl.loop.hooks`; nothing
-        otherwise).
+        otherwise). Each report of a period replaces the previous one: a report without a
+        clipped joint after one with restores the full update ``Y^T s``.
         """
         limit = self._clip_limit
         if limit is None or self._Y is None:
@@ -481,6 +491,10 @@ class AdaptiveController(ControllerBase):
         clipped = np.abs(tau) >= limit
         if clipped.any():
             self.law.replace_rate(self._Y.T @ np.where(clipped, 0.0, self.s))
+            self._masked = True
+        elif self._masked:
+            self.law.replace_rate(self._Y.T @ self.s)
+            self._masked = False
 
     # --- the law ----------------------------------------------------------------------
     def _signals(self, x: StepInputs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -521,6 +535,7 @@ class AdaptiveController(ControllerBase):
         a_hat = self.law.step(t, Y.T @ s, s)
         self.s = s
         self._Y = Y
+        self._masked = False
         return self._torque(Y_full, Y, s, a_hat)
 
     def continuous_law(

@@ -8,7 +8,12 @@
    tells an observing trajectory the command (:mod:`~regressor_ctrl.loop.hooks`);
 3. with a :class:`~regressor_ctrl.loop.SafetyLimits`, runs the safety layer around 1-2
    (watchdog on the measurement, state limits, estimate bounds, torque clipping, and the
-   latched safe stop on a fault: see :mod:`~regressor_ctrl.loop.safety`);
+   latched safe stop on a fault: see :mod:`~regressor_ctrl.loop.safety`); with a torque
+   limit, tells the controller the torque it returns, clipped, through the hook
+   ``observe_applied_torque`` (:mod:`~regressor_ctrl.loop.hooks`): an adaptive
+   controller told the same limit (``declare_imperfections(torque_limit=...)``) then
+   skips the update of the clipped joints (``AdaptationOptions(saturation="stop")``), as
+   in :func:`~regressor_ctrl.simulation.simulate`;
 4. records its own latency (:class:`TimingStats`: p50/p99/max, overruns of ``period``).
 
 On hardware, call it from the robot's periodic callback with the sensor readings and
@@ -29,7 +34,7 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import MAX_JOINTS, as_int, as_scalar
+from .._validation import MAX_JOINTS, as_flag, as_int, as_scalar
 from ..exceptions import InvalidInputError, RegressorCtrlError, ShapeError
 from .hooks import controller_hooks, trajectory_hooks
 from .safety import Fault, SafetyLimits, as_measurement
@@ -134,6 +139,13 @@ class ControlLoop:
         The safety layer (limits, watchdog, safe stop); default none (pass-through).
     period : float, optional
         Control period (s), for the overrun count of :attr:`timing`.
+    observe_applied : bool
+        With a ``safety`` torque limit, call the controller's ``observe_applied_torque``
+        with the clipped torque each step returns (default ``True``). ``False``: the
+        caller reports the applied torque itself (:func:`~regressor_ctrl.simulation.
+        simulate` does, after its actuator model). A driver that clips or measures the
+        torque further can call ``controller.observe_applied_torque(tau)`` after
+        :meth:`step`: the last report of a period counts.
 
     Attributes
     ----------
@@ -168,6 +180,7 @@ class ControlLoop:
         nv: int | None = None,
         safety: SafetyLimits | None = None,
         period: float | None = None,
+        observe_applied: bool = True,
     ) -> None:
         if not callable(controller):
             raise InvalidInputError(
@@ -208,6 +221,7 @@ class ControlLoop:
                 )
             safety.check_size(nv)
         self.safety = safety
+        self.observe_applied = as_flag("observe_applied", observe_applied)
         self.timing = TimingStats(period)
         self.hooks = controller_hooks(controller)
         self._first: tuple | None = None
@@ -415,9 +429,13 @@ class ControlLoop:
         if observe is not None:
             observe(t, tau)
         limit = safety.array("torque_limit")
-        if limit is not None and (np.abs(tau) > limit).any():
-            self.saturated_steps += 1
-            tau = np.clip(tau, -limit, limit)
+        if limit is not None:
+            if (np.abs(tau) > limit).any():
+                self.saturated_steps += 1
+                tau = np.clip(tau, -limit, limit)
+            applied = self.hooks.observe_applied_torque
+            if applied is not None and self.observe_applied:
+                applied(tau)  # the saturation rule of adaptive control: no wind-up
         return tau, None
 
     def _hold_estimate(self, t: float) -> Fault | None:

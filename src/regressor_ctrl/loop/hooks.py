@@ -18,8 +18,11 @@ hook                       what the loop does with it
                            hold the estimate inside its bounds
 ``controller.observe_ap``  :class:`ObservesAppliedTorque`: told
 ``plied_torque(tau)``      ``observe_applied_torque(tau_applied)`` after each step (the
-                           torque the actuators deliver over the coming period, after
-                           delay, gain error and saturation; composite adaptation)
+                           torque the actuators deliver over the coming period: in
+                           ``simulate`` after delay, gain error and saturation; in a
+                           ``ControlLoop`` with a safety torque limit, the clipped
+                           torque it returns; composite adaptation, the saturation
+                           rule of robust adaptation)
 ``controller.declare_im``  :class:`DeclaresImperfections`: told once at set-up, by
 ``perfections(...)``       :func:`~regressor_ctrl.simulation.simulate`, the simulated
                            sensor noise and torque limit (robust adaptation)

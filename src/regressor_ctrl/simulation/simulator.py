@@ -362,7 +362,10 @@ def simulate(
         )
     nv = int(plant.nv)
     res = imp.resolve(nv)
-    loop = ControlLoop(controller, trajectory, nv=nv, safety=safety, period=dt)
+    # the applied torque is reported below, after the actuator model (observe_applied)
+    loop = ControlLoop(
+        controller, trajectory, nv=nv, safety=safety, period=dt, observe_applied=False
+    )
     friction = Friction.from_imperfections(imp, nv)
     stepped, model, rate = _build_plant(
         plant, trajectory, duration, dynamics, control_rate, plant_rate, friction, max_velocity
