@@ -13,6 +13,9 @@ $(BIN)/.installed: pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e '.[all]' $(PIP_ARGS)
+	# the optional compiled regressor kernel (about a minute; without a C++ compiler the
+	# pure-Python path runs and this says why)
+	$(BIN)/python -m regressor_ctrl.accel build --if-possible --quiet
 	touch $@
 
 install: $(BIN)/.installed

@@ -20,6 +20,12 @@ median of the per-window ratios):
   as one (9 NumPy calls and the 2 raw calls, the payload kept inside the full parameter
   vector); ``2 raw`` is the two raw calls and the subtraction alone.
 
+With the compiled kernel of :mod:`regressor_ctrl.accel` built, the Panda joint-space
+controllers run the compiled step (``AdaptiveController.compiled_step``) over the compiled
+regressor; the rows marked "pure Python" are the same controllers on a model created
+without the kernel (the Python step over the Python regressor). Target (issue 10): step <=
+1.3x its regressor on the Panda.
+
 Run: ``.venv/bin/python benchmarks/controller_step.py``.
 """
 
@@ -35,6 +41,7 @@ from regressor_ctrl import (
     AdaptiveController,
     CartesianAdaptiveController,
     RobotModel,
+    accel,
     payload_parameters,
 )
 from regressor_ctrl.models.mit_arm import PaperArmModel
@@ -181,6 +188,11 @@ def main() -> None:
         "of 20 calls (in brackets: the median of the per-window ratios); see the module "
         "docstring for the columns"
     )
+    st = accel.status()
+    print(
+        "compiled kernel: "
+        + (f"in use ({st.path})" if st.available else f"not in use ({st.reason})")
+    )
     mit = PaperArmModel()
     q, v = np.deg2rad([45.0, 134.0]), np.array([0.5, -0.3])
     joint_des = (q + 0.01, np.zeros(2), np.ones(2))
@@ -240,6 +252,15 @@ def main() -> None:
           param=panda, floor=floors["all"])  # fmt: skip
     bench("Panda, payload parameters (m=10)", panda, cases["payload"], q, v, joint_des,
           param=payload, floor=floors["payload"])  # fmt: skip
+    with accel.disabled():
+        panda_py = RobotModel.from_example_robot_data("panda")
+    payload_py = payload_parameters(panda_py, "panda_link7")
+    all_py = AdaptiveController(panda_py, 10.0, 20.0, 0.1)
+    payload_ctrl_py = AdaptiveController(payload_py, 10.0, 20.0, 1.0)
+    bench("Panda, all parameters, pure Python", panda_py, all_py, q, v, joint_des,
+          param=panda_py)  # fmt: skip
+    bench("Panda, payload, pure Python", panda_py, payload_ctrl_py, q, v, joint_des,
+          param=payload_py)  # fmt: skip
     declared = AdaptiveController(payload, 10.0, 20.0, 1.0)  # the robust default in force
     declared.declare_imperfections(
         velocity_noise_std=0.005, encoder_resolution=1e-4, torque_limit=87.0

@@ -4,18 +4,21 @@ For the vertical 2-DoF planar arm, UR5 and Panda (fingers locked) this prints, m
 in this process in interleaved rounds (each round times every function over a short
 window; ratios of the best windows, and the median of the per-round ratios):
 
-- ``regressor``: ``model.regressor`` (validated inputs, automatic path);
+- ``regressor``: ``model.regressor`` (validated inputs, automatic path; the compiled
+  kernel of :mod:`regressor_ctrl.accel` when it is built, see the last line);
 - ``raw``: one ``pinocchio.computeJointTorqueRegressor`` call;
-- ``unchecked``: ``model.regressor_unchecked`` (the controllers' kernel: the same two
-  calls and four NumPy operations, no validation);
+- ``python``: ``model.regressor`` of the same model created without the compiled kernel
+  (the pure-Python hot path: two raw calls, four NumPy operations and the checks);
+- ``unchecked``: its ``regressor_unchecked`` (the Python kernel without validation);
 - ``2 raw + sub``: the two raw calls and the matrix subtraction alone, the floor of the
   exact polarisation ``Y = Y_P(q, v + vr/4, ar) - Y_P^0(q, v - vr/4, 0)``;
 - the general (Newton-Euler) path's time.
 
-Target (issue 10): regressor <= 2.6x one raw call on UR5 and Panda. What stands between
-the two calls and the validated result: three vector operations (``vr/4``, ``v +- vr/4``),
-the matrix subtraction, the type/shape checks and the NaN/inf probe; the ``unchecked``
-column is the first two, so ``regressor - unchecked`` is the validation.
+Target (issue 10): regressor <= 2.6x one raw call on UR5 and Panda. In pure Python the
+two calls and the validated result are separated by three vector operations (``vr/4``,
+``v +- vr/4``), the matrix subtraction, the type/shape checks and the NaN/inf probe, about
+0.8x of a raw call (``python``), so the Python path cannot reach it; the compiled kernel
+does the same arithmetic (bit for bit) in one call, checks included.
 
 Run: ``.venv/bin/python benchmarks/regressor.py``
 """
@@ -29,6 +32,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from regressor_ctrl import accel
 from regressor_ctrl.dynamics import RobotModel
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
@@ -74,9 +78,13 @@ def main() -> None:
         "ur5": RobotModel.from_example_robot_data("ur5"),
         "panda": RobotModel.from_example_robot_data("panda"),
     }
+    with accel.disabled():
+        pure_models = {name: RobotModel.from_pinocchio(m.pinocchio_model.copy(), name=name,
+                                                       check_physics=False)
+                       for name, m in models.items()}  # fmt: skip
     header = (
-        f"{'model':<14}{'regressor us':>13}{'raw us':>8}{'ratio':>14}{'unchecked':>14}"
-        f"{'2 raw + sub':>14}{'general/raw':>13}"
+        f"{'model':<14}{'regressor us':>13}{'raw us':>8}{'ratio':>14}{'python':>14}"
+        f"{'unchecked':>14}{'2 raw + sub':>14}{'general/raw':>13}"
     )
     print(header)
     print("-" * len(header))
@@ -95,11 +103,13 @@ def main() -> None:
             Y -= jtr(pm0, pd, q, vr, zero)
             return Y
 
+        pure = pure_models[name]
         fast = interleaved(
             {
                 "model": lambda: model.regressor(q, v, vr, ar),  # noqa: B023
                 "raw": lambda: jtr(pm, pd, q, v, ar),  # noqa: B023
-                "unchecked": lambda: model.regressor_unchecked(q, v, vr, ar),  # noqa: B023
+                "python": lambda: pure.regressor(q, v, vr, ar),  # noqa: B023
+                "unchecked": lambda: pure.regressor_unchecked(q, v, vr, ar),  # noqa: B023
                 "two": two,
             }
         )
@@ -117,12 +127,18 @@ def main() -> None:
 
         print(
             f"{name:<14}{fast['model']:>13.2f}{fast['raw']:>8.2f}{both('model'):>14}"
-            f"{both('unchecked'):>14}{both('two'):>14}{general['general/raw']:>12.1f}x"
+            f"{both('python'):>14}{both('unchecked'):>14}{both('two'):>14}{general['general/raw']:>12.1f}x"
         )
     print(f"\n(path: {', '.join(f'{n}={m.regressor_path}' for n, m in models.items())})")
+    st = accel.status()
+    print(
+        "compiled kernel: "
+        + (f"in use ({st.path})" if st.available else f"not in use ({st.reason})")
+    )
     print(
         "ratio = model.regressor / one raw pinocchio.computeJointTorqueRegressor call; "
-        "unchecked = model.regressor_unchecked;\n2 raw + sub = the two raw calls and the "
+        "python = the same without the compiled kernel, unchecked = its "
+        "regressor_unchecked;\n2 raw + sub = the two raw calls and the "
         "matrix subtraction (the exact polarisation's floor). Ratios of the best of 300 "
         "interleaved windows of 20 calls\n(in brackets: median of the 300 per-window "
         "ratios). Target <= 2.6x on UR5 and Panda."

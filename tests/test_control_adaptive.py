@@ -15,6 +15,7 @@ from _control_helpers import (
     run_sampled,
     sinusoid_reference,
 )
+from regressor_ctrl import accel
 from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.control import AdaptationOptions, AdaptiveController, SlidingModeTerm
 from regressor_ctrl.exceptions import GainError, InvalidInputError, NonFiniteError, ShapeError
@@ -483,7 +484,8 @@ def test_one_function_step_is_the_layered_step_bit_for_bit(label, lean_cases, mo
     # that adapts, with a freeze and a set_a_hat in the middle.
     import regressor_ctrl.control.base as base_module
 
-    lean, layered = lean_cases[label](), lean_cases[label]()
+    with accel.disabled():  # the Python one-function step (the compiled one: test_accel)
+        lean, layered = lean_cases[label](), lean_cases[label]()
     a_hat0 = lean.a_hat
     calls = []
     checked = base_module.check_step_inputs

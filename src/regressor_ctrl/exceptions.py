@@ -13,6 +13,8 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "AccelBuildError",
+    "AccelUnavailableError",
     "ClosureError",
     "ClosureNotSatisfiableError",
     "ConfigurationOutOfRangeError",
@@ -563,6 +565,38 @@ class MissingDependencyError(RegressorCtrlError, ImportError):
         self.package, self.extra = package, extra
         super().__init__(
             f"{feature} needs the {package!r} package: pip install 'regressor_ctrl[{extra}]'"
+        )
+
+
+class AccelBuildError(RegressorCtrlError):
+    """The optional compiled kernel (:mod:`regressor_ctrl.accel`) cannot be built.
+
+    Attributes
+    ----------
+    step : str
+        What is missing or failed: ``"compiler"``, ``"python-headers"``,
+        ``"pinocchio-headers"``, ``"eigen-headers"``, ``"libraries"`` or ``"compile"``.
+    """
+
+    def __init__(self, step: str, message: str):
+        self.step = step
+        super().__init__(f"cannot build the compiled regressor kernel ({step}): {message}")
+
+
+class AccelUnavailableError(RegressorCtrlError):
+    """``REGRESSOR_CTRL_ACCEL=require`` but the compiled kernel cannot be loaded.
+
+    Attributes
+    ----------
+    reason : str
+        Why it is not available (not built for this Pinocchio/NumPy, or a load error).
+    """
+
+    def __init__(self, reason: str):
+        self.reason = reason
+        super().__init__(
+            f"REGRESSOR_CTRL_ACCEL=require, but the compiled kernel is not available: "
+            f"{reason}; build it with `python -m regressor_ctrl.accel build`"
         )
 
 

@@ -448,6 +448,16 @@ class AdaptationLaw:
         self.reset()
 
     @property
+    def linear_update(self) -> bool:
+        """Whether the update is ``a_hat += dt r`` (or the trapezoid), ``r = -Gamma Y^T s``.
+
+        False with bounds, sigma-modification or the physical-consistency projection
+        (the compiled step of :mod:`regressor_ctrl.accel` covers only the linear update;
+        the dead zone and freezing are in it).
+        """
+        return not (self._bounded or self._has_sigma or self._n_blocks)
+
+    @property
     def inertial_blocks(self) -> int:
         """Number of 10-vector blocks projected onto the physically consistent set (0: off)."""
         return self._n_blocks

@@ -49,6 +49,7 @@ from .._validation import (
     as_vector,
     ndim_of,
 )
+from ..accel import AdaptiveStep, adaptive_step
 from ..dynamics.inertial import INERTIAL_SUFFIXES, N_INERTIAL
 from ..exceptions import GainError, InvalidInputError
 from ..protocol import DynamicsModel
@@ -240,6 +241,7 @@ class AdaptiveController(ControllerBase):
         self._masked = False  # the held rate was recomputed with clipped joints' s_i = 0
         self._clip_limit: np.ndarray | None = None  # declared torque limit ("stop")
         self._lean = self._lean_plan()
+        self._compiled = self._compiled_plan()
 
     def _lean_plan(self) -> tuple[Any, ...] | None:
         """Constants of the one-function step of :meth:`__call__` (None: the layered one).
@@ -277,6 +279,42 @@ class AdaptiveController(ControllerBase):
             np.empty(n),
         )
 
+    def _compiled_plan(self) -> AdaptiveStep | None:
+        """Return this controller's compiled step (:mod:`regressor_ctrl.accel`), or None.
+
+        On the lean step's ground (this class's own law), when the model runs the
+        compiled regressor kernel (:attr:`RobotModel.compiled_kernel`), the adapted
+        columns are a selection or a block (not a callable), and the law has none of
+        ``bounds``, ``sigma`` or ``physical_consistency`` (their Python law runs then).
+        The dead zone, freezing, Euler or trapezoid and every gain shape are covered.
+        """
+        lean = self._lean
+        kernel = getattr(self.model, "compiled_kernel", None)
+        law = self.law
+        if lean is None or kernel is None or not law.linear_update:
+            return None
+        _, _, columns, Ld, Lm, Kdd, Kdm, *_ = lean
+        if columns is None:
+            picked, block = None, None
+        elif type(columns) is tuple:
+            rows, block = columns
+            picked = np.arange(int(self.model.n_params))[rows]
+        else:
+            return None
+        return adaptive_step(
+            kernel,
+            lambda_diag=Ld,
+            lambda_full=Lm,
+            kd_diag=Kdd,
+            kd_full=Kdm,
+            lam=self.lam,
+            columns=picked,
+            block=block,
+            offset=self._offset,
+            Gamma=law.Gamma,
+            discrete=bool(law.options.discrete),
+        )
+
     def __call__(self, t: float, q: Any, v: Any, q_d: Any, v_d: Any, a_d: Any) -> np.ndarray:
         """One control step at time ``t`` (s): torques ``tau``, shape ``(nv,)`` (N.m).
 
@@ -297,6 +335,28 @@ class AdaptiveController(ControllerBase):
             ``t`` is not a real number, or is earlier than the previous step's (call
             ``reset()``).
         """
+        compiled = self._compiled
+        if compiled is not None:
+            # the compiled step (same operations; None: inputs it does not take); the
+            # law's state is read and written here, the one place outside the law
+            if type(t) is not float or not _isfinite(t):
+                t = check_time(t)
+            law = self.law
+            t_prev = law._t_prev
+            dt = 0.0 if t_prev is None else t - t_prev
+            frozen = law.frozen if law._any_frozen else None
+            if dt >= 0.0 and (frozen is None or law._diag):
+                out = compiled.step(
+                    q, v, q_d, v_d, a_d, law.a_hat, law._rate_prev, frozen, law.dead_zone, dt
+                )
+                if out is not None:
+                    tau, s, self._Y, law.a_hat, rate, law._adapting_last = out
+                    law._rate_prev = law.a_hat_dot = rate
+                    law._t_prev = t
+                    self.s = s
+                    if self.robust is not None:
+                        tau += self.robust(s)
+                    return tau
         lean = self._lean
         if (
             lean is None
@@ -381,6 +441,16 @@ class AdaptiveController(ControllerBase):
         )
 
     # --- state ------------------------------------------------------------------------
+    @property
+    def compiled_step(self) -> bool:
+        """Whether the steps run in the compiled kernel (:mod:`regressor_ctrl.accel`).
+
+        True when the model has the compiled regressor kernel and this controller is on
+        its ground (see :meth:`_compiled_plan`); the torques agree with the Python step to
+        rounding (``tests/test_accel.py``).
+        """
+        return self._compiled is not None
+
     @property
     def a_hat(self) -> np.ndarray:
         """Current estimate, shape ``(m,)`` (a copy)."""

@@ -36,6 +36,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import as_flag, as_vector, bounded_limits
+from ..accel import SlotineLiKernel, slotine_li_kernel
 from ..exceptions import (
     InvalidInputError,
     MissingInertiaWarning,
@@ -224,6 +225,8 @@ class RobotModel:
             if hot
             else None
         )  # fmt: skip
+        # the compiled kernel of the same two calls (regressor_ctrl.accel), when built
+        self._kernel = slotine_li_kernel(model, self._sl.model_no_gravity) if hot else None
 
     # ------------------------------------------------------------------ constructors
     @classmethod
@@ -620,6 +623,17 @@ class RobotModel:
         return lo, hi
 
     # ------------------------------------------------------------------ regressor
+    @property
+    def compiled_kernel(self) -> SlotineLiKernel | None:
+        """The compiled regressor kernel this model uses (:mod:`regressor_ctrl.accel`).
+
+        None when it is not built, ``REGRESSOR_CTRL_ACCEL=off`` (or
+        :func:`regressor_ctrl.accel.disabled`) held when the model was created, or the
+        model is off the hot path (multi-DoF or mimic joints, extra columns). The results
+        are the same either way (bit for bit).
+        """
+        return self._kernel
+
     def regressor(
         self, q: Any, v: Any, vr: Any, ar: Any, *, path: str | None = None
     ) -> np.ndarray:
@@ -655,6 +669,10 @@ class RobotModel:
         # sums never warn); a finite overflow falls through to the exact per-argument
         # checks. Measured, in units of one raw Pinocchio call on the Panda: 0.19 for the
         # sum over these 3 lists, 0.25 over the 4 inputs, 0.25 for two dot products.
+        kernel = self._kernel
+        if kernel is not None and path is None:
+            Y = kernel.regressor(q, v, vr, ar)  # None: not finite float64 vectors
+            return Y if Y is not None else self._regressor_checked(q, v, vr, ar, path)
         fast = self._fast
         if (
             path is None
@@ -682,6 +700,10 @@ class RobotModel:
         new array, bit for bit the one of :meth:`regressor`. A model off the hot path
         (extra columns, mimic joints, multi-DoF joints) takes the checked path.
         """
+        kernel = self._kernel
+        if kernel is not None:
+            Y = kernel.regressor(q, v, vr, ar)
+            return Y if Y is not None else self._regressor_checked(q, v, vr, ar, None)
         fast = self._fast
         if fast is None:
             return self._regressor_checked(q, v, vr, ar, None)
