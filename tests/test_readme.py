@@ -49,6 +49,10 @@ def _check_shell_block(body: str) -> None:
     for argv in _shell_commands(body):
         if argv[0] == "make":
             assert re.search(rf"^{argv[1]}:", makefile, flags=re.M), argv
+        elif argv[:3] == ["python", "-m", "regressor_ctrl.accel"]:
+            from regressor_ctrl.accel.__main__ import build_parser as accel_parser
+
+            accel_parser().parse_args(argv[3:])  # exits 2 on an unknown command
         else:  # regressor-ctrl or .venv/bin/regressor-ctrl: the options must parse
             assert argv[0].endswith("regressor-ctrl"), argv
             try:

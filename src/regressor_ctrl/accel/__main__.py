@@ -15,8 +15,8 @@ from ..exceptions import AccelBuildError
 from . import build, status
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Run the command line; return the exit code."""
+def build_parser() -> argparse.ArgumentParser:
+    """Build the parser: ``build [--force] [--if-possible] [--quiet]``, ``status``."""
     parser = argparse.ArgumentParser(
         prog="python -m regressor_ctrl.accel",
         description="Build or inspect regressor_ctrl's optional compiled regressor kernel.",
@@ -31,7 +31,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     b.add_argument("--quiet", action="store_true", help="print nothing on success")
     sub.add_parser("status", help="say whether new models use the kernel, and why not")
-    args = parser.parse_args(argv)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; return the exit code."""
+    args = build_parser().parse_args(argv)
     if args.command == "build":
         try:
             path = build(force=args.force, verbose=not args.quiet)
