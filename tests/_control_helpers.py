@@ -207,3 +207,29 @@ MIT_PE_REF = sinusoid_reference(
     np.deg2rad([[30.0, 15.0, 0.0], [30.0, 15.0, 35.0]]),
     np.array([[2.1, 5.3, 1.0], [2.1, 5.3, 3.7]]),
 )
+
+
+def clip_one_joint(ctrl, q, tau_clipped):
+    """Drive the saturation hook of ``ctrl`` (torque limit [1, 2] N.m declared here).
+
+    One step at ``t = 0`` on ``q`` with a tracking error, then an unclipped applied torque
+    (the held rate must stay), then ``tau_clipped`` (joint 1 at its limit), an unclipped
+    report (the rate must be the sample's own again, bit for bit) and ``tau_clipped``
+    again. Returns the step's arguments (for the next step) and the unclipped rate.
+    """
+    ctrl.declare_imperfections(torque_limit=[1.0, 2.0])
+    v = np.array([0.2, -0.1])
+    args = (q, v, q + 0.05, v * 0, np.zeros(2))
+    ctrl(0.0, *args)
+    rate = ctrl.a_hat_dot
+    ctrl.observe_applied_torque(np.array([0.5, 1.5]))  # not clipped: untouched
+    np.testing.assert_array_equal(ctrl.a_hat_dot, rate)
+    clipped = np.asarray(tau_clipped, dtype=float)
+    ctrl.observe_applied_torque(clipped)
+    masked = ctrl.a_hat_dot
+    # a later report of the period replaces it: unclipped restores the sample's own rate
+    ctrl.observe_applied_torque(np.array([0.5, 1.5]))
+    np.testing.assert_array_equal(ctrl.a_hat_dot, rate)
+    ctrl.observe_applied_torque(clipped)
+    np.testing.assert_array_equal(ctrl.a_hat_dot, masked)
+    return args, rate

@@ -128,9 +128,15 @@ def test_simulate_law_builder_priors_and_gains(panda, planar_arm):
     assert (composite.source, composite.gain) == ("momentum", "bgf")
     with pytest.raises(InvalidInputError, match="not base parameters"):
         adaptive_controller_for_law("natural", base_parameters(planar_arm), **gains)
-    with pytest.raises(InvalidInputError, match="belong to the tracking law"):
+    # the dead zone and the saturation rule apply to every law; the rest is the tracking
+    # law's own
+    composite = adaptive_controller_for_law(
+        "composite", planar_arm, **gains, options=AdaptationOptions(dead_zone=0.1)
+    )
+    assert composite.dead_zone == 0.1
+    with pytest.raises(InvalidInputError, match="sigma belongs to the tracking law"):
         adaptive_controller_for_law(
-            "composite", planar_arm, **gains, options=AdaptationOptions(dead_zone=0.1)
+            "composite", planar_arm, **gains, options=AdaptationOptions(sigma=1.0)
         )
     with pytest.raises(InvalidInputError, match="law must be one of"):
         adaptive_controller_for_law("gradient", planar_arm, **gains)

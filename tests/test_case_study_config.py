@@ -86,6 +86,11 @@ def test_adaptation_selects_the_tracking_laws_options():
         config = CaseStudyConfig(adaptation=name)
         ctrl = case_study_adaptive_controller("tracking", config, PaperArmModel(), np.zeros(4))
         assert ctrl.options == options
+        # the composite and natural laws run as published (the case study's recorded runs)
+        for law in ("composite", "natural"):
+            ctrl = case_study_adaptive_controller(law, config, PaperArmModel(), np.zeros(4))
+            inner = getattr(ctrl, "inner", ctrl)
+            assert inner.options == AdaptationOptions.plain(), law
     assert CaseStudyConfig().adaptation == "robust"
     with pytest.raises(InvalidInputError, match="adaptation must be one of"):
         CaseStudyConfig(adaptation="gentle")

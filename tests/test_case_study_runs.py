@@ -379,7 +379,7 @@ def _paper_error(run) -> float:
 
 def test_composite_law_keeps_the_findings_and_estimates_better(case_study_closed_form):
     # closed-form plant, large load: relative error of the final a_hat, tracking 30 %
-    # (the shared closed-form run), composite with BGF 19.6 % (measured)
+    # (the shared closed-form run), composite with BGF 19.7 % (measured)
     config = CaseStudyConfig(plant="closed_form", law="composite")
     res = run_case_study(config, scenarios=["large_load"])
     composite = res["large_load"]["adaptive"]

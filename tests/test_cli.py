@@ -979,10 +979,15 @@ def test_simulate_prints_one_line_per_diagnostic_and_adaptation_is_an_option(cap
     assert build_parser().parse_args(["case-study"]).adaptation == "robust"
 
 
-def test_adaptation_with_another_law_is_a_one_line_error(capsys):
-    line = _one_line_error(
-        capsys,
-        ["simulate", "double_pendulum", "--law", "composite", "--adaptation", "plain"],
-        1,
-    )
-    assert "--adaptation plain chooses the tracking law's options" in line
+def test_adaptation_chooses_the_composite_law_options_too(capsys):
+    # The same 0.05 N.m limit with --law composite, 0.7 s: measured, the plain law's
+    # estimates wind up past 10x their true scale at 0.548 s (13.9x at 0.68 s); the robust
+    # default skips the updates of the clipped joints and stays at 3.7x at most.
+    argv = ["simulate", "double_pendulum", "--torque-limit", "0.05", "--duration", "0.7",
+            "--law", "composite", "--no-progress"]  # fmt: skip
+    for adaptation in ("plain", "robust"):
+        assert main([*argv, "--adaptation", adaptation]) == 0
+        err = capsys.readouterr().err.splitlines()
+        assert all(ln.startswith("regressor-ctrl: warning: ") for ln in err)
+        grew = [ln for ln in err if "the parameter estimates grew to" in ln]
+        assert len(grew) == (adaptation == "plain")

@@ -483,3 +483,14 @@ def test_options_of_the_wrong_type_are_project_errors(options, message):
     # (bounds=5 was "TypeError: object of type 'int' has no len()")
     with pytest.raises(InvalidInputError, match=message):
         AdaptationOptions(**options)
+
+
+def test_modified_fields_names_what_differs_from_the_defaults():
+    assert AdaptationOptions().modified_fields() == ()
+    assert AdaptationOptions.plain().modified_fields() == ("dead_zone", "saturation")
+    # a vector equal to the scalar default is the default; any other entry is not
+    assert AdaptationOptions(sigma=np.zeros(3), frozen=[False, False]).modified_fields() == ()
+    opts = AdaptationOptions(
+        sigma=[0.0, 1.0], frozen=[False, True], bounds=(0.0, 1.0), discrete=False
+    )
+    assert opts.modified_fields() == ("bounds", "sigma", "frozen", "discrete")

@@ -610,15 +610,10 @@ def test_no_update_on_clipped_joints_stops_the_wind_up_under_a_half_newton_metre
 
 
 def test_saturation_rule_recomputes_only_the_clipped_sample_with_zeroed_rows():
+    from _control_helpers import clip_one_joint
+
     ctrl = AdaptiveController(PaperArmModel(), [20.0, 15.0], 2.0, 0.2)
-    ctrl.declare_imperfections(torque_limit=[1.0, 2.0])
-    q, v = np.array([0.3, 1.9]), np.array([0.2, -0.1])
-    args = (q, v, q + 0.05, v * 0, np.zeros(2))
-    ctrl(0.0, *args)
-    rate = ctrl.a_hat_dot
-    ctrl.observe_applied_torque(np.array([0.5, 1.5]))  # not clipped: untouched
-    np.testing.assert_array_equal(ctrl.a_hat_dot, rate)
-    ctrl.observe_applied_torque(np.array([-1.0, 1.5]))  # joint 1 at its limit
+    args, rate = clip_one_joint(ctrl, np.array([0.3, 1.9]), [-1.0, 1.5])  # joint 1 clipped
     masked = -0.2 * ctrl._Y[1] * ctrl.s[1]  # -Gamma Y^T s with s_1 = 0
     np.testing.assert_allclose(ctrl.a_hat_dot, masked, rtol=1e-15)
     assert not np.allclose(masked, rate)

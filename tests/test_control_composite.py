@@ -8,7 +8,7 @@ import pytest
 from _control_helpers import MIT_A_TRUE as A_TRUE
 from _control_helpers import MIT_PE_REF as PE_REF
 from _control_helpers import TwoLinkGravityArm, run_sampled
-from regressor_ctrl.control import AdaptiveController
+from regressor_ctrl.control import AdaptationOptions, AdaptiveController
 from regressor_ctrl.control.composite import (
     CompositeAdaptiveController,
     PredictionErrorFilter,
@@ -158,15 +158,19 @@ def _pe_trajectory():
 
 
 def test_applied_torque_removes_the_saturation_bias():
-    # 1 N.m saturation: 12 % (applied) to 16 % (commanded) of the commanded samples are
-    # clipped. Predicting with the commanded torque makes W a = y false there: error at
-    # t = 4 s 345 % (measured; the estimates wander). The applied torque (simulate's
-    # callback) keeps the identity: 11.6 % at 4 s (5.4 % at 6 s).
+    # 1 N.m saturation, the paper's law (plain options: adapting through the clipping):
+    # 12 % (applied) to 16 % (commanded) of the commanded samples are clipped.
+    # Predicting with the commanded torque makes W a = y false there: error at t = 4 s
+    # 345 % (measured; the estimates wander). The applied torque (simulate's callback)
+    # keeps the identity: 11.6 % at 4 s (5.4 % at 6 s).
     plant = PaperArmModel(A_TRUE)
     imp = Imperfections(torque_limit=1.0)
     err = {}
     for torque in ("commanded", "applied"):
-        ctrl = CompositeAdaptiveController(PaperArmModel(), **PAPER, gain="bgf", torque=torque)
+        ctrl = CompositeAdaptiveController(
+            PaperArmModel(), **PAPER, gain="bgf", torque=torque,
+            options=AdaptationOptions.plain(),
+        )  # fmt: skip
         cb = ctrl.simulation_callback if torque == "applied" else None
         log = simulate(plant, ctrl, _pe_trajectory(), 4.0, imperfections=imp, callback=cb)
         err[torque] = np.linalg.norm(log.a_hat[-1] - A_TRUE) / np.linalg.norm(A_TRUE)
@@ -342,3 +346,178 @@ def test_history_must_be_a_count():
         CompositeAdaptiveController(PaperArmModel(), **PAPER, history=-1)
     with pytest.raises(InvalidInputError, match="history_interval"):
         CompositeAdaptiveController(PaperArmModel(), **PAPER, history=3, history_interval=0)
+
+
+# --- the robust rules of AdaptationOptions (dead zone, saturation) ----------------------
+def _noisy_hold(options, gain="constant", duration=4.0):
+    """Hold [45, 130] deg from the exact estimates with 5x the MIT arm's tachometer noise."""
+    from regressor_ctrl.trajectories import QuinticTrajectory
+
+    q = np.deg2rad([45.0, 130.0])
+    ctrl = CompositeAdaptiveController(
+        PaperArmModel(), [20.0, 15.0], 2.0, 1.0, a_hat0=A_TRUE, gain=gain, options=options
+    )
+    log = simulate(
+        PaperArmModel(A_TRUE), ctrl, QuinticTrajectory(q, q, 1.0), duration,
+        imperfections=Imperfections.mit_arm(velocity_noise_std=0.05), q0=q, v0=np.zeros(2),
+    )  # fmt: skip
+    return log, ctrl
+
+
+def test_robust_default_stops_the_noise_driven_drift_of_both_terms():
+    # The drift scenario of the tracking law (test_control_adaptive.py): 0.05 rad/s of
+    # velocity noise, Gamma = 1, 4 s at a set point from the exact estimates, constant
+    # gain (bounded-gain forgetting gates the same way: benchmarks/soak.py).
+    dev, final = {}, {}
+    for name, options in (
+        ("plain", AdaptationOptions.plain()),
+        ("robust", None),  # the default options
+        ("tracking gated only", AdaptationOptions(dead_zone=0.2247)),  # a fixed band
+    ):
+        log, ctrl = _noisy_hold(options)
+        dev[name] = np.abs(log.a_hat - A_TRUE).max(axis=0)
+        final[name] = log.a_hat[-1]
+    # Measured: plain moved a1 by 0.049 and a2 by 0.084 kg.m^2 (2.8x its true 0.03; with
+    # bounded-gain forgetting 0.039 and 0.064): the tracking term's noise mean Gamma lambda
+    # sigma^2 = 0.05 kg.m^2/s on a1, partly held back by the prediction term's own leak
+    # (below). The robust default (band 0.2247
+    # rad/s on s, the prediction's floor on ||e||_R) moved nothing at all.
+    assert dev["plain"][0] > 0.03 and dev["plain"][1] > 0.04
+    assert np.all(dev["robust"] == 0.0)
+    assert ctrl.dead_zone == pytest.approx(0.2247, abs=1e-4)
+    # Gating the tracking term alone is not enough: at a set point W carries noise only,
+    # so the prediction term is a leak E[W^T R W] a_hat toward zero, rate ~ Gamma lambda_f^2
+    # sigma^2 R = 1 * 15^2 * 0.05^2 / 2 = 0.28 /s (e^(-0.28 * 4) = 0.33): measured a1 0.045
+    # after 4 s for the true 0.12 (bgf: 0.061).
+    assert final["tracking gated only"][0] < 0.6 * A_TRUE[0]
+
+
+def test_prediction_floor_is_the_inertia_weighted_velocity_band(planar_arm):
+    # delta_e = lambda_f ||R^1/2 H_hat(q)||_2 r_v (momentum), sqrt(2) times that (torque),
+    # lambda_f sqrt(R) ||H_hat||_2 r_v^2 / 2 (energy), with H_hat from the model's own
+    # mass matrix (Pinocchio's CRBA) as the independent check of the regressor columns.
+    from regressor_ctrl.control.adaptation import chi2_isf
+
+    q = np.array([0.4, -0.9])
+    R = np.array([[0.5, 0.1], [0.1, 0.3]])
+    r_v = 0.02 * np.sqrt(chi2_isf(1e-3, 4))
+    H = planar_arm.mass_matrix(q)
+    w, U = np.linalg.eigh(R)
+    expected = 7.0 * np.linalg.norm((U * np.sqrt(w)) @ U.T @ H, 2) * r_v
+    for source, factor in (("momentum", 1.0), ("torque", np.sqrt(2.0))):
+        ctrl = CompositeAdaptiveController(
+            planar_arm, 5.0, 2.0, 0.1, a_hat0=planar_arm.parameters, source=source,
+            bandwidth=7.0, R=R,
+        )  # fmt: skip
+        assert ctrl.prediction_floor(q) == 0.0  # nothing declared
+        ctrl.declare_imperfections(velocity_noise_std=[0.01, 0.02], encoder_resolution=1e-3)
+        assert ctrl.prediction_floor(q) == pytest.approx(factor * expected, rel=1e-10)
+        plain = CompositeAdaptiveController(
+            planar_arm, 5.0, 2.0, 0.1, source=source, options=AdaptationOptions.plain()
+        )
+        plain.declare_imperfections(velocity_noise_std=0.02)
+        assert plain.prediction_floor(q) == 0.0
+    ctrl = CompositeAdaptiveController(
+        planar_arm, 5.0, 2.0, 0.1, a_hat0=planar_arm.parameters, source="energy",
+        bandwidth=7.0, R=0.4,
+    )  # fmt: skip
+    ctrl.declare_imperfections(velocity_noise_std=0.02)
+    energy = 0.5 * 7.0 * np.sqrt(0.4) * np.linalg.norm(H, 2) * r_v**2
+    assert ctrl.prediction_floor(q) == pytest.approx(energy, rel=1e-10)
+
+
+def test_saturation_rule_zeroes_the_clipped_rows_of_the_tracking_term():
+    from _control_helpers import clip_one_joint
+
+    ctrl = CompositeAdaptiveController(PaperArmModel(), [20.0, 15.0], 2.0, 0.2)
+    args, rate = clip_one_joint(ctrl, np.array([0.3, 1.9]), [-1.0, 1.5])
+    masked = -0.2 * ctrl._Y[1] * ctrl.s[1]  # -Gamma Y^T s with s_1 = 0 (W(0) = 0)
+    np.testing.assert_allclose(ctrl.a_hat_dot, masked, rtol=1e-15)
+    assert not np.allclose(masked, rate)
+    ctrl(0.005, *args)  # the held (masked) gradient is what is integrated, from 0
+    np.testing.assert_allclose(ctrl.a_hat, 0.005 * masked, rtol=1e-14)
+    plain = CompositeAdaptiveController(
+        PaperArmModel(), [20.0, 15.0], 2.0, 0.2, options=AdaptationOptions.plain()
+    )
+    plain.declare_imperfections(torque_limit=1.0)
+    plain(0.0, *args)
+    rate = plain.a_hat_dot
+    plain.observe_applied_torque(np.array([-1.0, 1.0]))  # "ignore": the published law
+    np.testing.assert_array_equal(plain.a_hat_dot, rate)
+
+
+def test_saturation_rule_under_a_one_newton_metre_limit():
+    # The run of test_applied_torque_removes_the_saturation_bias with the default
+    # (robust) options: no tracking update on clipped joints.
+    plant = PaperArmModel(A_TRUE)
+    imp = Imperfections(torque_limit=1.0)
+    err, growth = {}, {}
+    for torque in ("commanded", "applied"):
+        ctrl = CompositeAdaptiveController(PaperArmModel(), **PAPER, gain="bgf", torque=torque)
+        log = simulate(plant, ctrl, _pe_trajectory(), 4.0, imperfections=imp)
+        err[torque] = np.linalg.norm(log.a_hat[-1] - A_TRUE) / np.linalg.norm(A_TRUE)
+        growth[torque] = np.abs(log.a_hat).max() / np.abs(A_TRUE).max()
+    # Measured: final error 35.6 % commanded (plain: 345 %), 4.0 % applied (plain
+    # 11.6 %); largest |a_hat| 5.4x and 0.96x the largest true parameter (plain 22x, 9.1x)
+    assert err["commanded"] < 0.5 and err["applied"] < 0.06
+    assert growth["applied"] < 1.5
+
+
+def test_without_declared_noise_the_law_is_the_one_before(planar_arm):
+    # Friction but no sensor noise and no torque limit: the robust rules have nothing to
+    # act on. Final estimates and state of a 2 s run, measured before the rules existed
+    # (same numbers to 1e-12), and the default options give the plain law bit for bit.
+    omegas = np.array([[2.1, 5.3, 1.0], [2.1, 5.3, 3.7]])
+    traj = SinusoidTrajectory(
+        np.deg2rad([[30.0, 15.0, 0.0], [30.0, 15.0, 35.0]]), omegas / (2 * np.pi),
+        offset=np.deg2rad([45.0, 134.0]),
+    )  # fmt: skip
+    imp = Imperfections(viscous=0.02, coulomb=0.05)
+    logs = []
+    for options in (None, AdaptationOptions.plain()):
+        ctrl = CompositeAdaptiveController(
+            PaperArmModel(), [20.0, 15.0], 2.0, 0.2, gain="bgf", options=options
+        )
+        logs.append(simulate(PaperArmModel(A_TRUE), ctrl, traj, 2.0, imperfections=imp))
+    np.testing.assert_array_equal(logs[0].a_hat, logs[1].a_hat)
+    before = [0.11756843627193903, 0.02789289528366843, 0.0300663490977521,
+              0.00601736141962613]  # fmt: skip
+    np.testing.assert_allclose(logs[0].a_hat[-1], before, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(
+        logs[0].q[-1], [0.08935448194801796, 2.1916347949044233], rtol=1e-12, atol=0
+    )
+
+
+def test_options_other_than_the_robust_rules_are_refused():
+    for options in (
+        AdaptationOptions(sigma=1.0),
+        AdaptationOptions.plain(bounds=(-1.0, 1.0)),
+        AdaptationOptions(discrete=False),
+        AdaptationOptions(frozen=True),
+    ):
+        with pytest.raises(InvalidInputError, match="honours only the dead_zone and satur"):
+            CompositeAdaptiveController(PaperArmModel(), **PAPER, options=options)
+    ctrl = CompositeAdaptiveController(
+        PaperArmModel(), **PAPER, options=AdaptationOptions(sigma=np.zeros(4), dead_zone=0.1)
+    )
+    assert ctrl.dead_zone == 0.1
+
+
+def test_a_sample_below_the_noise_floor_does_not_enter_the_history_stack():
+    # Exact estimates, measured velocities of 1e-3 rad/s at a set point: with 0.05 rad/s
+    # of declared noise every sample is within the prediction's floor, so nothing is
+    # recorded (it would pull at every later step); undeclared, the same samples fill it.
+    q = np.deg2rad([45.0, 130.0])
+    stacks = {}
+    for declared in (True, False):
+        ctrl = CompositeAdaptiveController(
+            PaperArmModel(), **PAPER, a_hat0=A_TRUE, history=3, history_interval=0.01
+        )
+        if declared:
+            ctrl.declare_imperfections(velocity_noise_std=0.05)
+        for k in range(20):
+            v = 1e-3 * np.array([np.sin(k), np.cos(k)])
+            ctrl(0.005 * k, q, v, q, np.zeros(2), np.zeros(2))
+            assert ctrl.predicting == (not declared)
+        stacks[declared] = len(ctrl.stack)
+    assert stacks == {True: 0, False: 3}

@@ -252,3 +252,127 @@ def test_set_a_hat_keeps_consistent_bodies_only(panda):
         ctrl.set_a_hat(np.zeros(10))
     with pytest.raises(InvalidInputError, match="freeze/unfreeze belong to"):
         ctrl.freeze()
+
+
+# --- the robust rules of AdaptationOptions (dead zone, saturation) ----------------------
+def _noisy_hold(ctrl, plant, q, duration, *, preset=True):
+    """Hold ``q`` with 0.05 rad/s of velocity noise (and the MIT arm's other imperfections)."""
+    from regressor_ctrl.simulation import Imperfections, simulate
+    from regressor_ctrl.trajectories import QuinticTrajectory
+
+    imp = (
+        Imperfections.mit_arm(velocity_noise_std=0.05)
+        if preset
+        else Imperfections(velocity_noise_std=0.05)
+    )
+    return simulate(
+        plant, ctrl, QuinticTrajectory(q, q, 1.0), duration, imperfections=imp, q0=q,
+        v0=np.zeros(2),
+    )  # fmt: skip
+
+
+def test_robust_default_stops_the_noise_driven_drift_on_the_mit_arm():
+    # The MIT arm's URDF (the reduced closed chain, 40 parameters) from its own values,
+    # holding [45, 130] deg for 1 s on the closed-form plant with the same paper
+    # parameters, 5x the arm's tachometer noise (0.05 rad/s, with the rest of
+    # Imperfections.mit_arm), natural's gamma matched to Gamma = 0.2; alone and with the
+    # momentum prediction (lambda_f = 15 rad/s).
+    from regressor_ctrl.adaptation_study import mit_arm_natural_gamma
+    from regressor_ctrl.case_study.runs import true_paper_parameters
+    from regressor_ctrl.closed_chain import ClosedChainModel
+    from regressor_ctrl.control import AdaptationOptions
+    from regressor_ctrl.models.mit_arm import MIT_ARM_URDF, paper_parameter_map
+    from regressor_ctrl.parameterization import all_parameters
+
+    reduced = ClosedChainModel.from_urdf(MIT_ARM_URDF)
+    a_true, A = true_paper_parameters(reduced), paper_parameter_map(reduced)
+    gamma = mit_arm_natural_gamma(reduced, np.asarray(reduced.parameters), 0.2)
+    q = np.deg2rad([45.0, 130.0])
+    dev, floor = {}, {}
+    for name, options, predict in (
+        ("plain", AdaptationOptions.plain(), False),
+        ("robust", None, False),
+        ("prediction, tracking gated only", AdaptationOptions(dead_zone=0.2247), True),
+        ("prediction, robust", None, True),
+    ):
+        pred = PredictionErrorFilter(all_parameters(reduced), "momentum", 15.0)
+        ctrl = NaturalAdaptiveController(
+            reduced, [20.0, 15.0], 2.0, gamma, options=options,
+            prediction=pred if predict else None,
+        )  # fmt: skip
+        log = _noisy_hold(ctrl, PaperArmModel(a_true), q, 1.0)
+        d = log.a_hat @ A.T - a_true
+        dev[name] = d[np.argmax(np.abs(d[:, 0]))]  # the row of the largest |a1 error|
+        floor[name] = ctrl.prediction_floor(q)
+    # Measured after 1 s: plain moved a1 by +0.0134 kg.m^2 (+12 % of 0.110; +0.0997 at
+    # 4 s: faster than linear, natural's Euclidean gain grows like J^2); the robust
+    # default (band 0.2247 rad/s) did not move at all.
+    assert dev["plain"][0] > 0.01
+    assert np.all(dev["robust"] == 0.0)
+    assert ctrl.dead_zone == pytest.approx(0.2247, abs=1e-4)
+    # With the prediction: gating the tracking term alone leaves the prediction term's
+    # noise leak, a1 -0.0054 (-4.9 %); its own floor (0.251 in ||e||_R at q: lambda_f
+    # ||R^1/2 H_hat||_2 r_v) stops it: nothing moved.
+    assert dev["prediction, tracking gated only"][0] < -0.003
+    assert np.all(dev["prediction, robust"] == 0.0)
+    assert floor["prediction, robust"] == pytest.approx(0.2509, abs=1e-3)
+    assert floor["prediction, tracking gated only"] == 0.0  # a fixed band gates s only
+
+
+def test_saturation_rule_zeroes_the_clipped_rows_of_the_tracking_term(planar_arm):
+    from _control_helpers import clip_one_joint
+    from regressor_ctrl.control.natural import exp_map_step, gradient_image
+
+    prior = planar_arm.parameters
+    ctrl = NaturalAdaptiveController(planar_arm, 5.0, 2.0, [2.0, 7.0])
+    args, rate = clip_one_joint(ctrl, np.array([0.3, 0.9]), [1.0, -1.5])  # joint 1 clipped
+    g = ctrl._Y[1] * ctrl.s[1]  # Y^T s with s_1 = 0
+    np.testing.assert_allclose(ctrl._held[1], g, rtol=1e-15)
+    np.testing.assert_allclose(ctrl.a_hat_dot, ctrl.rate_at(prior, g), rtol=1e-14)
+    assert not np.allclose(ctrl.a_hat_dot, rate)
+    ctrl(0.005, *args)  # each body steps along the masked gradient
+    for b, gamma in enumerate((2.0, 7.0)):
+        sl = slice(10 * b, 10 * b + 10)
+        J = exp_map_step(pseudo_inertia(prior[sl]), gradient_image(g[sl]), gamma * 0.005)
+        np.testing.assert_allclose(ctrl.J_hat[b], J, rtol=1e-13, atol=1e-16)
+
+
+def test_without_declared_noise_the_law_is_the_one_before(planar_arm):
+    # Natural + momentum prediction, friction but no noise and no torque limit: final
+    # estimates and state measured before the robust rules existed (to 1e-12), and the
+    # default options give the plain law bit for bit.
+    from regressor_ctrl.control import AdaptationOptions
+    from regressor_ctrl.parameterization import all_parameters
+    from regressor_ctrl.simulation import Imperfections, simulate
+    from regressor_ctrl.trajectories import SinusoidTrajectory
+
+    prior = planar_arm.parameters * np.repeat([1.3, 0.8], 10)
+    traj = SinusoidTrajectory(
+        np.deg2rad([[20.0, 10.0], [25.0, 10.0]]), np.array([[0.3, 0.7], [0.4, 0.9]]),
+        offset=[0.3, 0.8],
+    )  # fmt: skip
+    logs = []
+    for options in (None, AdaptationOptions.plain()):
+        ctrl = NaturalAdaptiveController(
+            planar_arm, 8.0, 3.0, [2.0, 7.0], a_hat0=prior, options=options,
+            prediction=PredictionErrorFilter(all_parameters(planar_arm), "momentum", 8.0),
+        )  # fmt: skip
+        imp = Imperfections(viscous=0.02, coulomb=0.05)
+        logs.append(simulate(planar_arm, ctrl, traj, 1.0, imperfections=imp))
+    np.testing.assert_array_equal(logs[0].a_hat, logs[1].a_hat)
+    before = [1.1476075119847269, 0.19475513266243613, 0.01718137828237036,
+              0.5068096957166617, 0.07634438582546693, 0.00517226408691622]  # fmt: skip
+    a = logs[0].a_hat[-1][[0, 1, 4, 10, 11, 14]]
+    np.testing.assert_allclose(a, before, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(
+        logs[0].q[-1], [0.46421969921617706, 0.9539398675459372], rtol=1e-12, atol=0
+    )
+
+
+def test_options_other_than_the_robust_rules_are_refused(planar_arm):
+    from regressor_ctrl.control import AdaptationOptions
+
+    with pytest.raises(InvalidInputError, match="honours only the dead_zone and saturation"):
+        NaturalAdaptiveController(
+            planar_arm, 5.0, 2.0, 1.0, options=AdaptationOptions(physical_consistency=True)
+        )

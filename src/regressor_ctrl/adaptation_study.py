@@ -222,6 +222,14 @@ class PaperCoordinates:
         """The inner controller's sliding variable, shape ``(nv,)``."""
         return self.inner.s
 
+    def declare_imperfections(self, **imperfections: Any) -> None:
+        """Forward the declared noise and torque limit (the robust rules' loop hook)."""
+        self.inner.declare_imperfections(**imperfections)
+
+    def observe_applied_torque(self, tau: np.ndarray) -> None:
+        """Forward the applied torque (N.m, ``(nv,)``; the saturation rule's loop hook)."""
+        self.inner.observe_applied_torque(tau)
+
     def __repr__(self) -> str:
         return f"PaperCoordinates({self.inner!r})"
 
@@ -240,7 +248,10 @@ def case_study_adaptive_controller(
     ``composite``: momentum prediction with bounded-gain forgetting, ``P(0) = Gamma``;
     ``natural``: all 40 parameters of the URDF's reduced closed chain, from the URDF's
     (no-load) values, or from ``previous``'s final estimate (a warm start), seen through
-    :class:`PaperCoordinates`.
+    :class:`PaperCoordinates`. The composite and natural laws run as published
+    (``AdaptationOptions.plain()``), whatever ``config.adaptation``: the case study's
+    recorded runs of them; with the robust rules their final estimates are worse there
+    (``docs/robust_adaptation.md``, "Composite and natural laws").
     """
     from .control import AdaptationOptions, AdaptiveController
     from .control.composite import CompositeAdaptiveController
@@ -252,10 +263,12 @@ def case_study_adaptive_controller(
         return AdaptiveController(
             controller_model, **gains, Gamma=config.Gamma, a_hat0=a_hat0, options=options
         )
+    published = AdaptationOptions.plain()
     if law == "composite":
         return CompositeAdaptiveController(
-            controller_model, **gains, Gamma=config.Gamma, a_hat0=a_hat0, gain="bgf"
-        )
+            controller_model, **gains, Gamma=config.Gamma, a_hat0=a_hat0, gain="bgf",
+            options=published,
+        )  # fmt: skip
     if law == "natural":
         from .models.mit_arm import MIT_ARM_URDF, paper_parameter_map
 
@@ -264,7 +277,9 @@ def case_study_adaptive_controller(
         if isinstance(previous, PaperCoordinates):
             prior = previous.full_a_hat
         gamma = mit_arm_natural_gamma(reduced, np.asarray(reduced.parameters), config.Gamma)
-        inner = NaturalAdaptiveController(reduced, **gains, gamma=gamma, a_hat0=prior)
+        inner = NaturalAdaptiveController(
+            reduced, **gains, gamma=gamma, a_hat0=prior, options=published
+        )
         return PaperCoordinates(inner, paper_parameter_map(reduced))
     raise InvalidInputError(f"law must be one of {CASE_STUDY_LAWS}, got {law!r}")
 
@@ -315,17 +330,19 @@ def adaptive_controller_for_law(
 ) -> Any:
     """Build an adaptive controller of ``law`` (:data:`SIMULATE_LAWS`) (``simulate --law``).
 
-    ``tracking``: :class:`~regressor_ctrl.control.AdaptiveController` (with ``options``);
+    ``tracking``: :class:`~regressor_ctrl.control.AdaptiveController`;
     ``composite``: :class:`~regressor_ctrl.control.composite.CompositeAdaptiveController`
     with the ``prediction`` source and bounded-gain forgetting from ``P(0) = Gamma``;
     ``natural``: :class:`~regressor_ctrl.control.natural.NaturalAdaptiveController` on
     ``param`` (a payload, or all parameters), with :func:`natural_prior_and_gamma`.
+    Each with ``options`` (default: the robust :class:`AdaptationOptions`; the composite
+    and natural laws take only its dead zone and saturation rule).
 
     Raises
     ------
     InvalidInputError
-        Unknown law, options with a law other than tracking, or natural on base
-        parameters.
+        Unknown law, options beyond the dead zone and saturation rule with a law other
+        than tracking, or natural on base parameters.
     """
     from .control import AdaptiveController
     from .control.composite import CompositeAdaptiveController
@@ -334,15 +351,11 @@ def adaptive_controller_for_law(
     gains = {"Lambda": Lambda, "Kd": Kd}
     if law == "tracking":
         return AdaptiveController(param, **gains, Gamma=Gamma, a_hat0=a_hat0, options=options)
-    if options is not None and options != type(options)():
-        raise InvalidInputError(
-            f"adaptation options (dead zone, projection, ...) belong to the tracking law; "
-            f"the {law} law has its own consistency/robustness: drop them"
-        )
     if law == "composite":
         return CompositeAdaptiveController(
-            param, **gains, Gamma=Gamma, a_hat0=a_hat0, source=prediction, gain="bgf"
-        )
+            param, **gains, Gamma=Gamma, a_hat0=a_hat0, source=prediction, gain="bgf",
+            options=options,
+        )  # fmt: skip
     if law == "natural":
         from .control._parameters import as_parameterization
         from .control.adaptive import _inertial_blocks
@@ -354,7 +367,9 @@ def adaptive_controller_for_law(
                 "parameters of the robot): not base parameters"
             )
         prior, gamma = natural_prior_and_gamma(param, Gamma)
-        return NaturalAdaptiveController(param, **gains, gamma=gamma, a_hat0=prior)
+        return NaturalAdaptiveController(
+            param, **gains, gamma=gamma, a_hat0=prior, options=options
+        )
     raise InvalidInputError(f"law must be one of {SIMULATE_LAWS}, got {law!r}")
 
 
@@ -427,8 +442,8 @@ def make_controller(case: StudyCase, law: str) -> Any:
 
     g = case.gains
     base = {"Lambda": g["Lambda"], "Kd": g["Kd"]}
-    # the laws as published: the tracking law without the robust default's dead zone
-    # (which the study's noise would size) next to composite and natural, which have none
+    # the laws as published: every law without the robust default's dead zone (which
+    # the study's noise would size) and saturation rule
     if law == "tracking":
         return AdaptiveController(
             case.param, **base, Gamma=g["Gamma"], a_hat0=case.a_prior,
@@ -463,6 +478,7 @@ def make_controller(case: StudyCase, law: str) -> Any:
             gain=gain,
             torque=torque,
             history=10 if law.endswith("history") else 0,
+            options=AdaptationOptions.plain(),
         )
     if law in ("natural", "natural_composite"):
         from .control._parameters import as_parameterization
@@ -476,8 +492,9 @@ def make_controller(case: StudyCase, law: str) -> Any:
             else None
         )
         return NaturalAdaptiveController(
-            param, **base, gamma=case.natural_gamma, a_hat0=prior, prediction=pred
-        )
+            param, **base, gamma=case.natural_gamma, a_hat0=prior, prediction=pred,
+            options=AdaptationOptions.plain(),
+        )  # fmt: skip
     raise InvalidInputError(f"law must be one of {LAWS}, got {law!r}")
 
 

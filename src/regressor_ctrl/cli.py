@@ -192,8 +192,10 @@ def build_parser() -> argparse.ArgumentParser:
         "parameters in the log-det geometry, from the file's values; reported as a1..a4)",
     )
     cs.add_argument(
-        "--adaptation", choices=("robust", "plain"), default="robust", help=_ADAPTATION_HELP
-    )
+        "--adaptation", choices=("robust", "plain"), default="robust",
+        help=_ADAPTATION_HELP + "; in the case study, the tracking law's only (--law "
+        "composite and natural run as published)",
+    )  # fmt: skip
     cs.set_defaults(func=_cmd_case_study)
 
     sim = sub.add_parser(
@@ -503,10 +505,11 @@ def _fmt(x: Any, digits: int = 3) -> str:
 
 # --- case-study ------------------------------------------------------------------------
 _ADAPTATION_HELP = (
-    "the tracking law's options: robust (default: no update inside a dead zone sized from "
-    "the measurement noise, none on joints whose torque is clipped; "
-    "docs/robust_adaptation.md) or plain (the paper's eq. (7), which drifts under noise "
-    "and winds up under saturation)"
+    "the adaptation's options: robust (default: no update inside a dead zone sized from "
+    "the measurement noise, none on joints whose torque is clipped; for --law composite "
+    "and natural the prediction term also has its own noise floor; "
+    "docs/robust_adaptation.md) or plain (the published laws, which drift under noise "
+    "and wind up under saturation)"
 )
 
 
@@ -656,14 +659,10 @@ def _controller(
     feedback = "inertia" if law == "tracking" else "constant"
     gains = _design(args, nominal, trajectory, param, feedback=feedback, **kw)
     _warn_sampling(args, gains)
-    options = None
-    if law == "tracking":
-        options = AdaptationOptions.named(args.adaptation, physical_consistency=args.physical)
-    elif args.adaptation != "robust":
-        raise InvalidInputError(
-            f"--adaptation {args.adaptation} chooses the tracking law's options; --law "
-            f"{law} has its own update: drop --adaptation"
-        )
+    # every law takes the robust rules (dead zone, saturation); the projection is the
+    # tracking law's (--physical with another law is refused above)
+    extra = {"physical_consistency": True} if args.physical else {}
+    options = AdaptationOptions.named(args.adaptation, **extra)
     if gains.lam is not None:
         controller = gains.adaptive_controller(a_hat0=a0, options=options)
     else:

@@ -105,7 +105,8 @@ class CaseStudyConfig:
         The tracking law's options (:meth:`regressor_ctrl.control.AdaptationOptions.named`):
         ``"robust"`` (default: dead zone sized from the imperfections' noise, no update on
         clipped joints) or ``"plain"``, the paper's eq. (7) as printed. The composite and
-        natural laws have their own update and ignore it.
+        natural laws run as published in the case study and ignore it
+        (:func:`regressor_ctrl.adaptation_study.case_study_adaptive_controller`).
     """
 
     q_start_deg: tuple[float, float] = (20.0, 100.0)

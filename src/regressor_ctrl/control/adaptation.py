@@ -53,7 +53,7 @@ Slotine 2018), in the metric ``Gamma^-1`` of the Lyapunov function
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any, Literal
 
 import numpy as np
@@ -343,10 +343,30 @@ class AdaptationOptions:
             return cls.plain(**changes)
         raise InvalidInputError(f"adaptation must be one of {ADAPTATIONS}, got {name!r}")
 
+    def modified_fields(self) -> tuple[str, ...]:
+        """Names of the fields set away from their defaults, in the order of the fields.
+
+        For the laws that honour only some of the options (the composite and natural
+        controllers take ``dead_zone`` and ``saturation``): a scalar default compares
+        with every entry of a vector value (``sigma=np.zeros(m)`` is the default).
+        """
+        return tuple(
+            f.name for f in fields(self) if _differs(getattr(self, f.name), f.default)
+        )
+
     @property
     def robust(self) -> bool:
         """True unless these are the paper's law's options (no dead zone, ``"ignore"``)."""
         return not (self.dead_zone == 0 and self.saturation == "ignore")
+
+
+def _differs(value: Any, default: Any) -> bool:
+    """Tell whether an option's ``value`` is not its ``default`` (``modified_fields``)."""
+    if default is None:
+        return value is not None
+    if isinstance(value, str) or isinstance(default, str):
+        return bool(value != default)
+    return bool(np.any(np.asarray(value, dtype=np.float64) != float(default)))
 
 
 def _is_pair(x: Any) -> bool:

@@ -354,6 +354,7 @@ class AdaptiveController(ControllerBase):
                     law._rate_prev = law.a_hat_dot = rate
                     law._t_prev = t
                     self.s = s
+                    self._masked = False
                     if self.robust is not None:
                         tau += self.robust(s)
                     return tau
@@ -555,16 +556,27 @@ class AdaptiveController(ControllerBase):
         otherwise). Each report of a period replaces the previous one: a report without a
         clipped joint after one with restores the full update ``Y^T s``.
         """
-        limit = self._clip_limit
-        if limit is None or self._Y is None:
+        clipped = self._clipped_joints(tau)
+        if clipped is None or self._Y is None:
             return
-        clipped = np.abs(tau) >= limit
         if clipped.any():
             self.law.replace_rate(self._Y.T @ np.where(clipped, 0.0, self.s))
             self._masked = True
         elif self._masked:
             self.law.replace_rate(self._Y.T @ self.s)
             self._masked = False
+
+    def _clipped_joints(self, tau: np.ndarray) -> np.ndarray | None:
+        """Mask ``|tau_i| >= torque_limit_i`` of the last step (shape ``(nv,)``), or None.
+
+        None without a declared limit, with ``saturation="ignore"``, or before the first
+        step: the saturation rule has nothing to do.
+        """
+        limit = self._clip_limit
+        if limit is None or self._Y is None:
+            return None
+        clipped: np.ndarray = np.abs(tau) >= limit
+        return clipped
 
     # --- the law ----------------------------------------------------------------------
     def _signals(self, x: StepInputs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

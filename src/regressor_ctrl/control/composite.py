@@ -41,6 +41,23 @@ drive: saturation, delay) reports through :meth:`CompositeAdaptiveController.obs
 ``observe_applied_torque``);
 it is right whenever the two differ: with a saturated or delayed actuator, the commanded
 torque makes ``W a = y`` false and biases the estimates (``tests`` show both).
+
+Robust by default, like :class:`~regressor_ctrl.control.AdaptiveController` (``options``,
+an :class:`~regressor_ctrl.control.adaptation.AdaptationOptions` of which only
+``dead_zone`` and ``saturation`` apply; ``AdaptationOptions.plain()`` is the published
+law). With the noise declared (``declare_imperfections``, which
+:func:`~regressor_ctrl.simulation.simulate` calls):
+
+- the tracking term ``Y^T s`` is zero while ``||s|| <= delta`` (the tracking law's band,
+  :func:`~regressor_ctrl.control.adaptation.noise_dead_zone`);
+- the prediction term ``W^T R e`` is zero while ``||e||_R <= delta_e(q)``, its own noise
+  floor (:meth:`CompositeAdaptiveController.prediction_floor`, ``dead_zone="auto"`` only):
+  measured noise in ``W`` is a leak ``E[N^T R N] a_hat`` toward zero, which at a set
+  point forgets the estimates;
+- with a declared torque limit (``saturation="stop"``) a clipped sample's tracking term
+  uses ``s_i = 0`` on the clipped joints.
+
+Derivations and measurements: ``docs/robust_adaptation.md``, "Composite and natural laws".
 """
 
 from __future__ import annotations
@@ -53,10 +70,17 @@ import numpy as np
 from .._validation import as_gain_matrix, as_int, as_scalar, as_vector
 from ..dynamics.momentum import dissipation_regressor, energy_regressors, momentum_pair
 from ..exceptions import GainError, InvalidInputError, ModelError
+from .adaptation import AdaptationOptions, noise_dead_zone
 from .adaptive import AdaptiveController
 from .base import StepInputs
 
-__all__ = ["SOURCES", "CompositeAdaptiveController", "PredictionErrorFilter"]
+__all__ = [
+    "ROBUST_RULES",
+    "SOURCES",
+    "CompositeAdaptiveController",
+    "PredictionErrorFilter",
+    "check_robust_options",
+]
 
 #: Prediction-error sources of :class:`PredictionErrorFilter`.
 SOURCES = ("momentum", "energy", "torque")
@@ -191,17 +215,166 @@ class PredictionErrorFilter:
         return self.W, self.y
 
 
-class AppliedTorqueObserver:
-    """The torque hooks and the refusal of freezing shared by the prediction-error laws.
+#: The fields of :class:`~regressor_ctrl.control.adaptation.AdaptationOptions` that the
+#: composite and natural laws honour (their update is their own; the other options belong
+#: to :class:`~regressor_ctrl.control.adaptation.AdaptationLaw`).
+ROBUST_RULES: tuple[str, ...] = ("dead_zone", "saturation")
 
-    The host class sets ``nv``, ``torque_source`` (``"applied"`` or ``"commanded"``),
-    ``_tau_prev`` and ``_tau_observed``.
+
+def check_robust_options(options: Any, law: str) -> None:
+    """Refuse options beyond the robust rules for ``law`` (a class name).
+
+    Raises
+    ------
+    InvalidInputError
+        ``options`` sets a field other than :data:`ROBUST_RULES` (bounds, sigma,
+        freezing, continuous-time sampling, physical consistency, ...).
+    """
+    if not isinstance(options, AdaptationOptions):
+        return  # AdaptiveController names the wrong type
+    extra = [f for f in options.modified_fields() if f not in ROBUST_RULES]
+    if extra:
+        verb, it = ("belongs", "it") if len(extra) == 1 else ("belong", "them")
+        raise InvalidInputError(
+            f"{law} honours only the dead_zone and saturation of AdaptationOptions (its "
+            f"update is its own); {', '.join(extra)} {verb} to the tracking law "
+            f"(AdaptiveController): drop {it}"
+        )
+
+
+class AppliedTorqueObserver:
+    """The torque hooks, robust rules and refusal of freezing of the prediction-error laws.
+
+    The host class (an :class:`~regressor_ctrl.control.AdaptiveController`) sets ``nv``,
+    ``torque_source`` (``"applied"`` or ``"commanded"``), ``_tau_prev``,
+    ``_tau_observed``, and after each step ``s``, ``_Y`` (the sample's ``Y``) and
+    ``_masked = False``; it defines ``_skip_clipped``. The dead zone is ``law.adapting`` of the
+    :class:`~regressor_ctrl.control.adaptation.AdaptationLaw` the base class builds (sized
+    by the inherited ``declare_imperfections``), the clipped joints are
+    ``_clipped_joints`` of the base class: the same rules as the tracking law's.
     """
 
     nv: int
     torque_source: str
     _tau_prev: np.ndarray | None
     _tau_observed: bool
+    _masked: bool
+    _tracking_adapts: bool = True
+
+    def _tracking_gradient(
+        self, Y: np.ndarray, s: np.ndarray, adapting: bool | None = None
+    ) -> np.ndarray:
+        """``Y^T s`` (shape ``(m,)``), or zeros inside the dead zone ``||s|| <= delta``.
+
+        ``adapting``: the dead-zone decision to use (default: decided now from ``s`` and
+        remembered for the sample, so that the saturation rule keeps it).
+        """
+        if adapting is None:
+            adapting = self._tracking_adapts = self.law.adapting(s)  # type: ignore[attr-defined]
+        return Y.T @ s if adapting else np.zeros(Y.shape[1])
+
+    def declare_imperfections(
+        self,
+        *,
+        velocity_noise_std: Any = None,
+        encoder_resolution: Any = None,
+        torque_limit: Any = None,
+    ) -> None:
+        """As :meth:`AdaptiveController.declare_imperfections`, plus the prediction's floor.
+
+        With ``dead_zone="auto"`` the velocity noise also sizes the noise floor of the
+        prediction error (:meth:`prediction_floor`); a fixed ``dead_zone`` gates the
+        tracking term only.
+        """
+        super().declare_imperfections(  # type: ignore[misc]
+            velocity_noise_std=velocity_noise_std,
+            encoder_resolution=encoder_resolution,
+            torque_limit=torque_limit,
+        )
+        auto = isinstance(self.options.dead_zone, str)  # type: ignore[attr-defined]
+        self._velocity_band = (
+            noise_dead_zone(self.Lambda, velocity_noise_std)  # type: ignore[attr-defined]
+            if auto and velocity_noise_std is not None
+            else 0.0
+        )
+
+    _velocity_band: float = 0.0
+    #: False when the last sample's prediction error was below its noise floor.
+    predicting: bool = True
+
+    def prediction_floor(self, q: Any, a_hat: np.ndarray | None = None) -> float:
+        r"""Noise floor ``delta_e`` of ``||e||_R = sqrt(e^T R e)`` at ``q`` (0: no gate).
+
+        With ``r_v = sigma_max sqrt(chi2_{n+2}^-1(1 - epsilon))`` (the velocity part of
+        :func:`~regressor_ctrl.control.adaptation.noise_dead_zone`), ``H_hat(q)`` the
+        inertia of the estimate and ``lambda_f`` the filter's bandwidth:
+
+        - ``"momentum"``: ``delta_e = lambda_f ||R^{1/2} H_hat(q)||_2 r_v`` (the
+          unfiltered ``lambda_f Y_p(q, v_m)`` carries ``lambda_f H n_v``);
+        - ``"torque"``: ``sqrt(2)`` times that (``a_fd`` differences two noisy samples,
+          ``(1 - e^{-lambda_f dt}) / dt <= lambda_f``);
+        - ``"energy"``: ``lambda_f sqrt(R) ||H_hat(q)||_2 r_v^2 / 2`` (``T = v^T H v / 2``).
+
+        Derivation: ``docs/robust_adaptation.md``, "Composite and natural laws". 0 without
+        declared velocity noise, without a prediction, or with options other than
+        ``dead_zone="auto"``.
+        """
+        r = self._velocity_band
+        flt = self._prediction_filter()
+        if r == 0.0 or flt is None:
+            return 0.0
+        q = as_vector("q", q, self.nv)
+        a = self._a if a_hat is None else as_vector("a_hat", a_hat, self._a.size)  # type: ignore[attr-defined]
+        return self._floor(q, a, flt, r)
+
+    def _floor(
+        self, q: np.ndarray, a: np.ndarray, flt: PredictionErrorFilter, r: float
+    ) -> float:
+        """:meth:`prediction_floor` on checked inputs (the step's own call)."""
+        H = self._inertia_of(q, a)
+        R = self.R  # type: ignore[attr-defined]
+        lam = flt.bandwidth
+        if flt.source == "energy":  # one row, R a 1x1; H symmetric: ||H||_2 = max |eig|
+            h = float(np.abs(np.linalg.eigvalsh(H)).max())
+            return 0.5 * lam * math.sqrt(float(R[0, 0])) * h * r * r
+        # ||R^1/2 H||_2^2 = lambda_max(H^T R H), R symmetric positive definite
+        top = float(np.linalg.eigvalsh(H.T @ R @ H)[-1])
+        gain = math.sqrt(2.0) if flt.source == "torque" else 1.0
+        return gain * lam * math.sqrt(max(top, 0.0)) * r
+
+    def _inertia_of(self, q: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """Return ``H_hat(q)`` (``(nv, nv)``) of the estimate ``a``: ``nv + 1`` regressors."""
+        n = self.nv
+        model = self.model  # type: ignore[attr-defined]
+        kernel = getattr(model, "regressor_unchecked", None) or model.regressor
+        param = self.parameterization  # type: ignore[attr-defined]
+        offset = self._offset  # type: ignore[attr-defined]
+        z = np.zeros(n)
+
+        def torque(acc: np.ndarray) -> np.ndarray:
+            Y_full = kernel(q, z, z, acc)
+            tau = param.project(Y_full) @ a
+            return tau if offset is None else tau + Y_full @ offset
+
+        bias = torque(z)
+        return np.column_stack([torque(col) - bias for col in np.eye(n)])
+
+    def _predicting(self, q: np.ndarray, e: np.ndarray) -> bool:
+        """Return False when ``||e||_R <= prediction_floor(q)`` (the term sleeps)."""
+        r = self._velocity_band
+        flt = self._prediction_filter()
+        if r == 0.0 or flt is None:
+            return True
+        norm = math.sqrt(float(e @ (self.R @ e)))  # type: ignore[attr-defined]
+        return norm > self._floor(q, self._a, flt, r)  # type: ignore[attr-defined]
+
+    def _prediction_filter(self) -> PredictionErrorFilter | None:  # pragma: no cover
+        raise NotImplementedError
+
+    def _masked_tracking_gradient(self, clipped: np.ndarray) -> np.ndarray:
+        """Return the last sample's tracking gradient, ``s_i = 0`` on the clipped joints."""
+        s = np.where(clipped, 0.0, self.s)  # type: ignore[attr-defined]
+        return self._tracking_gradient(self._Y, s, self._tracking_adapts)  # type: ignore[attr-defined]
 
     def freeze(self, mask: Any = True) -> None:
         """Not available: freezing is an option of the tracking law's AdaptationLaw."""
@@ -220,12 +393,25 @@ class AppliedTorqueObserver:
     def observe_applied_torque(self, tau: Any) -> None:
         """Take the applied torque (N.m): the loop hook of :mod:`regressor_ctrl.loop.hooks`.
 
-        Recorded with ``torque="applied"``, ignored with ``"commanded"`` (which predicts
-        with the controller's own output). :func:`~regressor_ctrl.simulation.simulate`
-        calls it after every step, so no callback is needed.
+        Recorded with ``torque="applied"``, ignored by the prediction with
+        ``"commanded"`` (which predicts with the controller's own output).
+        :func:`~regressor_ctrl.simulation.simulate` calls it after every step, so no
+        callback is needed. With a declared torque limit and ``saturation="stop"`` (the
+        default options), a sample clipped on some joints has its tracking term
+        recomputed with those joints' ``s_i = 0``, as the tracking law does; a later report
+        of the same period replaces it (one without a clipped joint restores ``Y^T s``).
         """
         if self.torque_source == "applied":
             self.observe_torque(tau)
+        clipped = self._clipped_joints(np.asarray(tau, dtype=np.float64))  # type: ignore[attr-defined]
+        if clipped is None:
+            return
+        if clipped.any() or self._masked:
+            self._skip_clipped(clipped)
+            self._masked = bool(clipped.any())
+
+    def _skip_clipped(self, clipped: np.ndarray) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
 
     def simulation_callback(self, t: float, q: Any, v: Any, *, tau: Any, **_: Any) -> None:
         """``simulate(..., callback=ctrl.simulation_callback)``: feeds the applied torque."""
@@ -279,6 +465,11 @@ class CompositeAdaptiveController(AppliedTorqueObserver, AdaptiveController):
         Which torque the prediction filters; with "applied", call
         :meth:`observe_torque` (or pass :meth:`simulation_callback` as ``simulate``'s
         ``callback``) after each step.
+    options : AdaptationOptions, optional
+        The robust rules (default ``AdaptationOptions()``: dead zone sized from the
+        declared noise, no update on clipped joints; ``AdaptationOptions.plain()`` is the
+        published law). Only ``dead_zone`` and ``saturation`` apply; any other field set
+        raises :class:`InvalidInputError`.
 
     Attributes
     ----------
@@ -286,6 +477,8 @@ class CompositeAdaptiveController(AppliedTorqueObserver, AdaptiveController):
         Current gain.
     prediction_error : numpy.ndarray, shape (r,)
         ``e = W a_hat - y`` at the last step (N.m, or W for energy).
+    predicting : bool
+        False when the last sample's ``||e||_R`` was within its noise floor.
     """
 
     def __init__(
@@ -306,8 +499,12 @@ class CompositeAdaptiveController(AppliedTorqueObserver, AdaptiveController):
         robust: Any = None,
         history: int = 0,
         history_interval: float | None = None,
+        options: AdaptationOptions | None = None,
     ) -> None:
-        super().__init__(parameterization, Lambda, Kd, Gamma, a_hat0=a_hat0, robust=robust)
+        check_robust_options(options, "CompositeAdaptiveController")
+        super().__init__(
+            parameterization, Lambda, Kd, Gamma, a_hat0=a_hat0, options=options, robust=robust
+        )
         self.history = as_int("history", history)
         if gain not in _GAINS:
             raise InvalidInputError(f"gain must be one of {_GAINS}, got {gain!r}")
@@ -360,6 +557,7 @@ class CompositeAdaptiveController(AppliedTorqueObserver, AdaptiveController):
         self._tau_prev: np.ndarray | None = None
         self._tau_observed = True
         self.prediction_error = np.zeros(self.filter.n_rows)
+        self.predicting = True
         m = self._a.size
         self.stack: list[tuple[np.ndarray, np.ndarray]] = []
         self.stack_sigma_min = 0.0
@@ -414,22 +612,47 @@ class CompositeAdaptiveController(AppliedTorqueObserver, AdaptiveController):
                 if self.gain == "bgf":
                     self._Pinv = Pinv
                     self.P = np.linalg.inv(Pinv)
-        if self.history and t >= self._next_record and np.any(W):
+        e = W @ self._a - y
+        self.predicting = self._predicting(x.q, e)
+        if self.history and self.predicting and t >= self._next_record and np.any(W):
             self._record(W, y)
             self._next_record = t + self.history_interval
-        e = W @ self._a - y
-        g = Y.T @ s
+        g = self._tracking_gradient(Y, s)
         stack_term = self._zrz @ self._a - self._zry
-        self._rate = -(self.P @ (g + W.T @ (self.R @ e) + stack_term))
+        prediction = W.T @ (self.R @ e)
+        if not self.predicting:  # below its noise floor: it neither pulls, informs P^-1
+            # nor enters the history stack
+            prediction, W, y = np.zeros_like(prediction), np.zeros_like(W), np.zeros_like(y)
+        self._rate = -(self.P @ (g + prediction + stack_term))
         self._held = (t, g, W, y)
+        self._prediction_terms = (prediction, stack_term)
         self.prediction_error = e
         self.s = s
+        self._Y = Y
+        self._masked = False
         tau = self._torque(Y_full, Y, s, self._a)
         if self.torque_source == "commanded":
             self._tau_prev = tau.copy()
         else:
             self._tau_observed = False
         return tau
+
+    def _prediction_filter(self) -> PredictionErrorFilter | None:
+        return self.filter
+
+    def _skip_clipped(self, clipped: np.ndarray) -> None:
+        """Apply the saturation rule: the held ``Y^T s`` with ``s_i = 0`` where clipped.
+
+        None clipped (a later, unclipped report): the sample's own rate again. The
+        prediction term is kept: with ``torque="applied"`` it predicts the torque that
+        acted, clipped or not (``docs/robust_adaptation.md``).
+        """
+        assert self._held is not None
+        t, _, W, y = self._held
+        g = self._masked_tracking_gradient(clipped)
+        prediction, stack_term = self._prediction_terms
+        self._rate = -(self.P @ (g + prediction + stack_term))
+        self._held = (t, g, W, y)
 
     # --- concurrent learning ----------------------------------------------------------
     @staticmethod

@@ -45,6 +45,12 @@ Composite + natural (``prediction=``): the gradient becomes ``g = Y^T s + W^T R 
 ``dV/dt = -s^T K_D s - e^T R e`` (provably stable: the Bregman term's rate is linear in
 ``g``). A time-varying (least-squares) gain is *not* offered here: ``d_f`` has no
 ``P^-1(t)`` to forget, and scaling the metric in time breaks the identity.
+
+Robust by default (``options``): the tracking gradient ``Y^T s`` is zero inside the
+tracking law's dead zone (the exponential-map step is then the identity), the prediction
+term inside its own noise floor, and a clipped joint's ``s_i`` is zeroed, as for
+:class:`~regressor_ctrl.control.composite.CompositeAdaptiveController`
+(``docs/robust_adaptation.md``, "Composite and natural laws").
 """
 
 from __future__ import annotations
@@ -62,9 +68,10 @@ from ..dynamics.inertial import (
     pseudo_inertia,
 )
 from ..exceptions import InvalidInputError
+from .adaptation import AdaptationOptions
 from .adaptive import AdaptiveController, _inertial_blocks
 from .base import StepInputs
-from .composite import AppliedTorqueObserver, PredictionErrorFilter
+from .composite import AppliedTorqueObserver, PredictionErrorFilter, check_robust_options
 
 __all__ = [
     "NaturalAdaptiveController",
@@ -179,6 +186,11 @@ class NaturalAdaptiveController(AppliedTorqueObserver, AdaptiveController):
     torque : {"commanded", "applied"}
         Torque filtered by ``prediction`` (see
         :class:`~regressor_ctrl.control.composite.CompositeAdaptiveController`).
+    options : AdaptationOptions, optional
+        The robust rules (default ``AdaptationOptions()``: dead zone sized from the
+        declared noise, no update on clipped joints; ``AdaptationOptions.plain()`` is the
+        published law). Only ``dead_zone`` and ``saturation`` apply; any other field set
+        raises :class:`InvalidInputError`.
 
     Attributes
     ----------
@@ -198,8 +210,11 @@ class NaturalAdaptiveController(AppliedTorqueObserver, AdaptiveController):
         R: Any = None,
         torque: str = "commanded",
         robust: Any = None,
+        options: AdaptationOptions | None = None,
     ) -> None:
         from ._parameters import as_parameterization
+
+        check_robust_options(options, "NaturalAdaptiveController")
 
         param = as_parameterization(parameterization)
         blocks = _inertial_blocks(param)
@@ -233,7 +248,7 @@ class NaturalAdaptiveController(AppliedTorqueObserver, AdaptiveController):
                     f"{lam_min:.3g}); "
                     "the prior of natural adaptation must be a consistent body"
                 )
-        super().__init__(param, Lambda, Kd, 1.0, a_hat0=a0, robust=robust)
+        super().__init__(param, Lambda, Kd, 1.0, a_hat0=a0, options=options, robust=robust)
         self.gamma = as_gain_vector("gamma", gamma, blocks)
         self.n_blocks = blocks
         if torque not in ("commanded", "applied"):
@@ -275,6 +290,7 @@ class NaturalAdaptiveController(AppliedTorqueObserver, AdaptiveController):
         self._held: tuple | None = None
         self._tau_prev: np.ndarray | None = None
         self._tau_observed = True
+        self.predicting = True
         if self.prediction is not None:
             self.prediction.reset()
         self.prediction_error = np.zeros(
@@ -330,13 +346,34 @@ class NaturalAdaptiveController(AppliedTorqueObserver, AdaptiveController):
         return out
 
     def _gradient(self, Y: np.ndarray, s: np.ndarray, t: float, x: StepInputs) -> np.ndarray:
-        g = Y.T @ s
+        """``g = Y^T s`` (zero inside the dead zone) ``+ W^T R e`` with a prediction."""
+        g = self._tracking_gradient(Y, s)
+        self._prediction_term: np.ndarray | None = None
         if self.prediction is not None:
             W, y = self.prediction.update(t, x.q, x.v, self._tau_prev)
             e = W @ self._a - y
             self.prediction_error = e
-            g = g + W.T @ (self.R @ e)
+            self._prediction_term = W.T @ (self.R @ e)
+            self.predicting = self._predicting(x.q, e)
+            if not self.predicting:  # below its noise floor (prediction_floor)
+                self._prediction_term = np.zeros_like(self._prediction_term)
+            g = g + self._prediction_term
         return g
+
+    def _prediction_filter(self) -> PredictionErrorFilter | None:
+        return self.prediction
+
+    def _skip_clipped(self, clipped: np.ndarray) -> None:
+        """Apply the saturation rule: the held ``Y^T s`` with ``s_i = 0`` where clipped.
+
+        None clipped (a later, unclipped report): the sample's own rate again.
+        """
+        assert self._held is not None
+        g = self._masked_tracking_gradient(clipped)
+        if self._prediction_term is not None:
+            g = g + self._prediction_term
+        self._rate = self.rate_at(self._a, g)
+        self._held = (self._held[0], g)
 
     def _step(self, t: float, x: StepInputs) -> np.ndarray:
         applied = self.prediction is not None and self.torque_source == "applied"
@@ -366,6 +403,8 @@ class NaturalAdaptiveController(AppliedTorqueObserver, AdaptiveController):
         self._rate = self.rate_at(self._a, g)
         self._held = (t, g)
         self.s = s
+        self._Y = Y
+        self._masked = False
         tau = self._torque(Y_full, Y, s, self._a)
         if self.prediction is not None:
             if self.torque_source == "commanded":
