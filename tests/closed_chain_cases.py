@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from functools import cache
 from pathlib import Path
 
 import numpy as np
 
 from regressor_ctrl.closed_chain import ClosedChainModel
+from regressor_ctrl.exceptions import PhysicalConsistencyWarning
 from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 
 DATA = Path(__file__).parent / "data"
@@ -28,17 +32,45 @@ CASES = {
 }
 NON_PARALLELOGRAM = ("crank_rocker", "skewed_arm", "two_loop_arm")
 
+#: The rods of these URDFs (``coupler``/``coupler_link``, ``rocker``) were given
+#: ``iyy`` and ``izz`` rounded apart, so ``I1 + I2 >= I3`` fails by 5e-5 / 8e-6 / 2e-5
+#: kg.m^2, inside the consistency check's tolerance: every load warns
+#: (PhysicalConsistencyWarning), a warning these tests do not test
+#: (test_dynamics_consistency.py does). This matches exactly those moments, so any
+#: other violation still shows; no colon, so that it fits a ``filterwarnings`` mark.
+ROUNDED_RODS_MESSAGE = (
+    r"[^;]*link 'coupler(_link)?'. principal moments "
+    r"\((5e-05, 0\.003, 0\.0031|2e-06, 0\.00074, 0\.00075)\) kg\.m\^2 violate "
+    r"the triangle inequality I1 \+ I2 >= I3 by [^;]* digits"
+    r"(; link 'rocker'. principal moments \(8e-05, 0\.0017, 0\.0018\) kg\.m\^2 violate "
+    r"the triangle inequality I1 \+ I2 >= I3 by [^;]* digits)?\Z"
+)
+#: ``pytest.mark.filterwarnings(ROUNDED_RODS)`` for a module loading these files.
+ROUNDED_RODS = (
+    f"ignore:{ROUNDED_RODS_MESSAGE}:regressor_ctrl.exceptions.PhysicalConsistencyWarning"
+)
+
+
+@contextmanager
+def rounded_rods_ignored() -> Iterator[None]:
+    """Load these files without their expected PhysicalConsistencyWarning."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", ROUNDED_RODS_MESSAGE, PhysicalConsistencyWarning)
+        yield
+
 
 @cache
 def load(name: str) -> ClosedChainModel:
-    model = ClosedChainModel.from_urdf(CASES[name])
+    with rounded_rods_ignored():
+        model = ClosedChainModel.from_urdf(CASES[name])
     assert isinstance(model, ClosedChainModel)
     return model
 
 
 def fresh(name: str) -> ClosedChainModel:
     """A new model (own cache) for tests that must not share state."""
-    return ClosedChainModel.from_urdf(CASES[name])
+    with rounded_rods_ignored():
+        return ClosedChainModel.from_urdf(CASES[name])
 
 
 def unlimited(name: str) -> ClosedChainModel:

@@ -46,6 +46,15 @@ SMALL_SWEEP: dict[str, Any] = {
 }
 
 
+#: ``pytest.mark.filterwarnings(SMALL_SWEEP_SATURATES)``: the MIT-arm preset's torque
+#: limit clips the start of a small-sweep run (1 of its 11 samples, 9.1 %, above the 5 %
+#: of the SaturationWarning), a warning in-process runs give and the sweep's
+#: ``saturation_j`` columns record.
+SMALL_SWEEP_SATURATES = (
+    "ignore:the torque limit was active in 9.1 %:regressor_ctrl.exceptions.SaturationWarning"
+)
+
+
 def small_sweep(**changes: Any) -> dict[str, Any]:
     """A deep copy of :data:`SMALL_SWEEP` with top-level keys replaced."""
     out = copy.deepcopy(SMALL_SWEEP)

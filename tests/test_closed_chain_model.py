@@ -9,6 +9,7 @@ import pytest
 from closed_chain_cases import (
     CASES,
     FD_RTOL,
+    ROUNDED_RODS,
     fresh,
     load,
     random_states,
@@ -20,6 +21,8 @@ from regressor_ctrl.closed_chain import ClosedChainModel, ConstraintDynamicsPlan
 from regressor_ctrl.exceptions import InvalidInputError, ModelError, ShapeError
 from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
 from regressor_ctrl.protocol import DynamicsModel, KinematicModel
+
+pytestmark = pytest.mark.filterwarnings(ROUNDED_RODS)  # the test URDFs' rods
 
 ALL = list(CASES)
 #: A moving frame per case (the crank-rocker's rocker frame sits on the fixed rocker axis,

@@ -8,7 +8,14 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from closed_chain_cases import CASES, NON_PARALLELOGRAM, fresh, load, random_states
+from closed_chain_cases import (
+    CASES,
+    NON_PARALLELOGRAM,
+    ROUNDED_RODS,
+    fresh,
+    load,
+    random_states,
+)
 from regressor_ctrl.closed_chain import ClosedChainModel, LoopReduction, parse_loop_closures
 from regressor_ctrl.dynamics import RobotModel
 from regressor_ctrl.exceptions import (
@@ -20,6 +27,8 @@ from regressor_ctrl.exceptions import (
     UnknownNameError,
 )
 from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
+
+pytestmark = pytest.mark.filterwarnings(ROUNDED_RODS)  # the test URDFs' rods
 
 ALL = list(CASES)
 MIT_TEXT = Path(MIT_ARM_URDF).read_text()

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 import pytest
 
@@ -13,7 +15,13 @@ from regressor_ctrl.control.composite import (
     CompositeAdaptiveController,
     PredictionErrorFilter,
 )
-from regressor_ctrl.exceptions import GainError, InvalidInputError, ModelError
+from regressor_ctrl.exceptions import (
+    EstimateGrowthWarning,
+    GainError,
+    InvalidInputError,
+    ModelError,
+    SaturationWarning,
+)
 from regressor_ctrl.models.mit_arm import PaperArmModel
 from regressor_ctrl.simulation import Imperfections, simulate
 from regressor_ctrl.trajectories import SinusoidTrajectory
@@ -157,6 +165,18 @@ def _pe_trajectory():
     )
 
 
+@contextlib.contextmanager
+def _saturating(grows=False):
+    """A 1 N.m run warns that it saturates; ``grows``: also that its estimates grow
+    (above 10x their scale: the plain law predicting with the commanded torque)."""
+    with pytest.warns(SaturationWarning, match="torque limit was active"):
+        if grows:
+            with pytest.warns(EstimateGrowthWarning, match="grew to"):
+                yield
+        else:
+            yield
+
+
 def test_applied_torque_removes_the_saturation_bias():
     # 1 N.m saturation, the paper's law (plain options: adapting through the clipping):
     # 12 % (applied) to 16 % (commanded) of the commanded samples are clipped.
@@ -172,7 +192,8 @@ def test_applied_torque_removes_the_saturation_bias():
             options=AdaptationOptions.plain(),
         )  # fmt: skip
         cb = ctrl.simulation_callback if torque == "applied" else None
-        log = simulate(plant, ctrl, _pe_trajectory(), 4.0, imperfections=imp, callback=cb)
+        with _saturating(grows=torque == "commanded"):
+            log = simulate(plant, ctrl, _pe_trajectory(), 4.0, imperfections=imp, callback=cb)
         err[torque] = np.linalg.norm(log.a_hat[-1] - A_TRUE) / np.linalg.norm(A_TRUE)
         assert 0.05 < np.mean(np.abs(log.tau_cmd) > 1.0) < 0.2
     assert err["applied"] < 0.15
@@ -195,8 +216,9 @@ def test_simulate_feeds_the_applied_torque_through_the_loop_hook():
     for torque, cb in (("applied", False), ("applied", True), ("commanded", False)):
         ctrl = CompositeAdaptiveController(PaperArmModel(), **PAPER, gain="bgf", torque=torque)
         callback = ctrl.simulation_callback if cb else None
-        runs.append(simulate(plant, ctrl, _pe_trajectory(), 0.5, imperfections=imp,
-                             callback=callback).a_hat)  # fmt: skip
+        with _saturating():  # the saturation rule (default options): no growth
+            runs.append(simulate(plant, ctrl, _pe_trajectory(), 0.5, imperfections=imp,
+                                 callback=callback).a_hat)  # fmt: skip
     np.testing.assert_array_equal(runs[0], runs[1])
     assert np.abs(runs[0] - runs[2]).max() > 1e-4  # saturation: the two sources differ
 
@@ -454,7 +476,8 @@ def test_saturation_rule_under_a_one_newton_metre_limit():
     err, growth = {}, {}
     for torque in ("commanded", "applied"):
         ctrl = CompositeAdaptiveController(PaperArmModel(), **PAPER, gain="bgf", torque=torque)
-        log = simulate(plant, ctrl, _pe_trajectory(), 4.0, imperfections=imp)
+        with _saturating():  # 5.4x at most: no EstimateGrowthWarning (plain: 22x)
+            log = simulate(plant, ctrl, _pe_trajectory(), 4.0, imperfections=imp)
         err[torque] = np.linalg.norm(log.a_hat[-1] - A_TRUE) / np.linalg.norm(A_TRUE)
         growth[torque] = np.abs(log.a_hat).max() / np.abs(A_TRUE).max()
     # Measured: final error 35.6 % commanded (plain: 345 %), 4.0 % applied (plain

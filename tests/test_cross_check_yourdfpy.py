@@ -37,6 +37,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from closed_chain_cases import ROUNDED_RODS
 from cross_check_support import CLOSED_CHAINS, EXAMPLE_ROBOTS, example_robot_urdf
 from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.dynamics import RobotModel
@@ -47,6 +48,8 @@ yourdfpy = pytest.importorskip(
 )
 
 TOL = 1e-12  # see the module docstring
+
+pytestmark = pytest.mark.filterwarnings(ROUNDED_RODS)  # the test URDFs' rods
 
 
 def load_yourdfpy(path: str | os.PathLike):

@@ -21,7 +21,7 @@ from regressor_ctrl.dynamics.coordinates import (
     pinocchio_configuration,
     require_vector_configuration,
 )
-from regressor_ctrl.exceptions import ModelError, UnsupportedJointError
+from regressor_ctrl.exceptions import MissingInertiaWarning, ModelError, UnsupportedJointError
 
 URDF = Path(__file__).parent / "data" / "continuous_arm.urdf"
 
@@ -87,7 +87,8 @@ def test_controllers_and_the_simulator_refuse_a_floating_base_by_name(planar_arm
     from regressor_ctrl.simulation import simulate
     from regressor_ctrl.trajectories import QuinticTrajectory
 
-    floating = RobotModel.from_urdf(planar_arm_urdf, floating_base=True)
+    with pytest.warns(MissingInertiaWarning, match="no mass.*: base;"):  # the free root
+        floating = RobotModel.from_urdf(planar_arm_urdf, floating_base=True)
     expected = r"'root_joint' of type free-flyer.*the controllers need one coordinate per"
     with pytest.raises(UnsupportedJointError, match=expected):
         AdaptiveController(floating, Lambda=1.0, Kd=1.0, Gamma=1.0)

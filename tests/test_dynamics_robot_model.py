@@ -20,6 +20,7 @@ import pytest
 from regressor_ctrl.closed_chain import ClosedChainModel
 from regressor_ctrl.dynamics import RobotModel
 from regressor_ctrl.dynamics.slotine_li import SlotineLiRegressor
+from regressor_ctrl.exceptions import MissingInertiaWarning
 
 RTOL = 1e-10
 MODEL_FIXTURES = [
@@ -353,7 +354,8 @@ def test_fast_path_is_chosen_for_1dof_trees_and_general_otherwise(
 
 
 def test_floating_base_from_urdf_uses_a_free_flyer_root(planar_arm_urdf, rng):
-    model = RobotModel.from_urdf(planar_arm_urdf, floating_base=True)
+    with pytest.warns(MissingInertiaWarning, match="1 moving body has no mass.*: base;"):
+        model = RobotModel.from_urdf(planar_arm_urdf, floating_base=True)
     assert model.nv == 8 and model.nq == 9 and model.joint_names[0] == "root_joint"
     assert model.regressor_path == "general"
     q, v, vr, ar = _state(model, rng)
@@ -650,6 +652,13 @@ def test_frame_kinematics_on_a_floating_base_model(multi_dof_tree, rng):
     assert np.allclose(m.frame_jacobian_dot_v(q, v, "body7"), Jd_v, rtol=0, atol=1e-7)
 
 
+# what example-robot-data's files are, which the loader rightly says (each warning
+# is tested elsewhere): bodies without <inertial>, unit-inertia placeholders, inertias
+# that break the triangle inequality, and the 'ur3' name loading ur5_robot.urdf
+@pytest.mark.filterwarnings("ignore::regressor_ctrl.exceptions.MissingInertiaWarning")
+@pytest.mark.filterwarnings("ignore::regressor_ctrl.exceptions.PlaceholderInertiaWarning")
+@pytest.mark.filterwarnings("ignore::regressor_ctrl.exceptions.PhysicalConsistencyWarning")
+@pytest.mark.filterwarnings("ignore::regressor_ctrl.exceptions.RobotNameWarning")
 def test_identity_holds_on_every_example_robot(rng):
     # 70 URDF robots (arms, hands, quadrupeds, humanoids with free-flyer roots), mimic
     # joints reduced (8 robots: grippers and hands) and continuous joints as angles:

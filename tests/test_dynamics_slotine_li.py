@@ -9,7 +9,7 @@ import pytest
 from conftest import PLANAR_ARM, random_depth_first_parents, random_tree_model
 from regressor_ctrl.dynamics import RobotModel, SlotineLiRegressor, fast_path_applies
 from regressor_ctrl.dynamics.slotine_li import body_regressor_matrix, check_supported_joints
-from regressor_ctrl.exceptions import ModelError, UnsupportedJointError
+from regressor_ctrl.exceptions import MissingInertiaWarning, ModelError, UnsupportedJointError
 
 G = 9.81  # Pinocchio's default gravity, along -z
 
@@ -243,9 +243,10 @@ def test_fast_path_matches_the_reference_polarisation_formulas(ur5, rng):
 
 
 def test_general_path_handles_any_gravity_direction(planar_arm_urdf, rng):
-    model = RobotModel.from_urdf(
-        planar_arm_urdf, floating_base=True, gravity=[1.0, -2.0, -9.0]
-    )
+    with pytest.warns(MissingInertiaWarning, match="no mass.*: base;"):  # the free root
+        model = RobotModel.from_urdf(
+            planar_arm_urdf, floating_base=True, gravity=[1.0, -2.0, -9.0]
+        )
     assert np.array_equal(model.pinocchio_model.gravity.linear, [1.0, -2.0, -9.0])
     q = model.random_configuration(rng)
     v, vr, ar = rng.normal(size=(3, model.nv))

@@ -36,6 +36,7 @@ from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 import regressor_ctrl as rc  # noqa: E402
+from closed_chain_cases import ROUNDED_RODS, rounded_rods_ignored  # noqa: E402
 from conftest import PLANAR_ARM_URDF  # noqa: E402
 from regressor_ctrl.exceptions import RegressorCtrlError  # noqa: E402
 
@@ -72,9 +73,10 @@ def _context() -> dict[str, Any]:
     folder = Path(tempfile.mkdtemp(prefix="regressor_ctrl_bad_input_"))
     log.save(folder / "run.npz")
     design = rc.design_gains(arm, traj, param, samples=5)
-    closed = rc.ClosedChainModel.from_urdf(
-        Path(__file__).parent / "data" / "crank_rocker.urdf"
-    )
+    with rounded_rods_ignored():  # built at collection, outside any filterwarnings mark
+        closed = rc.ClosedChainModel.from_urdf(
+            Path(__file__).parent / "data" / "crank_rocker.urdf"
+        )
     x0 = arm.frame_position(np.array([0.3, 0.4]), "tip")
     return {
         "arm": arm, "param": param, "traj": traj, "pd": pd, "adaptive": adaptive,
@@ -253,6 +255,10 @@ def _describe(value: Any) -> str:
 
 
 @pytest.mark.parametrize("name", sorted(_cases()))
+# accepted with a warning, as designed: the crank-rocker baseline's rounded rods, and
+# RobotModel.from_urdf(floating_base=True) making the planar arm's root a massless body
+@pytest.mark.filterwarnings(ROUNDED_RODS)
+@pytest.mark.filterwarnings("ignore::regressor_ctrl.exceptions.MissingInertiaWarning")
 @settings(
     max_examples=EXAMPLES,
     deadline=None,

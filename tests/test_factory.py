@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 
+from closed_chain_cases import ROUNDED_RODS
 from regressor_ctrl import ClosedChainModel, RobotModel, load_model
 from regressor_ctrl.exceptions import ClosureError, ModelError, UnknownRobotError
 from regressor_ctrl.models.mit_arm import MIT_ARM_URDF
@@ -16,6 +17,7 @@ DATA = Path(__file__).parent / "data"
 SRC = Path(__file__).resolve().parents[1] / "src" / "regressor_ctrl"
 
 
+@pytest.mark.filterwarnings(ROUNDED_RODS)  # mimic_loop.urdf's rods
 def test_load_model_returns_the_class_the_file_describes():
     tree = load_model(DATA / "continuous_arm.urdf")
     assert type(tree) is RobotModel and tree.nv == 3

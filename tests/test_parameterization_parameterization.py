@@ -67,7 +67,9 @@ def test_split_torque_identity(arm) -> None:
     cols = [1, 2, 6]  # link1's first moments and Iyy
     par = Parameterization(arm, _selection(arm.n_params, cols), arm.parameters, list("abc"))
     a = np.array([0.01, -0.02, 0.003])
-    plant = arm.with_parameters(par.full_parameters(a))
+    # an algebraic identity: the shifted moments need not be a body's (link1's inertia
+    # about its centre of mass turns slightly indefinite), so no physics check
+    plant = arm.with_parameters(par.full_parameters(a), check_physics=False)
     for q, v, vr, ar in random_states(arm, rng, 3):
         Y = arm.regressor(q, v, vr, ar)
         tau = par.regressor(q, v, vr, ar) @ a + Y @ par.pi_known

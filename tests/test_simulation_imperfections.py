@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from regressor_ctrl.exceptions import InvalidInputError, ShapeError
+from regressor_ctrl.exceptions import InvalidInputError, SaturationWarning, ShapeError
 from regressor_ctrl.simulation import MIT_ARM_ENCODER_RESOLUTION, Imperfections, simulate
 from regressor_ctrl.trajectories import QuinticTrajectory, SinusoidTrajectory
 from simulation_support import PD, Constant, UnitInertia
@@ -15,10 +15,11 @@ def hold(n, q=0.0):
 
 def test_saturation_clips_the_applied_torque():
     plant = UnitInertia(2)
-    log = simulate(
-        plant, Constant([20.0, -3.0]), hold(2), 0.5,
-        imperfections=Imperfections(torque_limit=[9.0, 2.0]),
-    )  # fmt: skip
+    with pytest.warns(SaturationWarning, match=r"100\.0 % of the samples .*joint 1, joint 2"):
+        log = simulate(
+            plant, Constant([20.0, -3.0]), hold(2), 0.5,
+            imperfections=Imperfections(torque_limit=[9.0, 2.0]),
+        )  # fmt: skip
     np.testing.assert_array_equal(log.tau_cmd[:, 0], 20.0)
     np.testing.assert_array_equal(log.tau_applied, np.tile([9.0, -2.0], (log.n_samples, 1)))
     # the plant felt the clipped torque: v = tau_applied t for a unit inertia
@@ -35,10 +36,11 @@ def test_gain_error_scales_the_applied_torque():
 
 
 def test_saturation_applies_after_the_gain_error():
-    log = simulate(
-        UnitInertia(1), Constant([8.8]), hold(1), 0.05,
-        imperfections=Imperfections(torque_limit=9.0, gain_error=0.1),
-    )  # fmt: skip
+    with pytest.warns(SaturationWarning, match=r"100\.0 % of the samples .*joint 1\)"):
+        log = simulate(
+            UnitInertia(1), Constant([8.8]), hold(1), 0.05,
+            imperfections=Imperfections(torque_limit=9.0, gain_error=0.1),
+        )  # fmt: skip
     np.testing.assert_allclose(log.tau_applied, 9.0)  # 1.1 * 8.8 = 9.68 -> 9
 
 

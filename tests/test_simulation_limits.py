@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from regressor_ctrl.exceptions import InvalidInputError, RunTooLargeError
+from regressor_ctrl.exceptions import InvalidInputError, RunTooLargeError, SaturationWarning
 from regressor_ctrl.simulation import RK4Plant, simulate
 from regressor_ctrl.simulation.limits import (
     DEFAULT_MAX_LOG_BYTES,
@@ -99,8 +99,9 @@ def test_limits_must_be_positive_numbers(bad):
 def test_the_estimate_counts_the_saturation_flags_of_a_torque_limit():
     from regressor_ctrl.simulation import Imperfections
 
-    log = simulate(UnitInertia(2), PD([4.0, 4.0], [2.0, 2.0]), TRAJ, 1.0,
-                   imperfections=Imperfections(torque_limit=0.5))  # fmt: skip
+    with pytest.warns(SaturationWarning, match="torque limit was active"):
+        log = simulate(UnitInertia(2), PD([4.0, 4.0], [2.0, 2.0]), TRAJ, 1.0,
+                       imperfections=Imperfections(torque_limit=0.5))  # fmt: skip
     # the (201, 2) bool flags add 2 bytes a row: 201 x (19 x 8 + 2) = 30954
     assert _log_bytes(log) == 201 * (19 * 8 + 2) == 30954
     with pytest.raises(RunTooLargeError, match="201 control instants of 154 bytes"):

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from regressor_ctrl.exceptions import InvalidInputError
+from regressor_ctrl.exceptions import InvalidInputError, SaturationWarning
 from regressor_ctrl.simulation import Imperfections, SimulationLog, simulate
 from regressor_ctrl.trajectories import QuinticTrajectory, TimeScaledTrajectory
 from simulation_support import PlanarTwoLink, ToyAdaptive
@@ -89,7 +89,8 @@ def run_adaptive_scaled():
     traj = TimeScaledTrajectory(base, 1.0)
     ctrl = ToyAdaptive(plant, lam=10.0, kd=2.0, gamma=0.5, a0=0.8 * plant.parameters)
     imp = Imperfections(torque_limit=2.0, velocity_noise_std=0.01)
-    return simulate(plant, ctrl, traj, 0.6, imperfections=imp)
+    with pytest.warns(SaturationWarning, match="torque limit was active"):  # 35.5 %
+        return simulate(plant, ctrl, traj, 0.6, imperfections=imp)
 
 
 def test_save_load_round_trip(tmp_path):

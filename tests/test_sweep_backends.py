@@ -8,6 +8,8 @@ helper for the whole session).
 
 from __future__ import annotations
 
+import contextlib
+import socket
 import time
 
 import pandas as pd
@@ -17,7 +19,9 @@ import pytest
 from regressor_ctrl.exceptions import SweepError
 from regressor_ctrl.sweep import SweepSpec, expand, map_tasks, run_sweep
 from regressor_ctrl.sweep.backends import THREAD_ENV, thread_settings
-from sweep_support import DiesOnce, small_sweep
+from sweep_support import SMALL_SWEEP_SATURATES, DiesOnce, small_sweep
+
+pytestmark = pytest.mark.filterwarnings(SMALL_SWEEP_SATURATES)
 
 
 @pytest.fixture(scope="module")
@@ -94,9 +98,24 @@ def test_a_killed_local_worker_is_retried(spec, reference, no_leftover_processes
     assert table.equals(reference)
 
 
+@contextlib.contextmanager
+def _port_taken(port: int):
+    """Hold 127.0.0.1:``port`` (if nothing else does already) for the block."""
+    with socket.socket() as sock:
+        with contextlib.suppress(OSError):  # already taken: as good
+            sock.bind(("127.0.0.1", port))
+            sock.listen()
+        yield
+
+
+# Dask's default HTTP port taken (a notebook's cluster, a concurrent sweep): the
+# LocalCluster's scheduler (health and metrics routes; no dashboard) binds an ephemeral
+# port, and warns nothing (was: 'Port 8787 is already in use', a UserWarning)
+@pytest.mark.filterwarnings("error:Port .* is already in use:UserWarning")
 def test_dask_local_cluster_gives_the_serial_rows(spec, reference, no_leftover_processes):
     pytest.importorskip("distributed")
-    table = run_sweep(spec, backend="dask", workers=2, figures=False).table
+    with _port_taken(8787):
+        table = run_sweep(spec, backend="dask", workers=2, figures=False).table
     assert table.equals(reference)
 
 

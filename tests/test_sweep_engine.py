@@ -8,7 +8,9 @@ import pytest
 
 from regressor_ctrl.exceptions import SweepError
 from regressor_ctrl.sweep import ProgressBar, SweepSpec, read_journal, run_sweep
-from sweep_support import small_sweep, turn_slide_sweep
+from sweep_support import SMALL_SWEEP_SATURATES, small_sweep, turn_slide_sweep
+
+pytestmark = pytest.mark.filterwarnings(SMALL_SWEEP_SATURATES)
 
 
 @pytest.fixture(scope="module")

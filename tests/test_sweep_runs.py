@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 
 from regressor_ctrl.sweep import SweepSpec, expand, load_spec, run_task, scenarios
-from sweep_support import small_sweep, turn_slide_sweep
+from sweep_support import SMALL_SWEEP_SATURATES, small_sweep, turn_slide_sweep
+
+pytestmark = pytest.mark.filterwarnings(SMALL_SWEEP_SATURATES)
 
 CASE_STUDY_TOML = Path(__file__).parents[1] / "examples" / "sweeps" / "case_study.toml"
 

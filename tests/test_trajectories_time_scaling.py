@@ -3,7 +3,12 @@ from contextlib import nullcontext
 import numpy as np
 import pytest
 
-from regressor_ctrl.exceptions import InvalidInputError, RegressorCtrlWarning, ShapeError
+from regressor_ctrl.exceptions import (
+    InvalidInputError,
+    RegressorCtrlWarning,
+    SaturationWarning,
+    ShapeError,
+)
 from regressor_ctrl.models import PaperArmModel
 from regressor_ctrl.simulation import Imperfections, simulate
 from regressor_ctrl.trajectories import (
@@ -26,7 +31,9 @@ def saturating_run(scaled: bool):
     base = QuinticTrajectory(Q_S, Q_E, 0.2)
     traj = TimeScaledTrajectory(base, LIMIT) if scaled else base
     ctrl = ComputedTorque(model, 2 * 20.0, 20.0**2)
-    log = simulate(model, ctrl, traj, 1.0, imperfections=Imperfections(torque_limit=LIMIT))
+    # both clip joint 1 (on 16.4 % of the samples unscaled, 7.0 % scaled)
+    with pytest.warns(SaturationWarning, match=r"active in .* %; shoulder\)"):
+        log = simulate(model, ctrl, traj, 1.0, imperfections=Imperfections(torque_limit=LIMIT))
     return log, traj, base
 
 

@@ -14,12 +14,13 @@ changes a number: a row depends only on its task.
   ``max_retries`` times.
 - ``"dask"``: a :class:`distributed.Client` on ``scheduler`` (``"tcp://host:8786"``), or
   a :class:`distributed.LocalCluster` of ``workers`` single-threaded worker processes
-  (scheduler on 127.0.0.1, no dashboard) when ``scheduler`` is ``None``. Dask's nanny
-  sets the same thread variables to 1 before a worker starts (its
-  ``distributed.nanny.pre-spawn-environ`` default); the nanny restarts a worker process
-  that dies and the scheduler reschedules the runs it held. A run whose workers die more
-  than ``max_retries`` times (the LocalCluster's ``distributed.scheduler.allowed-failures``;
-  on a remote scheduler its own setting, 3 by default) raises :class:`SweepError`.
+  (scheduler on 127.0.0.1, no dashboard, its HTTP server on a free port rather than
+  8787) when ``scheduler`` is ``None``. Dask's nanny sets the same thread variables to 1
+  before a worker starts (its ``distributed.nanny.pre-spawn-environ`` default); the
+  nanny restarts a worker process that dies and the scheduler reschedules the runs it
+  held. A run whose workers die more than ``max_retries`` times (the LocalCluster's
+  ``distributed.scheduler.allowed-failures``; on a remote scheduler its own setting, 3 by
+  default) raises :class:`SweepError`.
 - ``"ray"``: :func:`ray.remote` tasks with ``num_cpus=1`` (Ray then sets
   ``OMP_NUM_THREADS=1`` in the worker) and ``max_retries`` (a task whose worker dies is
   retried), on the cluster at ``ray_address`` or, when it is ``None``, on a local Ray
@@ -202,6 +203,9 @@ def _dask(
                 processes=True,
                 host="127.0.0.1",
                 dashboard_address=None,
+                # the scheduler's HTTP server (health, metrics; no dashboard) on a free
+                # port: Dask's default 8787 may be taken (a notebook's cluster)
+                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
                 env=dict(THREAD_ENV),
             )
             stack.enter_context(cluster)
