@@ -257,10 +257,16 @@ def test_joint_torque_is_y_a_hat_minus_kd_s_and_robust_term_adds():
     L = np.diag([20.0, 15.0])
     s = (v - v_d) + L @ (q - q_d)
     Y = model.regressor(q, v, v_d - L @ (q - q_d), a_d - L @ (v - v_d))
+    assert plain.Y is None  # no step yet
     np.testing.assert_allclose(
         plain(0.0, q, v, q_d, v_d, a_d), Y @ a_hat - 2.0 * s, rtol=1e-13
     )
     np.testing.assert_allclose(plain.s, s, rtol=1e-14)
+    np.testing.assert_allclose(plain.Y, Y, rtol=1e-14)  # the step's Y, public
+    plain.Y[0, 0] += 1.0  # a copy: the controller's own is untouched
+    np.testing.assert_allclose(plain.Y, Y, rtol=1e-14)
+    plain.reset()
+    assert plain.Y is None
     np.testing.assert_allclose(
         rob(0.0, q, v, q_d, v_d, a_d),
         Y @ a_hat - 2.0 * s - [0.5, 0.3] * np.sign(s),
@@ -614,7 +620,7 @@ def test_saturation_rule_recomputes_only_the_clipped_sample_with_zeroed_rows():
 
     ctrl = AdaptiveController(PaperArmModel(), [20.0, 15.0], 2.0, 0.2)
     args, rate = clip_one_joint(ctrl, np.array([0.3, 1.9]), [-1.0, 1.5])  # joint 1 clipped
-    masked = -0.2 * ctrl._Y[1] * ctrl.s[1]  # -Gamma Y^T s with s_1 = 0
+    masked = -0.2 * ctrl.Y[1] * ctrl.s[1]  # -Gamma Y^T s with s_1 = 0
     np.testing.assert_allclose(ctrl.a_hat_dot, masked, rtol=1e-15)
     assert not np.allclose(masked, rate)
     ctrl(0.005, *args)  # the held (recomputed) rate is what is integrated, from a_hat0 = 0

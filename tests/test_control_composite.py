@@ -453,7 +453,7 @@ def test_saturation_rule_zeroes_the_clipped_rows_of_the_tracking_term():
 
     ctrl = CompositeAdaptiveController(PaperArmModel(), [20.0, 15.0], 2.0, 0.2)
     args, rate = clip_one_joint(ctrl, np.array([0.3, 1.9]), [-1.0, 1.5])
-    masked = -0.2 * ctrl._Y[1] * ctrl.s[1]  # -Gamma Y^T s with s_1 = 0 (W(0) = 0)
+    masked = -0.2 * ctrl.Y[1] * ctrl.s[1]  # -Gamma Y^T s with s_1 = 0 (W(0) = 0)
     np.testing.assert_allclose(ctrl.a_hat_dot, masked, rtol=1e-15)
     assert not np.allclose(masked, rate)
     ctrl(0.005, *args)  # the held (masked) gradient is what is integrated, from 0

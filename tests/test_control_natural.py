@@ -190,7 +190,7 @@ def test_unexcited_directions_stay_at_the_prior_in_mirror_coordinates(planar_arm
 
         def probe(t, *args, _c=ctrl, _g=grads):
             tau = _c(t, *args)
-            _g.append(_c._held[1].copy())
+            _g.append(_c.gradient)
             return tau
 
         run_sampled(planar_arm, probe, ref, 1.0, control_rate=rate, substeps=1)
@@ -326,8 +326,8 @@ def test_saturation_rule_zeroes_the_clipped_rows_of_the_tracking_term(planar_arm
     prior = planar_arm.parameters
     ctrl = NaturalAdaptiveController(planar_arm, 5.0, 2.0, [2.0, 7.0])
     args, rate = clip_one_joint(ctrl, np.array([0.3, 0.9]), [1.0, -1.5])  # joint 1 clipped
-    g = ctrl._Y[1] * ctrl.s[1]  # Y^T s with s_1 = 0
-    np.testing.assert_allclose(ctrl._held[1], g, rtol=1e-15)
+    g = ctrl.Y[1] * ctrl.s[1]  # Y^T s with s_1 = 0
+    np.testing.assert_allclose(ctrl.gradient, g, rtol=1e-15)
     np.testing.assert_allclose(ctrl.a_hat_dot, ctrl.rate_at(prior, g), rtol=1e-14)
     assert not np.allclose(ctrl.a_hat_dot, rate)
     ctrl(0.005, *args)  # each body steps along the masked gradient

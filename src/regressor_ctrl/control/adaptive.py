@@ -147,6 +147,8 @@ class AdaptiveController(ControllerBase):
         Adaptation rate computed at the last step.
     s : numpy.ndarray, shape (nv,)
         Sliding variable at the last step.
+    Y : numpy.ndarray, shape (nv, m), or None
+        Regressor (adapted columns) of the last step.
     parameter_names : list[str]
         Names of the adapted coordinates.
 
@@ -461,6 +463,16 @@ class AdaptiveController(ControllerBase):
     def a_hat_dot(self) -> np.ndarray:
         """Adaptation rate at the last step, shape ``(m,)``."""
         return self.law.a_hat_dot.copy()
+
+    @property
+    def Y(self) -> np.ndarray | None:
+        """Regressor of the last step, ``Y(q, v, qr_dot, qr_ddot) S``, shape ``(nv, m)``.
+
+        The adapted columns only (``S`` of the parameterisation; a copy), the matrix of
+        ``a_hat_dot = -Gamma Y^T s``; ``None`` before the first step and after
+        :meth:`reset`.
+        """
+        return None if self._Y is None else self._Y.copy()
 
     def set_a_hat(self, a_hat: Any) -> None:
         """Overwrite the estimate (shape ``(m,)``, finite); the next step adapts from it.

@@ -196,6 +196,8 @@ class NaturalAdaptiveController(AppliedTorqueObserver, AdaptiveController):
     ----------
     J_hat : list of numpy.ndarray, each (4, 4)
         Current pseudo-inertias (always positive definite).
+    gradient : numpy.ndarray, shape (m,), or None
+        The natural gradient's ``g`` held from the last sample.
     """
 
     def __init__(
@@ -311,6 +313,16 @@ class NaturalAdaptiveController(AppliedTorqueObserver, AdaptiveController):
     def prior(self) -> np.ndarray:
         """The prior ``a_hat(0)``, shape ``(m,)``."""
         return self._a0.copy()
+
+    @property
+    def gradient(self) -> np.ndarray | None:
+        """The gradient ``g`` held from the last sample, shape ``(m,)`` (a copy).
+
+        ``g = Y^T s`` (zero inside the dead zone, ``s_i = 0`` on a clipped joint) plus
+        ``W^T R e`` with a prediction: what the exponential-map step integrates until
+        the next sample. ``None`` before the first step and after :meth:`reset`.
+        """
+        return None if self._held is None else self._held[1].copy()
 
     def set_a_hat(self, a_hat: Any) -> None:
         """Overwrite the estimate (shape ``(m,)``); every block must be consistent.
