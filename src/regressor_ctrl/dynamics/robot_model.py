@@ -238,7 +238,6 @@ class RobotModel:
         extra_columns: Iterable[str] = (),
         floating_base: bool = False,
         gravity: Any = None,
-        package_dirs: Sequence[str] | None = None,
         check_physics: bool = True,
     ) -> RobotModel:
         """Load a kinematic tree from a URDF file or XML string.
