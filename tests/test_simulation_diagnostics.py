@@ -84,6 +84,8 @@ def test_a_delayed_loop_does_not_complete_silently(delay):
     growth = next(m for m in caught if isinstance(m, EstimateGrowthWarning))
     assert growth.growth == pytest.approx(log.extras["estimate_growth"].max())
     assert 20.0 < growth.growth < 150.0
+    # the robust default was on: the advice is about the loop, not "use the robust law"
+    assert "robust rules were on" in str(growth) and "use the robust law" not in str(growth)
     assert np.rad2deg(np.abs(log.q - log.q_d)).max() > 10.0
     assert all(isinstance(m, RegressorCtrlWarning) for m in caught)
 
@@ -96,6 +98,15 @@ def test_diagnose_bounds_and_the_scale_of_the_estimates():
     flags = diagnose(log, saturation_share=1.0, growth_bound=0.5 * top)
     assert [d.kind for d in flags] == ["estimate_growth"]
     assert flags[0].value == pytest.approx(top) and flags[0].bound == 0.5 * top
+    advice = {
+        robust: diagnose(log, saturation_share=1.0, growth_bound=0.5 * top, robust=robust)[
+            0
+        ].message
+        for robust in (None, True, False)
+    }
+    assert "use the robust law" in advice[None] and "plain law" not in advice[None]
+    assert "plain law" in advice[False] and "use the robust law" in advice[False]
+    assert "robust rules were on" in advice[True] and "use the robust" not in advice[True]
     assert (SATURATION_SHARE, GROWTH_BOUND) == (0.05, 10.0)
     a_hat = np.array([[1.0, -2.0], [3.0, 0.0]])
     assert estimate_scale(a_hat, np.array([0.5, 0.0])) == 0.5

@@ -114,6 +114,7 @@ def diagnose(
     *,
     saturation_share: float = SATURATION_SHARE,
     growth_bound: float = GROWTH_BOUND,
+    robust: bool | None = None,
 ) -> list[Diagnostic]:
     """Return the flags the log raises (its ``extras["saturated"]`` and the estimates).
 
@@ -126,6 +127,12 @@ def diagnose(
         Flag when more than this share of the samples (0..1) has a joint clipped.
     growth_bound : float
         Flag when ``max_i |a_hat_i| / scale`` exceeds this (see the module docstring).
+    robust : bool, optional
+        Whether the run's adaptation had the robust rules on
+        (:attr:`~regressor_ctrl.control.AdaptationOptions.robust`; ``simulate`` passes its
+        controller's): the growth flag's advice then names what is left (a loop delay,
+        noise above the declared level, bounds) instead of the robust law. ``None``:
+        unknown, both.
     """
     out: list[Diagnostic] = []
     t = np.asarray(log.t)
@@ -162,16 +169,31 @@ def diagnose(
                 Diagnostic(
                     "estimate_growth",
                     f"the parameter estimates grew to {top:.3g}x the scale of their "
-                    f"{ref} (above {growth_bound:g}x, first at t = {first:.3g} s): the "
-                    "adaptation winds up or drifts; under saturation or noise use the "
-                    "robust law (AdaptationOptions(), --adaptation robust); with a loop "
-                    "delay lower Lambda and K_D or shorten the delay",
+                    f"{ref} (above {growth_bound:g}x, first at t = {first:.3g} s): "
+                    + _growth_advice(robust),
                     top,
                     growth_bound,
                     first,
                 )
             )
     return out
+
+
+def _growth_advice(robust: bool | None) -> str:
+    """Advise on estimates that grew, knowing whether the robust rules were on."""
+    delay = "with a loop delay lower Lambda and K_D or shorten the delay"
+    if robust:
+        return (
+            "the robust rules were on (dead zone, no update on clipped joints), so the "
+            f"loop itself is the suspect: {delay}; if the noise exceeds the declared level, "
+            "declare the measured one (declare_imperfections); AdaptationOptions(bounds=...) "
+            "keeps the estimates in a box"
+        )
+    law = "this run adapted with the plain law: " if robust is False else ""
+    return (
+        f"the adaptation winds up or drifts; {law}under saturation or noise use the robust "
+        f"law (AdaptationOptions(), --adaptation robust); {delay}"
+    )
 
 
 def warn_diagnostics(diagnostics: list[Diagnostic], *, stacklevel: int = 2) -> None:

@@ -547,7 +547,10 @@ def simulate(
                 ), k + 1)  # fmt: skip
 
     log = build(n_rows)
-    warn_diagnostics(diagnose(log))  # saturation, estimate growth: one warning each
+    # saturation, estimate growth: one warning each (the advice knows the robust rules)
+    options = getattr(controller, "options", None)
+    robust = getattr(options, "robust", None) if options is not None else None
+    warn_diagnostics(diagnose(log, robust=robust if isinstance(robust, bool) else None))
     return log
 
 
