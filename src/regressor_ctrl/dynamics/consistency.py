@@ -42,7 +42,6 @@ from __future__ import annotations
 
 import math
 import re
-import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -51,6 +50,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import as_int, as_real_array, as_vector
+from .._warn import warn_user
 from ..exceptions import (
     InvalidInputError,
     ModelError,
@@ -531,7 +531,7 @@ def parameter_violations(pi: np.ndarray, bodies: Sequence[str]) -> list[Violatio
 
 
 # --- raising and warning ---------------------------------------------------------------------
-def enforce(violations: Sequence[Violation], source: str, *, stacklevel: int = 3) -> None:
+def enforce(violations: Sequence[Violation], source: str) -> None:
     """Raise for the refused violations, else warn about the others (one warning).
 
     Raises
@@ -543,9 +543,7 @@ def enforce(violations: Sequence[Violation], source: str, *, stacklevel: int = 3
     if refused:
         raise PhysicalConsistencyError(source, refused)
     if violations:
-        warnings.warn(
-            PhysicalConsistencyWarning(source, violations), stacklevel=stacklevel + 1
-        )
+        warn_user(PhysicalConsistencyWarning(source, violations))
 
 
 def check_xml(root: ET.Element, source: str, *, kind: str = "urdf") -> None:
@@ -559,14 +557,14 @@ def check_xml(root: ET.Element, source: str, *, kind: str = "urdf") -> None:
             f"{type(root).__name__} and {kind!r}"
         )
     found = urdf_violations(root) if kind == "urdf" else mjcf_violations(root)
-    enforce(found, source, stacklevel=4)
+    enforce(found, source)
 
 
 def check_model(model: pin.Model, source: str, root: ET.Element | None = None) -> None:
     """Refuse or warn about a model's bodies (and its URDF's welded links); see the module."""
-    enforce(model_violations(model, root), source, stacklevel=4)
+    enforce(model_violations(model, root), source)
 
 
 def check_parameters(pi: np.ndarray, bodies: Sequence[str], source: str) -> None:
     """Refuse or warn about stacked 10-vectors; see :func:`parameter_violations`."""
-    enforce(parameter_violations(pi, bodies), source, stacklevel=4)
+    enforce(parameter_violations(pi, bodies), source)

@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 import os
 import re
-import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -22,6 +21,7 @@ import pinocchio as pin
 
 from .._native import native_output
 from .._validation import as_flag, as_names
+from .._warn import warn_user
 from ..exceptions import (
     MimicJointError,
     NativeMessageWarning,
@@ -407,15 +407,14 @@ def load_urdf(
             "<child> and, for revolute/prismatic joints, <limit>",
         ) from None
     if messages.messages:  # what urdfdom printed about a file it accepted
-        warnings.warn(
+        warn_user(
             NativeMessageWarning(
                 doc.source,
                 "urdfdom",
                 messages.messages,
                 "the file is used as urdfdom read it (an element it could not parse, "
                 "e.g. a <visual> without a shape, is left out)",
-            ),
-            stacklevel=3,
+            )
         )
     model = _lock_with_followers(model, locked_joints, doc.mimic, doc.source)
     if check_physics:
@@ -480,11 +479,10 @@ def load_example_robot_data(
     )
     conflict = name_conflict(name, Path(loaded.source).stem, loaded.model.name)
     if conflict:
-        warnings.warn(
+        warn_user(
             RobotNameWarning(
                 name, os.path.normpath(loaded.source), loaded.model.name, conflict
-            ),
-            stacklevel=3,
+            )
         )
     return loaded
 

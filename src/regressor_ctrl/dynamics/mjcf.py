@@ -23,7 +23,6 @@ regressor must include it).
 from __future__ import annotations
 
 import os
-import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -32,6 +31,7 @@ from pathlib import Path
 import pinocchio as pin
 
 from .._native import exception_text, native_output
+from .._warn import warn_user
 from ..exceptions import MjcfError, NativeMessageWarning, UnsupportedJointError
 from .consistency import check_model, check_xml
 from .loading import lock_joints
@@ -149,15 +149,14 @@ def load_mjcf(
         said = "; ".join([*printed.messages, exception_text(error)])
         raise MjcfError(source, f"Pinocchio cannot parse it ({said})") from None
     if printed.messages:
-        warnings.warn(
+        warn_user(
             NativeMessageWarning(
                 source,
                 "Pinocchio's MJCF parser",
                 printed.messages,
                 "the file is used as Pinocchio read it (what it skips, e.g. textures "
                 "without files, concerns drawing only)",
-            ),
-            stacklevel=3,
+            )
         )
     model = lock_joints(model, locked_joints)
     if check_physics:

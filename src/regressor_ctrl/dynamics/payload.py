@@ -26,7 +26,6 @@ its own link frame while adding to the parent joint body's block.
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -34,6 +33,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import as_real_array, as_vector, check_finite
+from .._warn import warn_user
 from ..exceptions import (
     InertiaError,
     InvalidInputError,
@@ -270,7 +270,7 @@ class Payload:
                 )
             raise InertiaError("inertia", f"must be positive semi-definite ({v.detail})")
         if found:
-            warnings.warn(PhysicalConsistencyWarning("payload", found), stacklevel=2)
+            warn_user(PhysicalConsistencyWarning("payload", found))
         c.setflags(write=False)
         Ic.setflags(write=False)
         object.__setattr__(self, "mass", m)

@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import math
 import os
-import warnings
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
@@ -36,6 +35,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._validation import as_flag, as_vector, bounded_limits
+from .._warn import warn_user
 from ..accel import SlotineLiKernel, slotine_li_kernel
 from ..exceptions import (
     InvalidInputError,
@@ -465,7 +465,7 @@ class RobotModel:
         missing = massless_bodies(model)
         source = name if name is not None else loaded.source
         if missing:  # loads (the structure is usable), but cannot be simulated
-            warnings.warn(MissingInertiaWarning(source, missing), stacklevel=3)
+            warn_user(MissingInertiaWarning(source, missing))
         if loaded.document is not None:
             static = {  # links welded to the world: their inertia never acts
                 f.name
@@ -478,7 +478,7 @@ class RobotModel:
                 if link not in static
             ]
             if placeholders:
-                warnings.warn(PlaceholderInertiaWarning(source, placeholders), stacklevel=3)
+                warn_user(PlaceholderInertiaWarning(source, placeholders))
         return cls(
             model,
             extra_columns=extra_columns,

@@ -20,12 +20,12 @@ emits :class:`~regressor_ctrl.exceptions.SaturationWarning` /
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._warn import warn_user
 from ..exceptions import EstimateGrowthWarning, RegressorCtrlWarning, SaturationWarning
 
 if TYPE_CHECKING:
@@ -196,7 +196,7 @@ def _growth_advice(robust: bool | None) -> str:
     )
 
 
-def warn_diagnostics(diagnostics: list[Diagnostic], *, stacklevel: int = 2) -> None:
+def warn_diagnostics(diagnostics: list[Diagnostic]) -> None:
     """Emit each diagnostic as its :class:`~regressor_ctrl.exceptions.RegressorCtrlWarning`."""
     for d in diagnostics:
-        warnings.warn(d.warning(), stacklevel=stacklevel + 1)
+        warn_user(d.warning())

@@ -78,7 +78,6 @@ from __future__ import annotations
 
 import math
 import os
-import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -87,6 +86,7 @@ from typing import Any, Literal
 import numpy as np
 
 from .._validation import as_broadcast, as_scalar, as_vector
+from .._warn import warn_user
 from ..exceptions import (
     InvalidInputError,
     JointMappingError,
@@ -842,7 +842,7 @@ class MujocoPlant:
         if said:
             text = "; ".join(dict.fromkeys(" ".join(x.split()) for x in said))
             said.clear()
-            warnings.warn(NativeMessageWarning(self.source, "MuJoCo", [text]), stacklevel=2)
+            warn_user(NativeMessageWarning(self.source, "MuJoCo", [text]))
         return d.qpos[self._qadr].copy(), d.qvel[self._vadr].copy()
 
     # ------------------------------------------------------------------ extras

@@ -11,13 +11,13 @@ their centre of mass), so any model can be displayed.
 from __future__ import annotations
 
 import os
-import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
 from .._native import exception_text, native_output
+from .._warn import warn_user
 from ..exceptions import MissingMeshWarning, NativeMessageWarning
 
 __all__ = ["build_visual_model", "package_dirs_for", "robot_reach", "stick_figure"]
@@ -95,23 +95,21 @@ def build_visual_model(
                 error = exception_text(exc)  # e.g. an unreadable mesh file
         source = str(urdf_path) if urdf_path is not None else "the URDF"
         if printed.messages:
-            warnings.warn(
+            warn_user(
                 NativeMessageWarning(
                     source,
                     "the URDF parser of the viewer (urdfdom, assimp)",
                     printed.messages,
                     "the shapes it could not read are not drawn",
-                ),
-                stacklevel=3,
+                )
             )
         if error is not None:
-            warnings.warn(
+            warn_user(
                 MissingMeshWarning(
                     f"{source}: the visual shapes cannot be built ({error}); drawing the "
                     "robot as a stick figure (spheres at the joints, cylinders along the "
                     "links). Fix or replace the mesh file named, or pass package_dirs=[...]"
-                ),
-                stacklevel=3,
+                )
             )
     if missing:
         shown = ", ".join(f"{m!r} ({link})" for link, m in missing[:3])
@@ -121,13 +119,12 @@ def build_visual_model(
             if geom is None or geom.ngeoms == 0
             else "the shapes that were found, plus a stick figure so that every link shows"
         )
-        warnings.warn(
+        warn_user(
             MissingMeshWarning(
                 f"{len(missing)} of {n_meshes} mesh files of the URDF not found: {shown}"
                 f"{more}; drawing {instead}. Pass package_dirs=[...] (the folder holding "
                 "the package) or urdf=... to find them"
-            ),
-            stacklevel=3,
+            )
         )
         if geom is not None and geom.ngeoms > 0:
             for obj in stick_figure(model).geometryObjects:
