@@ -123,7 +123,7 @@ def _cases() -> dict[str, Case]:
         # --- models and parameterisations ---------------------------------------------
         Case("RobotModel.from_urdf", rc.RobotModel.from_urdf, (PLANAR_ARM_URDF,), dict(
             locked_joints=(), extra_columns=(), floating_base=False, gravity=None,
-            package_dirs=None, check_physics=True)),
+            check_physics=True)),
         Case("RobotModel.from_pinocchio", rc.RobotModel.from_pinocchio,
              (arm.pinocchio_model,), dict(extra_columns=(), name=None, check_physics=True)),
         Case("RobotModel.from_example_robot_data", rc.RobotModel.from_example_robot_data,
