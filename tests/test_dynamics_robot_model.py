@@ -523,6 +523,24 @@ def test_unknown_frame_lists_the_frames(panda):
         panda.frame_position(panda.neutral_configuration(), "gripper")
 
 
+def test_frame_ids_resolve_once_and_stay_those_of_pinocchio(panda):
+    # frame_id remembers resolved names (the Cartesian controller's hot path asks three
+    # times a step); every answer is Pinocchio's BODY frame id, and an unknown name
+    # still raises after other names were remembered.
+    from regressor_ctrl.exceptions import UnknownNameError
+
+    pm = panda.pinocchio_model
+    for _ in range(2):
+        for name in ("panda_hand", "panda_link7", "panda_joint4"):
+            fid = panda.frame_id(name)
+            assert type(fid) is int and pm.frames[fid].name == name
+        assert panda.frame_id("panda_hand") == pm.getFrameId("panda_hand", pin.BODY)
+    with pytest.raises(UnknownNameError, match="unknown frame 'gripper'"):
+        panda.frame_id("gripper")
+    with pytest.raises(UnknownNameError):
+        panda.frame_id(7)  # type: ignore[arg-type]
+
+
 def test_non_normalised_quaternion_is_rejected(multi_dof_tree):
     from regressor_ctrl.exceptions import InvalidInputError
 

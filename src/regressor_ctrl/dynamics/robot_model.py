@@ -207,6 +207,7 @@ class RobotModel:
         self._coulomb = extra_values["coulomb"] if "coulomb" in self.extra_columns else None
         self._dofs = np.arange(self._nv_t)
         self._frame_names = [f.name for f in model.frames]
+        self._frame_ids: dict[str, int] = {}  # frame_id of names resolved before
         # hot-path constants of regressor(), one attribute (None: no hot path): the two
         # models, the data, zero acceleration, 1/4 as a vector (an array-array multiply
         # is cheaper than array-scalar; the product is bit-identical) and two work
@@ -916,13 +917,20 @@ class RobotModel:
         UnknownNameError
             ``frame`` names no frame of the model (the message lists the frames).
         """
+        known = self._frame_ids.get(frame) if isinstance(frame, str) else None
+        if known is not None:  # resolved before (frames are never renamed or removed)
+            return known
         model = self.pinocchio_model
         if not isinstance(frame, str) or not model.existFrame(frame):
             raise UnknownNameError("frame", str(frame), self._frame_names)
         for frame_type in _FRAME_PREFERENCE:
             if model.existFrame(frame, frame_type):
-                return model.getFrameId(frame, frame_type)
-        return model.getFrameId(frame)  # pragma: no cover (every frame has one of the types)
+                fid = int(model.getFrameId(frame, frame_type))
+                break
+        else:  # pragma: no cover (every frame has one of the types)
+            fid = int(model.getFrameId(frame))
+        self._frame_ids[frame] = fid
+        return fid
 
     def frame_position(self, q: Any, frame: str) -> np.ndarray:
         """World position of ``frame``'s origin, shape ``(3,)`` (m)."""
