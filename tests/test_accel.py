@@ -171,6 +171,40 @@ def test_compiled_regressor_is_the_python_one_bit_for_bit(tree_pair, panda_pair,
             assert np.array_equal(model.regressor_unchecked(q, v, vr, ar), Y)
 
 
+#: example-robot-data robots whose (fixed-base) trees the kernel serves, one per kind:
+#: a 32-joint humanoid, four branching legs, a hand of four fingers, continuous joints
+#: in angle coordinates, two arms (benchmarks/accel_robots.py runs all 151 robots: 68
+#: served, every one bit for bit).
+EXAMPLE_ROBOTS = ("talos", "solo12", "allegro_right_hand", "double_pendulum_continuous",
+                  "kinova", "xarm7")  # fmt: skip
+
+
+@needs_kernel
+@pytest.mark.parametrize("name", EXAMPLE_ROBOTS)
+# allegro's welded fingertip links break the triangle inequality in consistent bodies:
+# warned at load (tests/test_dynamics_consistency.py), not what this test is about
+@pytest.mark.filterwarnings("ignore::regressor_ctrl.exceptions.PhysicalConsistencyWarning")
+def test_compiled_regressor_and_step_on_example_robots(name, rng):
+    def load() -> RobotModel:
+        return RobotModel.from_example_robot_data(name, floating_base=False)
+
+    model = load()
+    with accel.disabled():
+        pure = load()
+    assert model.compiled_kernel is not None and pure.compiled_kernel is None
+    for q, v, vr, ar in _samples(model, rng, k=10):
+        assert np.array_equal(model.regressor(q, v, vr, ar), pure.regressor(q, v, vr, ar))
+    fast = AdaptiveController(model, Lambda=5.0, Kd=2.0, Gamma=0.3)
+    with accel.disabled():
+        slow = AdaptiveController(pure, Lambda=5.0, Kd=2.0, Gamma=0.3)
+    assert fast.compiled_step and not slow.compiled_step
+    for k, (q, v, _, _) in enumerate(_samples(model, rng, k=10)):
+        desired = (q + 0.01, np.zeros(model.nv), np.ones(model.nv))
+        _assert_normwise_close(fast(1e-3 * k, q, v, *desired), slow(1e-3 * k, q, v, *desired))
+        _assert_normwise_close(fast.a_hat_dot, slow.a_hat_dot)
+        _assert_normwise_close(fast.a_hat, slow.a_hat)
+
+
 @needs_kernel
 def test_compiled_regressor_satisfies_the_rnea_identity(tree_pair, rng):
     model, _ = tree_pair
