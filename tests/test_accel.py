@@ -352,3 +352,45 @@ def test_compiled_closed_loop_is_the_python_one(panda_pair):
     assert slow.a_hat[-1, 0] > 0.1  # the law adapts: the mass estimate is 0.19 kg at 1 s
     assert np.abs(fast.q - slow.q).max() <= 1e-11
     assert np.abs(fast.a_hat - slow.a_hat).max() <= 1e-11 * np.abs(slow.a_hat).max()
+
+
+@needs_kernel
+def test_compiled_step_follows_the_saturation_rule_like_the_python_step(panda_pair):
+    # A ControlLoop clipping to per-joint limits below the Panda's gravity torques (joints
+    # 2, 4 and the wrist clip in 178 of 200 steps, 14 % of the joint-samples: measured)
+    # tells each controller the clipped torque; every 7th step a later, unclipped report
+    # replaces it (the full update is restored). The compiled step holds the same masked
+    # rates as the Python step: torques and estimates within 1e-13 normwise (measured
+    # 8.8e-16), and the rule acts (the estimates end apart from an unclipped run's).
+    from regressor_ctrl.loop import ControlLoop, SafetyLimits
+
+    model, pure = panda_pair
+    limit = np.array([87.0, 20.0, 87.0, 20.0, 12.0, 12.0, 12.0])
+    q0 = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+    traj = QuinticTrajectory(q0, q0 + 0.3, 1.0)
+
+    def loop_for(m: RobotModel, declare: bool) -> tuple[AdaptiveController, ControlLoop]:
+        ctrl = AdaptiveController(payload_parameters(m, "panda_link7"), 10.0, 20.0, 1.0)
+        if declare:
+            ctrl.declare_imperfections(torque_limit=limit)
+        loop = ControlLoop(ctrl, traj, safety=SafetyLimits(nv=7, torque_limit=limit))
+        loop.reset()
+        return ctrl, loop
+
+    fast, fast_loop = loop_for(model, True)
+    with accel.disabled():
+        slow, slow_loop = loop_for(pure, True)
+        free, free_loop = loop_for(pure, False)  # no limit declared: no masking
+    assert fast.compiled_step and not slow.compiled_step
+    rng = np.random.default_rng(0)
+    for k in range(200):
+        q, v = q0 + 0.01 * rng.normal(size=7), 0.1 * rng.normal(size=7)
+        taus = [lp.step(1e-3 * k, q, v) for lp in (fast_loop, slow_loop, free_loop)]
+        if k % 7 == 3:
+            for ctrl in (fast, slow, free):
+                ctrl.observe_applied_torque(np.zeros(7))
+        _assert_normwise_close(taus[0], taus[1])
+        _assert_normwise_close(fast.a_hat, slow.a_hat)
+        _assert_normwise_close(fast.a_hat_dot, slow.a_hat_dot)
+    assert fast_loop.saturated_steps == slow_loop.saturated_steps > 100
+    assert np.abs(slow.a_hat - free.a_hat).max() > 0.1 * np.abs(free.a_hat).max()
