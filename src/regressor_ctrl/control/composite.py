@@ -63,6 +63,7 @@ Derivations and measurements: ``docs/robust_adaptation.md``, "Composite and natu
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 from typing import Any, cast
 
 import numpy as np
@@ -242,13 +243,14 @@ def check_robust_options(options: Any, law: str) -> None:
         )
 
 
-class AppliedTorqueObserver:
+class AppliedTorqueObserver(ABC):
     """The torque hooks, robust rules and refusal of freezing of the prediction-error laws.
 
     The host class (an :class:`~regressor_ctrl.control.AdaptiveController`) sets ``nv``,
     ``torque_source`` (``"applied"`` or ``"commanded"``), ``_tau_prev``,
     ``_tau_observed``, and after each step ``s``, ``_Y`` (the sample's ``Y``) and
-    ``_masked = False``; it defines ``_skip_clipped``. The dead zone is ``law.adapting`` of the
+    ``_masked = False``; it defines the abstract ``_skip_clipped`` and
+    ``_prediction_filter``. The dead zone is ``law.adapting`` of the
     :class:`~regressor_ctrl.control.adaptation.AdaptationLaw` the base class builds (sized
     by the inherited ``declare_imperfections``), the clipped joints are
     ``_clipped_joints`` of the base class: the same rules as the tracking law's.
@@ -368,8 +370,9 @@ class AppliedTorqueObserver:
         norm = math.sqrt(float(e @ (self.R @ e)))  # type: ignore[attr-defined]
         return norm > self._floor(q, self._a, flt, r)  # type: ignore[attr-defined]
 
-    def _prediction_filter(self) -> PredictionErrorFilter | None:  # pragma: no cover
-        raise NotImplementedError
+    @abstractmethod
+    def _prediction_filter(self) -> PredictionErrorFilter | None:
+        """Return the host's prediction-error filter (None: no prediction term)."""
 
     def _masked_tracking_gradient(self, clipped: np.ndarray) -> np.ndarray:
         """Return the last sample's tracking gradient, ``s_i = 0`` on the clipped joints."""
@@ -410,8 +413,9 @@ class AppliedTorqueObserver:
             self._skip_clipped(clipped)
             self._masked = bool(clipped.any())
 
-    def _skip_clipped(self, clipped: np.ndarray) -> None:  # pragma: no cover - abstract
-        raise NotImplementedError
+    @abstractmethod
+    def _skip_clipped(self, clipped: np.ndarray) -> None:
+        """Recompute the held rate with ``s_i = 0`` where ``clipped`` (shape ``(nv,)``)."""
 
     def simulation_callback(self, t: float, q: Any, v: Any, *, tau: Any, **_: Any) -> None:
         """``simulate(..., callback=ctrl.simulation_callback)``: feeds the applied torque."""
