@@ -233,3 +233,13 @@ def clip_one_joint(ctrl, q, tau_clipped):
     ctrl.observe_applied_torque(clipped)
     np.testing.assert_array_equal(ctrl.a_hat_dot, masked)
     return args, rate
+
+
+def assert_plain_law_ignores_clipping(ctrl, args):
+    """With ``AdaptationOptions.plain()`` (``saturation="ignore"``) a clipped report
+    leaves the rate of the step on ``args`` at ``t = 0`` as it is (the published law)."""
+    ctrl.declare_imperfections(torque_limit=1.0)
+    ctrl(0.0, *args)
+    rate = ctrl.a_hat_dot
+    ctrl.observe_applied_torque(np.array([-1.0, 1.0]))
+    np.testing.assert_array_equal(ctrl.a_hat_dot, rate)

@@ -616,7 +616,7 @@ def test_no_update_on_clipped_joints_stops_the_wind_up_under_a_half_newton_metre
 
 
 def test_saturation_rule_recomputes_only_the_clipped_sample_with_zeroed_rows():
-    from _control_helpers import clip_one_joint
+    from _control_helpers import assert_plain_law_ignores_clipping, clip_one_joint
 
     ctrl = AdaptiveController(PaperArmModel(), [20.0, 15.0], 2.0, 0.2)
     args, rate = clip_one_joint(ctrl, np.array([0.3, 1.9]), [-1.0, 1.5])  # joint 1 clipped
@@ -628,8 +628,4 @@ def test_saturation_rule_recomputes_only_the_clipped_sample_with_zeroed_rows():
     plain = AdaptiveController(
         PaperArmModel(), [20.0, 15.0], 2.0, 0.2, options=AdaptationOptions.plain()
     )
-    plain.declare_imperfections(torque_limit=1.0)
-    plain(0.0, *args)
-    rate = plain.a_hat_dot
-    plain.observe_applied_torque(np.array([-1.0, 1.0]))  # "ignore": the paper's law
-    np.testing.assert_array_equal(plain.a_hat_dot, rate)
+    assert_plain_law_ignores_clipping(plain, args)  # "ignore": the paper's law

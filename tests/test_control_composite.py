@@ -449,7 +449,7 @@ def test_prediction_floor_is_the_inertia_weighted_velocity_band(planar_arm):
 
 
 def test_saturation_rule_zeroes_the_clipped_rows_of_the_tracking_term():
-    from _control_helpers import clip_one_joint
+    from _control_helpers import assert_plain_law_ignores_clipping, clip_one_joint
 
     ctrl = CompositeAdaptiveController(PaperArmModel(), [20.0, 15.0], 2.0, 0.2)
     args, rate = clip_one_joint(ctrl, np.array([0.3, 1.9]), [-1.0, 1.5])
@@ -461,11 +461,7 @@ def test_saturation_rule_zeroes_the_clipped_rows_of_the_tracking_term():
     plain = CompositeAdaptiveController(
         PaperArmModel(), [20.0, 15.0], 2.0, 0.2, options=AdaptationOptions.plain()
     )
-    plain.declare_imperfections(torque_limit=1.0)
-    plain(0.0, *args)
-    rate = plain.a_hat_dot
-    plain.observe_applied_torque(np.array([-1.0, 1.0]))  # "ignore": the published law
-    np.testing.assert_array_equal(plain.a_hat_dot, rate)
+    assert_plain_law_ignores_clipping(plain, args)  # "ignore": the published law
 
 
 def test_saturation_rule_under_a_one_newton_metre_limit():
