@@ -548,8 +548,7 @@ def simulate(
 
     log = build(n_rows)
     # saturation, estimate growth: one warning each (the advice knows the robust rules)
-    options = getattr(controller, "options", None)
-    robust = getattr(options, "robust", None) if options is not None else None
+    robust = getattr(getattr(controller, "options", None), "robust", None)
     warn_diagnostics(diagnose(log, robust=robust if isinstance(robust, bool) else None))
     return log
 
